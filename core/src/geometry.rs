@@ -1,0 +1,495 @@
+//! Plane geometry: vectors, rectangles, polygons, no-fly zones, the closest approach of two
+//! moving discs and ray casts. All in f64; only `sqrt` (exact in IEEE 754) and `libm` are used,
+//! so results are identical on every target.
+
+use serde::{Deserialize, Serialize};
+use std::f64::consts::PI;
+
+/// A 2-D vector (positions in area units, velocities in units per second).
+pub type Vec2 = glam::DVec2;
+
+/// `det(a, b) = a.x·b.y − a.y·b.x`, the z-component of the cross product.
+#[inline]
+pub fn det(a: Vec2, b: Vec2) -> f64 {
+    a.x * b.y - a.y * b.x
+}
+
+/// Unit vector at angle `theta` (radians), through `libm` for portability.
+#[inline]
+pub fn unit(theta: f64) -> Vec2 {
+    Vec2::new(libm::cos(theta), libm::sin(theta))
+}
+
+/// Angle of `v` in (-π, π], through `libm`.
+#[inline]
+pub fn angle_of(v: Vec2) -> f64 {
+    libm::atan2(v.y, v.x)
+}
+
+/// Wraps an angle to (-π, π].
+pub fn wrap_angle(a: f64) -> f64 {
+    let two_pi = 2.0 * PI;
+    let mut r = a - two_pi * libm::floor((a + PI) / two_pi);
+    // r is in [-π, π); map -π to π so the interval is (-π, π].
+    if r <= -PI {
+        r += two_pi;
+    }
+    r
+}
+
+/// Rotates `v` into a frame whose x-axis has angle `theta` (the paper's coordinate transition:
+/// x̃ = x cos θ + y sin θ, ỹ = y cos θ − x sin θ), given `cos θ` and `sin θ`.
+#[inline]
+pub fn to_frame(v: Vec2, cos_t: f64, sin_t: f64) -> Vec2 {
+    Vec2::new(v.x * cos_t + v.y * sin_t, v.y * cos_t - v.x * sin_t)
+}
+
+/// Squared distance from `p` to the segment `a`–`b`.
+pub fn dist_sq_point_segment(a: Vec2, b: Vec2, p: Vec2) -> f64 {
+    let ab = b - a;
+    let len_sq = ab.length_squared();
+    if len_sq == 0.0 {
+        return (p - a).length_squared();
+    }
+    let r = (p - a).dot(ab) / len_sq;
+    if r < 0.0 {
+        (p - a).length_squared()
+    } else if r > 1.0 {
+        (p - b).length_squared()
+    } else {
+        (p - (a + r * ab)).length_squared()
+    }
+}
+
+/// Closest approach of two points moving linearly: relative position `rel_pos` at time 0,
+/// constant relative velocity `rel_vel`, over `[0, duration]`. Returns `(distance, time)`.
+pub fn closest_approach(rel_pos: Vec2, rel_vel: Vec2, duration: f64) -> (f64, f64) {
+    let w2 = rel_vel.length_squared();
+    let t = if w2 > 0.0 { (-rel_pos.dot(rel_vel) / w2).clamp(0.0, duration.max(0.0)) } else { 0.0 };
+    ((rel_pos + t * rel_vel).length(), t)
+}
+
+/// First time in `[0, duration]` at which `p0 + t·v` is within `radius` of `target`, if any.
+pub fn first_time_within(p0: Vec2, v: Vec2, target: Vec2, radius: f64, duration: f64) -> Option<f64> {
+    let d = p0 - target;
+    let c = d.length_squared() - radius * radius;
+    if c <= 0.0 {
+        return Some(0.0);
+    }
+    let a = v.length_squared();
+    if a == 0.0 {
+        return None;
+    }
+    let b = d.dot(v);
+    let disc = b * b - a * c;
+    if disc < 0.0 {
+        return None;
+    }
+    // Smaller root of a t² + 2 b t + c = 0.
+    let t = (-b - disc.sqrt()) / a;
+    (t >= 0.0 && t <= duration).then_some(t)
+}
+
+/// Distance along the ray `origin + t·dir` (`dir` a unit vector) to the segment `a`–`b`.
+pub fn ray_segment(origin: Vec2, dir: Vec2, a: Vec2, b: Vec2) -> Option<f64> {
+    let e = b - a;
+    let denom = det(dir, e);
+    if denom.abs() < 1e-12 {
+        return None;
+    }
+    let ao = a - origin;
+    let t = det(ao, e) / denom;
+    let s = det(ao, dir) / denom;
+    (t >= 0.0 && (0.0..=1.0).contains(&s)).then_some(t)
+}
+
+/// Serde for a point as the JSON array `[x, y]`, with errors that say what was wrong (an array
+/// of the wrong length is a data error naming the field, not a syntax error).
+pub mod point {
+    use super::Vec2;
+    use serde::de::{Error, IgnoredAny, SeqAccess, Visitor};
+    use serde::{Deserializer, Serialize, Serializer};
+
+    /// Writes `[x, y]`.
+    pub fn serialize<S: Serializer>(v: &Vec2, s: S) -> Result<S::Ok, S::Error> {
+        [v.x, v.y].serialize(s)
+    }
+
+    /// Reads `[x, y]`.
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<Vec2, D::Error> {
+        d.deserialize_seq(PointVisitor)
+    }
+
+    struct PointVisitor;
+
+    impl<'de> Visitor<'de> for PointVisitor {
+        type Value = Vec2;
+        fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+            f.write_str("a point [x, y]")
+        }
+        fn visit_seq<A: SeqAccess<'de>>(self, mut seq: A) -> Result<Vec2, A::Error> {
+            let x: f64 = seq.next_element()?.ok_or_else(|| A::Error::invalid_length(0, &self))?;
+            let y: f64 = seq.next_element()?.ok_or_else(|| A::Error::invalid_length(1, &self))?;
+            let mut n = 2;
+            while seq.next_element::<IgnoredAny>()?.is_some() {
+                n += 1;
+            }
+            if n > 2 {
+                return Err(A::Error::invalid_length(n, &self));
+            }
+            Ok(Vec2::new(x, y))
+        }
+    }
+}
+
+/// A point that (de)serialises as `[x, y]` through [`point`].
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Point(#[serde(with = "point")] pub Vec2);
+
+/// An axis-aligned rectangle `[min.x, max.x] × [min.y, max.y]`.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Rect {
+    /// Lower-left corner.
+    #[serde(with = "point")]
+    pub min: Vec2,
+    /// Upper-right corner.
+    #[serde(with = "point")]
+    pub max: Vec2,
+}
+
+impl Rect {
+    /// A rectangle from its corners.
+    pub const fn new(min: Vec2, max: Vec2) -> Self {
+        Self { min, max }
+    }
+
+    /// Whether `p` lies in the closed rectangle.
+    pub fn contains(&self, p: Vec2) -> bool {
+        p.x >= self.min.x && p.x <= self.max.x && p.y >= self.min.y && p.y <= self.max.y
+    }
+
+    /// Width and height.
+    pub fn size(&self) -> Vec2 {
+        self.max - self.min
+    }
+
+    /// Corners in counter-clockwise order, starting at `min`.
+    pub fn corners(&self) -> [Vec2; 4] {
+        [self.min, Vec2::new(self.max.x, self.min.y), self.max, Vec2::new(self.min.x, self.max.y)]
+    }
+
+    /// Distance from an inside point along the unit ray `dir` to the rectangle's boundary; 0 if
+    /// the point is outside.
+    pub fn exit_distance(&self, origin: Vec2, dir: Vec2) -> f64 {
+        if !self.contains(origin) {
+            return 0.0;
+        }
+        let mut t = f64::INFINITY;
+        if dir.x > 0.0 {
+            t = t.min((self.max.x - origin.x) / dir.x);
+        } else if dir.x < 0.0 {
+            t = t.min((self.min.x - origin.x) / dir.x);
+        }
+        if dir.y > 0.0 {
+            t = t.min((self.max.y - origin.y) / dir.y);
+        } else if dir.y < 0.0 {
+            t = t.min((self.min.y - origin.y) / dir.y);
+        }
+        t
+    }
+}
+
+/// A simple polygon whose vertices run counter-clockwise (the constructor fixes the order).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Polygon {
+    vertices: Vec<Vec2>,
+}
+
+/// Why a list of points is not a usable polygon.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum PolygonError {
+    /// Fewer than three vertices.
+    #[error("needs at least 3 vertices, got {0}")]
+    TooFewVertices(usize),
+    /// A coordinate is NaN or infinite.
+    #[error("vertex {0} is not finite")]
+    NotFinite(usize),
+    /// The vertices enclose no area.
+    #[error("encloses no area (collinear or repeated vertices)")]
+    Degenerate,
+    /// Two edges cross.
+    #[error("edges {0} and {1} cross (the polygon must be simple)")]
+    SelfIntersecting(usize, usize),
+}
+
+impl Polygon {
+    /// Builds a simple polygon, reversing clockwise input to counter-clockwise.
+    pub fn new(mut vertices: Vec<Vec2>) -> Result<Self, PolygonError> {
+        let n = vertices.len();
+        if n < 3 {
+            return Err(PolygonError::TooFewVertices(n));
+        }
+        if let Some(i) = vertices.iter().position(|v| !v.is_finite()) {
+            return Err(PolygonError::NotFinite(i));
+        }
+        for i in 0..n {
+            for j in (i + 1)..n {
+                // Adjacent edges share a vertex; skip them.
+                if j == i + 1 || (i == 0 && j == n - 1) {
+                    continue;
+                }
+                if segments_cross(vertices[i], vertices[(i + 1) % n], vertices[j], vertices[(j + 1) % n]) {
+                    return Err(PolygonError::SelfIntersecting(i, j));
+                }
+            }
+        }
+        let area = signed_area(&vertices);
+        if area.abs() < 1e-9 {
+            return Err(PolygonError::Degenerate);
+        }
+        if area < 0.0 {
+            vertices.reverse();
+        }
+        Ok(Self { vertices })
+    }
+
+    /// Vertices in counter-clockwise order.
+    pub fn vertices(&self) -> &[Vec2] {
+        &self.vertices
+    }
+
+    /// Whether `p` lies inside (crossing-number test).
+    pub fn contains(&self, p: Vec2) -> bool {
+        let v = &self.vertices;
+        let mut inside = false;
+        let mut j = v.len() - 1;
+        for i in 0..v.len() {
+            let (a, b) = (v[i], v[j]);
+            if (a.y > p.y) != (b.y > p.y) && p.x < (b.x - a.x) * (p.y - a.y) / (b.y - a.y) + a.x {
+                inside = !inside;
+            }
+            j = i;
+        }
+        inside
+    }
+}
+
+fn signed_area(v: &[Vec2]) -> f64 {
+    let n = v.len();
+    (0..n).map(|i| det(v[i], v[(i + 1) % n])).sum::<f64>() / 2.0
+}
+
+fn segments_cross(a: Vec2, b: Vec2, c: Vec2, d: Vec2) -> bool {
+    let d1 = det(b - a, c - a);
+    let d2 = det(b - a, d - a);
+    let d3 = det(d - c, a - c);
+    let d4 = det(d - c, b - c);
+    ((d1 > 0.0 && d2 < 0.0) || (d1 < 0.0 && d2 > 0.0)) && ((d3 > 0.0 && d4 < 0.0) || (d3 < 0.0 && d4 > 0.0))
+}
+
+/// A no-fly zone: an axis-aligned rectangle or a simple polygon.
+///
+/// Its JSON form is the scenario file's: `{"min": [x, y], "max": [x, y]}` or
+/// `{"polygon": [[x, y], ...]}`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(try_from = "ZoneSpec", into = "ZoneSpec")]
+pub enum Zone {
+    /// An axis-aligned rectangle.
+    Rect(Rect),
+    /// A simple polygon.
+    Polygon(Polygon),
+}
+
+impl Zone {
+    /// Whether `p` lies inside the zone.
+    pub fn contains(&self, p: Vec2) -> bool {
+        match self {
+            Zone::Rect(r) => r.contains(p),
+            Zone::Polygon(poly) => poly.contains(p),
+        }
+    }
+
+    /// Boundary vertices in counter-clockwise order.
+    pub fn vertices(&self) -> Vec<Vec2> {
+        match self {
+            Zone::Rect(r) => r.corners().to_vec(),
+            Zone::Polygon(p) => p.vertices().to_vec(),
+        }
+    }
+
+    /// Distance along the unit ray `dir` from `origin` to the zone's boundary (0 inside).
+    pub fn ray_distance(&self, origin: Vec2, dir: Vec2) -> Option<f64> {
+        if self.contains(origin) {
+            return Some(0.0);
+        }
+        let v = self.vertices();
+        let n = v.len();
+        (0..n).filter_map(|i| ray_segment(origin, dir, v[i], v[(i + 1) % n])).reduce(f64::min)
+    }
+
+    /// Bounding box.
+    pub fn bounds(&self) -> Rect {
+        match self {
+            Zone::Rect(r) => *r,
+            Zone::Polygon(p) => {
+                let v = p.vertices();
+                let min = v.iter().fold(Vec2::splat(f64::INFINITY), |m, p| m.min(*p));
+                let max = v.iter().fold(Vec2::splat(f64::NEG_INFINITY), |m, p| m.max(*p));
+                Rect::new(min, max)
+            }
+        }
+    }
+
+    /// The zone translated by `offset`.
+    pub fn translated(&self, offset: Vec2) -> Zone {
+        match self {
+            Zone::Rect(r) => Zone::Rect(Rect::new(r.min + offset, r.max + offset)),
+            Zone::Polygon(p) => Zone::Polygon(Polygon { vertices: p.vertices.iter().map(|v| *v + offset).collect() }),
+        }
+    }
+}
+
+/// Wire form of a [`Zone`]: exactly one of `min`+`max` or `polygon`.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ZoneSpec {
+    /// Lower-left corner of a rectangle.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub min: Option<Point>,
+    /// Upper-right corner of a rectangle.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub max: Option<Point>,
+    /// Vertices of a polygon.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub polygon: Option<Vec<Point>>,
+}
+
+impl TryFrom<ZoneSpec> for Zone {
+    type Error = String;
+    fn try_from(spec: ZoneSpec) -> Result<Self, String> {
+        match (spec.min, spec.max, spec.polygon) {
+            (Some(Point(min)), Some(Point(max)), None) => {
+                if !min.is_finite() || !max.is_finite() {
+                    return Err("min/max: corners must be finite".into());
+                }
+                if min.x >= max.x || min.y >= max.y {
+                    return Err(format!(
+                        "min/max: min {:?} must be below and left of max {:?}",
+                        min.to_array(),
+                        max.to_array()
+                    ));
+                }
+                Ok(Zone::Rect(Rect::new(min, max)))
+            }
+            (None, None, Some(points)) => Polygon::new(points.into_iter().map(|p| p.0).collect())
+                .map(Zone::Polygon)
+                .map_err(|e| format!("polygon: {e}")),
+            (None, None, None) => Err("give either `min` and `max` (a rectangle) or `polygon`".into()),
+            (Some(_), None, None) | (None, Some(_), None) => {
+                Err("a rectangle needs both `min` and `max`".into())
+            }
+            _ => Err("give either `min` and `max` or `polygon`, not both".into()),
+        }
+    }
+}
+
+impl From<Zone> for ZoneSpec {
+    fn from(zone: Zone) -> Self {
+        match zone {
+            Zone::Rect(r) => ZoneSpec { min: Some(Point(r.min)), max: Some(Point(r.max)), polygon: None },
+            Zone::Polygon(p) => ZoneSpec { min: None, max: None, polygon: Some(p.vertices.iter().map(|v| Point(*v)).collect()) },
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn wrap_angle_stays_in_half_open_interval() {
+        for k in -20..=20 {
+            let a = k as f64 * 0.7;
+            let w = wrap_angle(a);
+            assert!(w > -PI && w <= PI, "{a} -> {w}");
+            assert!((libm::cos(w) - libm::cos(a)).abs() < 1e-9);
+        }
+        assert_eq!(wrap_angle(PI), PI);
+        assert_eq!(wrap_angle(-PI), PI);
+        assert_eq!(wrap_angle(0.0), 0.0);
+    }
+
+    #[test]
+    fn closest_approach_of_head_on_discs() {
+        // Two points 10 apart closing at 4 per s meet after 2.5 s.
+        let (d, t) = closest_approach(Vec2::new(10.0, 0.0), Vec2::new(-4.0, 0.0), 5.0);
+        assert!(d.abs() < 1e-12);
+        assert!((t - 2.5).abs() < 1e-12);
+        // Clamped to the interval: after 1 s they are still 6 apart.
+        let (d, t) = closest_approach(Vec2::new(10.0, 0.0), Vec2::new(-4.0, 0.0), 1.0);
+        assert!((d - 6.0).abs() < 1e-12 && t == 1.0);
+        // Passing with an offset of 3: the minimum is 3.
+        let (d, _) = closest_approach(Vec2::new(10.0, 3.0), Vec2::new(-4.0, 0.0), 5.0);
+        assert!((d - 3.0).abs() < 1e-12);
+        // Moving apart: the minimum is at t = 0.
+        let (d, t) = closest_approach(Vec2::new(1.0, 1.0), Vec2::new(1.0, 0.0), 5.0);
+        assert!((d - 2f64.sqrt()).abs() < 1e-12 && t == 0.0);
+    }
+
+    #[test]
+    fn first_time_within_solves_the_entry_time() {
+        let t = first_time_within(Vec2::ZERO, Vec2::new(5.0, 0.0), Vec2::new(4.0, 0.0), 1.0, 1.0);
+        assert!((t.unwrap() - 0.6).abs() < 1e-12);
+        assert_eq!(first_time_within(Vec2::ZERO, Vec2::new(5.0, 0.0), Vec2::new(4.0, 2.0), 1.0, 1.0), None);
+        assert_eq!(first_time_within(Vec2::ZERO, Vec2::new(1.0, 0.0), Vec2::new(4.0, 0.0), 1.0, 1.0), None);
+        assert_eq!(first_time_within(Vec2::ZERO, Vec2::ZERO, Vec2::new(0.5, 0.0), 1.0, 1.0), Some(0.0));
+    }
+
+    #[test]
+    fn polygon_orientation_is_normalised_and_tested() {
+        let cw = vec![Vec2::new(0.0, 0.0), Vec2::new(0.0, 2.0), Vec2::new(2.0, 2.0), Vec2::new(2.0, 0.0)];
+        let p = Polygon::new(cw).unwrap();
+        assert!(signed_area(p.vertices()) > 0.0);
+        assert!(p.contains(Vec2::new(1.0, 1.0)));
+        assert!(!p.contains(Vec2::new(3.0, 1.0)));
+        let bow = vec![Vec2::new(0.0, 0.0), Vec2::new(2.0, 2.0), Vec2::new(2.0, 0.0), Vec2::new(0.0, 2.0)];
+        assert_eq!(Polygon::new(bow), Err(PolygonError::SelfIntersecting(0, 2)));
+        let line = vec![Vec2::new(0.0, 0.0), Vec2::new(1.0, 1.0), Vec2::new(2.0, 2.0)];
+        assert_eq!(Polygon::new(line), Err(PolygonError::Degenerate));
+        assert_eq!(Polygon::new(vec![Vec2::ZERO]), Err(PolygonError::TooFewVertices(1)));
+    }
+
+    #[test]
+    fn rays_hit_zones_and_leave_the_area() {
+        let zone = Zone::Rect(Rect::new(Vec2::new(10.0, -1.0), Vec2::new(12.0, 1.0)));
+        assert!((zone.ray_distance(Vec2::ZERO, Vec2::X).unwrap() - 10.0).abs() < 1e-12);
+        assert_eq!(zone.ray_distance(Vec2::ZERO, Vec2::Y), None);
+        assert_eq!(zone.ray_distance(Vec2::new(11.0, 0.0), Vec2::Y), Some(0.0));
+        let area = Rect::new(Vec2::ZERO, Vec2::splat(100.0));
+        assert!((area.exit_distance(Vec2::new(90.0, 50.0), Vec2::X) - 10.0).abs() < 1e-12);
+        let diag = Vec2::new(1.0, 1.0).normalize();
+        assert!((area.exit_distance(Vec2::new(95.0, 90.0), diag) - 5.0 * 2f64.sqrt()).abs() < 1e-9);
+        assert_eq!(area.exit_distance(Vec2::new(-1.0, 50.0), Vec2::X), 0.0);
+    }
+
+    #[test]
+    fn zone_specs_round_trip_and_reject_nonsense() {
+        let rect: Zone = serde_json::from_str(r#"{"min": [30, 55], "max": [45, 75]}"#).unwrap();
+        assert!(rect.contains(Vec2::new(40.0, 60.0)));
+        let json = serde_json::to_string(&rect).unwrap();
+        assert_eq!(json, r#"{"min":[30.0,55.0],"max":[45.0,75.0]}"#);
+        let tri: Zone = serde_json::from_str(r#"{"polygon": [[60, 20], [75, 20], [75, 40]]}"#).unwrap();
+        assert!(tri.contains(Vec2::new(70.0, 22.0)));
+        for bad in [
+            r#"{"min": [1, 1]}"#,
+            r#"{"min": [5, 5], "max": [1, 9]}"#,
+            r#"{}"#,
+            r#"{"min": [0, 0], "max": [1, 1], "polygon": [[0, 0], [1, 0], [0, 1]]}"#,
+            r#"{"polygon": [[0, 0], [1, 0]]}"#,
+            r#"{"center": [0, 0]}"#,
+        ] {
+            assert!(serde_json::from_str::<Zone>(bad).is_err(), "{bad}");
+        }
+    }
+}

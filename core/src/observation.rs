@@ -1,0 +1,203 @@
+//! The parameterised state of paper III-B, agent-centric: the origin at the typical UAV, the
+//! x-axis towards its destination.
+//!
+//! Layout `paper` (59 floats with the defaults):
+//! - own (9): ṽx, ṽy, p̃gx, p̃gy, d_g, a_g, r, v_max, θ̃
+//! - J^c nearest sensed UAVs (7 each): p̃x, p̃y, ṽx, ṽy, d, a, r_j
+//! - N^c nearest active nodes (7 each): p̃x, p̃y, d, a, D^L, P^r, 1_nt
+//! - time left s_tt (1)
+//!
+//! Missing neighbours or nodes are zero-padded. Layout `mapped` appends `rays` range readings
+//! (to the nearest no-fly zone or area edge, along directions evenly spaced in the agent frame
+//! starting at the x-axis, capped at `ray_cap`) and the absolute position divided by the area
+//! size (2). Standardisation with μ, σ belongs to the policy, not here.
+
+use rand::RngExt;
+
+use crate::config::{ObservationLayout, PowerScale, SensingConfig};
+use crate::geometry::{Vec2, angle_of, to_frame, unit, wrap_angle};
+use crate::radio::linear_to_db;
+use crate::rng::WorldRng;
+use crate::world::World;
+
+/// Floats of the typical UAV's own block.
+pub const OWN: usize = 9;
+/// Floats per neighbour.
+pub const PER_NEIGHBOR: usize = 7;
+/// Floats per node.
+pub const PER_NODE: usize = 7;
+
+/// Length of the observation vector for `cfg`.
+pub fn observation_len(cfg: &SensingConfig) -> usize {
+    let base = OWN + cfg.max_neighbors * PER_NEIGHBOR + cfg.max_nodes * PER_NODE + 1;
+    match cfg.layout {
+        ObservationLayout::Paper => base,
+        ObservationLayout::Mapped => base + cfg.rays + 2,
+    }
+}
+
+/// Names of the features in order (for docs, debugging and μ/σ reports).
+pub fn feature_names(cfg: &SensingConfig) -> Vec<String> {
+    let mut names: Vec<String> = ["vx", "vy", "gx", "gy", "dg", "ag", "r", "vmax", "theta"].iter().map(|s| s.to_string()).collect();
+    for j in 0..cfg.max_neighbors {
+        for f in ["px", "py", "vx", "vy", "d", "a", "r"] {
+            names.push(format!("uav{j}.{f}"));
+        }
+    }
+    for n in 0..cfg.max_nodes {
+        for f in ["px", "py", "d", "a", "data", "power", "link"] {
+            names.push(format!("node{n}.{f}"));
+        }
+    }
+    names.push("time_left".into());
+    if cfg.layout == ObservationLayout::Mapped {
+        for k in 0..cfg.rays {
+            names.push(format!("ray{k}"));
+        }
+        names.push("abs_x".into());
+        names.push("abs_y".into());
+    }
+    names
+}
+
+/// Uniform noise on what the typical UAV senses of the other UAVs (paper IV-E): each
+/// component of a sensed position and/or velocity gets U(−u, u). The world is not affected.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct SensingNoise {
+    /// u for positions (0: none).
+    pub position: f64,
+    /// u for velocities (0: none).
+    pub velocity: f64,
+}
+
+impl SensingNoise {
+    /// Whether any noise is applied.
+    pub fn is_active(&self) -> bool {
+        self.position > 0.0 || self.velocity > 0.0
+    }
+}
+
+/// Builds observations, reusing its scratch space.
+#[derive(Clone, Debug, Default)]
+pub struct Observer {
+    near: Vec<(f64, usize)>,
+    powers: Vec<f64>,
+}
+
+impl Observer {
+    /// Empty scratch space.
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// Writes the raw (unstandardised) observation of `world` into `out`, which is resized to
+    /// [`observation_len`].
+    pub fn observe(&mut self, world: &World, out: &mut Vec<f32>) {
+        self.observe_with_noise(world, SensingNoise::default(), None, out);
+    }
+
+    /// As [`Observer::observe`], with sensing noise drawn from `rng` (ignored when `noise`
+    /// is inactive or `rng` is `None`).
+    pub fn observe_with_noise(&mut self, world: &World, noise: SensingNoise, mut rng: Option<&mut WorldRng>, out: &mut Vec<f32>) {
+        let cfg = &world.config().sensing;
+        out.clear();
+        let uav = world.uav();
+        let p = uav.position;
+        let to_goal = uav.destination - p;
+        let theta_r = angle_of(to_goal);
+        let (cos_t, sin_t) = (libm::cos(theta_r), libm::sin(theta_r));
+        let mut push = |x: f64| out.push(x as f32);
+
+        // Own block.
+        let v = to_frame(uav.velocity, cos_t, sin_t);
+        let g = to_frame(to_goal, cos_t, sin_t);
+        for x in [v.x, v.y, g.x, g.y, to_goal.length(), angle_of(g), uav.radius, uav.max_speed, wrap_angle(uav.heading - theta_r)] {
+            push(x);
+        }
+
+        // Nearest sensed UAVs.
+        self.near.clear();
+        for (j, o) in world.others().iter().enumerate() {
+            let d = (o.position - p).length();
+            if d <= cfg.radius {
+                self.near.push((d, j));
+            }
+        }
+        self.near.sort_by(|a, b| a.0.total_cmp(&b.0));
+        let noisy = noise.is_active();
+        for slot in 0..cfg.max_neighbors {
+            match self.near.get(slot) {
+                Some(&(_, j)) => {
+                    let o = &world.others()[j];
+                    let (mut op, mut ov) = (o.position, o.velocity);
+                    if noisy && let Some(r) = rng.as_deref_mut() {
+                        op += uniform_vec(r, noise.position);
+                        ov += uniform_vec(r, noise.velocity);
+                    }
+                    let rp = to_frame(op - p, cos_t, sin_t);
+                    let rv = to_frame(ov, cos_t, sin_t);
+                    for x in [rp.x, rp.y, rv.x, rv.y, rp.length(), angle_of(rp), o.radius] {
+                        push(x);
+                    }
+                }
+                None => (0..PER_NEIGHBOR).for_each(|_| push(0.0)),
+            }
+        }
+
+        // Nearest active nodes, with received power and link indicator.
+        let radio = world.radio();
+        self.powers.clear();
+        self.near.clear();
+        for (i, n) in world.nodes().iter().enumerate() {
+            let d2 = (n.position - p).length_squared();
+            self.powers.push(if n.is_active() { radio.received_power(d2) } else { 0.0 });
+            if n.is_active() {
+                self.near.push((d2, i));
+            }
+        }
+        self.near.sort_by(|a, b| a.0.total_cmp(&b.0));
+        for slot in 0..cfg.max_nodes {
+            match self.near.get(slot) {
+                Some(&(_, i)) => {
+                    let n = &world.nodes()[i];
+                    let rp = to_frame(n.position - p, cos_t, sin_t);
+                    let power = match cfg.power_scale {
+                        PowerScale::Watts => self.powers[i],
+                        PowerScale::Dbm => linear_to_db(self.powers[i] / 1e-3),
+                    };
+                    let link = if radio.link_indicator(&self.powers, i) { 1.0 } else { 0.0 };
+                    for x in [rp.x, rp.y, rp.length(), angle_of(rp), n.remaining, power, link] {
+                        push(x);
+                    }
+                }
+                None => (0..PER_NODE).for_each(|_| push(0.0)),
+            }
+        }
+
+        push(world.time_left_s());
+
+        if cfg.layout == ObservationLayout::Mapped {
+            let area = world.area();
+            for k in 0..cfg.rays {
+                let dir = unit(theta_r + k as f64 * std::f64::consts::TAU / cfg.rays as f64);
+                let mut d = area.exit_distance(p, dir);
+                for z in world.zones() {
+                    if let Some(t) = z.ray_distance(p, dir) {
+                        d = d.min(t);
+                    }
+                }
+                push(d.min(cfg.ray_cap));
+            }
+            let rel = (p - area.min) / area.size();
+            push(rel.x);
+            push(rel.y);
+        }
+    }
+}
+
+fn uniform_vec(rng: &mut WorldRng, u: f64) -> Vec2 {
+    if u > 0.0 { Vec2::new(rng.random_range(-u..=u), rng.random_range(-u..=u)) } else { Vec2::ZERO }
+}
+
+#[cfg(test)]
+mod tests;

@@ -1,0 +1,385 @@
+//! Optimal reciprocal collision avoidance: a port of RVO2 2.0 (van den Berg, Guy, Lin,
+//! Manocha, "Reciprocal n-body collision avoidance", 2011) for the other UAVs.
+//!
+//! [`Orca::new_velocity`] is RVO2's `Agent::computeNewVelocity` after `computeNeighbors`:
+//! obstacle ORCA lines (with legs, cut-off circles and foreign legs), agent ORCA lines
+//! (half the avoidance each), the 2-D linear program and, when infeasible, the 3-D one.
+//! Neighbours are found by brute force in index order, which returns what RVO2's k-d trees
+//! return (ties broken by index). No randomness: callers perturb preferred velocities with
+//! their own seeded generator.
+
+mod lp;
+mod obstacles;
+
+pub use lp::{Line, RVO_EPSILON, linear_program2, linear_program3};
+pub use obstacles::{ObstacleVertex, Obstacles, left_of};
+
+use crate::geometry::{Vec2, det};
+
+/// ORCA parameters shared by all agents.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct OrcaParams {
+    /// Neighbour distance (centre to centre).
+    pub neighbor_dist: f64,
+    /// Maximum number of agent neighbours.
+    pub max_neighbors: usize,
+    /// Time horizon for agents, in s.
+    pub time_horizon: f64,
+    /// Time horizon for obstacles, in s.
+    pub time_horizon_obst: f64,
+    /// Simulation time step, in s (used for the collision case).
+    pub time_step: f64,
+}
+
+/// The state ORCA needs of one agent.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct AgentState {
+    /// Position.
+    pub position: Vec2,
+    /// Current velocity.
+    pub velocity: Vec2,
+    /// Radius.
+    pub radius: f64,
+    /// Maximum speed.
+    pub max_speed: f64,
+    /// Preferred velocity.
+    pub pref_velocity: Vec2,
+}
+
+/// Reusable scratch space for ORCA (no allocation per call once warm).
+#[derive(Clone, Debug, Default)]
+pub struct Orca {
+    lines: Vec<Line>,
+    proj_lines: Vec<Line>,
+    agent_neighbors: Vec<(f64, usize)>,
+    obstacle_neighbors: Vec<(f64, usize)>,
+}
+
+impl Orca {
+    /// Empty scratch space.
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// The ORCA lines of the last [`Orca::new_velocity`] call (obstacle lines first), for
+    /// drawing and debugging.
+    pub fn lines(&self) -> &[Line] {
+        &self.lines
+    }
+
+    /// New velocities for `agents[..moving]`, every agent in `agents` being a potential
+    /// neighbour. Writes `out[i]` for `i < moving`.
+    pub fn new_velocities(&mut self, agents: &[AgentState], moving: usize, obstacles: &Obstacles, params: &OrcaParams, out: &mut Vec<Vec2>) {
+        out.clear();
+        for i in 0..moving {
+            let v = self.new_velocity(i, agents, obstacles, params);
+            out.push(v);
+        }
+    }
+
+    /// RVO2's `computeNeighbors` + `computeNewVelocity` for `agents[me]`.
+    pub fn new_velocity(&mut self, me: usize, agents: &[AgentState], obstacles: &Obstacles, params: &OrcaParams) -> Vec2 {
+        let agent = agents[me];
+        self.find_neighbors(me, agents, obstacles, params);
+        self.lines.clear();
+
+        self.add_obstacle_lines(&agent, obstacles, params);
+        let num_obst_lines = self.lines.len();
+        self.add_agent_lines(&agent, agents, params);
+
+        let mut result = Vec2::ZERO;
+        let line_fail = linear_program2(&self.lines, agent.max_speed, agent.pref_velocity, false, &mut result);
+        if line_fail < self.lines.len() {
+            linear_program3(&self.lines, num_obst_lines, line_fail, agent.max_speed, &mut result, &mut self.proj_lines);
+        }
+        result
+    }
+
+    fn find_neighbors(&mut self, me: usize, agents: &[AgentState], obstacles: &Obstacles, params: &OrcaParams) {
+        let agent = &agents[me];
+        let obst_range = params.time_horizon_obst * agent.max_speed + agent.radius;
+        obstacles.neighbors(agent.position, obst_range * obst_range, &mut self.obstacle_neighbors);
+
+        self.agent_neighbors.clear();
+        if params.max_neighbors == 0 {
+            return;
+        }
+        let mut range_sq = params.neighbor_dist * params.neighbor_dist;
+        for (j, other) in agents.iter().enumerate() {
+            if j == me {
+                continue;
+            }
+            let dist_sq = (agent.position - other.position).length_squared();
+            if dist_sq >= range_sq {
+                continue;
+            }
+            // RVO2's insertAgentNeighbor: keep the nearest `max_neighbors`, sorted.
+            let list = &mut self.agent_neighbors;
+            if list.len() < params.max_neighbors {
+                list.push((dist_sq, j));
+            }
+            let mut i = list.len() - 1;
+            while i != 0 && dist_sq < list[i - 1].0 {
+                list[i] = list[i - 1];
+                i -= 1;
+            }
+            list[i] = (dist_sq, j);
+            if list.len() == params.max_neighbors {
+                range_sq = list[list.len() - 1].0;
+            }
+        }
+    }
+
+    fn add_obstacle_lines(&mut self, agent: &AgentState, obstacles: &Obstacles, params: &OrcaParams) {
+        let inv_time_horizon_obst = 1.0 / params.time_horizon_obst;
+        let radius = agent.radius;
+        let radius_sq = radius * radius;
+        let position = agent.position;
+        let velocity = agent.velocity;
+
+        for k in 0..self.obstacle_neighbors.len() {
+            let mut obstacle1 = *obstacles.vertex(self.obstacle_neighbors[k].1);
+            let mut obstacle2 = *obstacles.vertex(obstacle1.next);
+            let relative_position1 = obstacle1.point - position;
+            let relative_position2 = obstacle2.point - position;
+
+            // Is the velocity obstacle of this edge already covered by earlier lines?
+            let already_covered = self.lines.iter().any(|line| {
+                det(inv_time_horizon_obst * relative_position1 - line.point, line.direction) - inv_time_horizon_obst * radius >= -RVO_EPSILON
+                    && det(inv_time_horizon_obst * relative_position2 - line.point, line.direction) - inv_time_horizon_obst * radius >= -RVO_EPSILON
+            });
+            if already_covered {
+                continue;
+            }
+
+            // Not yet covered. Check for collisions.
+            let dist_sq1 = relative_position1.length_squared();
+            let dist_sq2 = relative_position2.length_squared();
+            let obstacle_vector = obstacle2.point - obstacle1.point;
+            let s = (-relative_position1).dot(obstacle_vector) / obstacle_vector.length_squared();
+            let dist_sq_line = (-relative_position1 - s * obstacle_vector).length_squared();
+
+            if s < 0.0 && dist_sq1 <= radius_sq {
+                // Collision with the left vertex. Ignore if non-convex.
+                if obstacle1.is_convex {
+                    self.lines.push(Line {
+                        point: Vec2::ZERO,
+                        direction: Vec2::new(-relative_position1.y, relative_position1.x).normalize(),
+                    });
+                }
+                continue;
+            } else if s > 1.0 && dist_sq2 <= radius_sq {
+                // Collision with the right vertex. Ignore if non-convex or if the
+                // neighbouring edge will take care of it.
+                if obstacle2.is_convex && det(relative_position2, obstacle2.unit_dir) >= 0.0 {
+                    self.lines.push(Line {
+                        point: Vec2::ZERO,
+                        direction: Vec2::new(-relative_position2.y, relative_position2.x).normalize(),
+                    });
+                }
+                continue;
+            } else if (0.0..=1.0).contains(&s) && dist_sq_line <= radius_sq {
+                // Collision with the edge.
+                self.lines.push(Line { point: Vec2::ZERO, direction: -obstacle1.unit_dir });
+                continue;
+            }
+
+            // No collision. Compute the legs. When viewed obliquely both legs can come from a
+            // single vertex. Legs extend the cut-off line at non-convex vertices.
+            let mut left_leg_direction;
+            let mut right_leg_direction;
+            let same_vertex;
+
+            if s < 0.0 && dist_sq_line <= radius_sq {
+                // Seen obliquely: the left vertex defines the velocity obstacle.
+                if !obstacle1.is_convex {
+                    continue;
+                }
+                obstacle2 = obstacle1;
+                same_vertex = true;
+                let leg1 = (dist_sq1 - radius_sq).sqrt();
+                left_leg_direction = left_leg(relative_position1, leg1, radius, dist_sq1);
+                right_leg_direction = right_leg(relative_position1, leg1, radius, dist_sq1);
+            } else if s > 1.0 && dist_sq_line <= radius_sq {
+                // Seen obliquely: the right vertex defines the velocity obstacle.
+                if !obstacle2.is_convex {
+                    continue;
+                }
+                obstacle1 = obstacle2;
+                same_vertex = true;
+                let leg2 = (dist_sq2 - radius_sq).sqrt();
+                left_leg_direction = left_leg(relative_position2, leg2, radius, dist_sq2);
+                right_leg_direction = right_leg(relative_position2, leg2, radius, dist_sq2);
+            } else {
+                // The usual situation.
+                same_vertex = false;
+                left_leg_direction = if obstacle1.is_convex {
+                    let leg1 = (dist_sq1 - radius_sq).sqrt();
+                    left_leg(relative_position1, leg1, radius, dist_sq1)
+                } else {
+                    // Left vertex non-convex: the left leg extends the cut-off line.
+                    -obstacle1.unit_dir
+                };
+                right_leg_direction = if obstacle2.is_convex {
+                    let leg2 = (dist_sq2 - radius_sq).sqrt();
+                    right_leg(relative_position2, leg2, radius, dist_sq2)
+                } else {
+                    // Right vertex non-convex: the right leg extends the cut-off line.
+                    obstacle1.unit_dir
+                };
+            }
+
+            // Legs can never point into the neighbouring edge at a convex vertex; take the
+            // neighbouring edge's cut-off line instead. If the velocity is projected on such a
+            // "foreign" leg, no constraint is added.
+            let left_neighbor = obstacles.vertex(obstacle1.prev);
+            let mut is_left_leg_foreign = false;
+            let mut is_right_leg_foreign = false;
+            if obstacle1.is_convex && det(left_leg_direction, -left_neighbor.unit_dir) >= 0.0 {
+                // The left leg points into the obstacle.
+                left_leg_direction = -left_neighbor.unit_dir;
+                is_left_leg_foreign = true;
+            }
+            if obstacle2.is_convex && det(right_leg_direction, obstacle2.unit_dir) <= 0.0 {
+                // The right leg points into the obstacle.
+                right_leg_direction = obstacle2.unit_dir;
+                is_right_leg_foreign = true;
+            }
+
+            // Cut-off centres.
+            let left_cutoff = inv_time_horizon_obst * (obstacle1.point - position);
+            let right_cutoff = inv_time_horizon_obst * (obstacle2.point - position);
+            let cutoff_vec = right_cutoff - left_cutoff;
+
+            // Project the current velocity on the velocity obstacle: on a cut-off circle?
+            let t = if same_vertex { 0.5 } else { (velocity - left_cutoff).dot(cutoff_vec) / cutoff_vec.length_squared() };
+            let t_left = (velocity - left_cutoff).dot(left_leg_direction);
+            let t_right = (velocity - right_cutoff).dot(right_leg_direction);
+
+            if (t < 0.0 && t_left < 0.0) || (same_vertex && t_left < 0.0 && t_right < 0.0) {
+                // Project on the left cut-off circle.
+                let unit_w = (velocity - left_cutoff).normalize();
+                self.lines.push(Line {
+                    direction: Vec2::new(unit_w.y, -unit_w.x),
+                    point: left_cutoff + radius * inv_time_horizon_obst * unit_w,
+                });
+                continue;
+            } else if t > 1.0 && t_right < 0.0 {
+                // Project on the right cut-off circle.
+                let unit_w = (velocity - right_cutoff).normalize();
+                self.lines.push(Line {
+                    direction: Vec2::new(unit_w.y, -unit_w.x),
+                    point: right_cutoff + radius * inv_time_horizon_obst * unit_w,
+                });
+                continue;
+            }
+
+            // Project on the left leg, the right leg or the cut-off line, whichever is closest
+            // to the velocity.
+            let dist_sq_cutoff = if t < 0.0 || t > 1.0 || same_vertex {
+                f64::INFINITY
+            } else {
+                (velocity - (left_cutoff + t * cutoff_vec)).length_squared()
+            };
+            let dist_sq_left =
+                if t_left < 0.0 { f64::INFINITY } else { (velocity - (left_cutoff + t_left * left_leg_direction)).length_squared() };
+            let dist_sq_right =
+                if t_right < 0.0 { f64::INFINITY } else { (velocity - (right_cutoff + t_right * right_leg_direction)).length_squared() };
+
+            if dist_sq_cutoff <= dist_sq_left && dist_sq_cutoff <= dist_sq_right {
+                // Project on the cut-off line.
+                let direction = -obstacle1.unit_dir;
+                self.lines.push(Line {
+                    direction,
+                    point: left_cutoff + radius * inv_time_horizon_obst * Vec2::new(-direction.y, direction.x),
+                });
+            } else if dist_sq_left <= dist_sq_right {
+                // Project on the left leg.
+                if is_left_leg_foreign {
+                    continue;
+                }
+                let direction = left_leg_direction;
+                self.lines.push(Line {
+                    direction,
+                    point: left_cutoff + radius * inv_time_horizon_obst * Vec2::new(-direction.y, direction.x),
+                });
+            } else {
+                // Project on the right leg.
+                if is_right_leg_foreign {
+                    continue;
+                }
+                let direction = -right_leg_direction;
+                self.lines.push(Line {
+                    direction,
+                    point: right_cutoff + radius * inv_time_horizon_obst * Vec2::new(-direction.y, direction.x),
+                });
+            }
+        }
+    }
+
+    fn add_agent_lines(&mut self, agent: &AgentState, agents: &[AgentState], params: &OrcaParams) {
+        let inv_time_horizon = 1.0 / params.time_horizon;
+        for &(_, j) in &self.agent_neighbors {
+            let other = &agents[j];
+            let relative_position = other.position - agent.position;
+            let relative_velocity = agent.velocity - other.velocity;
+            let dist_sq = relative_position.length_squared();
+            let combined_radius = agent.radius + other.radius;
+            let combined_radius_sq = combined_radius * combined_radius;
+
+            let direction;
+            let u;
+            if dist_sq > combined_radius_sq {
+                // No collision. w: from the cut-off centre to the relative velocity.
+                let w = relative_velocity - inv_time_horizon * relative_position;
+                let w_length_sq = w.length_squared();
+                let dot_product1 = w.dot(relative_position);
+                if dot_product1 < 0.0 && dot_product1 * dot_product1 > combined_radius_sq * w_length_sq {
+                    // Project on the cut-off circle.
+                    let w_length = w_length_sq.sqrt();
+                    let unit_w = w / w_length;
+                    direction = Vec2::new(unit_w.y, -unit_w.x);
+                    u = (combined_radius * inv_time_horizon - w_length) * unit_w;
+                } else {
+                    // Project on the legs.
+                    let leg = (dist_sq - combined_radius_sq).sqrt();
+                    direction = if det(relative_position, w) > 0.0 {
+                        // Left leg.
+                        left_leg(relative_position, leg, combined_radius, dist_sq)
+                    } else {
+                        // Right leg.
+                        -right_leg(relative_position, leg, combined_radius, dist_sq)
+                    };
+                    let dot_product2 = relative_velocity.dot(direction);
+                    u = dot_product2 * direction - relative_velocity;
+                }
+            } else {
+                // Collision: project on the cut-off circle of time `time_step`.
+                let inv_time_step = 1.0 / params.time_step;
+                let w = relative_velocity - inv_time_step * relative_position;
+                let w_length = w.length();
+                // Coincident centres with equal velocities leave w = 0: RVO2 divides by zero
+                // here; pick a fixed direction instead so the result stays finite.
+                let unit_w = if w_length > 0.0 { w / w_length } else { Vec2::X };
+                direction = Vec2::new(unit_w.y, -unit_w.x);
+                u = (combined_radius * inv_time_step - w_length) * unit_w;
+            }
+            self.lines.push(Line { point: agent.velocity + 0.5 * u, direction });
+        }
+    }
+}
+
+/// Direction of the left leg of a velocity obstacle seen at `rel` with leg length `leg`.
+#[inline]
+fn left_leg(rel: Vec2, leg: f64, radius: f64, dist_sq: f64) -> Vec2 {
+    Vec2::new(rel.x * leg - rel.y * radius, rel.x * radius + rel.y * leg) / dist_sq
+}
+
+/// Direction of the right leg of a velocity obstacle seen at `rel` with leg length `leg`.
+#[inline]
+fn right_leg(rel: Vec2, leg: f64, radius: f64, dist_sq: f64) -> Vec2 {
+    Vec2::new(rel.x * leg + rel.y * radius, -rel.x * radius + rel.y * leg) / dist_sq
+}
+
+#[cfg(test)]
+mod tests;

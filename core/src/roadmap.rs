@@ -1,0 +1,177 @@
+//! A visibility roadmap around the no-fly zones for the other UAVs' preferred velocities.
+//!
+//! ORCA is local: an agent whose straight line to its goal crosses a polygon stops at the
+//! polygon's face and stays there (the RVO2 library does exactly this; its own examples pair
+//! ORCA with a roadmap for that reason). The roadmap's nodes sit just outside the zones'
+//! convex corners; an other UAV follows the shortest visible path of nodes to its destination,
+//! and ORCA still does all the avoiding. Built once per world (zones are static); a path is
+//! planned only when a destination is drawn.
+
+use crate::geometry::{Rect, Vec2, Zone, dist_sq_point_segment};
+
+/// Roadmap nodes outside the zones' convex corners and their mutual visibility.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Roadmap {
+    polygons: Vec<Vec<Vec2>>,
+    nodes: Vec<Vec2>,
+    /// visible[i * n + j]: node i sees node j.
+    visible: Vec<bool>,
+    clearance: f64,
+}
+
+impl Roadmap {
+    /// Builds the roadmap for `zones` inside `area`; nodes keep `clearance` from both edges
+    /// of their corner, and a path is visible when it keeps 0.9 × `clearance` from every zone.
+    pub fn new(zones: &[Zone], area: &Rect, clearance: f64) -> Self {
+        let polygons: Vec<Vec<Vec2>> = zones.iter().map(|z| z.vertices()).collect();
+        let mut nodes = Vec::new();
+        for poly in &polygons {
+            let n = poly.len();
+            for i in 0..n {
+                let (prev, v, next) = (poly[(i + n - 1) % n], poly[i], poly[(i + 1) % n]);
+                let u_in = (v - prev).normalize();
+                let u_out = (next - v).normalize();
+                // Counter-clockwise: convex where the turn is to the left.
+                if crate::geometry::det(u_in, u_out) <= 0.0 {
+                    continue;
+                }
+                let bisector = (u_in - u_out).normalize();
+                // Distance along the bisector that keeps `clearance` from both edges.
+                let half_sin = (u_in.perp_dot(bisector)).abs().max(1.0 / 3.0);
+                let p = v + bisector * (clearance / half_sin);
+                if area.contains(p) && !zones.iter().any(|z| z.contains(p)) {
+                    nodes.push(p);
+                }
+            }
+        }
+        let mut map = Self { polygons, nodes, visible: Vec::new(), clearance };
+        let n = map.nodes.len();
+        map.visible = vec![false; n * n];
+        for i in 0..n {
+            for j in (i + 1)..n {
+                let v = map.is_visible(map.nodes[i], map.nodes[j]);
+                map.visible[i * n + j] = v;
+                map.visible[j * n + i] = v;
+            }
+        }
+        map
+    }
+
+    /// The roadmap's nodes.
+    pub fn nodes(&self) -> &[Vec2] {
+        &self.nodes
+    }
+
+    /// Whether the segment a–b keeps 0.9 × clearance from every zone.
+    pub fn is_visible(&self, a: Vec2, b: Vec2) -> bool {
+        let c = 0.9 * self.clearance;
+        let c2 = c * c;
+        self.polygons.iter().all(|poly| {
+            let n = poly.len();
+            (0..n).all(|i| segment_dist_sq(a, b, poly[i], poly[(i + 1) % n]) >= c2)
+        })
+    }
+
+    /// The shortest path from `from` to `goal` through visible nodes, as the list of points to
+    /// fly to (ending with `goal`). When the goal is directly visible, or no path exists, the
+    /// list is just `[goal]`.
+    pub fn plan(&self, from: Vec2, goal: Vec2) -> Vec<Vec2> {
+        if self.nodes.is_empty() || self.is_visible(from, goal) {
+            return vec![goal];
+        }
+        let n = self.nodes.len();
+        // Dijkstra from the goal over the nodes (n is small: O(n²)).
+        let mut dist: Vec<f64> =
+            self.nodes.iter().map(|&v| if self.is_visible(v, goal) { (goal - v).length() } else { f64::INFINITY }).collect();
+        let mut next: Vec<Option<usize>> = vec![None; n];
+        let mut done = vec![false; n];
+        for _ in 0..n {
+            let Some(u) = (0..n).filter(|&i| !done[i] && dist[i].is_finite()).min_by(|&a, &b| dist[a].total_cmp(&dist[b])) else {
+                break;
+            };
+            done[u] = true;
+            for v in 0..n {
+                if !done[v] && self.visible[u * n + v] {
+                    let d = dist[u] + (self.nodes[u] - self.nodes[v]).length();
+                    if d < dist[v] {
+                        dist[v] = d;
+                        next[v] = Some(u);
+                    }
+                }
+            }
+        }
+        let first = (0..n)
+            .filter(|&i| dist[i].is_finite() && self.is_visible(from, self.nodes[i]))
+            .min_by(|&a, &b| ((from - self.nodes[a]).length() + dist[a]).total_cmp(&((from - self.nodes[b]).length() + dist[b])));
+        let Some(mut i) = first else { return vec![goal] };
+        let mut path = vec![self.nodes[i]];
+        while let Some(j) = next[i] {
+            path.push(self.nodes[j]);
+            i = j;
+        }
+        path.push(goal);
+        path
+    }
+}
+
+/// Squared distance between segments a–b and c–d.
+fn segment_dist_sq(a: Vec2, b: Vec2, c: Vec2, d: Vec2) -> f64 {
+    let cross = |o: Vec2, p: Vec2, q: Vec2| crate::geometry::det(p - o, q - o);
+    let (d1, d2, d3, d4) = (cross(a, b, c), cross(a, b, d), cross(c, d, a), cross(c, d, b));
+    if ((d1 > 0.0) != (d2 > 0.0)) && ((d3 > 0.0) != (d4 > 0.0)) && d1 != 0.0 && d2 != 0.0 && d3 != 0.0 && d4 != 0.0 {
+        return 0.0;
+    }
+    dist_sq_point_segment(c, d, a)
+        .min(dist_sq_point_segment(c, d, b))
+        .min(dist_sq_point_segment(a, b, c))
+        .min(dist_sq_point_segment(a, b, d))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::config::default_no_fly_zones;
+
+    fn area() -> Rect {
+        Rect::new(Vec2::ZERO, Vec2::splat(100.0))
+    }
+
+    #[test]
+    fn nodes_sit_outside_convex_corners() {
+        let map = Roadmap::new(&default_no_fly_zones(), &area(), 2.5);
+        assert_eq!(map.nodes().len(), 8);
+        // The corner (30, 55) of the first zone gets a node at (27.5, 52.5).
+        assert!(map.nodes().iter().any(|p| (*p - Vec2::new(27.5, 52.5)).length() < 1e-9));
+    }
+
+    #[test]
+    fn a_direct_path_needs_no_detour() {
+        let map = Roadmap::new(&default_no_fly_zones(), &area(), 2.5);
+        assert_eq!(map.plan(Vec2::new(5.0, 5.0), Vec2::new(95.0, 95.0)), vec![Vec2::new(95.0, 95.0)]);
+    }
+
+    #[test]
+    fn a_blocked_path_goes_around_the_zone() {
+        let map = Roadmap::new(&default_no_fly_zones(), &area(), 2.5);
+        // From left of the first zone to its right, straight through it.
+        let path = map.plan(Vec2::new(20.0, 65.0), Vec2::new(55.0, 65.0));
+        assert!(path.len() == 3, "{path:?}");
+        assert_eq!(*path.last().unwrap(), Vec2::new(55.0, 65.0));
+        let mut at = Vec2::new(20.0, 65.0);
+        for p in &path {
+            assert!(map.is_visible(at, *p), "{at} → {p}");
+            at = *p;
+        }
+        // Either over the top (y = 77.5) or under the bottom (y = 52.5), whichever is shorter:
+        // the start and goal are at y = 65, 10 from the top and 10 from the bottom; equal.
+        assert!(path[0].y == 77.5 || path[0].y == 52.5);
+    }
+
+    #[test]
+    fn segment_distance_cases() {
+        let o = Vec2::ZERO;
+        assert_eq!(segment_dist_sq(o, Vec2::new(2.0, 0.0), Vec2::new(1.0, -1.0), Vec2::new(1.0, 1.0)), 0.0);
+        assert!((segment_dist_sq(o, Vec2::new(2.0, 0.0), Vec2::new(0.0, 3.0), Vec2::new(2.0, 3.0)) - 9.0).abs() < 1e-12);
+        assert!((segment_dist_sq(o, Vec2::new(1.0, 0.0), Vec2::new(2.0, 1.0), Vec2::new(2.0, 5.0)) - 2.0).abs() < 1e-12);
+    }
+}
