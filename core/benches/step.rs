@@ -1,1 +1,79 @@
-fn main() {}
+//! Hot paths of the simulation. Run with `cargo bench -p uav-core --bench step`.
+//!
+//! - `env_step_j20`: one environment step with 20 other UAVs (ORCA + radio + reward) followed
+//!   by the observation, mid-episode (target: ≤ 10 µs on one core).
+//! - `orca_agents`: ORCA new velocities for every agent of a crowd of 20 or 100.
+//! - `observation`: building the 59-float state with 20 other UAVs around.
+
+use divan::{Bencher, black_box};
+use uav_core::config::{EnvConfig, GeneratorConfig, Range};
+use uav_core::observation::Observer;
+use uav_core::orca::{AgentState, Obstacles, Orca, OrcaParams};
+use uav_core::rng::stream;
+use uav_core::scenario::generate;
+use uav_core::{Vec2, World};
+
+fn main() {
+    divan::main();
+}
+
+/// A world with `j` other UAVs, 10 steps into the episode.
+fn busy_world(j: u32) -> World {
+    let g = GeneratorConfig { others: Range::new(j, j), nodes: Range::new(8, 8), ..GeneratorConfig::default() };
+    let s = generate(&g, &mut stream(42, 0)).unwrap();
+    let mut w = World::new(&EnvConfig::default(), &s).unwrap();
+    for _ in 0..10 {
+        w.step(31);
+    }
+    w
+}
+
+#[divan::bench]
+fn env_step_j20(bencher: Bencher) {
+    let world = busy_world(20);
+    let mut obs = Observer::new();
+    let mut out = Vec::with_capacity(64);
+    bencher.with_inputs(|| world.clone()).bench_local_refs(|w| {
+        let o = w.step(black_box(31));
+        obs.observe(w, &mut out);
+        black_box((o, &out));
+    });
+}
+
+#[divan::bench(args = [20, 100])]
+fn orca_agents(bencher: Bencher, n: usize) {
+    // A crowd in a 60 × 60 square (100 agents: as dense as J = 20 in the 100 × 100 area,
+    // ×3), with the default map's two zones.
+    let mut rng = stream(7, n as u64);
+    use rand::RngExt;
+    let side = 60.0 * (n as f64 / 20.0).sqrt();
+    let agents: Vec<AgentState> = (0..n)
+        .map(|_| AgentState {
+            position: Vec2::new(rng.random_range(0.0..side), rng.random_range(0.0..side)),
+            velocity: Vec2::new(rng.random_range(-3.0..3.0), rng.random_range(-3.0..3.0)),
+            radius: rng.random_range(0.5..1.5),
+            max_speed: 5.0,
+            pref_velocity: Vec2::new(rng.random_range(-4.0..4.0), rng.random_range(-4.0..4.0)),
+        })
+        .collect();
+    let zones = uav_core::config::default_no_fly_zones();
+    let obstacles = Obstacles::from_polygons(zones.iter().map(|z| z.vertices()).collect::<Vec<_>>().iter().map(|v| v.as_slice()));
+    let params = OrcaParams { neighbor_dist: 10.0, max_neighbors: 10, time_horizon: 5.0, time_horizon_obst: 5.0, time_step: 1.0 };
+    let mut orca = Orca::new();
+    let mut out = Vec::with_capacity(n);
+    bencher.counter(divan::counter::ItemsCount::new(n)).bench_local(|| {
+        orca.new_velocities(black_box(&agents), n, &obstacles, &params, &mut out);
+        black_box(&out);
+    });
+}
+
+#[divan::bench]
+fn observation(bencher: Bencher) {
+    let world = busy_world(20);
+    let mut obs = Observer::new();
+    let mut out = Vec::with_capacity(64);
+    bencher.bench_local(|| {
+        obs.observe(black_box(&world), &mut out);
+        black_box(&out);
+    });
+}

@@ -1,0 +1,171 @@
+//! The command-line interface (clap derive).
+
+use std::path::PathBuf;
+
+use clap::{Args, Parser, Subcommand, ValueEnum};
+use uav_core::config::{GeneratorConfig, Range, Setting};
+
+/// skyharvest: a UAV that learns to collect IoT data on its way to landing while dodging
+/// other UAVs (Wang et al., IEEE IoT Journal 2022).
+#[derive(Debug, Parser)]
+#[command(name = "trainer-cli", version, about, long_about = None)]
+pub struct Cli {
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// Fly a scenario (or a JSON-lines batch) with a policy and write the trajectory file.
+    Simulate(SimulateArgs),
+    /// Run many episodes on all cores and report SR, DR, DSR, CR and mission time.
+    Eval(EvalArgs),
+    /// Generate random scenarios, or check scenario files.
+    Scenario(ScenarioArgs),
+}
+
+/// The policy to fly.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum PolicyName {
+    /// Straight to the destination within the kinematic limits.
+    Straight,
+    /// The paper's nodes-as-waypoints baseline.
+    Waypoints,
+}
+
+/// Options shared by every command that builds a world.
+#[derive(Debug, Args)]
+pub struct WorldArgs {
+    /// The paper's hyper-parameter setting (reward weights; default deadline 100 s for s1, 200 s
+    /// for s2 and s3).
+    #[arg(long, value_enum, default_value = "s1")]
+    pub setting: SettingArg,
+    /// An environment config (JSON, fields of uav_core::config::EnvConfig; missing fields keep
+    /// the SPEC defaults). Applied after --setting.
+    #[arg(long, value_name = "FILE")]
+    pub config: Option<PathBuf>,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum SettingArg {
+    S1,
+    S2,
+    S3,
+}
+
+impl From<SettingArg> for Setting {
+    fn from(s: SettingArg) -> Self {
+        match s {
+            SettingArg::S1 => Setting::S1,
+            SettingArg::S2 => Setting::S2,
+            SettingArg::S3 => Setting::S3,
+        }
+    }
+}
+
+/// The paper's per-episode randomisation, with its ranges as flags.
+#[derive(Debug, Args, Clone)]
+pub struct GeneratorArgs {
+    /// Number of IoT nodes N: MIN MAX.
+    #[arg(long, num_args = 2, value_names = ["MIN", "MAX"], default_values_t = [5u32, 10])]
+    pub nodes: Vec<u32>,
+    /// Number of other UAVs J: MIN MAX.
+    #[arg(long, num_args = 2, value_names = ["MIN", "MAX"], default_values_t = [2u32, 10])]
+    pub others: Vec<u32>,
+    /// Data per node D^L_0 (uniform): MIN MAX.
+    #[arg(long, num_args = 2, value_names = ["MIN", "MAX"], default_values_t = [1.0f64, 3.0])]
+    pub data: Vec<f64>,
+    /// Mission deadline T_t in s (default: the setting's, 100 s for s1, 200 s otherwise).
+    #[arg(long)]
+    pub deadline: Option<f64>,
+    /// SNR threshold T_s in dB.
+    #[arg(long, default_value_t = -5.0, allow_hyphen_values = true)]
+    pub snr_threshold: f64,
+}
+
+impl GeneratorArgs {
+    /// The generator config these flags describe.
+    pub fn to_config(&self, setting: Setting) -> anyhow::Result<GeneratorConfig> {
+        let mut g = GeneratorConfig::for_setting(setting);
+        g.nodes = Range::new(self.nodes[0], self.nodes[1]);
+        g.others = Range::new(self.others[0], self.others[1]);
+        g.data = Range::new(self.data[0], self.data[1]);
+        if let Some(d) = self.deadline {
+            anyhow::ensure!(d > 0.0 && d <= uav_core::scenario::limits::DEADLINE_S, "--deadline must be in (0, 10000], got {d}");
+            g.deadline_s = d;
+        }
+        g.snr_threshold_db = self.snr_threshold;
+        anyhow::ensure!(g.nodes.min <= g.nodes.max, "--nodes: MIN {} is above MAX {}", g.nodes.min, g.nodes.max);
+        anyhow::ensure!(g.others.min <= g.others.max, "--others: MIN {} is above MAX {}", g.others.min, g.others.max);
+        anyhow::ensure!(g.data.min > 0.0 && g.data.min <= g.data.max, "--data: need 0 < MIN <= MAX, got {} {}", g.data.min, g.data.max);
+        Ok(g)
+    }
+}
+
+#[derive(Debug, Args)]
+pub struct SimulateArgs {
+    /// A scenario file (JSON, SPEC.md version 1).
+    #[arg(long, value_name = "FILE", conflicts_with = "batch", required_unless_present = "batch")]
+    pub scenario: Option<PathBuf>,
+    /// A JSON-lines batch of scenarios; writes one trajectory per line, in order.
+    #[arg(long, value_name = "FILE")]
+    pub batch: Option<PathBuf>,
+    /// The policy to fly.
+    #[arg(long, value_enum)]
+    pub policy: PolicyName,
+    /// Where to write (default: standard output).
+    #[arg(long, value_name = "FILE")]
+    pub out: Option<PathBuf>,
+    /// With --batch, write one outcome per line instead of whole trajectories.
+    #[arg(long, requires = "batch")]
+    pub outcomes: bool,
+    #[command(flatten)]
+    pub world: WorldArgs,
+}
+
+#[derive(Debug, Args)]
+pub struct EvalArgs {
+    /// The policy to evaluate.
+    #[arg(long, value_enum)]
+    pub policy: PolicyName,
+    /// Evaluate the scenarios of a JSON-lines batch.
+    #[arg(long, value_name = "FILE", conflicts_with = "random", required_unless_present = "random")]
+    pub batch: Option<PathBuf>,
+    /// Evaluate this many random scenarios (the paper's randomisation).
+    #[arg(long, value_name = "EPISODES")]
+    pub random: Option<u64>,
+    /// Seed of the random scenarios (episode i uses a seed derived from it and i).
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    #[command(flatten)]
+    pub generator: GeneratorArgs,
+    #[command(flatten)]
+    pub world: WorldArgs,
+    /// Print one JSON object instead of a table.
+    #[arg(long)]
+    pub json: bool,
+    /// Worker threads (default: all cores).
+    #[arg(long)]
+    pub threads: Option<usize>,
+}
+
+#[derive(Debug, Args)]
+pub struct ScenarioArgs {
+    /// Generate random scenarios (the paper's randomisation).
+    #[arg(long, conflicts_with = "check", required_unless_present = "check")]
+    pub random: bool,
+    /// Check scenario files (JSON or JSON lines) and report the first problem of each.
+    #[arg(long, value_name = "FILE", num_args = 1..)]
+    pub check: Vec<PathBuf>,
+    /// Seed of the generator.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// How many scenarios; more than one are written as JSON lines.
+    #[arg(long, default_value_t = 1)]
+    pub count: u64,
+    #[command(flatten)]
+    pub generator: GeneratorArgs,
+    /// The setting whose deadline is the default.
+    #[arg(long, value_enum, default_value = "s1")]
+    pub setting: SettingArg,
+}

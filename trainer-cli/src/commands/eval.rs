@@ -1,0 +1,91 @@
+//! `trainer-cli eval`: many episodes on all cores, the paper's metrics.
+
+use anyhow::{Context, Result};
+use rayon::prelude::*;
+use uav_core::metrics::{Summary, Tally};
+use uav_core::rng::stream;
+use uav_core::scenario::{Scenario, generate};
+use uav_core::trajectory::{Outcome, evaluate};
+
+use crate::cli::EvalArgs;
+use crate::{io, policies};
+
+pub fn run(args: EvalArgs) -> Result<()> {
+    if let Some(t) = args.threads {
+        rayon::ThreadPoolBuilder::new().num_threads(t).build_global().context("cannot set the thread count")?;
+    }
+    let cfg = super::env_config(&args.world)?;
+    let setting = args.world.setting.into();
+    let generator = args.generator.to_config(setting)?;
+    let batch = match &args.batch {
+        Some(path) => Some(io::read_batch(path)?),
+        None => None,
+    };
+    let episodes = batch.as_ref().map_or(args.random.unwrap_or(0), |b| b.len() as u64);
+    anyhow::ensure!(episodes > 0, "nothing to evaluate: --random needs at least 1 episode");
+
+    let pb = super::progress(episodes, "evaluating");
+    let started = std::time::Instant::now();
+    // Outcomes are collected in episode order and tallied sequentially, so the result does not
+    // depend on the thread count.
+    let outcomes: Vec<Result<Outcome>> = (0..episodes)
+        .into_par_iter()
+        .map(|i| {
+            let scenario: Scenario = match &batch {
+                Some(b) => b[i as usize].clone(),
+                None => generate(&generator, &mut stream(args.seed, i)).context("cannot generate a scenario")?,
+            };
+            let mut policy = policies::build(args.policy);
+            let o = evaluate(&cfg, &scenario, &mut policy).with_context(|| format!("episode {i}"))?;
+            pb.inc(1);
+            Ok(o)
+        })
+        .collect();
+    pb.finish_and_clear();
+    let mut tally = Tally::default();
+    for o in outcomes {
+        tally.add(&o?);
+    }
+    let summary = tally.summary();
+    let elapsed = started.elapsed().as_secs_f64();
+
+    if args.json {
+        let report = serde_json::json!({
+            "policy": format!("{:?}", args.policy).to_lowercase(),
+            "setting": setting.name(),
+            "source": if args.batch.is_some() { "batch" } else { "random" },
+            "seed": args.seed,
+            "nodes": args.generator.nodes,
+            "others": args.generator.others,
+            "data": args.generator.data,
+            "deadline_s": generator.deadline_s,
+            "episodes": summary.episodes,
+            "sr": summary.sr, "sr_ci95": summary.sr_ci,
+            "dr": summary.dr, "dsr": summary.dsr,
+            "cr": summary.cr, "cr_ci95": summary.cr_ci,
+            "zone_rate": summary.zone_rate, "timeout_rate": summary.timeout_rate, "arrival_rate": summary.arrival_rate,
+            "mission_time_s": summary.mission_time_s, "mission_time_success_s": summary.mission_time_success_s,
+            "elapsed_s": elapsed,
+        });
+        println!("{}", serde_json::to_string_pretty(&report)?);
+    } else {
+        print_table(&args, generator.deadline_s, &summary, elapsed);
+    }
+    Ok(())
+}
+
+fn print_table(args: &EvalArgs, deadline: f64, s: &Summary, elapsed: f64) {
+    let pct = |x: f64| format!("{:6.2} %", 100.0 * x);
+    let ci = |(lo, hi): (f64, f64)| format!("[{:.2}, {:.2}]", 100.0 * lo, 100.0 * hi);
+    let source = match (&args.batch, args.random) {
+        (Some(p), _) => format!("batch {}", p.display()),
+        _ => format!("random, seed {}, N {}-{}, J {}-{}, D {}-{}", args.seed, args.generator.nodes[0], args.generator.nodes[1], args.generator.others[0], args.generator.others[1], args.generator.data[0], args.generator.data[1]),
+    };
+    println!("policy {:?} · {} episodes · {source} · T_t {deadline} s · {elapsed:.1} s", args.policy, s.episodes);
+    println!("  SR  {}  95% CI {}", pct(s.sr), ci(s.sr_ci));
+    println!("  DR  {}  (over successful episodes)", pct(s.dr));
+    println!("  DSR {}", pct(s.dsr));
+    println!("  CR  {}  95% CI {}", pct(s.cr), ci(s.cr_ci));
+    println!("  zone entries {}  timeouts {}  arrivals {}", pct(s.zone_rate), pct(s.timeout_rate), pct(s.arrival_rate));
+    println!("  mission time {:.2} s (arrived), {:.2} s (successful)", s.mission_time_s, s.mission_time_success_s);
+}

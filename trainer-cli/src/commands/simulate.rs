@@ -1,0 +1,41 @@
+//! `trainer-cli simulate`: fly scenarios and write trajectory files.
+
+use std::io::Write;
+
+use anyhow::{Context, Result};
+use rayon::prelude::*;
+use uav_core::trajectory::simulate;
+
+use crate::cli::SimulateArgs;
+use crate::{io, policies};
+
+pub fn run(args: SimulateArgs) -> Result<()> {
+    let cfg = super::env_config(&args.world)?;
+    let mut out = io::writer(args.out.as_deref())?;
+    if let Some(path) = &args.scenario {
+        let scenario = io::read_scenario(path)?;
+        let mut policy = policies::build(args.policy);
+        let traj = simulate(&cfg, &scenario, &mut policy).context("cannot simulate the scenario")?;
+        serde_json::to_writer_pretty(&mut out, &traj)?;
+        writeln!(out)?;
+    } else if let Some(path) = &args.batch {
+        let batch = io::read_batch(path)?;
+        let pb = super::progress(batch.len() as u64, "simulating");
+        let lines: Vec<Result<String>> = batch
+            .par_iter()
+            .enumerate()
+            .map(|(i, s)| {
+                let mut policy = policies::build(args.policy);
+                let traj = simulate(&cfg, s, &mut policy).with_context(|| format!("scenario {} of the batch", i + 1))?;
+                pb.inc(1);
+                Ok(if args.outcomes { serde_json::to_string(&traj.outcome)? } else { serde_json::to_string(&traj)? })
+            })
+            .collect();
+        pb.finish_and_clear();
+        for line in lines {
+            writeln!(out, "{}", line?)?;
+        }
+    }
+    out.flush()?;
+    Ok(())
+}
