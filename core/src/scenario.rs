@@ -361,8 +361,8 @@ pub fn generate(cfg: &GeneratorConfig, rng: &mut WorldRng) -> Result<Scenario, G
 
     let seed: u64 = rng.random();
     let free = |p: Vec2| !cfg.no_fly_zones.iter().any(|z| z.contains(p));
-    let start = sample_where(rng, &cfg.departure, "the typical UAV's start", |p| free(p))?;
-    let destination = sample_where(rng, &cfg.landing, "the typical UAV's destination", |p| free(p))?;
+    let start = sample_where(rng, &cfg.departure, "the typical UAV's start", free)?;
+    let destination = sample_where(rng, &cfg.landing, "the typical UAV's destination", free)?;
 
     let n = rng.random_range(cfg.nodes.min..=cfg.nodes.max);
     let nodes = (0..n)
@@ -380,7 +380,7 @@ pub fn generate(cfg: &GeneratorConfig, rng: &mut WorldRng) -> Result<Scenario, G
                 && (p - start).length() >= cfg.clear_start_radius
                 && placed.iter().all(|o| (p - o.start).length() >= o.radius + radius + cfg.separation_margin)
         })?;
-        let destination_k = sample_where(rng, &cfg.area, &format!("other UAV {k}'s destination"), |p| free(p))?;
+        let destination_k = sample_where(rng, &cfg.area, &format!("other UAV {k}'s destination"), free)?;
         others.push(OtherSpec { start: start_k, destination: destination_k, radius, preferred_speed });
     }
 

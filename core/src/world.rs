@@ -180,10 +180,10 @@ fn check_config(cfg: &EnvConfig) -> Result<(), WorldError> {
     if !(cfg.world.dt > 0.0 && cfg.world.dt.is_finite()) {
         return bad("world.dt", format!("must be > 0, got {}", cfg.world.dt));
     }
-    if !(cfg.world.goal_tolerance >= 0.0) {
+    if cfg.world.goal_tolerance.is_nan() || cfg.world.goal_tolerance < 0.0 {
         return bad("world.goal_tolerance", format!("must be >= 0, got {}", cfg.world.goal_tolerance));
     }
-    if !(cfg.motion.max_speed > 0.0) {
+    if cfg.motion.max_speed.is_nan() || cfg.motion.max_speed <= 0.0 {
         return bad("motion.max_speed", format!("must be > 0, got {}", cfg.motion.max_speed));
     }
     if !(cfg.others.time_horizon > 0.0 && cfg.others.time_horizon_obst > 0.0) {

@@ -276,7 +276,7 @@ impl Orca {
 
             // Project on the left leg, the right leg or the cut-off line, whichever is closest
             // to the velocity.
-            let dist_sq_cutoff = if t < 0.0 || t > 1.0 || same_vertex {
+            let dist_sq_cutoff = if !(0.0..=1.0).contains(&t) || same_vertex {
                 f64::INFINITY
             } else {
                 (velocity - (left_cutoff + t * cutoff_vec)).length_squared()
