@@ -213,6 +213,10 @@ pub struct SensingConfig {
     pub max_neighbors: usize,
     /// N^c: active nodes kept in the state. Default 5.
     pub max_nodes: usize,
+    /// Whether the state holds the sensed UAVs at all; false zero-fills their slots (the
+    /// no-collision-avoidance ablation: a policy that does not know other UAVs exist).
+    /// Default true.
+    pub sense_others: bool,
     /// Observation layout. Default [`ObservationLayout::Paper`].
     pub layout: ObservationLayout,
     /// Scale of the received-power feature. Default [`PowerScale::Watts`].
@@ -230,6 +234,7 @@ impl Default for SensingConfig {
             radius: 10.0,
             max_neighbors: 2,
             max_nodes: 5,
+            sense_others: true,
             layout: ObservationLayout::Paper,
             power_scale: PowerScale::Watts,
             rays: 8,

@@ -22,6 +22,7 @@
 //! - [`scenario`]: the JSON scenario format (version 1) and the random generator.
 //! - [`trajectory`]: the trajectory file and rollouts.
 //! - [`policy`]: the policy trait and the policies that need no learning.
+//! - [`qnet`]: the D3QN network's inference and the policy file format.
 //! - [`metrics`]: SR / DR / DSR / CR / mission time aggregation and Wilson intervals.
 
 pub mod actions;
@@ -32,6 +33,7 @@ pub mod metrics;
 pub mod observation;
 pub mod orca;
 pub mod policy;
+pub mod qnet;
 pub mod radio;
 pub mod reward;
 pub mod roadmap;

@@ -98,8 +98,13 @@ impl Observer {
 
     /// As [`Observer::observe`], with sensing noise drawn from `rng` (ignored when `noise`
     /// is inactive or `rng` is `None`).
-    pub fn observe_with_noise(&mut self, world: &World, noise: SensingNoise, mut rng: Option<&mut WorldRng>, out: &mut Vec<f32>) {
-        let cfg = &world.config().sensing;
+    pub fn observe_with_noise(&mut self, world: &World, noise: SensingNoise, rng: Option<&mut WorldRng>, out: &mut Vec<f32>) {
+        self.observe_as(world, &world.config().sensing, noise, rng, out);
+    }
+
+    /// As [`Observer::observe_with_noise`], with the sensing config `cfg` instead of the
+    /// world's (a learned policy observes as it was trained, whatever the world's config).
+    pub fn observe_as(&mut self, world: &World, cfg: &SensingConfig, noise: SensingNoise, mut rng: Option<&mut WorldRng>, out: &mut Vec<f32>) {
         out.clear();
         let uav = world.uav();
         let p = uav.position;
@@ -119,7 +124,7 @@ impl Observer {
         self.near.clear();
         for (j, o) in world.others().iter().enumerate() {
             let d = (o.position - p).length();
-            if d <= cfg.radius {
+            if cfg.sense_others && d <= cfg.radius {
                 self.near.push((d, j));
             }
         }

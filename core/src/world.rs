@@ -367,6 +367,24 @@ impl World {
         !self.area.contains(p) || self.zones.iter().any(|z| z.contains(p))
     }
 
+    /// Randomises what changes during a flight (Algorithm 1, line 5: μ and σ of the state come
+    /// from random generations of the UAVs' locations, velocities and the data): the typical
+    /// UAV's heading and velocity (speed up to v_max), the other UAVs' velocities (up to their
+    /// max speed), each node's remaining data in [0, D^L_0] and the elapsed time in [0, T_t).
+    pub fn randomize_for_statistics(&mut self, rng: &mut WorldRng) {
+        let heading = rng.random_range(-std::f64::consts::PI..std::f64::consts::PI);
+        self.uav.heading = heading;
+        self.uav.velocity = rng.random_range(0.0..=self.cfg.motion.max_speed) * unit(heading);
+        for o in &mut self.others {
+            let angle = rng.random_range(-std::f64::consts::PI..std::f64::consts::PI);
+            o.velocity = rng.random_range(0.0..=self.cfg.others.max_speed) * unit(angle);
+        }
+        for n in &mut self.nodes {
+            n.remaining = rng.random_range(0.0..=n.initial);
+        }
+        self.time_s = rng.random_range(0.0..self.deadline_s);
+    }
+
     /// Advances one Δt with action `action` (an index into [`World::actions`]). After the
     /// episode has ended, returns a zero outcome with `done` set and changes nothing.
     ///

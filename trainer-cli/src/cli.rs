@@ -22,6 +22,10 @@ pub enum Command {
     Eval(EvalArgs),
     /// Generate random scenarios, or check scenario files.
     Scenario(ScenarioArgs),
+    /// Train a policy (D3QN, Dueling DQN, DDQN or DQN) and export it.
+    Train(Box<TrainArgs>),
+    /// Draw a run's training curves (the paper's Fig. 5) as SVG and PNG.
+    Plot(PlotArgs),
 }
 
 /// The policy to fly.
@@ -31,15 +35,28 @@ pub enum PolicyName {
     Straight,
     /// The paper's nodes-as-waypoints baseline.
     Waypoints,
+    /// A trained network (any of the four algorithms), from --weights.
+    D3qn,
+}
+
+/// A policy and, for a learned one, its file.
+#[derive(Debug, Args, Clone)]
+pub struct PolicyArgs {
+    /// The policy to fly.
+    #[arg(long, value_enum)]
+    pub policy: PolicyName,
+    /// The policy file of `--policy d3qn` (e.g. static/policies/d3qn-s1.json).
+    #[arg(long, value_name = "FILE", required_if_eq("policy", "d3qn"))]
+    pub weights: Option<PathBuf>,
 }
 
 /// Options shared by every command that builds a world.
 #[derive(Debug, Args)]
 pub struct WorldArgs {
     /// The paper's hyper-parameter setting (reward weights; default deadline 100 s for s1, 200 s
-    /// for s2 and s3).
-    #[arg(long, value_enum, default_value = "s1")]
-    pub setting: SettingArg,
+    /// for s2 and s3). Default: a learned policy's own, else s1.
+    #[arg(long, value_enum)]
+    pub setting: Option<SettingArg>,
     /// An environment config (JSON, fields of uav_core::config::EnvConfig; missing fields keep
     /// the SPEC defaults). Applied after --setting.
     #[arg(long, value_name = "FILE")]
@@ -110,9 +127,8 @@ pub struct SimulateArgs {
     /// A JSON-lines batch of scenarios; writes one trajectory per line, in order.
     #[arg(long, value_name = "FILE")]
     pub batch: Option<PathBuf>,
-    /// The policy to fly.
-    #[arg(long, value_enum)]
-    pub policy: PolicyName,
+    #[command(flatten)]
+    pub policy: PolicyArgs,
     /// Where to write (default: standard output).
     #[arg(long, value_name = "FILE")]
     pub out: Option<PathBuf>,
@@ -125,9 +141,8 @@ pub struct SimulateArgs {
 
 #[derive(Debug, Args)]
 pub struct EvalArgs {
-    /// The policy to evaluate.
-    #[arg(long, value_enum)]
-    pub policy: PolicyName,
+    #[command(flatten)]
+    pub policy: PolicyArgs,
     /// Evaluate the scenarios of a JSON-lines batch.
     #[arg(long, value_name = "FILE", conflicts_with = "random", required_unless_present = "random")]
     pub batch: Option<PathBuf>,
@@ -168,4 +183,132 @@ pub struct ScenarioArgs {
     /// The setting whose deadline is the default.
     #[arg(long, value_enum, default_value = "s1")]
     pub setting: SettingArg,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum AlgoArg {
+    D3qn,
+    Dueling,
+    Ddqn,
+    Dqn,
+}
+
+impl From<AlgoArg> for uav_core::qnet::Algo {
+    fn from(a: AlgoArg) -> Self {
+        match a {
+            AlgoArg::D3qn => Self::D3qn,
+            AlgoArg::Dueling => Self::Dueling,
+            AlgoArg::Ddqn => Self::Ddqn,
+            AlgoArg::Dqn => Self::Dqn,
+        }
+    }
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum LayoutArg {
+    /// The paper's 59 floats.
+    Paper,
+    /// The paper's floats plus range readings and the absolute position.
+    Mapped,
+}
+
+/// `trainer-cli train`. Flags left out keep the paper's / SPEC.md's values.
+#[derive(Debug, Args)]
+pub struct TrainArgs {
+    /// Run name: everything goes to RUNS/NAME.
+    #[arg(long)]
+    pub name: String,
+    /// Continue RUNS/NAME from its last checkpoint (its config.json wins over other flags,
+    /// except --episodes, which may extend the run).
+    #[arg(long)]
+    pub resume: bool,
+    /// Folder of the runs.
+    #[arg(long, default_value = "runs")]
+    pub runs: PathBuf,
+    /// Algorithm.
+    #[arg(long, value_enum, default_value = "d3qn")]
+    pub algo: AlgoArg,
+    /// The paper's reward setting (also sets the deadline: 100 s for s1, 200 s otherwise).
+    #[arg(long, value_enum, default_value = "s1")]
+    pub setting: SettingArg,
+    /// Seed of the run.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Training episodes.
+    #[arg(long)]
+    pub episodes: Option<u64>,
+    /// Observation layout.
+    #[arg(long, value_enum, default_value = "paper")]
+    pub layout: LayoutArg,
+    /// β of the progress term β·(d_g,t − d_g,t+1) (beyond the paper; 0 = off).
+    #[arg(long)]
+    pub progress: Option<f64>,
+    /// The paper's ablation: no collision term R_c (α2 = 0) and no sensing of other UAVs in
+    /// the state; other UAVs still fly and still count as collisions.
+    #[arg(long)]
+    pub no_collision_avoidance: bool,
+    /// An environment config (JSON) overlaid on the setting's.
+    #[arg(long, value_name = "FILE")]
+    pub config: Option<PathBuf>,
+    /// A training config (JSON, fields of TrainConfig) overlaid on the defaults and flags.
+    #[arg(long, value_name = "FILE")]
+    pub train_config: Option<PathBuf>,
+    /// Discount γ.
+    #[arg(long)]
+    pub gamma: Option<f64>,
+    /// Adam learning rate.
+    #[arg(long)]
+    pub lr: Option<f64>,
+    /// Target network copied every N_r gradient steps.
+    #[arg(long)]
+    pub target_update: Option<u64>,
+    /// Minibatch size.
+    #[arg(long)]
+    pub batch: Option<usize>,
+    /// Replay memory capacity.
+    #[arg(long)]
+    pub replay: Option<usize>,
+    /// Transitions before learning starts.
+    #[arg(long)]
+    pub learn_start: Option<usize>,
+    /// ε at the start and at the end of its linear decay, and the decay's length in episodes.
+    #[arg(long, num_args = 3, value_names = ["START", "END", "EPISODES"])]
+    pub epsilon: Option<Vec<f64>>,
+    /// Loss.
+    #[arg(long, value_enum)]
+    pub loss: Option<crate::train::Loss>,
+    /// Hidden layer widths.
+    #[arg(long, num_args = 1..)]
+    pub hidden: Option<Vec<usize>>,
+    /// Random generations for μ and σ.
+    #[arg(long)]
+    pub stats_samples: Option<u64>,
+    /// Checkpoint every this many episodes.
+    #[arg(long)]
+    pub checkpoint_every: Option<u64>,
+    /// Greedy validation every this many episodes (0: never), on this many episodes.
+    #[arg(long, num_args = 2, value_names = ["EVERY", "EPISODES"])]
+    pub validate: Option<Vec<u64>>,
+    /// The learner's burn backend.
+    #[arg(long, value_enum, default_value = "flex")]
+    pub backend: crate::train::Backend,
+    #[command(flatten)]
+    pub generator: GeneratorArgs,
+    /// No progress bar.
+    #[arg(long)]
+    pub quiet: bool,
+}
+
+/// `trainer-cli plot`.
+#[derive(Debug, Args)]
+pub struct PlotArgs {
+    /// Run folders (RUNS/NAME) or metrics CSV files; several are drawn together.
+    #[arg(required = true)]
+    pub runs: Vec<PathBuf>,
+    /// Output path without extension (default: RUN/curves): writes .svg and .png.
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Window of the moving averages, in episodes.
+    #[arg(long, default_value_t = 100)]
+    pub window: usize,
 }

@@ -4,7 +4,9 @@
 mod cli;
 mod commands;
 mod io;
+mod plot;
 mod policies;
+mod train;
 
 use clap::Parser;
 

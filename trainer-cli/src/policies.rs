@@ -1,13 +1,64 @@
-//! Turning a policy name into a policy.
+//! Turning policy flags into a policy and the environment it flies in.
 
+use anyhow::{Context, Result};
+use uav_core::EnvConfig;
+use uav_core::config::Setting;
 use uav_core::policy::{Baseline, Policy};
+use uav_core::qnet::{PolicyFile, QPolicy};
 
-use crate::cli::PolicyName;
+use crate::cli::{PolicyArgs, PolicyName};
 
-/// A fresh policy for one episode (policies hold per-episode state).
-pub fn build(name: PolicyName) -> Box<dyn Policy + Send> {
-    match name {
-        PolicyName::Straight => Baseline::Straight.build(),
-        PolicyName::Waypoints => Baseline::Waypoints.build(),
+/// A policy ready to be cloned per episode (policies hold per-episode state).
+#[derive(Clone, Debug)]
+pub enum Chosen {
+    /// A baseline.
+    Baseline(Baseline),
+    /// A learned network.
+    Learned(Box<QPolicy>, Setting),
+}
+
+impl Chosen {
+    /// Reads the policy flags (and the policy file).
+    pub fn from_args(args: &PolicyArgs) -> Result<Self> {
+        Ok(match args.policy {
+            PolicyName::Straight => Chosen::Baseline(Baseline::Straight),
+            PolicyName::Waypoints => Chosen::Baseline(Baseline::Waypoints),
+            PolicyName::D3qn => {
+                let path = args.weights.as_ref().context("--policy d3qn needs --weights FILE")?;
+                let text = std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
+                let file = PolicyFile::from_json(&text).with_context(|| format!("{} is not a usable policy", path.display()))?;
+                let setting = file.setting;
+                Chosen::Learned(Box::new(QPolicy::from_file(&file)?), setting)
+            }
+        })
+    }
+
+    /// A fresh policy for one episode.
+    pub fn build(&self) -> Box<dyn Policy + Send> {
+        match self {
+            Chosen::Baseline(b) => b.build(),
+            Chosen::Learned(p, _) => Box::new((**p).clone()),
+        }
+    }
+
+    /// The environment a learned policy was trained in, if any.
+    pub fn env(&self) -> Option<&EnvConfig> {
+        match self {
+            Chosen::Baseline(_) => None,
+            Chosen::Learned(p, _) => Some(p.env()),
+        }
+    }
+
+    /// A learned policy's setting, if any.
+    pub fn setting(&self) -> Option<Setting> {
+        match self {
+            Chosen::Baseline(_) => None,
+            Chosen::Learned(_, s) => Some(*s),
+        }
+    }
+
+    /// The policy's name for reports.
+    pub fn name(&self) -> String {
+        self.build().name().to_string()
     }
 }

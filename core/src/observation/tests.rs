@@ -140,3 +140,16 @@ fn sensing_noise_perturbs_only_neighbours() {
     assert_eq!(clean[..9], noisy[..9]);
     assert_eq!(clean[23..], noisy[23..]);
 }
+
+#[test]
+fn blind_sensing_zero_fills_the_neighbour_slots() {
+    let mut s = scenario(Vec2::new(10.0, 10.0), Vec2::new(90.0, 10.0));
+    s.others = vec![OtherSpec { start: Vec2::new(15.0, 10.0), destination: Vec2::new(50.0, 50.0), radius: 1.0, preferred_speed: 2.0 }];
+    let seen = observe(&EnvConfig::default(), &s);
+    assert!(seen[9..16].iter().any(|&x| x != 0.0));
+    let mut cfg = EnvConfig::default();
+    cfg.sensing.sense_others = false;
+    let blind = observe(&cfg, &s);
+    assert!(blind[9..23].iter().all(|&x| x == 0.0));
+    assert_eq!(blind[..9], seen[..9]);
+}

@@ -8,14 +8,15 @@ use uav_core::scenario::{Scenario, generate};
 use uav_core::trajectory::{Outcome, evaluate};
 
 use crate::cli::EvalArgs;
-use crate::{io, policies};
+use crate::io;
+use crate::policies::Chosen;
 
 pub fn run(args: EvalArgs) -> Result<()> {
     if let Some(t) = args.threads {
         rayon::ThreadPoolBuilder::new().num_threads(t).build_global().context("cannot set the thread count")?;
     }
-    let cfg = super::env_config(&args.world)?;
-    let setting = args.world.setting.into();
+    let chosen = Chosen::from_args(&args.policy)?;
+    let (cfg, setting) = super::env_config(&args.world, Some(&chosen))?;
     let generator = args.generator.to_config(setting)?;
     let batch = match &args.batch {
         Some(path) => Some(io::read_batch(path)?),
@@ -35,7 +36,7 @@ pub fn run(args: EvalArgs) -> Result<()> {
                 Some(b) => b[i as usize].clone(),
                 None => generate(&generator, &mut stream(args.seed, i)).context("cannot generate a scenario")?,
             };
-            let mut policy = policies::build(args.policy);
+            let mut policy = chosen.build();
             let o = evaluate(&cfg, &scenario, &mut policy).with_context(|| format!("episode {i}"))?;
             pb.inc(1);
             Ok(o)
@@ -51,7 +52,8 @@ pub fn run(args: EvalArgs) -> Result<()> {
 
     if args.json {
         let report = serde_json::json!({
-            "policy": format!("{:?}", args.policy).to_lowercase(),
+            "policy": chosen.name(),
+            "weights": args.policy.weights.as_ref().map(|p| p.display().to_string()),
             "setting": setting.name(),
             "source": if args.batch.is_some() { "batch" } else { "random" },
             "seed": args.seed,
@@ -69,19 +71,19 @@ pub fn run(args: EvalArgs) -> Result<()> {
         });
         println!("{}", serde_json::to_string_pretty(&report)?);
     } else {
-        print_table(&args, generator.deadline_s, &summary, elapsed);
+        print_table(&args, &chosen.name(), generator.deadline_s, &summary, elapsed);
     }
     Ok(())
 }
 
-fn print_table(args: &EvalArgs, deadline: f64, s: &Summary, elapsed: f64) {
+fn print_table(args: &EvalArgs, policy: &str, deadline: f64, s: &Summary, elapsed: f64) {
     let pct = |x: f64| format!("{:6.2} %", 100.0 * x);
     let ci = |(lo, hi): (f64, f64)| format!("[{:.2}, {:.2}]", 100.0 * lo, 100.0 * hi);
     let source = match (&args.batch, args.random) {
         (Some(p), _) => format!("batch {}", p.display()),
         _ => format!("random, seed {}, N {}-{}, J {}-{}, D {}-{}", args.seed, args.generator.nodes[0], args.generator.nodes[1], args.generator.others[0], args.generator.others[1], args.generator.data[0], args.generator.data[1]),
     };
-    println!("policy {:?} · {} episodes · {source} · T_t {deadline} s · {elapsed:.1} s", args.policy, s.episodes);
+    println!("policy {policy} · {} episodes · {source} · T_t {deadline} s · {elapsed:.1} s", s.episodes);
     println!("  SR  {}  95% CI {}", pct(s.sr), ci(s.sr_ci));
     println!("  DR  {}  (over successful episodes)", pct(s.dr));
     println!("  DSR {}", pct(s.dsr));

@@ -1,8 +1,10 @@
 //! One module per subcommand.
 
 mod eval;
+mod plot;
 mod scenario;
 mod simulate;
+mod train;
 
 use std::fs;
 
@@ -12,6 +14,7 @@ use uav_core::EnvConfig;
 use uav_core::config::Setting;
 
 use crate::cli::{Cli, Command, WorldArgs};
+use crate::policies::Chosen;
 
 /// Runs the parsed command.
 pub fn run(cli: Cli) -> Result<()> {
@@ -19,19 +22,31 @@ pub fn run(cli: Cli) -> Result<()> {
         Command::Simulate(a) => simulate::run(a),
         Command::Eval(a) => eval::run(a),
         Command::Scenario(a) => scenario::run(a),
+        Command::Train(a) => train::run(*a),
+        Command::Plot(a) => plot::run(a),
     }
 }
 
-/// The environment config: the setting's, overlaid with `--config` if given.
-pub fn env_config(args: &WorldArgs) -> Result<EnvConfig> {
-    let setting: Setting = args.setting.into();
-    let Some(path) = &args.config else { return Ok(EnvConfig::for_setting(setting)) };
+/// The setting and environment config of a command: `--setting`, else a learned policy's own,
+/// else S1; the environment a learned policy was trained in, else the setting's; then
+/// `--config` overlaid.
+pub fn env_config(args: &WorldArgs, policy: Option<&Chosen>) -> Result<(EnvConfig, Setting)> {
+    let setting: Setting = args.setting.map(Into::into).or_else(|| policy.and_then(Chosen::setting)).unwrap_or(Setting::S1);
+    let base = match policy.and_then(Chosen::env) {
+        Some(env) => env.clone(),
+        None => EnvConfig::for_setting(setting),
+    };
+    Ok((overlay(base, args.config.as_deref())?, setting))
+}
+
+/// Overlays the JSON file at `path` (if any) on `base`; omitted fields keep their values.
+pub fn overlay<T: serde::Serialize + serde::de::DeserializeOwned>(base: T, path: Option<&std::path::Path>) -> Result<T> {
+    let Some(path) = path else { return Ok(base) };
     let text = fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
     let mut value: serde_json::Value = serde_json::from_str(&text).with_context(|| format!("{} is not JSON", path.display()))?;
-    // Overlay the file on the setting's config so that omitted fields keep their values.
-    let mut base = serde_json::to_value(EnvConfig::for_setting(setting))?;
+    let mut base = serde_json::to_value(base)?;
     merge(&mut base, value.take());
-    serde_json::from_value(base).with_context(|| format!("{} is not a valid environment config", path.display()))
+    serde_json::from_value(base).with_context(|| format!("{} does not fit the config's fields", path.display()))
 }
 
 fn merge(base: &mut serde_json::Value, patch: serde_json::Value) {

@@ -7,14 +7,16 @@ use rayon::prelude::*;
 use uav_core::trajectory::simulate;
 
 use crate::cli::SimulateArgs;
-use crate::{io, policies};
+use crate::io;
+use crate::policies::Chosen;
 
 pub fn run(args: SimulateArgs) -> Result<()> {
-    let cfg = super::env_config(&args.world)?;
+    let chosen = Chosen::from_args(&args.policy)?;
+    let (cfg, _) = super::env_config(&args.world, Some(&chosen))?;
     let mut out = io::writer(args.out.as_deref())?;
     if let Some(path) = &args.scenario {
         let scenario = io::read_scenario(path)?;
-        let mut policy = policies::build(args.policy);
+        let mut policy = chosen.build();
         let traj = simulate(&cfg, &scenario, &mut policy).context("cannot simulate the scenario")?;
         serde_json::to_writer_pretty(&mut out, &traj)?;
         writeln!(out)?;
@@ -25,7 +27,7 @@ pub fn run(args: SimulateArgs) -> Result<()> {
             .par_iter()
             .enumerate()
             .map(|(i, s)| {
-                let mut policy = policies::build(args.policy);
+                let mut policy = chosen.build();
                 let traj = simulate(&cfg, s, &mut policy).with_context(|| format!("scenario {} of the batch", i + 1))?;
                 pb.inc(1);
                 Ok(if args.outcomes { serde_json::to_string(&traj.outcome)? } else { serde_json::to_string(&traj)? })

@@ -1,0 +1,128 @@
+use super::*;
+use crate::config::ObservationLayout;
+use rand::RngExt;
+
+/// A policy file with random weights for `env`.
+fn random_file(env: &EnvConfig, seed: u64) -> PolicyFile {
+    let mut rng = WorldRng::seed_from_u64(seed);
+    let obs = observation_len(&env.sensing);
+    let actions = ActionSet::new(&env.motion, env.world.dt).unwrap();
+    let sizes = [obs, 256, 256, actions.len()];
+    let layers = sizes
+        .windows(2)
+        .map(|w| {
+            let bound = 1.0 / (w[0] as f32).sqrt();
+            let dense = Dense {
+                inputs: w[0],
+                outputs: w[1],
+                weights: (0..w[0] * w[1]).map(|_| rng.random_range(-bound..bound)).collect(),
+                bias: (0..w[1]).map(|_| rng.random_range(-bound..bound)).collect(),
+            };
+            LayerFile::from_dense(&dense)
+        })
+        .collect();
+    PolicyFile {
+        format: FORMAT.into(),
+        version: FORMAT_VERSION,
+        name: "test".into(),
+        algo: Algo::D3qn,
+        setting: Setting::S1,
+        seed,
+        env: env.clone(),
+        actions: actions.actions().to_vec(),
+        standardizer: Standardizer { mean: vec![0.0; obs], std: vec![1.0; obs] },
+        layers,
+        meta: BTreeMap::new(),
+    }
+}
+
+#[test]
+fn dense_forward_matches_the_naive_sum() {
+    let d = Dense { inputs: 3, outputs: 2, weights: vec![1.0, 2.0, 3.0, 4.0, 5.0, 6.0], bias: vec![0.5, -0.5] };
+    let mut out = [0.0; 2];
+    d.forward(&[1.0, 0.0, -2.0], &mut out);
+    // out_o = b_o + Σ_i x_i W[i][o]: [0.5 + 1 − 10, −0.5 + 2 − 12].
+    assert_eq!(out, [-8.5, -10.5]);
+}
+
+#[test]
+fn forward_applies_relu_between_layers_only() {
+    let l1 = Dense { inputs: 1, outputs: 2, weights: vec![1.0, -1.0], bias: vec![0.0, 0.0] };
+    let l2 = Dense { inputs: 2, outputs: 1, weights: vec![1.0, 1.0], bias: vec![-5.0] };
+    let net = QNet::new(vec![l1, l2]);
+    let mut q = [0.0];
+    net.forward(&[3.0], &mut Scratch::default(), &mut q);
+    // Hidden [3, −3] → ReLU [3, 0] → 3 − 5 = −2 (no ReLU on the output).
+    assert_eq!(q, [-2.0]);
+}
+
+#[test]
+fn argmax_takes_the_first_largest() {
+    assert_eq!(argmax(&[1.0, 3.0, 3.0, -1.0]), 1);
+    assert_eq!(argmax(&[f32::NAN, 0.5]), 1);
+}
+
+#[test]
+fn a_policy_file_round_trips_and_flies() {
+    let env = EnvConfig::default();
+    let file = random_file(&env, 3);
+    let text = file.to_json();
+    let back = PolicyFile::from_json(&text).unwrap();
+    assert_eq!(back, file);
+    let net = back.network().unwrap();
+    assert_eq!((net.inputs(), net.outputs()), (59, 35));
+
+    let s = crate::scenario::generate(&crate::config::GeneratorConfig::default(), &mut crate::rng::stream(1, 0)).unwrap();
+    let mut policy = QPolicy::from_file(&back).unwrap();
+    let a = crate::trajectory::evaluate(&env, &s, &mut policy).unwrap();
+    let b = crate::trajectory::evaluate(&env, &s, &mut QPolicy::from_file(&back).unwrap()).unwrap();
+    assert_eq!(a, b, "deterministic");
+    assert_eq!(policy.q_values().len(), 35);
+}
+
+#[test]
+fn a_policy_observes_with_its_own_layout() {
+    let mut env = EnvConfig::default();
+    env.sensing.layout = ObservationLayout::Mapped;
+    let file = random_file(&env, 4);
+    let mut policy = QPolicy::from_file(&file).unwrap();
+    // The world runs the default (paper) layout; the policy still sees 69 floats.
+    let s = crate::scenario::generate(&crate::config::GeneratorConfig::default(), &mut crate::rng::stream(1, 1)).unwrap();
+    let w = World::new(&EnvConfig::default(), &s).unwrap();
+    assert_eq!(policy.evaluate(&w).len(), 35);
+}
+
+#[test]
+fn bad_files_get_errors_naming_the_problem() {
+    let env = EnvConfig::default();
+    let good = random_file(&env, 5);
+    let check = |f: PolicyFile, expected: &str| {
+        let msg = PolicyFile::from_json(&f.to_json()).unwrap_err().to_string();
+        assert!(msg.contains(expected), "got `{msg}`, expected `{expected}`");
+    };
+    check(PolicyFile { version: 2, ..good.clone() }, "version: unsupported version 2");
+    check(PolicyFile { format: "onnx".into(), ..good.clone() }, "format: expected `skyharvest-policy`");
+    let mut f = good.clone();
+    f.layers[0].inputs = 58;
+    check(f, "layers[0].inputs: is 58, expected 59");
+    let mut f = good.clone();
+    f.layers[1].weights = LayerFile::from_dense(&Dense { inputs: 1, outputs: 1, weights: vec![1.0], bias: vec![0.0] }).weights;
+    check(f, "layers[1].weights: has 1 values, expected 256 × 256");
+    let mut f = good.clone();
+    f.layers[2].bias = encode_f32(&[f32::NAN; 35]);
+    check(f, "layers[2].bias: holds a non-finite value at 0");
+    let mut f = good.clone();
+    f.layers[2].weights = "not base64!".into();
+    check(f, "layers[2].weights: not base64");
+    let mut f = good.clone();
+    f.actions.pop();
+    check(f, "actions: 34 actions do not match the 35 of env.motion");
+    let mut f = good.clone();
+    f.standardizer.std[3] = 0.0;
+    check(f, "standardizer.std: value 3 is not positive");
+    let mut f = good.clone();
+    f.env.sensing.layout = ObservationLayout::Mapped;
+    check(f, "standardizer.mean: has 59 values, the observation has 69");
+    assert!(PolicyFile::from_json("{").unwrap_err().to_string().starts_with("policy file: "));
+    assert!(PolicyFile::from_json(r#"{"format": "skyharvest-policy"}"#).is_err());
+}

@@ -1,0 +1,118 @@
+//! `trainer-cli train`: flags → TrainConfig, signals → a clean checkpoint.
+
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+
+use anyhow::{Context, Result};
+use uav_core::config::{ObservationLayout, Setting};
+
+use crate::cli::{LayoutArg, TrainArgs};
+use crate::train::{self, TrainConfig};
+
+pub fn run(args: TrainArgs) -> Result<()> {
+    let command = std::env::args().collect::<Vec<_>>().join(" ");
+    let cfg = if args.resume {
+        let path = args.runs.join(&args.name).join("config.json");
+        let text = std::fs::read_to_string(&path).with_context(|| format!("cannot read {}", path.display()))?;
+        let mut cfg: TrainConfig = serde_json::from_str(&text).with_context(|| format!("{} is not a training config", path.display()))?;
+        if let Some(e) = args.episodes {
+            cfg.episodes = e;
+        }
+        cfg
+    } else {
+        config_from_args(&args)?
+    };
+
+    let stop = Arc::new(AtomicBool::new(false));
+    {
+        let stop = stop.clone();
+        ctrlc::set_handler(move || {
+            if stop.swap(true, Ordering::SeqCst) {
+                eprintln!("\nsecond interrupt: exiting without a checkpoint");
+                std::process::exit(130);
+            }
+            eprintln!("\ninterrupted: checkpointing at the end of this episode (Ctrl-C again to quit at once)");
+        })
+        .context("cannot install the signal handler")?;
+    }
+    // The actor and the learner are the two threads; burn's own kernels stay single-threaded.
+    let _ = rayon::ThreadPoolBuilder::new().num_threads(1).build_global();
+
+    let out = train::train(&cfg, &args.runs, args.resume, stop, !args.quiet, &command)?;
+    let state = if out.interrupted { "interrupted; resume with --resume" } else { "done" };
+    println!(
+        "{}: {} of {} episodes, {state}. {:.0} gradient steps/s, {:.0} environment steps/s. Policy: {}",
+        cfg.name,
+        out.episodes,
+        cfg.episodes,
+        out.updates_per_s,
+        out.env_steps_per_s,
+        out.policy.display()
+    );
+    Ok(())
+}
+
+fn config_from_args(a: &TrainArgs) -> Result<TrainConfig> {
+    let setting: Setting = a.setting.into();
+    let mut cfg = TrainConfig::new(&a.name, a.algo.into(), setting);
+    cfg.seed = a.seed;
+    cfg.env = super::overlay(cfg.env, a.config.as_deref())?;
+    cfg.env.sensing.layout = match a.layout {
+        LayoutArg::Paper => ObservationLayout::Paper,
+        LayoutArg::Mapped => ObservationLayout::Mapped,
+    };
+    if let Some(b) = a.progress {
+        cfg.env.reward.progress = b;
+    }
+    cfg.generator = a.generator.to_config(setting)?;
+    if let Some(e) = a.episodes {
+        cfg.episodes = e;
+        cfg.eps_episodes = e;
+    }
+    if let Some(v) = a.gamma {
+        cfg.gamma = v;
+    }
+    if let Some(v) = a.lr {
+        cfg.lr = v;
+    }
+    if let Some(v) = a.target_update {
+        cfg.target_update = v;
+    }
+    if let Some(v) = a.batch {
+        cfg.batch = v;
+    }
+    if let Some(v) = a.replay {
+        cfg.replay = v;
+    }
+    if let Some(v) = a.learn_start {
+        cfg.learn_start = v;
+    }
+    if let Some(v) = &a.epsilon {
+        cfg.eps_start = v[0];
+        cfg.eps_end = v[1];
+        cfg.eps_episodes = v[2] as u64;
+    }
+    if let Some(v) = a.loss {
+        cfg.loss = v;
+    }
+    if let Some(v) = &a.hidden {
+        cfg.hidden = v.clone();
+    }
+    if let Some(v) = a.stats_samples {
+        cfg.stats_samples = v;
+    }
+    if let Some(v) = a.checkpoint_every {
+        cfg.checkpoint_every = v;
+    }
+    if let Some(v) = &a.validate {
+        cfg.eval_every = v[0];
+        cfg.eval_episodes = v[1];
+    }
+    cfg.backend = a.backend;
+    if a.no_collision_avoidance {
+        cfg = cfg.without_collision_avoidance();
+    }
+    let cfg = super::overlay(cfg, a.train_config.as_deref())?;
+    cfg.validate()?;
+    Ok(cfg)
+}

@@ -1,0 +1,186 @@
+//! Checkpoints: everything needed to continue a run exactly where it stopped.
+//!
+//! `runs/NAME/checkpoint/` holds the learner's network and Adam state (burnpack files), the
+//! replay memory (`replay.bin`, the whole buffer), and the actor's state (`actor.json`: the
+//! next episode, the number of updates, the minibatch generator's position, the networks the
+//! actor holds and the updates in flight). Nothing is rebuilt on resume except the μ/σ cache,
+//! which is recomputed (deterministically) if it was deleted. A checkpoint is written to
+//! `checkpoint.new/` and swapped in by renames, so a crash never leaves a half-written one.
+
+use std::fs;
+use std::io::{BufReader, BufWriter};
+use std::path::{Path, PathBuf};
+
+use anyhow::{Context, Result};
+use serde::{Deserialize, Serialize};
+use uav_core::qnet::{LayerFile, QNet};
+use uav_core::rng::{SeedableRng, WorldRng};
+
+use super::replay::Replay;
+
+/// A network the actor holds, with the update that produced it.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct Version {
+    /// Gradient steps behind it (0: the initial network).
+    pub version: u64,
+    /// The loss of that step (none for the initial network).
+    pub loss: Option<f32>,
+    /// The folded network.
+    pub layers: Vec<LayerFile>,
+}
+
+impl Version {
+    /// Encodes a network.
+    pub fn new(version: u64, loss: f32, net: &QNet) -> Self {
+        Self { version, loss: loss.is_finite().then_some(loss), layers: net.to_layer_files() }
+    }
+
+    /// Decodes the network.
+    pub fn net(&self) -> Result<QNet> {
+        QNet::from_layer_files(&self.layers).map_err(|e| anyhow::anyhow!("checkpointed network {}: {e}", self.version))
+    }
+}
+
+/// A generator's exact position.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct RngState {
+    seed: String,
+    stream: u64,
+    word_pos: String,
+}
+
+impl RngState {
+    /// Captures `rng`.
+    pub fn of(rng: &WorldRng) -> Self {
+        let seed = rng.get_seed().iter().map(|b| format!("{b:02x}")).collect();
+        Self { seed, stream: rng.get_stream(), word_pos: rng.get_word_pos().to_string() }
+    }
+
+    /// Restores the generator.
+    pub fn restore(&self) -> Result<WorldRng> {
+        anyhow::ensure!(self.seed.len() == 64, "bad generator seed in the checkpoint");
+        let mut seed = [0u8; 32];
+        for (i, b) in seed.iter_mut().enumerate() {
+            *b = u8::from_str_radix(&self.seed[2 * i..2 * i + 2], 16).context("bad generator seed in the checkpoint")?;
+        }
+        let mut rng = WorldRng::from_seed(seed);
+        rng.set_stream(self.stream);
+        rng.set_word_pos(self.word_pos.parse::<u128>().context("bad generator position in the checkpoint")?);
+        Ok(rng)
+    }
+}
+
+/// The actor's side of a checkpoint.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct ActorState {
+    /// The first episode not yet flown.
+    pub next_episode: u64,
+    /// Gradient steps requested so far.
+    pub requests_sent: u64,
+    /// Environment steps so far.
+    pub env_steps: u64,
+    /// Wall time spent so far.
+    pub elapsed_s: f64,
+    /// The minibatch generator.
+    pub sample_rng: RngState,
+    /// The network the actor acts with.
+    pub current: Version,
+    /// The target network.
+    pub target: Version,
+    /// Networks already published by the learner but not yet used by the actor.
+    pub inbox: Vec<Version>,
+    /// Best validation so far: (SR, DR, −mission time), if any.
+    pub best_eval: Option<(f64, f64, f64)>,
+    /// Successes of the last 100 episodes (for the progress display).
+    pub recent_success: Vec<bool>,
+}
+
+/// The paths of a run's files.
+#[derive(Clone, Debug)]
+pub struct RunDir {
+    /// `runs/NAME`.
+    pub root: PathBuf,
+}
+
+impl RunDir {
+    /// The run `name` under `runs`.
+    pub fn new(runs: &Path, name: &str) -> Self {
+        Self { root: runs.join(name) }
+    }
+    /// `config.json`.
+    pub fn config(&self) -> PathBuf {
+        self.root.join("config.json")
+    }
+    /// `metrics.csv`.
+    pub fn metrics(&self) -> PathBuf {
+        self.root.join("metrics.csv")
+    }
+    /// `eval.csv`.
+    pub fn eval(&self) -> PathBuf {
+        self.root.join("eval.csv")
+    }
+    /// The latest exported policy.
+    pub fn policy(&self) -> PathBuf {
+        self.root.join("policy.json")
+    }
+    /// The best policy by validation.
+    pub fn best_policy(&self) -> PathBuf {
+        self.root.join("policy-best.json")
+    }
+    /// The checkpoint folder.
+    pub fn checkpoint(&self) -> PathBuf {
+        self.root.join("checkpoint")
+    }
+    /// Whether a checkpoint exists (also a half-swapped one).
+    pub fn has_checkpoint(&self) -> bool {
+        self.checkpoint().join("actor.json").exists() || self.root.join("checkpoint.old").join("actor.json").exists()
+    }
+}
+
+/// Writes the actor state and the replay into `dir` (the learner writes its files there too).
+pub fn write_actor(dir: &Path, actor: &ActorState, replay: &Replay) -> Result<()> {
+    fs::write(dir.join("actor.json"), serde_json::to_string(actor)?).context("cannot write actor.json")?;
+    let mut w = BufWriter::new(fs::File::create(dir.join("replay.bin")).context("cannot create replay.bin")?);
+    replay.write_to(&mut w).context("cannot write the replay memory")?;
+    std::io::Write::flush(&mut w)?;
+    Ok(())
+}
+
+/// Swaps a fully written `checkpoint.new` in.
+pub fn commit(run: &RunDir) -> Result<()> {
+    let new = run.root.join("checkpoint.new");
+    let old = run.root.join("checkpoint.old");
+    let cur = run.checkpoint();
+    if old.exists() {
+        fs::remove_dir_all(&old)?;
+    }
+    if cur.exists() {
+        fs::rename(&cur, &old)?;
+    }
+    fs::rename(&new, &cur)?;
+    if old.exists() {
+        fs::remove_dir_all(&old)?;
+    }
+    Ok(())
+}
+
+/// The folder to resume from: `checkpoint/`, or `checkpoint.old/` after a crash mid-swap.
+pub fn resume_dir(run: &RunDir) -> Result<PathBuf> {
+    let cur = run.checkpoint();
+    if cur.join("actor.json").exists() {
+        return Ok(cur);
+    }
+    let old = run.root.join("checkpoint.old");
+    if old.join("actor.json").exists() {
+        return Ok(old);
+    }
+    anyhow::bail!("{} has no checkpoint to resume from", run.root.display())
+}
+
+/// Reads the actor state and the replay memory.
+pub fn read_actor(dir: &Path) -> Result<(ActorState, Replay)> {
+    let actor: ActorState = serde_json::from_str(&fs::read_to_string(dir.join("actor.json")).context("cannot read actor.json")?).context("actor.json is corrupt")?;
+    let mut r = BufReader::new(fs::File::open(dir.join("replay.bin")).context("cannot open replay.bin")?);
+    let replay = Replay::read_from(&mut r).context("replay.bin is corrupt")?;
+    Ok((actor, replay))
+}

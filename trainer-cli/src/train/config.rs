@@ -1,0 +1,153 @@
+//! Everything a training run depends on, saved as `runs/NAME/config.json`.
+
+use serde::{Deserialize, Serialize};
+use uav_core::config::{EnvConfig, GeneratorConfig, Setting};
+use uav_core::qnet::Algo;
+
+use super::learner::Loss;
+
+/// The burn CPU backend the learner runs on.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
+#[serde(rename_all = "lowercase")]
+pub enum Backend {
+    /// burn-flex, pure Rust (the default).
+    Flex,
+    /// burn-ndarray (deprecated in burn 0.22, offered for comparison).
+    Ndarray,
+}
+
+impl Backend {
+    /// The device.
+    pub fn device(self) -> burn::tensor::Device {
+        match self {
+            Backend::Flex => burn::tensor::Device::flex(),
+            #[allow(deprecated)]
+            Backend::Ndarray => burn::tensor::Device::ndarray(),
+        }
+    }
+}
+
+/// A training run's configuration. Defaults are the paper's (IV-A) and SPEC.md's.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TrainConfig {
+    /// Run name (its folder under the runs directory).
+    pub name: String,
+    /// Algorithm. Default D3QN.
+    pub algo: Algo,
+    /// Reward setting. Default S1.
+    pub setting: Setting,
+    /// Seed of everything random in the run. Default 1.
+    pub seed: u64,
+    /// Training episodes N_e. Default 10 000.
+    pub episodes: u64,
+    /// The environment (reward weights, observation layout, ...).
+    pub env: EnvConfig,
+    /// The per-episode randomisation (IV-B).
+    pub generator: GeneratorConfig,
+    /// Hidden layer widths. Default [256, 256].
+    pub hidden: Vec<usize>,
+    /// Discount γ. Default 0.99.
+    pub gamma: f64,
+    /// Adam learning rate. Default 3e-4.
+    pub lr: f64,
+    /// L2 regularisation. Default 1e-4.
+    pub l2: f64,
+    /// Adam ε. Default 1e-8.
+    pub adam_epsilon: f32,
+    /// Loss. Default MSE (the paper's).
+    pub loss: Loss,
+    /// Minibatch N_b. Default 256.
+    pub batch: usize,
+    /// Replay memory capacity. Default 10^6.
+    pub replay: usize,
+    /// Transitions collected before learning starts. Default 1000.
+    pub learn_start: usize,
+    /// Target network copied from the online one every N_r gradient steps. Default 2000.
+    pub target_update: u64,
+    /// ε at the first episode. Default 0.5.
+    pub eps_start: f64,
+    /// ε from episode `eps_episodes` on. Default 0.1.
+    pub eps_end: f64,
+    /// Episodes over which ε decays linearly. Default: all of them.
+    pub eps_episodes: u64,
+    /// Whether a transition cut by the deadline bootstraps from s'. The state holds the time
+    /// left, so the deadline is part of the MDP and by default it does not. Default false.
+    pub bootstrap_truncated: bool,
+    /// Random generations for μ and σ (Algorithm 1, line 5). Default 10^6.
+    pub stats_samples: u64,
+    /// Checkpoint every this many episodes. Default 100.
+    pub checkpoint_every: u64,
+    /// Greedy validation every this many episodes (0: never). Default 250.
+    pub eval_every: u64,
+    /// Validation episodes (on seeds of their own, never the test seed). Default 300.
+    pub eval_episodes: u64,
+    /// The learner's backend. Default flex.
+    pub backend: Backend,
+}
+
+impl TrainConfig {
+    /// The defaults for `algo` in `setting`.
+    pub fn new(name: &str, algo: Algo, setting: Setting) -> Self {
+        Self {
+            name: name.to_string(),
+            algo,
+            setting,
+            seed: 1,
+            episodes: 10_000,
+            env: EnvConfig::for_setting(setting),
+            generator: GeneratorConfig::for_setting(setting),
+            hidden: vec![256, 256],
+            gamma: 0.99,
+            lr: 3e-4,
+            l2: 1e-4,
+            adam_epsilon: 1e-8,
+            loss: Loss::Mse,
+            batch: 256,
+            replay: 1_000_000,
+            learn_start: 1000,
+            target_update: 2000,
+            eps_start: 0.5,
+            eps_end: 0.1,
+            eps_episodes: 10_000,
+            bootstrap_truncated: false,
+            stats_samples: 1_000_000,
+            checkpoint_every: 100,
+            eval_every: 250,
+            eval_episodes: 300,
+            backend: Backend::Flex,
+        }
+    }
+
+    /// ε for episode `e`: linear from `eps_start` to `eps_end` over `eps_episodes`.
+    pub fn epsilon(&self, e: u64) -> f64 {
+        if self.eps_episodes == 0 || e >= self.eps_episodes {
+            return self.eps_end;
+        }
+        self.eps_start + (self.eps_end - self.eps_start) * e as f64 / self.eps_episodes as f64
+    }
+
+    /// Removes collision avoidance from training, the paper's ablation (Fig. 9): the collision
+    /// term R_c is dropped (α2 = 0) and the policy does not sense other UAVs (their state slots
+    /// stay zero). The other UAVs still fly, and still count as collisions in the metrics.
+    pub fn without_collision_avoidance(mut self) -> Self {
+        self.env.reward.alpha2 = 0.0;
+        self.env.sensing.sense_others = false;
+        self
+    }
+
+    /// Checks the values that would make a run fail later.
+    pub fn validate(&self) -> anyhow::Result<()> {
+        anyhow::ensure!(!self.name.is_empty() && !self.name.contains(['/', '\\']) && self.name != "." && self.name != "..", "--name must be a plain folder name, got `{}`", self.name);
+        anyhow::ensure!(self.episodes > 0, "--episodes must be at least 1");
+        anyhow::ensure!(self.batch > 0 && self.batch <= self.replay, "--batch must be in 1..=--replay");
+        anyhow::ensure!(self.learn_start >= self.batch, "--learn-start ({}) must be at least --batch ({})", self.learn_start, self.batch);
+        anyhow::ensure!((0.0..=1.0).contains(&self.gamma), "--gamma must be in [0, 1]");
+        anyhow::ensure!(self.lr > 0.0, "--lr must be > 0");
+        anyhow::ensure!((0.0..=1.0).contains(&self.eps_start) && (0.0..=1.0).contains(&self.eps_end), "ε must be in [0, 1]");
+        anyhow::ensure!(self.target_update > 0, "--target-update must be at least 1");
+        anyhow::ensure!(!self.hidden.is_empty() && self.hidden.iter().all(|&h| h > 0), "hidden layers must be non-empty");
+        anyhow::ensure!(self.checkpoint_every > 0, "--checkpoint-every must be at least 1");
+        Ok(())
+    }
+}

@@ -1,0 +1,129 @@
+//! The per-episode metrics CSV (`runs/NAME/metrics.csv`) and the validation CSV (`eval.csv`).
+
+use std::fs::{File, OpenOptions};
+use std::io::{BufRead, BufReader, BufWriter, Write};
+use std::path::Path;
+
+use anyhow::{Context, Result};
+
+/// The header of `metrics.csv`.
+pub const HEADER: &str = "episode,steps,reward,success,arrived,collided_uav,collided_zone,timed_out,data_ratio,mission_time_s,loss,epsilon,updates,env_steps,elapsed_s";
+
+/// The header of `eval.csv`.
+pub const EVAL_HEADER: &str = "episode,episodes,sr,dr,cr,zone_rate,timeout_rate,mission_time_s";
+
+/// One training episode.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct EpisodeRow {
+    /// Episode index (0-based).
+    pub episode: u64,
+    /// Steps taken.
+    pub steps: u32,
+    /// Accumulated reward.
+    pub reward: f64,
+    /// Success.
+    pub success: bool,
+    /// Arrived.
+    pub arrived: bool,
+    /// Touched another UAV.
+    pub collided_uav: bool,
+    /// Entered a zone.
+    pub collided_zone: bool,
+    /// Ran out of time.
+    pub timed_out: bool,
+    /// Collected / total.
+    pub data_ratio: f64,
+    /// Mission time.
+    pub mission_time_s: f64,
+    /// Mean loss of the updates during the episode (NaN before learning starts).
+    pub loss: f64,
+    /// ε used.
+    pub epsilon: f64,
+    /// Gradient steps so far.
+    pub updates: u64,
+    /// Environment steps so far.
+    pub env_steps: u64,
+    /// Wall time of the run so far.
+    pub elapsed_s: f64,
+}
+
+impl EpisodeRow {
+    /// The CSV line.
+    pub fn csv(&self) -> String {
+        format!(
+            "{},{},{:.4},{},{},{},{},{},{:.4},{:.3},{:.6},{:.4},{},{},{:.1}",
+            self.episode,
+            self.steps,
+            self.reward,
+            self.success as u8,
+            self.arrived as u8,
+            self.collided_uav as u8,
+            self.collided_zone as u8,
+            self.timed_out as u8,
+            self.data_ratio,
+            self.mission_time_s,
+            self.loss,
+            self.epsilon,
+            self.updates,
+            self.env_steps,
+            self.elapsed_s
+        )
+    }
+}
+
+/// Appends rows to a CSV whose first column is the episode.
+pub struct CsvLog {
+    out: BufWriter<File>,
+}
+
+impl CsvLog {
+    /// Opens `path`, keeping the rows of an existing file whose episode is below
+    /// `keep_before` (a resumed run drops the rows written after its checkpoint).
+    pub fn open(path: &Path, header: &str, keep_before: u64) -> Result<Self> {
+        let mut lines: Vec<String> = Vec::new();
+        if path.exists() {
+            let f = File::open(path).with_context(|| format!("cannot read {}", path.display()))?;
+            let all: Vec<String> = BufReader::new(f).lines().collect::<std::io::Result<_>>()?;
+            lines = all
+                .into_iter()
+                .enumerate()
+                .filter(|(i, l)| *i == 0 || l.split(',').next().and_then(|x| x.parse::<u64>().ok()).is_some_and(|ep| ep < keep_before))
+                .map(|(_, l)| l)
+                .collect();
+        }
+        let mut out = BufWriter::new(OpenOptions::new().create(true).write(true).truncate(true).open(path).with_context(|| format!("cannot write {}", path.display()))?);
+        if lines.is_empty() {
+            writeln!(out, "{header}")?;
+        } else {
+            for l in &lines {
+                writeln!(out, "{l}")?;
+            }
+        }
+        out.flush()?;
+        Ok(Self { out })
+    }
+
+    /// Appends a line and flushes.
+    pub fn row(&mut self, line: &str) -> Result<()> {
+        writeln!(self.out, "{line}")?;
+        self.out.flush()?;
+        Ok(())
+    }
+}
+
+/// Reads `metrics.csv` back (for plots and tests): every column as f64.
+pub fn read(path: &Path) -> Result<(Vec<String>, Vec<Vec<f64>>)> {
+    let text = std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
+    let mut lines = text.lines();
+    let header: Vec<String> = lines.next().context("empty CSV")?.split(',').map(str::to_string).collect();
+    let mut rows = Vec::new();
+    for (i, l) in lines.enumerate() {
+        if l.trim().is_empty() {
+            continue;
+        }
+        let row: Vec<f64> = l.split(',').map(|x| x.parse::<f64>().unwrap_or(f64::NAN)).collect();
+        anyhow::ensure!(row.len() == header.len(), "{} line {}: {} columns, expected {}", path.display(), i + 2, row.len(), header.len());
+        rows.push(row);
+    }
+    Ok((header, rows))
+}

@@ -1,0 +1,190 @@
+//! The paper's network in burn: input → 256 → 256 (Linear + BatchNorm + ReLU each) → dueling
+//! heads V (1) and A (|A|), Q = V + A − mean(A); without dueling, one Q head. Weights are
+//! initialised from the run's seeded generator (PyTorch's default uniform ±1/√fan_in), so the
+//! same seed gives the same network. [`QNetwork::fold`] exports the inference network of
+//! `uav-core` with BatchNorm and the dueling heads folded into plain dense layers.
+
+use burn::module::{Module, Param};
+use burn::nn::{BatchNorm, BatchNormConfig, Linear};
+use burn::tensor::activation::relu;
+use burn::tensor::{Device, Tensor, TensorData};
+use rand::RngExt;
+use uav_core::qnet::{Dense, QNet};
+use uav_core::rng::WorldRng;
+
+/// The trainable Q network.
+#[derive(Module, Debug)]
+pub struct QNetwork {
+    hidden: Vec<Linear>,
+    norms: Vec<BatchNorm>,
+    value: Option<Linear>,
+    advantage: Linear,
+}
+
+fn uniform_linear(inputs: usize, outputs: usize, rng: &mut WorldRng, device: &Device) -> Linear {
+    let bound = 1.0 / (inputs as f32).sqrt();
+    let w: Vec<f32> = (0..inputs * outputs).map(|_| rng.random_range(-bound..bound)).collect();
+    let b: Vec<f32> = (0..outputs).map(|_| rng.random_range(-bound..bound)).collect();
+    Linear {
+        weight: Param::from_tensor(Tensor::from_data(TensorData::new(w, [inputs, outputs]), device)),
+        bias: Some(Param::from_tensor(Tensor::from_data(TensorData::new(b, [outputs]), device))),
+    }
+}
+
+/// Reads a tensor's values.
+pub fn values<const D: usize>(t: Tensor<D>) -> Vec<f32> {
+    t.into_data().try_to_vec::<f32>().expect("f32 tensor data")
+}
+
+impl QNetwork {
+    /// A freshly initialised network: `inputs` → `hidden` widths → `actions`.
+    pub fn new(inputs: usize, hidden: &[usize], actions: usize, dueling: bool, rng: &mut WorldRng, device: &Device) -> Self {
+        let mut layers = Vec::new();
+        let mut norms = Vec::new();
+        let mut width = inputs;
+        for &h in hidden {
+            layers.push(uniform_linear(width, h, rng, device));
+            norms.push(BatchNormConfig::new(h).init(device));
+            width = h;
+        }
+        let value = dueling.then(|| uniform_linear(width, 1, rng, device));
+        let advantage = uniform_linear(width, actions, rng, device);
+        Self { hidden: layers, norms, value, advantage }
+    }
+
+    /// Q values `[batch, actions]` of standardised observations `[batch, inputs]`. BatchNorm
+    /// uses batch statistics on an autodiff device and running statistics otherwise.
+    pub fn forward(&self, x: Tensor<2>) -> Tensor<2> {
+        let mut h = x;
+        for (l, n) in self.hidden.iter().zip(&self.norms) {
+            h = relu(n.forward(l.forward(h)));
+        }
+        let a = self.advantage.forward(h.clone());
+        match &self.value {
+            // Q = V + A − mean(A), broadcasting [batch, 1] over the actions.
+            Some(v) => v.forward(h) + a.clone() - a.mean_dim(1),
+            None => a,
+        }
+    }
+
+    /// Folds BatchNorm's pending running-statistics updates into its values. burn 0.22's
+    /// `RunningState` keeps the newest update in a per-thread map until it is synced, and
+    /// neither reading the value nor saving the module syncs it: without this a saved or folded
+    /// network would carry the statistics of one update earlier. Call it on the thread that ran
+    /// the forward passes (the learner's).
+    pub fn sync_running_stats(&self) {
+        for n in &self.norms {
+            let _ = n.running_mean.value_sync();
+            let _ = n.running_var.value_sync();
+        }
+    }
+
+    /// Every parameter and running statistic, named, in a fixed order (for tests).
+    #[cfg(test)]
+    pub fn named_values(&self) -> Vec<(String, Vec<f32>)> {
+        let mut out = Vec::new();
+        for (k, (l, n)) in self.hidden.iter().zip(&self.norms).enumerate() {
+            out.push((format!("hidden{k}.weight"), values(l.weight.val())));
+            out.push((format!("hidden{k}.bias"), values(l.bias.as_ref().unwrap().val())));
+            out.push((format!("norm{k}.gamma"), values(n.gamma.val())));
+            out.push((format!("norm{k}.beta"), values(n.beta.val())));
+            out.push((format!("norm{k}.mean"), values(n.running_mean.value())));
+            out.push((format!("norm{k}.var"), values(n.running_var.value())));
+        }
+        out
+    }
+
+    /// The inference network: BatchNorm (running statistics) folded into each hidden layer,
+    /// the dueling heads folded into one output layer.
+    pub fn fold(&self) -> QNet {
+        self.sync_running_stats();
+        let mut layers = Vec::new();
+        for (l, n) in self.hidden.iter().zip(&self.norms) {
+            let w = values(l.weight.val());
+            let b = values(l.bias.as_ref().expect("hidden layers have a bias").val());
+            let [inputs, outputs] = l.weight.val().dims();
+            let gamma = values(n.gamma.val());
+            let beta = values(n.beta.val());
+            let mean = values(n.running_mean.value());
+            let var = values(n.running_var.value());
+            // y = γ (Wx + b − μ) / √(σ² + ε) + β = (γ/s) W x + (γ/s)(b − μ) + β.
+            let scale: Vec<f32> = gamma.iter().zip(&var).map(|(g, v)| g / (v + n.epsilon as f32).sqrt()).collect();
+            let weights = (0..inputs * outputs).map(|k| w[k] * scale[k % outputs]).collect();
+            let bias = (0..outputs).map(|o| (b[o] - mean[o]) * scale[o] + beta[o]).collect();
+            layers.push(Dense { inputs, outputs, weights, bias });
+        }
+        let [width, actions] = self.advantage.weight.val().dims();
+        let wa = values(self.advantage.weight.val());
+        let ba = values(self.advantage.bias.as_ref().expect("the head has a bias").val());
+        let (weights, bias) = match &self.value {
+            Some(v) => {
+                let wv = values(v.weight.val());
+                let bv = values(v.bias.as_ref().expect("the head has a bias").val())[0];
+                // Q_o = V + A_o − mean A: per input row, w_v + w_a[o] − mean_o' w_a[o'].
+                let mut weights = vec![0.0f32; width * actions];
+                for i in 0..width {
+                    let row = &wa[i * actions..(i + 1) * actions];
+                    let mean = row.iter().sum::<f32>() / actions as f32;
+                    for o in 0..actions {
+                        weights[i * actions + o] = wv[i] + row[o] - mean;
+                    }
+                }
+                let mean_b = ba.iter().sum::<f32>() / actions as f32;
+                (weights, ba.iter().map(|b| bv + b - mean_b).collect())
+            }
+            None => (wa, ba),
+        };
+        layers.push(Dense { inputs: width, outputs: actions, weights, bias });
+        QNet::new(layers)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use uav_core::rng::SeedableRng;
+
+    fn batch(rng: &mut WorldRng, n: usize, d: usize) -> Vec<f32> {
+        (0..n * d).map(|_| rng.random_range(-2.0f32..2.0)).collect()
+    }
+
+    #[test]
+    fn the_same_seed_gives_the_same_network() {
+        let device = Device::flex();
+        let a = QNetwork::new(5, &[8, 8], 3, true, &mut WorldRng::seed_from_u64(1), &device).fold();
+        let b = QNetwork::new(5, &[8, 8], 3, true, &mut WorldRng::seed_from_u64(1), &device).fold();
+        let c = QNetwork::new(5, &[8, 8], 3, true, &mut WorldRng::seed_from_u64(2), &device).fold();
+        assert_eq!(a, b);
+        assert_ne!(a, c);
+    }
+
+    #[test]
+    fn folding_matches_burns_inference_forward() {
+        // Train-mode steps move the running statistics away from 0/1 first, so the fold is
+        // tested on non-trivial BatchNorm state.
+        for dueling in [true, false] {
+            let device = Device::flex();
+            let mut rng = WorldRng::seed_from_u64(3);
+            let train_device = device.clone().autodiff();
+            let trained = QNetwork::new(6, &[16, 16], 4, dueling, &mut rng, &train_device);
+            for _ in 0..5 {
+                let x = Tensor::<2>::from_data(TensorData::new(batch(&mut rng, 32, 6), [32, 6]), &train_device);
+                let _ = trained.forward(x);
+            }
+            // The validation snapshot: plain device, BatchNorm on running statistics.
+            let net = trained.valid();
+            let folded = net.fold();
+            let xs = batch(&mut rng, 10, 6);
+            let burn_q = values(net.forward(Tensor::from_data(TensorData::new(xs.clone(), [10, 6]), &device)));
+            let mut scratch = uav_core::qnet::Scratch::default();
+            let mut q = [0.0f32; 4];
+            for i in 0..10 {
+                folded.forward(&xs[i * 6..(i + 1) * 6], &mut scratch, &mut q);
+                for o in 0..4 {
+                    let (a, b) = (q[o], burn_q[i * 4 + o]);
+                    assert!((a - b).abs() <= 1e-5 * (1.0 + b.abs()), "dueling {dueling}: sample {i} action {o}: folded {a} burn {b}");
+                }
+            }
+        }
+    }
+}

@@ -1,0 +1,120 @@
+//! Training end to end: determinism, checkpoint and exact resume, and a learning test that can
+//! fail (a short run must clearly beat the untrained network).
+
+use std::path::PathBuf;
+use std::sync::Arc;
+use std::sync::atomic::AtomicBool;
+
+use uav_core::config::{Range, Setting};
+use uav_core::metrics::Tally;
+use uav_core::qnet::{Algo, PolicyFile, QPolicy};
+use uav_core::rng::stream;
+use uav_core::scenario::generate;
+use uav_core::trajectory::evaluate;
+
+use super::*;
+
+fn temp_runs(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("skyharvest-train-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+/// A small, fast configuration of the real pipeline.
+fn tiny(name: &str, episodes: u64) -> TrainConfig {
+    let mut cfg = TrainConfig::new(name, Algo::D3qn, Setting::S1);
+    cfg.episodes = episodes;
+    cfg.eps_episodes = episodes;
+    cfg.hidden = vec![32, 32];
+    cfg.batch = 32;
+    cfg.replay = 5000;
+    cfg.learn_start = 64;
+    cfg.target_update = 50;
+    cfg.stats_samples = 2000;
+    cfg.checkpoint_every = 3;
+    cfg.eval_every = 3;
+    cfg.eval_episodes = 4;
+    cfg.generator.others = Range::new(2, 4);
+    cfg
+}
+
+fn read_policy(path: &std::path::Path) -> PolicyFile {
+    PolicyFile::from_json(&std::fs::read_to_string(path).unwrap()).unwrap()
+}
+
+#[test]
+fn a_run_is_deterministic_and_resumes_exactly() {
+    let runs = temp_runs("resume");
+    let no_stop = || Arc::new(AtomicBool::new(false));
+    // Uninterrupted: 6 episodes.
+    let full = train(&tiny("full", 6), &runs, false, no_stop(), false, "test").unwrap();
+    assert_eq!(full.episodes, 6);
+    assert!(!full.interrupted);
+    // The same again: identical weights.
+    train(&tiny("again", 6), &runs, false, no_stop(), false, "test").unwrap();
+    let a = read_policy(&runs.join("full/policy.json"));
+    let b = read_policy(&runs.join("again/policy.json"));
+    assert!(a.layers == b.layers, "the same seed and config gave different weights");
+    // Interrupted after 3 episodes (a stop request is honoured at the episode's end), then
+    // resumed to 6: the same weights as the uninterrupted run.
+    let stop = Arc::new(AtomicBool::new(true));
+    let part = train(&tiny("split", 6), &runs, false, stop, false, "test").unwrap();
+    assert!(part.interrupted);
+    assert_eq!(part.episodes, 1);
+    let rest = train(&tiny("split", 6), &runs, true, no_stop(), false, "test").unwrap();
+    assert_eq!(rest.episodes, 6);
+    let c = read_policy(&runs.join("split/policy.json"));
+
+    assert!(a.layers == c.layers, "resuming changed the result");
+    // The metrics hold each episode once.
+    let (_, rows) = metrics::read(&runs.join("split/metrics.csv")).unwrap();
+    assert_eq!(rows.iter().map(|r| r[0] as u64).collect::<Vec<_>>(), (0..6).collect::<Vec<_>>());
+    // A second fresh run under the same name is refused.
+    assert!(train(&tiny("full", 6), &runs, false, no_stop(), false, "test").is_err());
+    let _ = std::fs::remove_dir_all(&runs);
+}
+
+/// Greedy SR of a policy file on `n` episodes of `cfg`'s task.
+fn success_rate(cfg: &TrainConfig, file: &PolicyFile, n: u64) -> f64 {
+    let mut policy = QPolicy::from_file(file).unwrap();
+    let mut tally = Tally::default();
+    for i in 0..n {
+        let s = generate(&cfg.generator, &mut stream(77, i)).unwrap();
+        tally.add(&evaluate(&cfg.env, &s, &mut policy).unwrap());
+    }
+    tally.summary().sr
+}
+
+#[test]
+fn a_short_run_learns_a_small_task() {
+    // One node, no other UAVs, no zones: fly from S to D, collecting on the way.
+    let runs = temp_runs("learn");
+    let mut cfg = tiny("learn", 250);
+    cfg.hidden = vec![64, 64];
+    cfg.batch = 64;
+    cfg.learn_start = 500;
+    cfg.target_update = 200;
+    cfg.eval_every = 0;
+    cfg.checkpoint_every = 1000;
+    cfg.generator.others = Range::new(0, 0);
+    cfg.generator.nodes = Range::new(1, 1);
+    cfg.generator.no_fly_zones.clear();
+    cfg.env.reward.progress = 0.5;
+    cfg.eps_start = 0.3;
+    cfg.eps_end = 0.05;
+    train(&cfg, &runs, false, Arc::new(AtomicBool::new(false)), false, "test").unwrap();
+    let trained = read_policy(&runs.join("learn/policy.json"));
+    // The untrained network: the same initialisation, no updates.
+    let mut untrained_cfg = cfg.clone();
+    untrained_cfg.name = "untrained".into();
+    untrained_cfg.episodes = 1;
+    untrained_cfg.learn_start = cfg.replay;
+    train(&untrained_cfg, &runs, false, Arc::new(AtomicBool::new(false)), false, "test").unwrap();
+    let untrained = read_policy(&runs.join("untrained/policy.json"));
+    let (before, after) = (success_rate(&cfg, &untrained, 100), success_rate(&cfg, &trained, 100));
+    eprintln!("learning test: untrained SR {before:.2}, trained SR {after:.2}");
+    assert!(after >= before + 0.4 && after >= 0.6, "training did not learn: SR {before:.2} → {after:.2}");
+    let _ = std::fs::remove_dir_all(&runs);
+}
+
