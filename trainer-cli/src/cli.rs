@@ -10,10 +10,12 @@ use uav_core::config::{GeneratorConfig, Range, Setting};
 #[derive(Debug, Parser)]
 #[command(name = "trainer-cli", version, about, long_about = None)]
 pub struct Cli {
+    /// The subcommand.
     #[command(subcommand)]
     pub command: Command,
 }
 
+/// The subcommands.
 #[derive(Debug, Subcommand)]
 pub enum Command {
     /// Fly a scenario (or a JSON-lines batch) with a policy and write the trajectory file.
@@ -63,10 +65,14 @@ pub struct WorldArgs {
     pub config: Option<PathBuf>,
 }
 
+/// `--setting` values.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
 pub enum SettingArg {
+    /// α2 = 10, d_b = 0.2, T_t = 100 s.
     S1,
+    /// α2 = 30, d_b = 1, T_t = 200 s.
     S2,
+    /// α2 = 50, d_b = 10, T_t = 200 s.
     S3,
 }
 
@@ -119,6 +125,7 @@ impl GeneratorArgs {
     }
 }
 
+/// `trainer-cli simulate`.
 #[derive(Debug, Args)]
 pub struct SimulateArgs {
     /// A scenario file (JSON, SPEC.md version 1).
@@ -127,6 +134,7 @@ pub struct SimulateArgs {
     /// A JSON-lines batch of scenarios; writes one trajectory per line, in order.
     #[arg(long, value_name = "FILE")]
     pub batch: Option<PathBuf>,
+    /// The policy.
     #[command(flatten)]
     pub policy: PolicyArgs,
     /// Where to write (default: standard output).
@@ -135,12 +143,15 @@ pub struct SimulateArgs {
     /// With --batch, write one outcome per line instead of whole trajectories.
     #[arg(long, requires = "batch")]
     pub outcomes: bool,
+    /// World options.
     #[command(flatten)]
     pub world: WorldArgs,
 }
 
+/// `trainer-cli eval`.
 #[derive(Debug, Args)]
 pub struct EvalArgs {
+    /// The policy.
     #[command(flatten)]
     pub policy: PolicyArgs,
     /// Evaluate the scenarios of a JSON-lines batch.
@@ -152,8 +163,10 @@ pub struct EvalArgs {
     /// Seed of the random scenarios (episode i uses a seed derived from it and i).
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
+    /// Random-mission options.
     #[command(flatten)]
     pub generator: GeneratorArgs,
+    /// World options.
     #[command(flatten)]
     pub world: WorldArgs,
     /// Print one JSON object instead of a table.
@@ -164,6 +177,7 @@ pub struct EvalArgs {
     pub threads: Option<usize>,
 }
 
+/// `trainer-cli scenario`.
 #[derive(Debug, Args)]
 pub struct ScenarioArgs {
     /// Generate random scenarios (the paper's randomisation).
@@ -178,6 +192,7 @@ pub struct ScenarioArgs {
     /// How many scenarios; more than one are written as JSON lines.
     #[arg(long, default_value_t = 1)]
     pub count: u64,
+    /// Random-mission options.
     #[command(flatten)]
     pub generator: GeneratorArgs,
     /// The setting whose deadline is the default.
@@ -185,11 +200,16 @@ pub struct ScenarioArgs {
     pub setting: SettingArg,
 }
 
+/// `--algo` values.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
 pub enum AlgoArg {
+    /// Dueling double DQN.
     D3qn,
+    /// Dueling DQN.
     Dueling,
+    /// Double DQN.
     Ddqn,
+    /// DQN.
     Dqn,
 }
 
@@ -204,6 +224,7 @@ impl From<AlgoArg> for uav_core::qnet::Algo {
     }
 }
 
+/// `--layout` values.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
 pub enum LayoutArg {
     /// The paper's 59 floats.
@@ -292,6 +313,7 @@ pub struct TrainArgs {
     /// The learner's burn backend.
     #[arg(long, value_enum, default_value = "flex")]
     pub backend: crate::train::Backend,
+    /// Random-mission options.
     #[command(flatten)]
     pub generator: GeneratorArgs,
     /// No progress bar.

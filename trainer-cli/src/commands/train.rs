@@ -35,8 +35,6 @@ pub fn run(args: TrainArgs) -> Result<()> {
         })
         .context("cannot install the signal handler")?;
     }
-    // The actor and the learner are the two threads; burn's own kernels stay single-threaded.
-    let _ = rayon::ThreadPoolBuilder::new().num_threads(1).build_global();
 
     let out = train::train(&cfg, &args.runs, args.resume, stop, !args.quiet, &command)?;
     let state = if out.interrupted { "interrupted; resume with --resume" } else { "done" };

@@ -7,7 +7,7 @@ use burn::optim::{AdamConfig, GradientsParams, ModuleOptimizer};
 use burn::tensor::{Device, Int, Tensor, TensorData};
 use uav_core::qnet::QNet;
 
-use super::net::{QNetwork, values};
+use super::net::{QNetwork, RawNet, values};
 
 /// The loss between Q(s, a) and y.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize, clap::ValueEnum)]
@@ -91,6 +91,11 @@ impl Learner {
     /// The current network folded for inference.
     pub fn folded(&self) -> QNet {
         self.model().fold()
+    }
+
+    /// The current network's raw values (fold them with [`RawNet::fold`]).
+    pub fn raw(&self) -> RawNet {
+        self.model().raw()
     }
 
     /// The network (on the autodiff device).

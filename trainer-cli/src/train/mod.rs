@@ -9,18 +9,32 @@
 //! both cores stay busy, and because that lag is fixed the run is deterministic: the same seed
 //! and config give the same weights.
 
-mod checkpoint;
-mod config;
-mod learner;
+pub mod checkpoint;
+pub mod config;
+pub mod learner;
 pub mod metrics;
-mod net;
-mod replay;
-mod run;
-mod stats;
+pub mod net;
+pub mod replay;
+pub mod run;
+pub mod stats;
 
 pub use config::{Backend, TrainConfig};
 pub use learner::Loss;
 pub use run::train;
+
+/// Runs `f` on a private one-thread rayon pool and returns its result.
+///
+/// burn-flex hands large matrix products to gemm with rayon parallelism. Called from a thread
+/// outside any pool, each product is queued on rayon's global pool and the caller sleeps until
+/// a worker runs it: the actor's and the learner's products would then queue on the same
+/// workers and take turns. Inside a one-thread pool, rayon runs them inline on the calling
+/// thread, so the two threads really compute at the same time.
+pub fn on_own_pool<R: Send>(f: impl FnOnce() -> R + Send) -> R {
+    match rayon::ThreadPoolBuilder::new().num_threads(1).build() {
+        Ok(pool) => pool.install(f),
+        Err(_) => f(),
+    }
+}
 
 #[cfg(test)]
 mod tests;

@@ -97,44 +97,100 @@ impl QNetwork {
     /// The inference network: BatchNorm (running statistics) folded into each hidden layer,
     /// the dueling heads folded into one output layer.
     pub fn fold(&self) -> QNet {
+        self.raw().fold()
+    }
+
+    /// The parameter values the fold needs, read out of burn (cheap: a copy of each tensor).
+    /// The learner thread reads them; the fold itself can run elsewhere.
+    pub fn raw(&self) -> RawNet {
         self.sync_running_stats();
-        let mut layers = Vec::new();
-        for (l, n) in self.hidden.iter().zip(&self.norms) {
-            let w = values(l.weight.val());
-            let b = values(l.bias.as_ref().expect("hidden layers have a bias").val());
+        let head = |l: &Linear| {
             let [inputs, outputs] = l.weight.val().dims();
-            let gamma = values(n.gamma.val());
-            let beta = values(n.beta.val());
-            let mean = values(n.running_mean.value());
-            let var = values(n.running_var.value());
-            // y = γ (Wx + b − μ) / √(σ² + ε) + β = (γ/s) W x + (γ/s)(b − μ) + β.
-            let scale: Vec<f32> = gamma.iter().zip(&var).map(|(g, v)| g / (v + n.epsilon as f32).sqrt()).collect();
-            let weights = (0..inputs * outputs).map(|k| w[k] * scale[k % outputs]).collect();
-            let bias = (0..outputs).map(|o| (b[o] - mean[o]) * scale[o] + beta[o]).collect();
-            layers.push(Dense { inputs, outputs, weights, bias });
-        }
-        let [width, actions] = self.advantage.weight.val().dims();
-        let wa = values(self.advantage.weight.val());
-        let ba = values(self.advantage.bias.as_ref().expect("the head has a bias").val());
-        let (weights, bias) = match &self.value {
-            Some(v) => {
-                let wv = values(v.weight.val());
-                let bv = values(v.bias.as_ref().expect("the head has a bias").val())[0];
-                // Q_o = V + A_o − mean A: per input row, w_v + w_a[o] − mean_o' w_a[o'].
-                let mut weights = vec![0.0f32; width * actions];
-                for i in 0..width {
-                    let row = &wa[i * actions..(i + 1) * actions];
-                    let mean = row.iter().sum::<f32>() / actions as f32;
-                    for o in 0..actions {
-                        weights[i * actions + o] = wv[i] + row[o] - mean;
-                    }
-                }
-                let mean_b = ba.iter().sum::<f32>() / actions as f32;
-                (weights, ba.iter().map(|b| bv + b - mean_b).collect())
-            }
-            None => (wa, ba),
+            (inputs, outputs, values(l.weight.val()), values(l.bias.as_ref().expect("layers have a bias").val()))
         };
-        layers.push(Dense { inputs: width, outputs: actions, weights, bias });
+        RawNet {
+            hidden: self
+                .hidden
+                .iter()
+                .zip(&self.norms)
+                .map(|(l, n)| RawHidden {
+                    linear: head(l),
+                    gamma: values(n.gamma.val()),
+                    beta: values(n.beta.val()),
+                    mean: values(n.running_mean.value()),
+                    var: values(n.running_var.value()),
+                    epsilon: n.epsilon as f32,
+                })
+                .collect(),
+            value: self.value.as_ref().map(head),
+            advantage: head(&self.advantage),
+        }
+    }
+}
+
+/// A linear layer's values: (inputs, outputs, weights `[inputs × outputs]`, bias).
+pub type RawLinear = (usize, usize, Vec<f32>, Vec<f32>);
+
+/// A hidden layer's values: the linear layer and its BatchNorm.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RawHidden {
+    /// The linear layer.
+    pub linear: RawLinear,
+    /// BatchNorm γ.
+    pub gamma: Vec<f32>,
+    /// BatchNorm β.
+    pub beta: Vec<f32>,
+    /// Running mean.
+    pub mean: Vec<f32>,
+    /// Running variance.
+    pub var: Vec<f32>,
+    /// BatchNorm ε.
+    pub epsilon: f32,
+}
+
+/// Every value of a [`QNetwork`] that inference needs.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RawNet {
+    /// Hidden layers.
+    pub hidden: Vec<RawHidden>,
+    /// The dueling value head, if any.
+    pub value: Option<RawLinear>,
+    /// The advantage head (the Q head without dueling).
+    pub advantage: RawLinear,
+}
+
+impl RawNet {
+    /// Folds BatchNorm into the hidden layers and the dueling heads into one output layer.
+    pub fn fold(&self) -> QNet {
+        let mut layers = Vec::with_capacity(self.hidden.len() + 1);
+        for h in &self.hidden {
+            let (inputs, outputs, w, b) = &h.linear;
+            // y = γ (Wx + b − μ) / √(σ² + ε) + β = (γ/s) W x + (γ/s)(b − μ) + β.
+            let scale: Vec<f32> = h.gamma.iter().zip(&h.var).map(|(g, v)| g / (v + h.epsilon).sqrt()).collect();
+            let mut weights = w.clone();
+            for row in weights.chunks_exact_mut(*outputs) {
+                for (x, s) in row.iter_mut().zip(&scale) {
+                    *x *= s;
+                }
+            }
+            let bias = (0..*outputs).map(|o| (b[o] - h.mean[o]) * scale[o] + h.beta[o]).collect();
+            layers.push(Dense { inputs: *inputs, outputs: *outputs, weights, bias });
+        }
+        let (width, actions, wa, ba) = &self.advantage;
+        let (weights, bias) = match &self.value {
+            Some((_, _, wv, bv)) => {
+                // Q_o = V + A_o − mean A: per input row, w_v + w_a[o] − mean_o' w_a[o'].
+                let mut weights = wa.clone();
+                for (row, v) in weights.chunks_exact_mut(*actions).zip(wv) {
+                    let shift = v - row.iter().sum::<f32>() / *actions as f32;
+                    row.iter_mut().for_each(|x| *x += shift);
+                }
+                let shift = bv[0] - ba.iter().sum::<f32>() / *actions as f32;
+                (weights, ba.iter().map(|b| b + shift).collect())
+            }
+            None => (wa.clone(), ba.clone()),
+        };
+        layers.push(Dense { inputs: *width, outputs: *actions, weights, bias });
         QNet::new(layers)
     }
 }

@@ -23,7 +23,7 @@ use super::checkpoint::{self, ActorState, RngState, RunDir, Version};
 use super::config::TrainConfig;
 use super::learner::{Learner, LearnerConfig};
 use super::metrics::{CsvLog, EVAL_HEADER, EpisodeRow, HEADER};
-use super::net::QNetwork;
+use super::net::{QNetwork, RawNet};
 use super::replay::{Batch, Replay};
 use super::stats;
 
@@ -62,9 +62,30 @@ struct Published {
     net: QNet,
 }
 
+/// What the learner sends after each update: the raw values, folded by the actor (whose core
+/// has time to spare) rather than on the learner's.
+struct RawPublished {
+    version: u64,
+    loss: f32,
+    raw: RawNet,
+}
+
+impl RawPublished {
+    fn fold(self) -> Published {
+        Published { version: self.version, loss: self.loss, net: self.raw.fold() }
+    }
+}
+
 /// Trains `cfg` under `runs/NAME`, resuming from its checkpoint when `resume` is set.
 pub fn train(cfg: &TrainConfig, runs: &Path, resume: bool, stop: Arc<AtomicBool>, progress: bool, command: &str) -> Result<TrainOutcome> {
     cfg.validate()?;
+    // μ and σ use every core (rayon's global pool); the run itself is two threads, each on a
+    // pool of its own (see `on_own_pool`).
+    stats::cached(&cfg.env, &cfg.generator, cfg.stats_samples, derive_seed(cfg.seed, SEED_STATS), &runs.join("cache"))?;
+    super::on_own_pool(|| run(cfg, runs, resume, stop, progress, command))
+}
+
+fn run(cfg: &TrainConfig, runs: &Path, resume: bool, stop: Arc<AtomicBool>, progress: bool, command: &str) -> Result<TrainOutcome> {
     let run = RunDir::new(runs, &cfg.name);
     if resume {
         anyhow::ensure!(run.has_checkpoint(), "{} has no checkpoint to resume from", run.root.display());
@@ -89,24 +110,26 @@ pub fn train(cfg: &TrainConfig, runs: &Path, resume: bool, stop: Arc<AtomicBool>
 
     // The learner thread owns burn's autodiff state.
     let (work_tx, work_rx) = mpsc::sync_channel::<Work>(2);
-    let (pub_tx, pub_rx) = mpsc::channel::<Published>();
+    let (pub_tx, pub_rx) = mpsc::channel::<RawPublished>();
     let learner_cfg = LearnerConfig { lr: cfg.lr, l2: cfg.l2, adam_epsilon: cfg.adam_epsilon, loss: cfg.loss };
     let (backend, hidden, dueling, seed) = (cfg.backend, cfg.hidden.clone(), cfg.algo.dueling(), cfg.seed);
     let load_from = resume_from.clone();
     let learner_thread = std::thread::Builder::new().name("learner".into()).spawn(move || -> Result<Learner> {
+        super::on_own_pool(move || -> Result<Learner> {
         let device = backend.device().autodiff();
         let net = QNetwork::new(obs_len, &hidden, n_actions, dueling, &mut stream(seed, SEED_INIT), &device);
         let mut learner = Learner::new(net, &device, learner_cfg);
         if let Some(dir) = &load_from {
             learner.load(&dir.join("model.bpk"), &dir.join("optim.bpk"), initial_steps)?;
         }
-        let _ = pub_tx.send(Published { version: learner.steps(), loss: f32::NAN, net: learner.folded() });
+        let _ = pub_tx.send(RawPublished { version: learner.steps(), loss: f32::NAN, raw: learner.raw() });
         learner_loop(&mut learner, work_rx, pub_tx);
         Ok(learner)
+        })
     })?;
 
     // The first publication is the initial (or loaded) network.
-    let first = pub_rx.recv().context("the learner thread failed to start")?;
+    let first = pub_rx.recv().context("the learner thread failed to start")?.fold();
     let (mut actor, mut replay) = match restored {
         Some(r) => r,
         None => {
@@ -136,6 +159,7 @@ pub fn train(cfg: &TrainConfig, runs: &Path, resume: bool, stop: Arc<AtomicBool>
         current: actor.current.net()?,
         current_version: actor.current.version,
         target: actor.target.net()?,
+        target_burn: None,
         inbox: actor.inbox.iter().map(|v| Ok(Published { version: v.version, loss: v.loss.unwrap_or(f32::NAN), net: v.net()? })).collect::<Result<VecDeque<_>>>()?,
         pub_rx,
         work_tx,
@@ -147,6 +171,8 @@ pub fn train(cfg: &TrainConfig, runs: &Path, resume: bool, stop: Arc<AtomicBool>
         q: vec![0.0; n_actions],
         batch: Batch::default(),
         losses: Vec::new(),
+        waited_s: 0.0,
+        targets_s: 0.0,
     };
     // A resumed run keeps the rows of the episodes before its checkpoint.
     let mut metrics = CsvLog::open(&run.metrics(), HEADER, actor.next_episode)?;
@@ -158,6 +184,7 @@ pub fn train(cfg: &TrainConfig, runs: &Path, resume: bool, stop: Arc<AtomicBool>
     bar.set_position(actor.next_episode);
 
     let started = Instant::now();
+    let base_elapsed = actor.elapsed_s;
     let (start_updates, start_env_steps) = (actor.requests_sent, actor.env_steps);
     let mut recent: VecDeque<bool> = actor.recent_success.iter().copied().collect();
     let mut world: Option<World> = None;
@@ -219,7 +246,7 @@ pub fn train(cfg: &TrainConfig, runs: &Path, resume: bool, stop: Arc<AtomicBool>
             recent.pop_front();
         }
         let loss = if ctx.losses.is_empty() { f64::NAN } else { ctx.losses.iter().map(|&l| l as f64).sum::<f64>() / ctx.losses.len() as f64 };
-        let elapsed = actor.elapsed_s + started.elapsed().as_secs_f64();
+        let elapsed = base_elapsed + started.elapsed().as_secs_f64();
         metrics.row(
             &EpisodeRow {
                 episode: e,
@@ -265,6 +292,9 @@ pub fn train(cfg: &TrainConfig, runs: &Path, resume: bool, stop: Arc<AtomicBool>
     }
     bar.finish_and_clear();
 
+    if std::env::var_os("SKYHARVEST_PROFILE").is_some() {
+        eprintln!("actor: waiting {:.2} s, targets {:.2} s, total {:.2} s", ctx.waited_s, ctx.targets_s, started.elapsed().as_secs_f64());
+    }
     let _ = ctx.work_tx.send(Work::Stop);
     let learner = learner_thread.join().map_err(|_| anyhow::anyhow!("the learner thread panicked"))??;
     if !interrupted {
@@ -281,20 +311,33 @@ pub fn train(cfg: &TrainConfig, runs: &Path, resume: bool, stop: Arc<AtomicBool>
     })
 }
 
-fn learner_loop(learner: &mut Learner, work: Receiver<Work>, publish: mpsc::Sender<Published>) {
-    while let Ok(job) = work.recv() {
+fn learner_loop(learner: &mut Learner, work: Receiver<Work>, publish: mpsc::Sender<RawPublished>) {
+    let profile = std::env::var_os("SKYHARVEST_PROFILE").is_some();
+    let (mut wait, mut step, mut fold) = (0.0f64, 0.0f64, 0.0f64);
+    loop {
+        let t0 = Instant::now();
+        let Ok(job) = work.recv() else { break };
+        wait += t0.elapsed().as_secs_f64();
         match job {
             Work::Update { states, actions, targets } => {
+                let t1 = Instant::now();
                 let loss = learner.step(&states, &actions, &targets);
-                if publish.send(Published { version: learner.steps(), loss, net: learner.folded() }).is_err() {
-                    return;
+                let t2 = Instant::now();
+                let raw = learner.raw();
+                step += (t2 - t1).as_secs_f64();
+                fold += t2.elapsed().as_secs_f64();
+                if publish.send(RawPublished { version: learner.steps(), loss, raw }).is_err() {
+                    break;
                 }
             }
             Work::Save { dir, reply } => {
                 let _ = reply.send(learner.save(&dir.join("model.bpk"), &dir.join("optim.bpk")));
             }
-            Work::Stop => return,
+            Work::Stop => break,
         }
+    }
+    if profile {
+        eprintln!("learner: waiting {wait:.2} s, stepping {step:.2} s, reading the network {fold:.2} s");
     }
 }
 
@@ -305,8 +348,10 @@ struct Actor<'a> {
     current: QNet,
     current_version: u64,
     target: QNet,
+    /// The target network on the burn device (rebuilt when the target changes).
+    target_burn: Option<BurnQNet>,
     inbox: VecDeque<Published>,
-    pub_rx: Receiver<Published>,
+    pub_rx: Receiver<RawPublished>,
     work_tx: SyncSender<Work>,
     sample_rng: WorldRng,
     requests_sent: u64,
@@ -316,6 +361,10 @@ struct Actor<'a> {
     q: Vec<f32>,
     batch: Batch,
     losses: Vec<f32>,
+    /// Time spent waiting for the learner.
+    waited_s: f64,
+    /// Time spent computing targets.
+    targets_s: f64,
 }
 
 impl Actor<'_> {
@@ -333,7 +382,12 @@ impl Actor<'_> {
     fn next_published(&mut self) -> Result<Published> {
         match self.inbox.pop_front() {
             Some(p) => Ok(p),
-            None => self.pub_rx.recv().context("the learner thread stopped"),
+            None => {
+                let t = Instant::now();
+                let p = self.pub_rx.recv().context("the learner thread stopped");
+                self.waited_s += t.elapsed().as_secs_f64();
+                p.map(RawPublished::fold)
+            }
         }
     }
 
@@ -347,14 +401,18 @@ impl Actor<'_> {
             self.current = p.net;
             self.current_version = p.version;
         }
-        if self.requests_sent % self.cfg.target_update == 0 {
+        if self.requests_sent.is_multiple_of(self.cfg.target_update) {
             self.target = self.current.clone();
+            self.target_burn = None;
         }
         let n = self.cfg.batch;
         replay.sample(n, &mut self.sample_rng, &mut self.batch);
         debug_assert_eq!(self.batch.len(), n);
         let a_count = self.q.len();
-        let q_target = BurnQNet::new(&self.target, &self.device).forward_batch(&self.batch.next_states, n, &self.device);
+        let t_targets = Instant::now();
+        // The target network changes every N_r updates: keep it uploaded.
+        let target_burn = self.target_burn.get_or_insert_with(|| BurnQNet::new(&self.target, &self.device));
+        let q_target = target_burn.forward_batch(&self.batch.next_states, n, &self.device);
         let q_online = if self.cfg.algo.double() {
             Some(BurnQNet::new(&self.current, &self.device).forward_batch(&self.batch.next_states, n, &self.device))
         } else {
@@ -372,6 +430,7 @@ impl Actor<'_> {
             let cut = self.batch.terminal[i] > 0.0 || (!self.cfg.bootstrap_truncated && self.batch.truncated[i] > 0.0);
             targets.push(self.batch.rewards[i] + if cut { 0.0 } else { gamma * next });
         }
+        self.targets_s += t_targets.elapsed().as_secs_f64();
         self.work_tx
             .send(Work::Update { states: self.batch.states.clone(), actions: self.batch.actions.clone(), targets })
             .map_err(|_| anyhow::anyhow!("the learner thread stopped"))?;
@@ -383,7 +442,7 @@ impl Actor<'_> {
     fn drain(&mut self) -> Result<()> {
         let mut last = self.inbox.back().map_or(self.current_version, |p| p.version);
         while last < self.requests_sent {
-            let p = self.pub_rx.recv().context("the learner thread stopped")?;
+            let p = self.pub_rx.recv().context("the learner thread stopped")?.fold();
             last = p.version;
             self.inbox.push_back(p);
         }

@@ -1,0 +1,15 @@
+//! skyharvest's native trainer and command line, as a library so that benchmarks and tests can
+//! reach its parts; `main.rs` only parses the flags and calls [`commands::run`].
+
+pub mod cli;
+pub mod commands;
+pub mod io;
+pub mod plot;
+pub mod policies;
+pub mod train;
+
+/// burn allocates and frees activation-sized buffers (256 KB for a 256 × 256 f32 tensor) at
+/// every operation; glibc serves allocations of that size with mmap/munmap, and the page faults
+/// that follow cost a large share of a training step. mimalloc keeps and reuses them.
+#[global_allocator]
+static GLOBAL: mimalloc::MiMalloc = mimalloc::MiMalloc;
