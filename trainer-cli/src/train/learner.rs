@@ -64,12 +64,13 @@ impl Learner {
     pub fn step(&mut self, states: &[f32], actions: &[u32], targets: &[f32]) -> f32 {
         let n = actions.len();
         let inputs = states.len() / n;
-        let x = Tensor::<2>::from_data(TensorData::new(states.to_vec(), [n, inputs]), &self.device);
-        let a = Tensor::<2, Int>::from_data(TensorData::new(actions.iter().map(|&a| a as i64).collect::<Vec<_>>(), [n, 1]), &self.device);
-        let y = Tensor::<2>::from_data(TensorData::new(targets.to_vec(), [n, 1]), &self.device);
+        debug_assert_eq!(states.len(), n * inputs);
+        let x = QNetwork::input(states, n, &self.device); // [inputs, n]
+        let a = Tensor::<2, Int>::from_data(TensorData::new(actions.iter().map(|&a| a as i64).collect::<Vec<_>>(), [1, n]), &self.device);
+        let y = Tensor::<2>::from_data(TensorData::new(targets.to_vec(), [1, n]), &self.device);
         let model = self.model.take().expect("the model is present");
-        let q = model.forward(x); // [n, actions]
-        let q_sa = q.gather(1, a); // [n, 1]
+        let q = model.forward(x); // [actions, n]
+        let q_sa = q.gather(0, a); // [1, n]
         let diff = q_sa - y;
         let loss = match self.cfg.loss {
             Loss::Mse => diff.clone().powi_scalar(2).mean(),

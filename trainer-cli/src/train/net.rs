@@ -3,32 +3,118 @@
 //! initialised from the run's seeded generator (PyTorch's default uniform ±1/√fan_in), so the
 //! same seed gives the same network. [`QNetwork::fold`] exports the inference network of
 //! `uav-core` with BatchNorm and the dueling heads folded into plain dense layers.
+//!
+//! The network computes on feature-major activations `[features, batch]`: then BatchNorm's
+//! per-feature statistics are reductions along contiguous rows and nothing is copied. (burn
+//! 0.22's `BatchNorm` on `[batch, features]` input reshapes it channels-first at every call, in
+//! the forward and the backward pass: 15 % of a gradient step.)
 
-use burn::module::{Module, Param};
-use burn::nn::{BatchNorm, BatchNormConfig, Linear};
+use burn::module::{Module, Param, RunningState};
 use burn::tensor::activation::relu;
 use burn::tensor::{Device, Tensor, TensorData};
 use rand::RngExt;
 use uav_core::qnet::{Dense, QNet};
 use uav_core::rng::WorldRng;
 
+/// A dense layer on feature-major activations: `y = W x + b` with `W` `[outputs, inputs]`
+/// and `x` `[inputs, batch]`.
+#[derive(Module, Debug)]
+pub struct FeatureLinear {
+    /// `[outputs, inputs]`.
+    pub weight: Param<Tensor<2>>,
+    /// `[outputs]`.
+    pub bias: Param<Tensor<1>>,
+}
+
+impl FeatureLinear {
+    /// PyTorch's default initialisation, U(±1/√inputs), drawn from `rng`.
+    pub fn new(inputs: usize, outputs: usize, rng: &mut WorldRng, device: &Device) -> Self {
+        let bound = 1.0 / (inputs as f32).sqrt();
+        let w: Vec<f32> = (0..inputs * outputs).map(|_| rng.random_range(-bound..bound)).collect();
+        let b: Vec<f32> = (0..outputs).map(|_| rng.random_range(-bound..bound)).collect();
+        Self {
+            weight: Param::from_tensor(Tensor::from_data(TensorData::new(w, [outputs, inputs]), device)),
+            bias: Param::from_tensor(Tensor::from_data(TensorData::new(b, [outputs]), device)),
+        }
+    }
+
+    /// `[outputs, batch]`.
+    pub fn forward(&self, x: Tensor<2>) -> Tensor<2> {
+        self.weight.val().matmul(x) + self.bias.val().unsqueeze_dim::<2>(1)
+    }
+
+    /// (inputs, outputs, weights output-major as stored, bias).
+    fn raw(&self) -> RawLinear {
+        let [outputs, inputs] = self.weight.val().dims();
+        (inputs, outputs, values(self.weight.val()), values(self.bias.val()))
+    }
+}
+
+/// Batch normalisation (Ioffe & Szegedy) of feature-major activations `[features, batch]`.
+/// Running mean and (unbiased) variance with momentum 0.1 and ε = 1e-5, as in burn and
+/// PyTorch.
+#[derive(Module, Debug)]
+pub struct FeatureBatchNorm {
+    /// Scale γ.
+    pub gamma: Param<Tensor<1>>,
+    /// Shift β.
+    pub beta: Param<Tensor<1>>,
+    /// Running mean (for inference).
+    pub running_mean: RunningState<Tensor<1>>,
+    /// Running variance (for inference).
+    pub running_var: RunningState<Tensor<1>>,
+    /// Weight of the newest batch in the running statistics.
+    pub momentum: f64,
+    /// Numerical-stability term.
+    pub epsilon: f64,
+}
+
+impl FeatureBatchNorm {
+    /// γ = 1, β = 0, running mean 0 and variance 1.
+    pub fn new(features: usize, device: &Device) -> Self {
+        Self {
+            gamma: Param::from_tensor(Tensor::ones([features], device)),
+            beta: Param::from_tensor(Tensor::zeros([features], device)),
+            running_mean: RunningState::new(Tensor::zeros([features], device)),
+            running_var: RunningState::new(Tensor::ones([features], device)),
+            momentum: 0.1,
+            epsilon: 1e-5,
+        }
+    }
+
+    /// Batch statistics on an autodiff device (updating the running ones), running statistics
+    /// otherwise.
+    pub fn forward(&self, x: Tensor<2>) -> Tensor<2> {
+        let gamma = self.gamma.val().unsqueeze_dim::<2>(1);
+        let beta = self.beta.val().unsqueeze_dim::<2>(1);
+        if x.device().is_autodiff() {
+            let [_, n] = x.dims();
+            let mean = x.clone().mean_dim(1); // [features, 1]
+            let centered = x - mean.clone();
+            let var = centered.clone().square().mean_dim(1); // biased, [features, 1]
+            let scale = (var.clone() + self.epsilon).sqrt().recip() * gamma;
+            let m = self.momentum;
+            let unbiased = var.detach().squeeze_dim::<1>(1).mul_scalar(n as f64 / (n.max(2) - 1) as f64);
+            let running_mean = self.running_mean.value_sync().mul_scalar(1.0 - m) + mean.detach().squeeze_dim::<1>(1).mul_scalar(m);
+            let running_var = self.running_var.value_sync().mul_scalar(1.0 - m) + unbiased.mul_scalar(m);
+            self.running_mean.update(running_mean.detach());
+            self.running_var.update(running_var.detach());
+            centered * scale + beta
+        } else {
+            let mean = self.running_mean.value().unsqueeze_dim::<2>(1);
+            let var = self.running_var.value().unsqueeze_dim::<2>(1);
+            (x - mean) * ((var + self.epsilon).sqrt().recip() * gamma) + beta
+        }
+    }
+}
+
 /// The trainable Q network.
 #[derive(Module, Debug)]
 pub struct QNetwork {
-    hidden: Vec<Linear>,
-    norms: Vec<BatchNorm>,
-    value: Option<Linear>,
-    advantage: Linear,
-}
-
-fn uniform_linear(inputs: usize, outputs: usize, rng: &mut WorldRng, device: &Device) -> Linear {
-    let bound = 1.0 / (inputs as f32).sqrt();
-    let w: Vec<f32> = (0..inputs * outputs).map(|_| rng.random_range(-bound..bound)).collect();
-    let b: Vec<f32> = (0..outputs).map(|_| rng.random_range(-bound..bound)).collect();
-    Linear {
-        weight: Param::from_tensor(Tensor::from_data(TensorData::new(w, [inputs, outputs]), device)),
-        bias: Some(Param::from_tensor(Tensor::from_data(TensorData::new(b, [outputs]), device))),
-    }
+    hidden: Vec<FeatureLinear>,
+    norms: Vec<FeatureBatchNorm>,
+    value: Option<FeatureLinear>,
+    advantage: FeatureLinear,
 }
 
 /// Reads a tensor's values.
@@ -43,17 +129,18 @@ impl QNetwork {
         let mut norms = Vec::new();
         let mut width = inputs;
         for &h in hidden {
-            layers.push(uniform_linear(width, h, rng, device));
-            norms.push(BatchNormConfig::new(h).init(device));
+            layers.push(FeatureLinear::new(width, h, rng, device));
+            norms.push(FeatureBatchNorm::new(h, device));
             width = h;
         }
-        let value = dueling.then(|| uniform_linear(width, 1, rng, device));
-        let advantage = uniform_linear(width, actions, rng, device);
+        let value = dueling.then(|| FeatureLinear::new(width, 1, rng, device));
+        let advantage = FeatureLinear::new(width, actions, rng, device);
         Self { hidden: layers, norms, value, advantage }
     }
 
-    /// Q values `[batch, actions]` of standardised observations `[batch, inputs]`. BatchNorm
-    /// uses batch statistics on an autodiff device and running statistics otherwise.
+    /// Q values `[actions, batch]` of standardised observations `[inputs, batch]` (see
+    /// [`QNetwork::input`]). BatchNorm uses batch statistics on an autodiff device and running
+    /// statistics otherwise.
     pub fn forward(&self, x: Tensor<2>) -> Tensor<2> {
         let mut h = x;
         for (l, n) in self.hidden.iter().zip(&self.norms) {
@@ -61,10 +148,22 @@ impl QNetwork {
         }
         let a = self.advantage.forward(h.clone());
         match &self.value {
-            // Q = V + A − mean(A), broadcasting [batch, 1] over the actions.
-            Some(v) => v.forward(h) + a.clone() - a.mean_dim(1),
+            // Q = V + A − mean(A), broadcasting [1, batch] over the actions.
+            Some(v) => v.forward(h) + a.clone() - a.mean_dim(0),
             None => a,
         }
+    }
+
+    /// Row-major observations `[batch × inputs]` as the feature-major input `[inputs, batch]`.
+    pub fn input(states: &[f32], batch: usize, device: &Device) -> Tensor<2> {
+        let inputs = states.len() / batch;
+        let mut t = vec![0.0f32; states.len()];
+        for (b, row) in states.chunks_exact(inputs).enumerate() {
+            for (i, &x) in row.iter().enumerate() {
+                t[i * batch + b] = x;
+            }
+        }
+        Tensor::from_data(TensorData::new(t, [inputs, batch]), device)
     }
 
     /// Folds BatchNorm's pending running-statistics updates into its values. burn 0.22's
@@ -85,7 +184,7 @@ impl QNetwork {
         let mut out = Vec::new();
         for (k, (l, n)) in self.hidden.iter().zip(&self.norms).enumerate() {
             out.push((format!("hidden{k}.weight"), values(l.weight.val())));
-            out.push((format!("hidden{k}.bias"), values(l.bias.as_ref().unwrap().val())));
+            out.push((format!("hidden{k}.bias"), values(l.bias.val())));
             out.push((format!("norm{k}.gamma"), values(n.gamma.val())));
             out.push((format!("norm{k}.beta"), values(n.beta.val())));
             out.push((format!("norm{k}.mean"), values(n.running_mean.value())));
@@ -104,10 +203,7 @@ impl QNetwork {
     /// The learner thread reads them; the fold itself can run elsewhere.
     pub fn raw(&self) -> RawNet {
         self.sync_running_stats();
-        let head = |l: &Linear| {
-            let [inputs, outputs] = l.weight.val().dims();
-            (inputs, outputs, values(l.weight.val()), values(l.bias.as_ref().expect("layers have a bias").val()))
-        };
+        let head = |l: &FeatureLinear| l.raw();
         RawNet {
             hidden: self
                 .hidden
@@ -128,8 +224,19 @@ impl QNetwork {
     }
 }
 
-/// A linear layer's values: (inputs, outputs, weights `[inputs × outputs]`, bias).
+/// A linear layer's values: (inputs, outputs, weights `[outputs × inputs]`, bias).
 pub type RawLinear = (usize, usize, Vec<f32>, Vec<f32>);
+
+/// Output-major `[outputs × inputs]` weights as the input-major layout of `Dense`.
+fn input_major(inputs: usize, outputs: usize, w: &[f32]) -> Vec<f32> {
+    let mut t = vec![0.0f32; inputs * outputs];
+    for (o, row) in w.chunks_exact(inputs).enumerate() {
+        for (i, &x) in row.iter().enumerate() {
+            t[i * outputs + o] = x;
+        }
+    }
+    t
+}
 
 /// A hidden layer's values: the linear layer and its BatchNorm.
 #[derive(Clone, Debug, PartialEq)]
@@ -167,7 +274,7 @@ impl RawNet {
             let (inputs, outputs, w, b) = &h.linear;
             // y = γ (Wx + b − μ) / √(σ² + ε) + β = (γ/s) W x + (γ/s)(b − μ) + β.
             let scale: Vec<f32> = h.gamma.iter().zip(&h.var).map(|(g, v)| g / (v + h.epsilon).sqrt()).collect();
-            let mut weights = w.clone();
+            let mut weights = input_major(*inputs, *outputs, w);
             for row in weights.chunks_exact_mut(*outputs) {
                 for (x, s) in row.iter_mut().zip(&scale) {
                     *x *= s;
@@ -180,7 +287,7 @@ impl RawNet {
         let (weights, bias) = match &self.value {
             Some((_, _, wv, bv)) => {
                 // Q_o = V + A_o − mean A: per input row, w_v + w_a[o] − mean_o' w_a[o'].
-                let mut weights = wa.clone();
+                let mut weights = input_major(*width, *actions, wa);
                 for (row, v) in weights.chunks_exact_mut(*actions).zip(wv) {
                     let shift = v - row.iter().sum::<f32>() / *actions as f32;
                     row.iter_mut().for_each(|x| *x += shift);
@@ -188,7 +295,7 @@ impl RawNet {
                 let shift = bv[0] - ba.iter().sum::<f32>() / *actions as f32;
                 (weights, ba.iter().map(|b| b + shift).collect())
             }
-            None => (wa.clone(), ba.clone()),
+            None => (input_major(*width, *actions, wa), ba.clone()),
         };
         layers.push(Dense { inputs: *width, outputs: *actions, weights, bias });
         QNet::new(layers)
@@ -224,20 +331,19 @@ mod tests {
             let train_device = device.clone().autodiff();
             let trained = QNetwork::new(6, &[16, 16], 4, dueling, &mut rng, &train_device);
             for _ in 0..5 {
-                let x = Tensor::<2>::from_data(TensorData::new(batch(&mut rng, 32, 6), [32, 6]), &train_device);
-                let _ = trained.forward(x);
+                let _ = trained.forward(QNetwork::input(&batch(&mut rng, 32, 6), 32, &train_device));
             }
             // The validation snapshot: plain device, BatchNorm on running statistics.
             let net = trained.valid();
             let folded = net.fold();
             let xs = batch(&mut rng, 10, 6);
-            let burn_q = values(net.forward(Tensor::from_data(TensorData::new(xs.clone(), [10, 6]), &device)));
+            let burn_q = values(net.forward(QNetwork::input(&xs, 10, &device))); // [4, 10]
             let mut scratch = uav_core::qnet::Scratch::default();
             let mut q = [0.0f32; 4];
             for i in 0..10 {
                 folded.forward(&xs[i * 6..(i + 1) * 6], &mut scratch, &mut q);
                 for o in 0..4 {
-                    let (a, b) = (q[o], burn_q[i * 4 + o]);
+                    let (a, b) = (q[o], burn_q[o * 10 + i]);
                     assert!((a - b).abs() <= 1e-5 * (1.0 + b.abs()), "dueling {dueling}: sample {i} action {o}: folded {a} burn {b}");
                 }
             }
