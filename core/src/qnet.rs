@@ -254,6 +254,10 @@ pub struct PolicyFile {
     pub seed: u64,
     /// The environment config it was trained in (observation layout, action set, ...).
     pub env: EnvConfig,
+    /// The no-fly zones of its training episodes (the paper's state cannot see zones, so a
+    /// policy knows only this map). Default: SPEC.md's map.
+    #[serde(default = "crate::config::default_no_fly_zones")]
+    pub trained_zones: Vec<crate::geometry::Zone>,
     /// The action set, spelled out (checked against `env.motion`).
     pub actions: Vec<Action>,
     /// Observation standardisation.

@@ -370,19 +370,7 @@ pub fn generate(cfg: &GeneratorConfig, rng: &mut WorldRng) -> Result<Scenario, G
         .collect();
 
     let j = rng.random_range(cfg.others.min..=cfg.others.max);
-    let mut others: Vec<OtherSpec> = Vec::with_capacity(j as usize);
-    for k in 0..j {
-        let radius = uniform(rng, cfg.other_radius.min, cfg.other_radius.max);
-        let preferred_speed = uniform(rng, cfg.preferred_speed.min, cfg.preferred_speed.max);
-        let placed = &others;
-        let start_k = sample_where(rng, &cfg.area, &format!("other UAV {k}"), |p| {
-            free(p)
-                && (p - start).length() >= cfg.clear_start_radius
-                && placed.iter().all(|o| (p - o.start).length() >= o.radius + radius + cfg.separation_margin)
-        })?;
-        let destination_k = sample_where(rng, &cfg.area, &format!("other UAV {k}'s destination"), free)?;
-        others.push(OtherSpec { start: start_k, destination: destination_k, radius, preferred_speed });
-    }
+    let others = generate_others(cfg, start, j as usize, rng)?;
 
     Ok(Scenario {
         version: VERSION,
@@ -396,6 +384,27 @@ pub fn generate(cfg: &GeneratorConfig, rng: &mut WorldRng) -> Result<Scenario, G
         nodes,
         others,
     })
+}
+
+/// Draws `count` other UAVs as [`generate`] does: radius and preferred speed from the
+/// config's ranges, start and first destination anywhere in the area outside the no-fly zones,
+/// starts clear of `typical_start` and of each other.
+pub fn generate_others(cfg: &GeneratorConfig, typical_start: Vec2, count: usize, rng: &mut WorldRng) -> Result<Vec<OtherSpec>, GenerateError> {
+    let free = |p: Vec2| !cfg.no_fly_zones.iter().any(|z| z.contains(p));
+    let mut others: Vec<OtherSpec> = Vec::with_capacity(count);
+    for k in 0..count {
+        let radius = uniform(rng, cfg.other_radius.min, cfg.other_radius.max);
+        let preferred_speed = uniform(rng, cfg.preferred_speed.min, cfg.preferred_speed.max);
+        let placed = &others;
+        let start_k = sample_where(rng, &cfg.area, &format!("other UAV {k}"), |p| {
+            free(p)
+                && (p - typical_start).length() >= cfg.clear_start_radius
+                && placed.iter().all(|o| (p - o.start).length() >= o.radius + radius + cfg.separation_margin)
+        })?;
+        let destination_k = sample_where(rng, &cfg.area, &format!("other UAV {k}'s destination"), free)?;
+        others.push(OtherSpec { start: start_k, destination: destination_k, radius, preferred_speed });
+    }
+    Ok(others)
 }
 
 fn check_range(field: &'static str, min: f64, max: f64) -> Result<(), GenerateError> {

@@ -3,9 +3,13 @@
 //! intended and the golden file is regenerated (`UPDATE_GOLDEN=1 cargo test -p skyharvest-tests
 //! --test golden`).
 
+use uav_core::actions::ActionSet;
 use uav_core::config::{EnvConfig, GeneratorConfig, Range, Setting};
 use uav_core::digest::episode_digest;
-use uav_core::policy::Baseline;
+use uav_core::observation::observation_len;
+use uav_core::policy::{Baseline, Policy};
+use uav_core::qnet::{Algo, Dense, FORMAT, FORMAT_VERSION, LayerFile, PolicyFile, QPolicy, Standardizer};
+use uav_core::rng::{SeedableRng, WorldRng};
 use uav_core::rng::stream;
 use uav_core::scenario::generate;
 use uav_core::trajectory::Outcome;
@@ -17,7 +21,7 @@ pub struct GoldenCase {
     /// Name in the golden file.
     pub name: String,
     /// Policy flown.
-    pub policy: Baseline,
+    pub policy: GoldenPolicy,
     /// Setting of the config.
     pub setting: Setting,
     /// Generator.
@@ -28,6 +32,54 @@ pub struct GoldenCase {
     pub index: u64,
 }
 
+/// A policy of a golden case.
+#[derive(Clone, Copy, Debug)]
+pub enum GoldenPolicy {
+    /// A baseline.
+    Baseline(Baseline),
+    /// A 59 → 256 → 256 → 35 network with seeded random weights (exercises the inference path).
+    RandomNet(u64),
+}
+
+/// A policy file with seeded random weights (and a non-trivial standardisation) for `env`.
+pub fn random_policy_file(env: &EnvConfig, seed: u64) -> PolicyFile {
+    use uav_core::rng::SeedableRng as _;
+    let mut rng = WorldRng::seed_from_u64(seed);
+    let obs = observation_len(&env.sensing);
+    let actions = ActionSet::new(&env.motion, env.world.dt).expect("valid actions");
+    let sizes = [obs, 256, 256, actions.len()];
+    let mut u = move |b: f32| {
+        use rand::RngExt;
+        rng.random_range(-b..b)
+    };
+    let layers = sizes
+        .windows(2)
+        .map(|w| {
+            let b = 1.0 / (w[0] as f32).sqrt();
+            LayerFile::from_dense(&Dense {
+                inputs: w[0],
+                outputs: w[1],
+                weights: (0..w[0] * w[1]).map(|_| u(b)).collect(),
+                bias: (0..w[1]).map(|_| u(b)).collect(),
+            })
+        })
+        .collect();
+    PolicyFile {
+        format: FORMAT.into(),
+        version: FORMAT_VERSION,
+        name: format!("random-{seed}"),
+        algo: Algo::D3qn,
+        setting: Setting::S1,
+        seed,
+        env: env.clone(),
+        trained_zones: uav_core::config::default_no_fly_zones(),
+        actions: actions.actions().to_vec(),
+        standardizer: Standardizer { mean: (0..obs).map(|k| k as f32 * 0.1).collect(), std: (0..obs).map(|k| 1.0 + k as f32).collect() },
+        layers,
+        meta: Default::default(),
+    }
+}
+
 /// The golden episodes: the paper's randomisation with both baselines, a crowded S3 case and a
 /// map with a polygon zone.
 pub fn golden_cases() -> Vec<GoldenCase> {
@@ -36,7 +88,7 @@ pub fn golden_cases() -> Vec<GoldenCase> {
         for policy in [Baseline::Straight, Baseline::Waypoints] {
             cases.push(GoldenCase {
                 name: format!("{policy:?}-default-{index}").to_lowercase(),
-                policy,
+                policy: GoldenPolicy::Baseline(policy),
                 setting: Setting::S1,
                 generator: GeneratorConfig::default(),
                 seed: 2022,
@@ -45,12 +97,13 @@ pub fn golden_cases() -> Vec<GoldenCase> {
         }
     }
     let crowded = GeneratorConfig { others: Range::new(20, 20), ..GeneratorConfig::for_setting(Setting::S3) };
-    cases.push(GoldenCase { name: "straight-crowded-s3".into(), policy: Baseline::Straight, setting: Setting::S3, generator: crowded, seed: 7, index: 0 });
+    cases.push(GoldenCase { name: "straight-crowded-s3".into(), policy: GoldenPolicy::Baseline(Baseline::Straight), setting: Setting::S3, generator: crowded, seed: 7, index: 0 });
     let mut polygon = GeneratorConfig::default();
     polygon.no_fly_zones.push(
         serde_json::from_str(r#"{"polygon": [[50, 70], [70, 60], [80, 80], [60, 75]]}"#).expect("a valid polygon"),
     );
-    cases.push(GoldenCase { name: "waypoints-polygon".into(), policy: Baseline::Waypoints, setting: Setting::S1, generator: polygon, seed: 11, index: 3 });
+    cases.push(GoldenCase { name: "waypoints-polygon".into(), policy: GoldenPolicy::Baseline(Baseline::Waypoints), setting: Setting::S1, generator: polygon, seed: 11, index: 3 });
+    cases.push(GoldenCase { name: "qnet-random-net".into(), policy: GoldenPolicy::RandomNet(5), setting: Setting::S1, generator: GeneratorConfig::default(), seed: 2022, index: 5 });
     cases
 }
 
@@ -59,8 +112,11 @@ pub fn run_golden(case: &GoldenCase) -> (String, u32, Outcome) {
     let scenario = generate(&case.generator, &mut stream(case.seed, case.index)).expect("the golden scenario generates");
     let cfg = EnvConfig::for_setting(case.setting);
     let mut world = World::new(&cfg, &scenario).expect("the golden scenario is valid");
-    let mut policy = case.policy.build();
-    let digest = episode_digest(&mut world, &mut policy);
+    let mut policy: Box<dyn Policy> = match case.policy {
+        GoldenPolicy::Baseline(b) => b.build(),
+        GoldenPolicy::RandomNet(seed) => Box::new(QPolicy::from_file(&random_policy_file(&cfg, seed)).expect("a valid random policy")),
+    };
+    let digest = episode_digest(&mut world, policy.as_mut());
     (digest.hex(), world.steps(), Outcome::of(&world))
 }
 

@@ -29,6 +29,7 @@ fn random_file(env: &EnvConfig, seed: u64) -> PolicyFile {
         setting: Setting::S1,
         seed,
         env: env.clone(),
+        trained_zones: crate::config::default_no_fly_zones(),
         actions: actions.actions().to_vec(),
         standardizer: Standardizer { mean: vec![0.0; obs], std: vec![1.0; obs] },
         layers,

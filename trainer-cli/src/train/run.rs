@@ -486,6 +486,7 @@ pub fn export(cfg: &TrainConfig, std_: &Standardizer, net: &QNet, meta: std::col
         setting: cfg.setting,
         seed: cfg.seed,
         env: cfg.env.clone(),
+        trained_zones: cfg.generator.no_fly_zones.clone(),
         actions: actions.actions().to_vec(),
         standardizer: std_.clone(),
         layers: net.to_layer_files(),

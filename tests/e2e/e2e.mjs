@@ -1,0 +1,95 @@
+// End-to-end test of the browser app: Playwright drives Debian's Chromium (it never downloads
+// a browser) against the app served at the URL given as the first argument.
+//
+//   node tests/e2e/e2e.mjs http://127.0.0.1:8080/ [screenshot.png] [metrics.json]
+//
+// It loads the page, adds a node, presses play, waits for the outcome banner and saves a
+// screenshot; checks that a hostile share link is reported and leaves the default mission; and
+// measures the first render, the frame rate with 20 other UAVs at 10x and the decision latency.
+import { chromium } from "playwright-core";
+import { writeFileSync } from "node:fs";
+
+const url = process.argv[2] ?? "http://127.0.0.1:8080/";
+const shot = process.argv[3] ?? "e2e.png";
+const metricsPath = process.argv[4];
+
+const fail = (msg) => {
+  console.error(`e2e: FAIL: ${msg}`);
+  process.exit(1);
+};
+
+const browser = await chromium.launch({
+  executablePath: process.env.CHROMIUM ?? "/usr/bin/chromium",
+  args: ["--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run", "--disable-background-networking",
+    "--disable-component-update", "--disable-sync"],
+});
+const metrics = {};
+try {
+  const page = await browser.newPage({ viewport: { width: 1400, height: 900 } });
+  const consoleErrors = [];
+  page.on("console", (m) => { if (m.type() === "error") consoleErrors.push(m.text()); });
+  page.on("pageerror", (e) => consoleErrors.push(String(e)));
+
+  // First render: from navigation start to the app mounted.
+  await page.goto(url);
+  await page.waitForSelector("[data-testid=map-0]");
+  await page.waitForFunction(() => window.__skyharvestReady !== undefined);
+  metrics.first_render_ms = await page.evaluate(() => window.__skyharvestReady);
+
+  // The mission's total data before and after adding a node by clicking the map.
+  const totalData = async () => {
+    const text = await page.locator(".status table tr:nth-child(2) td:nth-child(2)").first().innerText();
+    return parseFloat(text.split(" of ")[1]);
+  };
+  await page.waitForFunction(() => document.querySelector("[data-testid=loading]") === null);
+  const before = await totalData();
+  await page.click("[data-testid=tool-node]");
+  const box = await page.locator("[data-testid=map-0]").boundingBox();
+  await page.mouse.click(box.x + box.width * 0.55, box.y + box.height * 0.45);
+  const after = await totalData();
+  if (!(after > before + 1.99 && after < before + 2.01)) fail(`adding a node: total data ${before} -> ${after}`);
+  await page.click("[data-testid=tool-select]");
+
+  // Fly it at full speed and wait for the banner.
+  await page.locator("input[type=range]").first().fill("20");
+  await page.click("[data-testid=play]");
+  const banner = page.locator("[data-testid=outcome]").first();
+  await banner.waitFor({ timeout: 60000 });
+  metrics.outcome = await banner.innerText();
+  metrics.decision = await page.locator("[data-testid=decision]").first().innerText();
+  await page.screenshot({ path: shot });
+
+  // Frame rate with 20 other UAVs at 10x.
+  await page.click("[data-testid=reset]");
+  const sliders = page.locator("input[type=range]");
+  const count = await sliders.count();
+  const othersSlider = sliders.nth(count - 1);
+  await othersSlider.fill("20");
+  await othersSlider.dispatchEvent("change");
+  await sliders.first().fill("10");
+  await page.click("[data-testid=play]");
+  await page.waitForTimeout(2500);
+  const fpsText = await page.locator("[data-testid=fps]").innerText();
+  metrics.fps_20_uavs_10x = parseFloat(fpsText);
+  metrics.frame_work_ms = parseFloat(fpsText.split(", ")[1]);
+
+  // A hostile share link: the error names the problem, the default mission stays.
+  const page2 = await browser.newPage();
+  const hostile = Buffer.from(JSON.stringify({ version: 1, uav: { start: [5, 5], destination: [95, 95] }, nodes: [{ position: [1, 1], data: -3 }] })).toString("base64url");
+  await page2.goto(url + "#s=" + hostile);
+  const err = page2.locator("[data-testid=error]");
+  await err.waitFor({ timeout: 10000 });
+  metrics.hostile_link_error = await err.innerText();
+  if (!metrics.hostile_link_error.includes("share link: nodes[0].data: must be > 0, got -3")) fail(`hostile link: ${metrics.hostile_link_error}`);
+  await page2.waitForSelector("[data-testid=map-0]");
+  // The default mission is still there and flies.
+  await page2.click("[data-testid=step]");
+  if (!(await page2.locator("[data-testid=time]").first().innerText()).startsWith("1 /")) fail("the default mission did not step");
+
+  const unexpected = consoleErrors.filter((e) => !e.includes("favicon"));
+  if (unexpected.length) fail(`console errors: ${unexpected.join(" | ")}`);
+  console.log(`e2e: ok ${JSON.stringify(metrics)}`);
+  if (metricsPath) writeFileSync(metricsPath, JSON.stringify(metrics, null, 2) + "\n");
+} finally {
+  await browser.close();
+}

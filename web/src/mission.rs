@@ -1,0 +1,218 @@
+//! The simulation behind the page: one run per policy being watched (one, or two side by
+//! side), each a `uav-core` world, a policy and the history the canvas draws. Nothing here
+//! knows the DOM; the app drives it and reads it.
+
+use std::sync::Arc;
+
+use uav_core::config::EnvConfig;
+use uav_core::geometry::Vec2;
+use uav_core::policy::{Baseline, Policy};
+use uav_core::qnet::{PolicyFile, QPolicy};
+use uav_core::scenario::Scenario;
+use uav_core::trajectory::Outcome;
+use uav_core::world::{World, WorldError};
+
+/// A policy the page can fly.
+#[derive(Clone, Debug)]
+pub enum PolicyChoice {
+    /// A baseline that needs no file.
+    Baseline(Baseline),
+    /// A trained policy from `static/policies/`.
+    Learned {
+        /// Its id in the manifest.
+        id: String,
+        /// The parsed file.
+        file: Arc<PolicyFile>,
+    },
+}
+
+impl PolicyChoice {
+    /// A label for the panel.
+    pub fn label(&self) -> String {
+        match self {
+            PolicyChoice::Baseline(Baseline::Straight) => "straight line".into(),
+            PolicyChoice::Baseline(Baseline::Waypoints) => "nodes as waypoints".into(),
+            PolicyChoice::Learned { id, .. } => id.clone(),
+        }
+    }
+
+    /// The environment the policy flies in: a learned policy's own (its observation layout),
+    /// otherwise SPEC.md's defaults.
+    pub fn env(&self) -> EnvConfig {
+        match self {
+            PolicyChoice::Baseline(_) => EnvConfig::default(),
+            PolicyChoice::Learned { file, .. } => file.env.clone(),
+        }
+    }
+
+    pub(crate) fn build(&self) -> Result<Box<dyn Policy>, String> {
+        Ok(match self {
+            PolicyChoice::Baseline(b) => b.build(),
+            PolicyChoice::Learned { file, .. } => Box::new(QPolicy::from_file(file).map_err(|e| e.to_string())?),
+        })
+    }
+
+    /// A warning when the scenario's no-fly zones are not the map the policy was trained on.
+    pub fn map_warning(&self, scenario: &Scenario) -> Option<String> {
+        let PolicyChoice::Learned { id, file } = self else { return None };
+        if file.trained_zones == scenario.no_fly_zones {
+            return None;
+        }
+        Some(match file.env.sensing.layout {
+            uav_core::config::ObservationLayout::Paper => format!(
+                "{id} cannot see no-fly zones (the paper's state has no map features): it learned the training map by heart. These zones differ from that map, so it will not avoid them."
+            ),
+            uav_core::config::ObservationLayout::Mapped => format!(
+                "{id} senses no-fly zones only through 8 range readings and was trained on one fixed map. These zones differ from that map: expect it to fly less well."
+            ),
+        })
+    }
+}
+
+/// One policy flying one copy of the scenario.
+pub struct Run {
+    /// What flies.
+    pub choice: PolicyChoice,
+    /// The world.
+    pub world: World,
+    policy: Box<dyn Policy>,
+    /// Positions before the last step (the canvas interpolates from them).
+    pub prev_uav: Vec2,
+    /// Other UAVs' positions before the last step.
+    pub prev_others: Vec<Vec2>,
+    /// The typical UAV's positions, one per step.
+    pub trail: Vec<Vec2>,
+    /// The other UAVs' positions, one per step.
+    pub other_trails: Vec<Vec<Vec2>>,
+    /// Smallest clearance to another UAV so far (centre distance minus radii).
+    pub min_separation: f64,
+    /// Time of the last decision (observation + forward pass + argmax), in ms.
+    pub last_decision_ms: f64,
+    /// Mean decision time, in ms.
+    pub mean_decision_ms: f64,
+    decisions: u64,
+}
+
+impl Run {
+    /// A fresh run of `scenario`.
+    pub fn new(choice: PolicyChoice, scenario: &Scenario) -> Result<Self, String> {
+        let world = World::new(&choice.env(), scenario).map_err(|e: WorldError| e.to_string())?;
+        let mut policy = choice.build()?;
+        policy.reset(&world);
+        let prev_others: Vec<Vec2> = world.others().iter().map(|o| o.position).collect();
+        Ok(Self {
+            choice,
+            prev_uav: world.uav().position,
+            trail: vec![world.uav().position],
+            other_trails: prev_others.iter().map(|p| vec![*p]).collect(),
+            prev_others,
+            world,
+            policy,
+            min_separation: f64::INFINITY,
+            last_decision_ms: 0.0,
+            mean_decision_ms: 0.0,
+            decisions: 0,
+        })
+    }
+
+    /// Advances one Δt unless the episode is over; `now` reads a millisecond clock (the page's
+    /// `performance.now()`) to time the decision.
+    pub fn step(&mut self, now: &dyn Fn() -> f64) -> bool {
+        if self.world.is_done() {
+            return false;
+        }
+        self.prev_uav = self.world.uav().position;
+        self.prev_others.clear();
+        self.prev_others.extend(self.world.others().iter().map(|o| o.position));
+        let t0 = now();
+        let a = self.policy.act(&self.world);
+        let dt = now() - t0;
+        self.decisions += 1;
+        self.last_decision_ms = dt;
+        self.mean_decision_ms += (dt - self.mean_decision_ms) / self.decisions as f64;
+        let out = self.world.step(a);
+        self.min_separation = self.min_separation.min(out.min_clearance);
+        self.trail.push(self.world.uav().position);
+        for (t, o) in self.other_trails.iter_mut().zip(self.world.others()) {
+            t.push(o.position);
+        }
+        true
+    }
+
+    /// The outcome once the episode is over.
+    pub fn outcome(&self) -> Option<Outcome> {
+        self.world.is_done().then(|| Outcome::of(&self.world))
+    }
+
+    /// The banner text of an ended episode.
+    pub fn banner(&self) -> Option<(&'static str, String)> {
+        let o = self.outcome()?;
+        let data = format!("{:.1} of {:.1} data units", o.collected, o.total);
+        Some(if o.success {
+            ("success", format!("Success: landed at {:.1} s with {data}", o.mission_time_s))
+        } else if o.collided_uav {
+            ("collision", format!("Collision with another UAV ({data})"))
+        } else if o.collided_zone {
+            ("zone", format!("Entered a no-fly zone or left the area ({data})"))
+        } else {
+            ("deadline", format!("Deadline missed at {:.0} s ({data})", o.mission_time_s))
+        })
+    }
+}
+
+/// Everything being watched: the scenario and one or two runs of it.
+pub struct Mission {
+    /// The scenario as edited.
+    pub scenario: Scenario,
+    /// One run per policy shown.
+    pub runs: Vec<Run>,
+}
+
+impl Mission {
+    /// Runs of `scenario` for each policy.
+    pub fn new(scenario: Scenario, choices: &[PolicyChoice]) -> Result<Self, String> {
+        let runs = choices.iter().map(|c| Run::new(c.clone(), &scenario)).collect::<Result<_, _>>()?;
+        Ok(Self { scenario, runs })
+    }
+
+    /// Whether every run has ended.
+    pub fn all_done(&self) -> bool {
+        self.runs.iter().all(|r| r.world.is_done())
+    }
+
+    /// One step of every run that is still going.
+    pub fn step(&mut self, now: &dyn Fn() -> f64) -> bool {
+        let mut any = false;
+        for r in &mut self.runs {
+            any |= r.step(now);
+        }
+        any
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use uav_core::config::GeneratorConfig;
+    use uav_core::rng::stream;
+    use uav_core::scenario::generate;
+
+    #[test]
+    fn runs_fly_to_the_end_and_report() {
+        let s = generate(&GeneratorConfig::default(), &mut stream(1, 0)).unwrap();
+        let mut m = Mission::new(s, &[PolicyChoice::Baseline(Baseline::Straight), PolicyChoice::Baseline(Baseline::Waypoints)]).unwrap();
+        let clock = || 0.0;
+        let mut steps = 0;
+        while m.step(&clock) {
+            steps += 1;
+            assert!(steps < 1000);
+        }
+        assert!(m.all_done());
+        for r in &m.runs {
+            assert_eq!(r.trail.len() as u32, r.world.steps() + 1);
+            assert!(r.banner().is_some());
+            assert_eq!(r.other_trails.len(), r.world.others().len());
+        }
+        assert!(!m.step(&clock), "nothing moves after the end");
+    }
+}

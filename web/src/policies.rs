@@ -1,0 +1,63 @@
+//! The shipped policies: `static/policies/index.json` lists them; a policy file is fetched
+//! when first chosen and checked like any other input.
+
+use serde::Deserialize;
+use uav_core::qnet::PolicyFile;
+use wasm_bindgen::JsCast;
+use wasm_bindgen_futures::JsFuture;
+
+/// One entry of the manifest.
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+pub struct Entry {
+    /// Id, e.g. `d3qn-s1`.
+    pub id: String,
+    /// Label for the menu.
+    pub label: String,
+    /// File name under `policies/`.
+    pub file: String,
+}
+
+/// `policies/index.json`.
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+pub struct Manifest {
+    /// The policies, in menu order.
+    pub policies: Vec<Entry>,
+}
+
+/// Parses the manifest.
+pub fn parse_manifest(text: &str) -> Result<Manifest, String> {
+    serde_json::from_str(text).map_err(|e| format!("policies/index.json: {e}"))
+}
+
+/// Fetches `url` as text.
+pub async fn fetch_text(url: &str) -> Result<String, String> {
+    let window = web_sys::window().ok_or("no window")?;
+    let resp = JsFuture::from(window.fetch_with_str(url)).await.map_err(|_| format!("{url}: the request failed"))?;
+    let resp: web_sys::Response = resp.dyn_into().map_err(|_| format!("{url}: not a response"))?;
+    if !resp.ok() {
+        return Err(format!("{url}: HTTP {}", resp.status()));
+    }
+    let text = JsFuture::from(resp.text().map_err(|_| format!("{url}: no body"))?).await.map_err(|_| format!("{url}: reading failed"))?;
+    text.as_string().ok_or_else(|| format!("{url}: not text"))
+}
+
+/// Fetches and validates a policy file.
+pub async fn fetch_policy(entry: &Entry) -> Result<PolicyFile, String> {
+    let url = format!("policies/{}", entry.file);
+    let text = fetch_text(&url).await?;
+    PolicyFile::from_json(&text).map_err(|e| format!("{url}: {e}"))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_shipped_manifest_parses() {
+        let m = parse_manifest(include_str!("../../static/policies/index.json")).unwrap();
+        for e in &m.policies {
+            assert!(!e.id.is_empty() && e.file.ends_with(".json"));
+        }
+        assert!(parse_manifest("{}").is_err());
+    }
+}

@@ -1,0 +1,64 @@
+//! Share links: the scenario file, base64url-encoded in the URL's fragment (`#s=...`), so a
+//! link carries the whole mission and nothing is sent to a server. Decoding checks the size, the
+//! encoding and then the scenario itself, and every failure says what was wrong.
+
+use base64::Engine as _;
+use base64::engine::general_purpose::URL_SAFE_NO_PAD;
+use uav_core::scenario::Scenario;
+
+/// The fragment key.
+pub const KEY: &str = "s=";
+/// Longest fragment accepted (a scenario with every limit maxed out is far smaller).
+pub const MAX_LEN: usize = 200_000;
+
+/// The fragment (without `#`) that encodes `s`.
+pub fn encode(s: &Scenario) -> String {
+    format!("{KEY}{}", URL_SAFE_NO_PAD.encode(s.to_json_line()))
+}
+
+/// Decodes a fragment (with or without the leading `#`). `Ok(None)` when it holds no
+/// scenario at all.
+pub fn decode(fragment: &str) -> Result<Option<Scenario>, String> {
+    let f = fragment.strip_prefix('#').unwrap_or(fragment);
+    let Some(data) = f.split('&').find_map(|part| part.strip_prefix(KEY)) else { return Ok(None) };
+    if data.len() > MAX_LEN {
+        return Err(format!("share link: the scenario is {} characters long, more than the {MAX_LEN} accepted", data.len()));
+    }
+    let bytes = URL_SAFE_NO_PAD.decode(data.trim_end_matches('=')).map_err(|e| format!("share link: not a valid encoding ({e})"))?;
+    let text = String::from_utf8(bytes).map_err(|_| "share link: the scenario is not UTF-8 text".to_string())?;
+    Scenario::from_json(&text).map(Some).map_err(|e| format!("share link: {e}"))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use uav_core::config::GeneratorConfig;
+    use uav_core::rng::stream;
+    use uav_core::scenario::generate;
+
+    #[test]
+    fn links_round_trip() {
+        let s = generate(&GeneratorConfig::default(), &mut stream(8, 0)).unwrap();
+        let f = encode(&s);
+        assert!(f.starts_with("s="));
+        assert!(!f.contains(['+', '/', '#', '&']));
+        assert_eq!(decode(&f).unwrap(), Some(s.clone()));
+        assert_eq!(decode(&format!("#{f}")).unwrap(), Some(s.clone()));
+        assert_eq!(decode(&format!("#view=2&{f}")).unwrap(), Some(s));
+        assert_eq!(decode("").unwrap(), None);
+        assert_eq!(decode("#other=1").unwrap(), None);
+    }
+
+    #[test]
+    fn hostile_links_name_the_problem() {
+        assert!(decode("#s=%%%").unwrap_err().starts_with("share link: not a valid encoding"));
+        let not_utf8 = URL_SAFE_NO_PAD.encode([0xff, 0xfe, 0x00]);
+        assert_eq!(decode(&format!("#s={not_utf8}")).unwrap_err(), "share link: the scenario is not UTF-8 text");
+        let bad = URL_SAFE_NO_PAD.encode(r#"{"version": 1, "uav": {"start": [5, 5], "destination": [95, 95]}, "nodes": [{"position": [1, 1], "data": -3}]}"#);
+        assert_eq!(decode(&format!("#s={bad}")).unwrap_err(), "share link: nodes[0].data: must be > 0, got -3");
+        let huge = "A".repeat(MAX_LEN + 1);
+        assert!(decode(&format!("#s={huge}")).unwrap_err().contains("more than"));
+        let json = URL_SAFE_NO_PAD.encode("{\"version\": 1");
+        assert!(decode(&format!("#s={json}")).unwrap_err().starts_with("share link: scenario is not valid JSON"));
+    }
+}
