@@ -25,7 +25,16 @@ if ! command -v node >/dev/null; then
   apt-get update -qq && apt-get install -y -qq nodejs
 fi
 
+if [ ! -f /usr/share/fonts/truetype/dejavu/DejaVuSans.ttf ] && [ ! -f /usr/share/fonts/truetype/liberation/LiberationSans-Regular.ttf ]; then
+  echo "setup: installing a font for the PNG plots"
+  apt-get update -qq && apt-get install -y -qq fonts-dejavu-core
+fi
+
 if [ "${1:-}" = "--browser" ]; then
+  if [ ! -d tests/e2e/node_modules/playwright-core ]; then
+    echo "setup: installing playwright-core (it drives Debian's Chromium; it downloads no browser)"
+    (cd tests/e2e && npm ci --no-audit --no-fund)
+  fi
   if ! command -v chromium >/dev/null || ! command -v chromedriver >/dev/null; then
     echo "setup: installing Debian's chromium and chromium-driver"
     apt-get update -qq && apt-get install -y -qq chromium chromium-driver

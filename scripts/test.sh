@@ -1,13 +1,34 @@
 #!/usr/bin/env bash
-# Runs every test: the native workspace (unit, integration, property, golden, CLI), then the
-# golden digests in wasm32 under Node (same seeds, same digests as natively).
+# Runs every test: the native workspace (unit, integration, property, golden, CLI, training),
+# the golden digests in wasm32 under Node and in headless Chromium, and the end-to-end
+# browser test of the app (Playwright driving Debian's Chromium).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
-echo "== native tests"
-cargo test --workspace --locked
+echo "== native tests (release: the training tests need optimised code)"
+cargo test --workspace --release --locked
 
-echo "== wasm32 golden digests (Node)"
+echo "== wasm32: golden digests under Node"
 cargo test -p skyharvest-tests --target wasm32-unknown-unknown --test golden --locked
+
+echo "== wasm32: uav-core in headless Chromium"
+CHROMEDRIVER="${CHROMEDRIVER:-/usr/bin/chromedriver}" \
+  cargo test -p skyharvest-tests --target wasm32-unknown-unknown --test browser --locked
+
+echo "== browser app end to end"
+bash scripts/build-web.sh
+if [ ! -d tests/e2e/node_modules/playwright-core ]; then
+  (cd tests/e2e && npm ci --no-audit --no-fund)
+fi
+port=$(python3 -c 'import socket; s=socket.socket(); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1]); s.close()')
+(cd dist && exec python3 -m http.server "$port" --bind 127.0.0.1 > /dev/null 2>&1) &
+server=$!
+trap 'kill $server 2>/dev/null || true' EXIT
+for _ in $(seq 50); do
+  curl -sf "http://127.0.0.1:$port/" > /dev/null && break
+  sleep 0.2
+done
+mkdir -p target/e2e
+node tests/e2e/e2e.mjs "http://127.0.0.1:$port/" target/e2e/app.png target/e2e/metrics.json
 
 echo "== all tests passed"

@@ -335,6 +335,10 @@ pub struct RewardConfig {
     /// β of the optional progress term β·(d_g,t − d_g,t+1), beyond the paper; 0 turns it off.
     /// Default 0.
     pub progress: f64,
+    /// A penalty when the deadline passes without arrival (beyond the paper, whose R_t fades
+    /// out near the destination); 0 turns it off. Default 0.
+    #[serde(default)]
+    pub timeout: f64,
 }
 
 impl Default for RewardConfig {
@@ -348,6 +352,7 @@ impl Default for RewardConfig {
             alpha5: 30.0,
             alpha6: 0.05,
             progress: 0.0,
+            timeout: 0.0,
         }
     }
 }

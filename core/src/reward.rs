@@ -24,6 +24,8 @@ pub struct StepFacts {
     pub max_speed: f64,
     /// Whether the UAV arrived (p_t+1 = p^D).
     pub arrived: bool,
+    /// Whether the deadline passed without arrival at this step.
+    pub timed_out: bool,
 }
 
 /// The reward split into its terms.
@@ -43,6 +45,9 @@ pub struct RewardTerms {
     pub step: f64,
     /// β · (d_g,t − d_g,t+1), beyond the paper.
     pub progress: f64,
+    /// −timeout when the deadline passes without arrival, beyond the paper.
+    #[serde(default)]
+    pub timeout: f64,
 }
 
 impl RewardTerms {
@@ -65,12 +70,13 @@ impl RewardTerms {
             arrival: if f.arrived { cfg.alpha5 } else { 0.0 },
             step: -cfg.alpha6,
             progress: cfg.progress * (f.dist_before - f.dist_after),
+            timeout: if f.timed_out { -cfg.timeout } else { 0.0 },
         }
     }
 
     /// The sum R_t.
     pub fn total(&self) -> f64 {
-        self.data + self.collision + self.zone + self.deadline + self.arrival + self.step + self.progress
+        self.data + self.collision + self.zone + self.deadline + self.arrival + self.step + self.progress + self.timeout
     }
 }
 
@@ -88,6 +94,7 @@ mod tests {
             dist_after: 55.0,
             max_speed: 5.0,
             arrived: false,
+            timed_out: false,
         }
     }
 
@@ -148,5 +155,19 @@ mod tests {
         assert_eq!(t.progress, 2.5);
         let away = RewardTerms::compute(&cfg, &StepFacts { dist_after: 62.0, ..quiet() });
         assert_eq!(away.progress, -1.0);
+    }
+}
+
+#[cfg(test)]
+mod timeout_tests {
+    use super::*;
+
+    #[test]
+    fn timeout_penalty_is_off_by_default() {
+        let f = StepFacts { collected: 0.0, min_clearance: f64::INFINITY, in_zone: false, time_left: 0.0, dist_before: 3.0, dist_after: 3.0, max_speed: 5.0, arrived: false, timed_out: true };
+        assert_eq!(RewardTerms::compute(&RewardConfig::default(), &f).timeout, 0.0);
+        let cfg = RewardConfig { timeout: 20.0, ..RewardConfig::default() };
+        assert_eq!(RewardTerms::compute(&cfg, &f).timeout, -20.0);
+        assert_eq!(RewardTerms::compute(&cfg, &StepFacts { timed_out: false, ..f }).timeout, 0.0);
     }
 }

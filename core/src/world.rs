@@ -452,6 +452,8 @@ impl World {
         let collided_uav = min_clearance <= 0.0;
         let dist_after = (self.uav.destination - self.uav.position).length();
 
+        let terminal_event = (self.cfg.world.terminal_on_collision && collided_uav) || (self.cfg.world.terminal_on_zone && entered_zone);
+        let timed_out = !arrived && !terminal_event && self.time_s >= self.deadline_s - 1e-9;
         let terms = RewardTerms::compute(
             &self.cfg.reward,
             &StepFacts {
@@ -463,14 +465,13 @@ impl World {
                 dist_after,
                 max_speed: self.cfg.motion.max_speed,
                 arrived,
+                timed_out,
             },
         );
 
         let st = &mut self.status;
         st.collided_uav |= collided_uav;
         st.collided_zone |= entered_zone;
-        let terminal_event = (self.cfg.world.terminal_on_collision && collided_uav) || (self.cfg.world.terminal_on_zone && entered_zone);
-        let timed_out = !arrived && !terminal_event && self.time_s >= self.deadline_s - 1e-9;
         if arrived {
             st.arrived = true;
             st.mission_time_s = Some(t_prev + move_time);

@@ -36,7 +36,7 @@ fn filled_replay() -> Replay {
     for _ in 0..100_000 {
         s.iter_mut().for_each(|x| *x = rng.random_range(-2.0..2.0));
         s2.iter_mut().for_each(|x| *x = rng.random_range(-2.0..2.0));
-        r.push(&s, rng.random_range(0..ACTIONS), rng.random_range(-1.0..1.0), &s2, false, false);
+        r.push(&s, rng.random_range(0..ACTIONS), rng.random_range(-1.0..1.0), &s2, false, false, 0.99);
     }
     r
 }

@@ -277,6 +277,9 @@ pub struct TrainArgs {
     /// Discount γ.
     #[arg(long)]
     pub gamma: Option<f64>,
+    /// n of n-step returns (beyond the paper's 1).
+    #[arg(long)]
+    pub n_step: Option<usize>,
     /// Adam learning rate.
     #[arg(long)]
     pub lr: Option<f64>,

@@ -70,6 +70,9 @@ fn config_from_args(a: &TrainArgs) -> Result<TrainConfig> {
     if let Some(v) = a.gamma {
         cfg.gamma = v;
     }
+    if let Some(v) = a.n_step {
+        cfg.n_step = v;
+    }
     if let Some(v) = a.lr {
         cfg.lr = v;
     }

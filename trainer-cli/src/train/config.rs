@@ -49,6 +49,9 @@ pub struct TrainConfig {
     pub hidden: Vec<usize>,
     /// Discount γ. Default 0.99.
     pub gamma: f64,
+    /// n of n-step returns (beyond the paper, which bootstraps after one step). Default 1.
+    #[serde(default = "one")]
+    pub n_step: usize,
     /// Adam learning rate. Default 3e-4.
     pub lr: f64,
     /// L2 regularisation. Default 1e-4.
@@ -86,6 +89,10 @@ pub struct TrainConfig {
     pub backend: Backend,
 }
 
+fn one() -> usize {
+    1
+}
+
 impl TrainConfig {
     /// The defaults for `algo` in `setting`.
     pub fn new(name: &str, algo: Algo, setting: Setting) -> Self {
@@ -99,6 +106,7 @@ impl TrainConfig {
             generator: GeneratorConfig::for_setting(setting),
             hidden: vec![256, 256],
             gamma: 0.99,
+            n_step: 1,
             lr: 3e-4,
             l2: 1e-4,
             adam_epsilon: 1e-8,
@@ -146,6 +154,7 @@ impl TrainConfig {
         anyhow::ensure!(self.lr > 0.0, "--lr must be > 0");
         anyhow::ensure!((0.0..=1.0).contains(&self.eps_start) && (0.0..=1.0).contains(&self.eps_end), "ε must be in [0, 1]");
         anyhow::ensure!(self.target_update > 0, "--target-update must be at least 1");
+        anyhow::ensure!((1..=100).contains(&self.n_step), "--n-step must be in 1..=100");
         anyhow::ensure!(!self.hidden.is_empty() && self.hidden.iter().all(|&h| h > 0), "hidden layers must be non-empty");
         anyhow::ensure!(self.checkpoint_every > 0, "--checkpoint-every must be at least 1");
         Ok(())

@@ -21,6 +21,8 @@ pub struct Batch {
     pub terminal: Vec<f32>,
     /// 1 where the episode was cut at s' by the deadline only.
     pub truncated: Vec<f32>,
+    /// The discount of the bootstrap from s': γ^n for an n-step transition.
+    pub discount: Vec<f32>,
 }
 
 impl Batch {
@@ -43,6 +45,7 @@ pub struct Replay {
     rewards: Vec<f32>,
     terminal: Vec<u8>,
     truncated: Vec<u8>,
+    discount: Vec<f32>,
 }
 
 impl Replay {
@@ -60,6 +63,7 @@ impl Replay {
             rewards: vec![0.0; capacity],
             terminal: vec![0; capacity],
             truncated: vec![0; capacity],
+            discount: vec![0.0; capacity],
         }
     }
 
@@ -73,8 +77,10 @@ impl Replay {
         self.capacity
     }
 
-    /// Stores a transition, overwriting the oldest when full.
-    pub fn push(&mut self, s: &[f32], a: usize, r: f32, s_next: &[f32], terminal: bool, truncated: bool) {
+    /// Stores a transition whose bootstrap from `s_next` is discounted by `discount` (γ^n),
+    /// overwriting the oldest when full.
+    #[allow(clippy::too_many_arguments)]
+    pub fn push(&mut self, s: &[f32], a: usize, r: f32, s_next: &[f32], terminal: bool, truncated: bool, discount: f32) {
         debug_assert_eq!(s.len(), self.obs);
         let i = self.next;
         self.states[i * self.obs..(i + 1) * self.obs].copy_from_slice(s);
@@ -83,6 +89,7 @@ impl Replay {
         self.rewards[i] = r;
         self.terminal[i] = terminal as u8;
         self.truncated[i] = truncated as u8;
+        self.discount[i] = discount;
         self.next = (self.next + 1) % self.capacity;
         self.len = (self.len + 1).min(self.capacity);
     }
@@ -97,6 +104,7 @@ impl Replay {
         batch.rewards.resize(n, 0.0);
         batch.terminal.resize(n, 0.0);
         batch.truncated.resize(n, 0.0);
+        batch.discount.resize(n, 0.0);
         for k in 0..n {
             let i = rng.random_range(0..self.len);
             batch.states[k * o..(k + 1) * o].copy_from_slice(&self.states[i * o..(i + 1) * o]);
@@ -105,6 +113,7 @@ impl Replay {
             batch.rewards[k] = self.rewards[i];
             batch.terminal[k] = self.terminal[i] as f32;
             batch.truncated[k] = self.truncated[i] as f32;
+            batch.discount[k] = self.discount[i];
         }
     }
 
@@ -123,6 +132,7 @@ impl Replay {
         write_f32s(w, &self.rewards[..n])?;
         w.write_all(&self.terminal[..n])?;
         w.write_all(&self.truncated[..n])?;
+        write_f32s(w, &self.discount[..n])?;
         Ok(())
     }
 
@@ -152,6 +162,7 @@ impl Replay {
         read_f32s(r, &mut replay.rewards[..len])?;
         r.read_exact(&mut replay.terminal[..len])?;
         r.read_exact(&mut replay.truncated[..len])?;
+        read_f32s(r, &mut replay.discount[..len])?;
         Ok(replay)
     }
 }
@@ -183,7 +194,7 @@ mod tests {
         let mut r = Replay::new(3, 2);
         for k in 0..5 {
             let s = [k as f32, 0.0];
-            r.push(&s, k, k as f32, &s, k == 4, false);
+            r.push(&s, k, k as f32, &s, k == 4, false, 0.99);
         }
         assert_eq!(r.len(), 3);
         let mut rewards: Vec<f32> = r.rewards.clone();
@@ -197,7 +208,7 @@ mod tests {
         for k in 0..50 {
             let s = [k as f32, k as f32 + 0.5, -(k as f32)];
             let s2 = [k as f32 + 1.0, 0.0, 0.0];
-            r.push(&s, k % 7, k as f32 * 10.0, &s2, k % 5 == 0, k % 3 == 0);
+            r.push(&s, k % 7, k as f32 * 10.0, &s2, k % 5 == 0, k % 3 == 0, k as f32);
         }
         let mut b = Batch::default();
         r.sample(64, &mut WorldRng::seed_from_u64(1), &mut b);
@@ -208,8 +219,9 @@ mod tests {
             assert_eq!(b.next_states[i * 3], k as f32 + 1.0);
             assert_eq!(b.actions[i] as usize, k % 7);
             assert_eq!(b.rewards[i], k as f32 * 10.0);
-            assert_eq!(b.terminal[i], (k % 5 == 0) as u8 as f32);
-            assert_eq!(b.truncated[i], (k % 3 == 0) as u8 as f32);
+            assert_eq!(b.terminal[i], k.is_multiple_of(5) as u8 as f32);
+            assert_eq!(b.truncated[i], k.is_multiple_of(3) as u8 as f32);
+            assert_eq!(b.discount[i], k as f32);
         }
     }
 
@@ -217,7 +229,7 @@ mod tests {
     fn round_trips_through_bytes() {
         let mut r = Replay::new(10, 2);
         for k in 0..13 {
-            r.push(&[k as f32, 1.0], k % 3, 0.5, &[2.0, k as f32], false, k % 2 == 0);
+            r.push(&[k as f32, 1.0], k % 3, 0.5, &[2.0, k as f32], false, k % 2 == 0, 0.9);
         }
         let mut bytes = Vec::new();
         r.write_to(&mut bytes).unwrap();

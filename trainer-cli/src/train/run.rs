@@ -227,12 +227,24 @@ fn run(cfg: &TrainConfig, runs: &Path, resume: bool, stop: Arc<AtomicBool>, prog
         let mut s = Vec::with_capacity(obs_len);
         let mut s_next = Vec::with_capacity(obs_len);
         ctx.observe(w, &mut s);
+        // The last n (s, a, r) of the episode, waiting to become n-step transitions.
+        let mut window: VecDeque<(Vec<f32>, usize, f64)> = VecDeque::with_capacity(cfg.n_step);
         while !w.is_done() {
             let a = if explore.random::<f64>() < eps { explore.random_range(0..n_actions) } else { ctx.greedy(&s) };
             let out = w.step(a);
             reward += out.reward;
             ctx.observe(w, &mut s_next);
-            replay.push(&s, a, out.reward as f32, &s_next, out.terminal, out.truncated);
+            window.push_back((s.clone(), a, out.reward));
+            if out.done {
+                // Flush: every window start gets the rest of the episode.
+                while !window.is_empty() {
+                    push_window(&mut replay, &window, &s_next, out.terminal, out.truncated, cfg.gamma);
+                    window.pop_front();
+                }
+            } else if window.len() == cfg.n_step {
+                push_window(&mut replay, &window, &s_next, false, false, cfg.gamma);
+                window.pop_front();
+            }
             actor.env_steps += 1;
             if replay.len() >= cfg.learn_start {
                 ctx.request_update(&replay)?;
@@ -309,6 +321,19 @@ fn run(cfg: &TrainConfig, runs: &Path, resume: bool, stop: Arc<AtomicBool>, prog
         updates_per_s: (ctx.requests_sent - start_updates) as f64 / secs,
         env_steps_per_s: (actor.env_steps - start_env_steps) as f64 / secs,
     })
+}
+
+/// Stores the n-step transition that starts at the window's front: the discounted rewards of
+/// the window, then a bootstrap from `s_next` discounted by γ^len.
+fn push_window(replay: &mut Replay, window: &VecDeque<(Vec<f32>, usize, f64)>, s_next: &[f32], terminal: bool, truncated: bool, gamma: f64) {
+    let (s0, a0, _) = &window[0];
+    let mut ret = 0.0;
+    let mut g = 1.0;
+    for (_, _, r) in window {
+        ret += g * r;
+        g *= gamma;
+    }
+    replay.push(s0, *a0, ret as f32, s_next, terminal, truncated, g as f32);
 }
 
 fn learner_loop(learner: &mut Learner, work: Receiver<Work>, publish: mpsc::Sender<RawPublished>) {
@@ -418,7 +443,6 @@ impl Actor<'_> {
         } else {
             None
         };
-        let gamma = self.cfg.gamma as f32;
         let mut targets = Vec::with_capacity(n);
         for i in 0..n {
             let row_t = &q_target[i * a_count..(i + 1) * a_count];
@@ -428,7 +452,7 @@ impl Actor<'_> {
                 None => row_t[argmax(row_t)],
             };
             let cut = self.batch.terminal[i] > 0.0 || (!self.cfg.bootstrap_truncated && self.batch.truncated[i] > 0.0);
-            targets.push(self.batch.rewards[i] + if cut { 0.0 } else { gamma * next });
+            targets.push(self.batch.rewards[i] + if cut { 0.0 } else { self.batch.discount[i] * next });
         }
         self.targets_s += t_targets.elapsed().as_secs_f64();
         self.work_tx
@@ -503,4 +527,24 @@ fn validate(cfg: &TrainConfig, file: &PolicyFile) -> Result<uav_core::metrics::S
         tally.add(&evaluate(&cfg.env, &s, &mut policy)?);
     }
     Ok(tally.summary())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn n_step_windows_discount_and_flush() {
+        let mut replay = Replay::new(16, 1);
+        let mut window: VecDeque<(Vec<f32>, usize, f64)> = VecDeque::new();
+        for (k, r) in [1.0, 2.0, 4.0].iter().enumerate() {
+            window.push_back((vec![k as f32], k, *r));
+        }
+        // 3-step return from state 0: 1 + 0.5·2 + 0.25·4 = 3, bootstrap discount 0.125.
+        push_window(&mut replay, &window, &[9.0], false, false, 0.5);
+        let mut b = Batch::default();
+        let mut rng = <uav_core::rng::WorldRng as uav_core::rng::SeedableRng>::seed_from_u64(1);
+        replay.sample(1, &mut rng, &mut b);
+        assert_eq!((b.states[0], b.actions[0], b.rewards[0], b.next_states[0], b.discount[0]), (0.0, 0, 3.0, 9.0, 0.125));
+    }
 }
