@@ -28,6 +28,10 @@ pub enum Command {
     Train(Box<TrainArgs>),
     /// Draw a run's training curves (the paper's Fig. 5) as SVG and PNG.
     Plot(PlotArgs),
+    /// Recompute the paper's tables with the shipped policies (and write docs/RESULTS.md).
+    Tables(TablesArgs),
+    /// Draw a trajectory figure (like the paper's Figs. 6-8) of a scenario flown by a policy.
+    Figure(FigureArgs),
 }
 
 /// The policy to fly.
@@ -336,4 +340,49 @@ pub struct PlotArgs {
     /// Window of the moving averages, in episodes.
     #[arg(long, default_value_t = 100)]
     pub window: usize,
+}
+
+/// `trainer-cli tables`.
+#[derive(Debug, Args)]
+pub struct TablesArgs {
+    /// Episodes per cell.
+    #[arg(long, default_value_t = 5000)]
+    pub episodes: u64,
+    /// Seed of the test scenarios (the paper's tables: 5000 random realisations).
+    #[arg(long, default_value_t = 2)]
+    pub seed: u64,
+    /// Compute only these tables: by-nodes, by-data, by-others, noise, algorithms, baselines,
+    /// figures.
+    #[arg(long, num_args = 1..)]
+    pub only: Vec<String>,
+    /// Folder of the policy files (d3qn-s1.json, ...).
+    #[arg(long, default_value = "static/policies")]
+    pub policies: PathBuf,
+    /// Folder for the tables (Markdown and CSV) and figures.
+    #[arg(long, default_value = "docs/results")]
+    pub out: PathBuf,
+    /// Where to write the assembled results (with the hand-written reading of
+    /// OUT/reading.md, if present). Not written with --only.
+    #[arg(long, default_value = "docs/RESULTS.md")]
+    pub results: PathBuf,
+    /// Worker threads (default: all cores).
+    #[arg(long)]
+    pub threads: Option<usize>,
+}
+
+/// `trainer-cli figure`.
+#[derive(Debug, Args)]
+pub struct FigureArgs {
+    /// The scenario file.
+    #[arg(long, value_name = "FILE")]
+    pub scenario: PathBuf,
+    /// The policy.
+    #[command(flatten)]
+    pub policy: PolicyArgs,
+    /// Output (.svg; a .png is written beside it).
+    #[arg(long, value_name = "FILE")]
+    pub out: PathBuf,
+    /// World options.
+    #[command(flatten)]
+    pub world: WorldArgs,
 }

@@ -85,12 +85,13 @@ pub fn training_curves(runs: &[PathBuf], out: Option<&Path>, window: usize) -> R
     };
     let svg = base.with_extension("svg");
     let png = base.with_extension("png");
+    // Text layout needs font metrics, for the SVG too.
+    register_font()?;
     {
         let root = SVGBackend::new(&svg, (1500, 450)).into_drawing_area();
         draw(&root, &curves, window)?;
         root.present().context("cannot write the SVG")?;
     }
-    register_font()?;
     {
         let root = BitMapBackend::new(&png, (1500, 450)).into_drawing_area();
         draw(&root, &curves, window)?;

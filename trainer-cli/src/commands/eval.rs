@@ -1,13 +1,10 @@
 //! `trainer-cli eval`: many episodes on all cores, the paper's metrics.
 
 use anyhow::{Context, Result};
-use rayon::prelude::*;
-use uav_core::metrics::{Summary, Tally};
-use uav_core::rng::stream;
-use uav_core::scenario::{Scenario, generate};
-use uav_core::trajectory::{Outcome, evaluate};
+use uav_core::metrics::Summary;
 
 use crate::cli::EvalArgs;
+use crate::evaluate::{Source, summary};
 use crate::io;
 use crate::policies::Chosen;
 
@@ -22,32 +19,16 @@ pub fn run(args: EvalArgs) -> Result<()> {
         Some(path) => Some(io::read_batch(path)?),
         None => None,
     };
-    let episodes = batch.as_ref().map_or(args.random.unwrap_or(0), |b| b.len() as u64);
-    anyhow::ensure!(episodes > 0, "nothing to evaluate: --random needs at least 1 episode");
+    let source = match &batch {
+        Some(b) => Source::Batch(b),
+        None => Source::Random { generator: &generator, seed: args.seed, episodes: args.random.unwrap_or(0) },
+    };
+    anyhow::ensure!(!source.is_empty(), "nothing to evaluate: --random needs at least 1 episode");
 
-    let pb = super::progress(episodes, "evaluating");
+    let pb = super::progress(source.len(), "evaluating");
     let started = std::time::Instant::now();
-    // Outcomes are collected in episode order and tallied sequentially, so the result does not
-    // depend on the thread count.
-    let outcomes: Vec<Result<Outcome>> = (0..episodes)
-        .into_par_iter()
-        .map(|i| {
-            let scenario: Scenario = match &batch {
-                Some(b) => b[i as usize].clone(),
-                None => generate(&generator, &mut stream(args.seed, i)).context("cannot generate a scenario")?,
-            };
-            let mut policy = chosen.build();
-            let o = evaluate(&cfg, &scenario, &mut policy).with_context(|| format!("episode {i}"))?;
-            pb.inc(1);
-            Ok(o)
-        })
-        .collect();
+    let summary = summary(&source, &cfg, &|_| chosen.build(), &pb)?;
     pb.finish_and_clear();
-    let mut tally = Tally::default();
-    for o in outcomes {
-        tally.add(&o?);
-    }
-    let summary = tally.summary();
     let elapsed = started.elapsed().as_secs_f64();
 
     if args.json {

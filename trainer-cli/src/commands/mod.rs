@@ -1,9 +1,11 @@
 //! One module per subcommand.
 
 mod eval;
+mod figure;
 mod plot;
 mod scenario;
 mod simulate;
+mod tables;
 mod train;
 
 use std::fs;
@@ -24,6 +26,8 @@ pub fn run(cli: Cli) -> Result<()> {
         Command::Scenario(a) => scenario::run(a),
         Command::Train(a) => train::run(*a),
         Command::Plot(a) => plot::run(a),
+        Command::Tables(a) => tables::run(a),
+        Command::Figure(a) => figure::run(a),
     }
 }
 

@@ -1,0 +1,75 @@
+//! Many episodes on all cores, deterministically: episode i flies the scenario drawn from the
+//! stream (seed, i), and outcomes are tallied in episode order, so the result does not depend
+//! on the thread count.
+
+use anyhow::{Context, Result};
+use indicatif::ProgressBar;
+use rayon::prelude::*;
+use uav_core::EnvConfig;
+use uav_core::config::GeneratorConfig;
+use uav_core::metrics::{Summary, Tally};
+use uav_core::policy::Policy;
+use uav_core::rng::stream;
+use uav_core::scenario::{Scenario, generate};
+use uav_core::trajectory::{Outcome, evaluate};
+
+/// Where the episodes' scenarios come from.
+pub enum Source<'a> {
+    /// `episodes` random scenarios of a generator and seed.
+    Random {
+        /// The generator.
+        generator: &'a GeneratorConfig,
+        /// The seed.
+        seed: u64,
+        /// How many.
+        episodes: u64,
+    },
+    /// A fixed list.
+    Batch(&'a [Scenario]),
+}
+
+impl Source<'_> {
+    /// Number of episodes.
+    pub fn len(&self) -> u64 {
+        match self {
+            Source::Random { episodes, .. } => *episodes,
+            Source::Batch(b) => b.len() as u64,
+        }
+    }
+
+    /// Whether there are none.
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    fn scenario(&self, i: u64) -> Result<Scenario> {
+        match self {
+            Source::Random { generator, seed, .. } => generate(generator, &mut stream(*seed, i)).context("cannot generate a scenario"),
+            Source::Batch(b) => Ok(b[i as usize].clone()),
+        }
+    }
+}
+
+/// Flies every episode of `source` with a fresh policy from `make(i)` (the episode index, for
+/// per-episode seeds such as sensing noise), ticking `bar`.
+pub fn outcomes(source: &Source, env: &EnvConfig, make: &(dyn Fn(u64) -> Box<dyn Policy + Send> + Sync), bar: &ProgressBar) -> Result<Vec<Outcome>> {
+    (0..source.len())
+        .into_par_iter()
+        .map(|i| {
+            let scenario = source.scenario(i)?;
+            let mut policy = make(i);
+            let o = evaluate(env, &scenario, &mut policy).with_context(|| format!("episode {i}"))?;
+            bar.inc(1);
+            Ok(o)
+        })
+        .collect()
+}
+
+/// [`outcomes`] tallied.
+pub fn summary(source: &Source, env: &EnvConfig, make: &(dyn Fn(u64) -> Box<dyn Policy + Send> + Sync), bar: &ProgressBar) -> Result<Summary> {
+    let mut tally = Tally::default();
+    for o in outcomes(source, env, make, bar)? {
+        tally.add(&o);
+    }
+    Ok(tally.summary())
+}
