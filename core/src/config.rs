@@ -34,6 +34,16 @@ impl EnvConfig {
         cfg.reward.apply_setting(setting);
         cfg
     }
+
+    /// This config with SPEC.md's episode rules (collisions and zone entries marked, not
+    /// terminal), as every evaluation uses them: a policy trained with terminal zone entries is
+    /// still judged by the paper's rules.
+    pub fn for_evaluation(&self) -> Self {
+        let mut cfg = self.clone();
+        cfg.world.terminal_on_collision = false;
+        cfg.world.terminal_on_zone = false;
+        cfg
+    }
 }
 
 /// Time step, goal tolerance and episode-ending switches.
@@ -453,5 +463,30 @@ impl GeneratorConfig {
     /// The generator for one of the paper's settings (only the deadline differs).
     pub fn for_setting(setting: Setting) -> Self {
         Self { deadline_s: setting.deadline_s(), ..Self::default() }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn evaluation_uses_the_specs_episode_rules() {
+        let mut cfg = EnvConfig::for_setting(Setting::S3);
+        cfg.world.terminal_on_zone = true;
+        cfg.world.terminal_on_collision = true;
+        let eval = cfg.for_evaluation();
+        assert!(!eval.world.terminal_on_zone && !eval.world.terminal_on_collision);
+        assert_eq!(eval.reward, cfg.reward);
+        assert_eq!(eval.sensing, cfg.sensing);
+    }
+
+    #[test]
+    fn settings_carry_the_papers_values() {
+        assert_eq!((Setting::S1.alpha2(), Setting::S1.distance_buffer(), Setting::S1.deadline_s()), (10.0, 0.2, 100.0));
+        assert_eq!((Setting::S2.alpha2(), Setting::S2.distance_buffer(), Setting::S2.deadline_s()), (30.0, 1.0, 200.0));
+        assert_eq!((Setting::S3.alpha2(), Setting::S3.distance_buffer(), Setting::S3.deadline_s()), (50.0, 10.0, 200.0));
+        assert_eq!("S2".parse::<Setting>(), Ok(Setting::S2));
+        assert!("s4".parse::<Setting>().is_err());
     }
 }

@@ -34,7 +34,7 @@ enum Flier {
 impl Flier {
     fn env(&self) -> EnvConfig {
         match self {
-            Flier::Learned(p) => p.env().clone(),
+            Flier::Learned(p) => p.env().for_evaluation(),
             Flier::Baseline(_) => EnvConfig::default(),
         }
     }

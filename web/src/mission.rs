@@ -41,7 +41,7 @@ impl PolicyChoice {
     pub fn env(&self) -> EnvConfig {
         match self {
             PolicyChoice::Baseline(_) => EnvConfig::default(),
-            PolicyChoice::Learned { file, .. } => file.env.clone(),
+            PolicyChoice::Learned { file, .. } => file.env.for_evaluation(),
         }
     }
 

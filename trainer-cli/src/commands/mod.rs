@@ -37,7 +37,7 @@ pub fn run(cli: Cli) -> Result<()> {
 pub fn env_config(args: &WorldArgs, policy: Option<&Chosen>) -> Result<(EnvConfig, Setting)> {
     let setting: Setting = args.setting.map(Into::into).or_else(|| policy.and_then(Chosen::setting)).unwrap_or(Setting::S1);
     let base = match policy.and_then(Chosen::env) {
-        Some(env) => env.clone(),
+        Some(env) => env.for_evaluation(),
         None => EnvConfig::for_setting(setting),
     };
     Ok((overlay(base, args.config.as_deref())?, setting))

@@ -524,7 +524,7 @@ fn validate(cfg: &TrainConfig, file: &PolicyFile) -> Result<uav_core::metrics::S
     let mut tally = Tally::default();
     for i in 0..cfg.eval_episodes {
         let s = generate(&cfg.generator, &mut stream(VALIDATION_SEED, i))?;
-        tally.add(&evaluate(&cfg.env, &s, &mut policy)?);
+        tally.add(&evaluate(&cfg.env.for_evaluation(), &s, &mut policy)?);
     }
     Ok(tally.summary())
 }

@@ -1,0 +1,35 @@
+#!/usr/bin/env bash
+# Trains the seven shipped policies and the two extra seeds of d3qn-s1, two runs at a time
+# (each run is an actor and a learner thread; two runs keep both cores busy through the
+# actors' waits). A run that has a checkpoint resumes. Logs: runs/logs/NAME.log.
+# Usage: scripts/train-policies.sh [NAME...]   (default: all, in priority order)
+set -euo pipefail
+cd "$(dirname "$0")/.."
+cargo build --release --locked -p trainer-cli
+BIN=target/release/trainer-cli
+mkdir -p runs/logs
+
+# The recipe shared by every run (docs/training/README.md says why each value).
+COMMON="--layout mapped --progress 0.5 --gamma 0.95 --episodes 2000 --epsilon 0.5 0.05 1600 --validate 500 300"
+declare -A ARGS=(
+  [d3qn-s1]="--algo d3qn --setting s1 --seed 1 --train-config docs/training/prod.json"
+  [dqn-s1]="--algo dqn --setting s1 --seed 1 --train-config docs/training/prod.json"
+  [ddqn-s1]="--algo ddqn --setting s1 --seed 1 --train-config docs/training/prod.json"
+  [dueling-s1]="--algo dueling --setting s1 --seed 1 --train-config docs/training/prod.json"
+  [d3qn-noca-s1]="--algo d3qn --setting s1 --seed 1 --train-config docs/training/prod.json --no-collision-avoidance"
+  [d3qn-s3]="--algo d3qn --setting s3 --seed 1 --train-config docs/training/prod-s3.json"
+  [d3qn-s2]="--algo d3qn --setting s2 --seed 1 --train-config docs/training/prod-s3.json"
+  [d3qn-s1-seed2]="--algo d3qn --setting s1 --seed 2 --train-config docs/training/prod.json"
+  [d3qn-s1-seed3]="--algo d3qn --setting s1 --seed 3 --train-config docs/training/prod.json"
+)
+ORDER=(d3qn-s1 dqn-s1 ddqn-s1 dueling-s1 d3qn-noca-s1 d3qn-s3 d3qn-s2 d3qn-s1-seed2 d3qn-s1-seed3)
+[ $# -gt 0 ] && ORDER=("$@")
+
+for name in "${ORDER[@]}"; do
+  [ -n "${ARGS[$name]:-}" ] || { echo "unknown run $name" >&2; exit 2; }
+  if [ -f "runs/$name/checkpoint/actor.json" ]; then
+    echo "$BIN train --name $name --resume --quiet"
+  else
+    echo "$BIN train --name $name ${ARGS[$name]} $COMMON --quiet"
+  fi
+done | xargs -P 2 -I{} bash -c 'cmd="{}"; name=$(echo "$cmd" | sed -E "s/.*--name ([^ ]+).*/\1/"); echo "start $name: $cmd"; $cmd >>"runs/logs/$name.log" 2>&1 && echo "done $name" || echo "FAILED $name (see runs/logs/$name.log)"'
