@@ -39,6 +39,7 @@ pub mod reward;
 pub mod roadmap;
 pub mod rng;
 pub mod scenario;
+pub mod shield;
 pub mod trajectory;
 pub mod world;
 

@@ -9,7 +9,7 @@ use uav_core::digest::episode_digest;
 use uav_core::observation::observation_len;
 use uav_core::policy::{Baseline, Policy};
 use uav_core::qnet::{Algo, Dense, FORMAT, FORMAT_VERSION, LayerFile, PolicyFile, QPolicy, Standardizer};
-use uav_core::rng::{SeedableRng, WorldRng};
+use uav_core::rng::WorldRng;
 use uav_core::rng::stream;
 use uav_core::scenario::generate;
 use uav_core::trajectory::Outcome;

@@ -54,6 +54,14 @@ pub struct PolicyArgs {
     /// The policy file of `--policy d3qn` (e.g. static/policies/d3qn-s1.json).
     #[arg(long, value_name = "FILE", required_if_eq("policy", "d3qn"))]
     pub weights: Option<PathBuf>,
+    /// Fly a learned policy behind the safety shield (beyond the paper): actions that would
+    /// come within --shield-margin of a sensed UAV over the next step, or enter a no-fly zone,
+    /// are dropped before the argmax.
+    #[arg(long)]
+    pub shield: bool,
+    /// The shield's margin (gap between discs). Default 1.
+    #[arg(long, value_name = "UNITS", default_value_t = 1.0, requires = "shield")]
+    pub shield_margin: f64,
 }
 
 /// Options shared by every command that builds a world.

@@ -5,6 +5,7 @@ use uav_core::EnvConfig;
 use uav_core::config::Setting;
 use uav_core::policy::{Baseline, Policy};
 use uav_core::qnet::{PolicyFile, QPolicy};
+use uav_core::shield::{ShieldConfig, Shielded};
 
 use crate::cli::{PolicyArgs, PolicyName};
 
@@ -15,6 +16,8 @@ pub enum Chosen {
     Baseline(Baseline),
     /// A learned network.
     Learned(Box<QPolicy>, Setting),
+    /// A learned network behind the safety shield.
+    Shielded(Box<QPolicy>, Setting, ShieldConfig),
 }
 
 impl Chosen {
@@ -28,7 +31,17 @@ impl Chosen {
                 let text = std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
                 let file = PolicyFile::from_json(&text).with_context(|| format!("{} is not a usable policy", path.display()))?;
                 let setting = file.setting;
-                Chosen::Learned(Box::new(QPolicy::from_file(&file)?), setting)
+                let policy = Box::new(QPolicy::from_file(&file)?);
+                if args.shield {
+                    anyhow::ensure!(
+                        args.shield_margin.is_finite() && args.shield_margin >= 0.0,
+                        "--shield-margin must be a finite number >= 0, got {}",
+                        args.shield_margin
+                    );
+                    Chosen::Shielded(policy, setting, ShieldConfig { margin: args.shield_margin })
+                } else {
+                    Chosen::Learned(policy, setting)
+                }
             }
         })
     }
@@ -38,6 +51,7 @@ impl Chosen {
         match self {
             Chosen::Baseline(b) => b.build(),
             Chosen::Learned(p, _) => Box::new((**p).clone()),
+            Chosen::Shielded(p, _, cfg) => Box::new(Shielded::new((**p).clone(), *cfg)),
         }
     }
 
@@ -45,7 +59,7 @@ impl Chosen {
     pub fn env(&self) -> Option<&EnvConfig> {
         match self {
             Chosen::Baseline(_) => None,
-            Chosen::Learned(p, _) => Some(p.env()),
+            Chosen::Learned(p, _) | Chosen::Shielded(p, _, _) => Some(p.env()),
         }
     }
 
@@ -53,7 +67,7 @@ impl Chosen {
     pub fn setting(&self) -> Option<Setting> {
         match self {
             Chosen::Baseline(_) => None,
-            Chosen::Learned(_, s) => Some(*s),
+            Chosen::Learned(_, s) | Chosen::Shielded(_, s, _) => Some(*s),
         }
     }
 

@@ -14,6 +14,7 @@ use uav_core::metrics::Summary;
 use uav_core::observation::SensingNoise;
 use uav_core::policy::{Baseline, Policy};
 use uav_core::qnet::{PolicyFile, QPolicy};
+use uav_core::shield::{ShieldConfig, Shielded};
 use uav_core::rng::{derive_seed, stream};
 use uav_core::scenario::generate;
 use uav_core::trajectory::simulate;
@@ -22,19 +23,20 @@ use crate::evaluate::{Source, summary};
 use crate::paper;
 
 /// The tables, by name (`--only`).
-pub const TABLES: [&str; 7] = ["by-nodes", "by-data", "by-others", "noise", "algorithms", "baselines", "figures"];
+pub const TABLES: [&str; 8] = ["by-nodes", "by-data", "by-others", "noise", "algorithms", "baselines", "shield", "figures"];
 
 /// What a cell flies.
 #[derive(Clone)]
 enum Flier {
     Learned(Box<QPolicy>),
+    Shielded(Box<QPolicy>),
     Baseline(Baseline),
 }
 
 impl Flier {
     fn env(&self) -> EnvConfig {
         match self {
-            Flier::Learned(p) => p.env().for_evaluation(),
+            Flier::Learned(p) | Flier::Shielded(p) => p.env().for_evaluation(),
             Flier::Baseline(_) => EnvConfig::default(),
         }
     }
@@ -120,6 +122,7 @@ impl Runner<'_> {
                     let p = (**p).clone();
                     Box::new(if noise.is_active() { p.with_noise(noise, derive_seed(seed, i)) } else { p })
                 }
+                Flier::Shielded(p) => Box::new(Shielded::new((**p).clone(), ShieldConfig::default())),
                 Flier::Baseline(b) => b.build(),
             }
         };
@@ -321,10 +324,56 @@ pub fn run(opts: &Options, policies_dir: &Path, bar: ProgressBar) -> Result<Stri
         md += &baselines(&mut r)?;
     }
 
+    if want("shield") {
+        md += &shield(&mut r)?;
+    }
+
     if want("figures") {
         md += &figures(&mut r)?;
     }
     r.bar.finish_and_clear();
+    Ok(md)
+}
+
+/// Beyond the paper: every shipped policy with and without the safety shield.
+fn shield(r: &mut Runner) -> Result<String> {
+    let mut md = String::from(
+        "## The safety shield (beyond the paper)\n\nEach policy at its own deadline, J in [2,10] and J = 20, as trained (plain) and behind `uav_core::shield` (margin 1: actions that would come within 1 of a sensed UAV over the next step, or enter a zone, are dropped before the argmax).\n\n",
+    );
+    let header: Vec<String> =
+        ["policy", "J", "SR plain", "SR shielded", "CR plain", "CR shielded", "zone plain", "zone shielded", "DR shielded"].iter().map(|s| s.to_string()).collect();
+    let mut rows = Vec::new();
+    let mut csv = Vec::new();
+    for name in ["d3qn-s1", "d3qn-s2", "d3qn-s3", "dueling-s1", "ddqn-s1", "dqn-s1", "d3qn-noca-s1"] {
+        let Some(p) = r.policies.get(name)? else {
+            md += &missing(name);
+            continue;
+        };
+        let deadline = f_setting(name).deadline_s();
+        for j in [(2, 10), (20, 20)] {
+            let g = generator(deadline, (5, 10), (1.0, 3.0), j);
+            let plain = r.cell(&Flier::Learned(p.clone()), &g, SensingNoise::default())?;
+            let shielded = r.cell(&Flier::Shielded(p.clone()), &g, SensingNoise::default())?;
+            let jl = if j.0 == j.1 { j.0.to_string() } else { format!("{}-{}", j.0, j.1) };
+            rows.push(vec![
+                name.to_string(),
+                jl.clone(),
+                pct(plain.sr),
+                format!("{} {}", pct(shielded.sr), ci(&shielded, "sr")),
+                pct(plain.cr),
+                format!("{} {}", pct(shielded.cr), ci(&shielded, "cr")),
+                pct(plain.zone_rate),
+                pct(shielded.zone_rate),
+                pct(shielded.dr),
+            ]);
+            csv.push(csv_row("shield", &format!("{name} J={jl} plain"), &plain, f64::NAN, f64::NAN));
+            csv.push(csv_row("shield", &format!("{name} J={jl} shielded"), &shielded, f64::NAN, f64::NAN));
+        }
+    }
+    if !rows.is_empty() {
+        md += &emit(&r.opts.out, "shield", &header, &rows, &csv, &CSV_HEADER)?;
+        md += "\n";
+    }
     Ok(md)
 }
 

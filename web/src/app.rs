@@ -22,7 +22,7 @@ use wasm_bindgen::prelude::Closure;
 
 use crate::batch::Batch;
 use crate::editor::{self, Entity};
-use crate::mission::{Mission, PolicyChoice};
+use crate::mission::{Mission, PolicyChoice, SHIELD_SUFFIX};
 use crate::policies::{self, Entry};
 use crate::render::{self, Overlay};
 use crate::view::View;
@@ -106,7 +106,13 @@ impl Ctx {
         match id {
             "straight" => Some(PolicyChoice::Baseline(Baseline::Straight)),
             "waypoints" => Some(PolicyChoice::Baseline(Baseline::Waypoints)),
-            _ => self.loaded.with_untracked(|l| l.get(id).cloned()).map(|file| PolicyChoice::Learned { id: id.to_string(), file }),
+            _ => {
+                let (base, shield) = match id.strip_suffix(SHIELD_SUFFIX) {
+                    Some(base) => (base, true),
+                    None => (id, false),
+                };
+                self.loaded.with_untracked(|l| l.get(base).cloned()).map(|file| PolicyChoice::Learned { id: id.to_string(), file, shield })
+            }
         }
     }
 
@@ -155,7 +161,8 @@ impl Ctx {
             self.reset();
             return;
         }
-        let Some(entry) = self.manifest.with_untracked(|m| m.iter().find(|e| e.id == id).cloned()) else {
+        let base = id.strip_suffix(SHIELD_SUFFIX).unwrap_or(&id);
+        let Some(entry) = self.manifest.with_untracked(|m| m.iter().find(|e| e.id == base).cloned()) else {
             self.error.set(Some(format!("unknown policy `{id}`")));
             return;
         };
@@ -462,7 +469,11 @@ fn Messages(ctx: Ctx) -> impl IntoView {
 
 fn policy_options(ctx: Ctx, selected: RwSignal<String>) -> impl IntoView {
     move || {
-        let mut entries: Vec<(String, String)> = ctx.manifest.get().iter().map(|e| (e.id.clone(), e.label.clone())).collect();
+        let mut entries: Vec<(String, String)> = Vec::new();
+        for e in ctx.manifest.get().iter() {
+            entries.push((e.id.clone(), e.label.clone()));
+            entries.push((format!("{}{SHIELD_SUFFIX}", e.id), format!("{} + safety shield", e.label)));
+        }
         entries.extend(baseline_entries());
         let current = selected.get();
         entries

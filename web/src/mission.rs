@@ -9,6 +9,7 @@ use uav_core::geometry::Vec2;
 use uav_core::policy::{Baseline, Policy};
 use uav_core::qnet::{PolicyFile, QPolicy};
 use uav_core::scenario::Scenario;
+use uav_core::shield::{ShieldConfig, Shielded};
 use uav_core::trajectory::Outcome;
 use uav_core::world::{World, WorldError};
 
@@ -23,8 +24,13 @@ pub enum PolicyChoice {
         id: String,
         /// The parsed file.
         file: Arc<PolicyFile>,
+        /// Fly it behind the safety shield ([`uav_core::shield`]).
+        shield: bool,
     },
 }
+
+/// The suffix of a policy id that asks for the safety shield (`d3qn-s1+shield`).
+pub const SHIELD_SUFFIX: &str = "+shield";
 
 impl PolicyChoice {
     /// A label for the panel.
@@ -48,13 +54,16 @@ impl PolicyChoice {
     pub(crate) fn build(&self) -> Result<Box<dyn Policy>, String> {
         Ok(match self {
             PolicyChoice::Baseline(b) => b.build(),
-            PolicyChoice::Learned { file, .. } => Box::new(QPolicy::from_file(file).map_err(|e| e.to_string())?),
+            PolicyChoice::Learned { file, shield, .. } => {
+                let policy = QPolicy::from_file(file).map_err(|e| e.to_string())?;
+                if *shield { Box::new(Shielded::new(policy, ShieldConfig::default())) } else { Box::new(policy) }
+            }
         })
     }
 
     /// A warning when the scenario's no-fly zones are not the map the policy was trained on.
     pub fn map_warning(&self, scenario: &Scenario) -> Option<String> {
-        let PolicyChoice::Learned { id, file } = self else { return None };
+        let PolicyChoice::Learned { id, file, .. } = self else { return None };
         if file.trained_zones == scenario.no_fly_zones {
             return None;
         }

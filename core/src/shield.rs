@@ -1,0 +1,170 @@
+//! A safety shield over a learned policy (beyond the paper; off unless asked for).
+//!
+//! Before each decision the shield drops the actions whose straight-line motion over the next
+//! step would bring the typical UAV within `margin` of a UAV it senses (within the sensing
+//! radius, extrapolated at its current velocity) or end inside a no-fly zone or outside the
+//! area; the policy's best remaining action is taken. When every action is unsafe it takes the
+//! one with the largest clearance. It uses only what the typical UAV senses, never the other
+//! UAVs' intentions, and it never breaks the kinematic limits because it only chooses among the
+//! action set.
+
+use serde::{Deserialize, Serialize};
+
+use crate::actions::ActionIndex;
+use crate::geometry::{closest_approach, unit};
+use crate::policy::Policy;
+use crate::qnet::QPolicy;
+use crate::world::World;
+
+/// The shield's settings.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct ShieldConfig {
+    /// Smallest allowed gap between the discs of the typical UAV and a sensed UAV over the
+    /// next step. Default 1.
+    pub margin: f64,
+}
+
+impl Default for ShieldConfig {
+    fn default() -> Self {
+        Self { margin: 1.0 }
+    }
+}
+
+/// How safe one action is over the next step.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ActionSafety {
+    /// Smallest gap between the typical UAV's disc and a sensed UAV's disc during the step
+    /// (infinite when no UAV is sensed; negative means contact).
+    pub clearance: f64,
+    /// Whether the step's midpoint or end point lies in a no-fly zone or outside the area.
+    pub enters_zone: bool,
+}
+
+impl ActionSafety {
+    /// Whether the shield allows the action.
+    pub fn allowed(&self, cfg: &ShieldConfig) -> bool {
+        !self.enters_zone && self.clearance > cfg.margin
+    }
+}
+
+/// The safety of every action of the world's action set, in action order.
+pub fn assess(world: &World, out: &mut Vec<ActionSafety>) {
+    out.clear();
+    let uav = world.uav();
+    let dt = world.config().world.dt;
+    let radius = world.config().sensing.radius;
+    for a in world.actions().actions() {
+        let v = a.speed * unit(uav.heading + a.rotation);
+        let end = uav.position + v * dt;
+        let mid = uav.position + v * (0.5 * dt);
+        let mut clearance = f64::INFINITY;
+        for o in world.others() {
+            let rel = o.position - uav.position;
+            if rel.length() > radius {
+                continue;
+            }
+            let (d, _) = closest_approach(rel, o.velocity - v, dt);
+            clearance = clearance.min(d - uav.radius - o.radius);
+        }
+        out.push(ActionSafety { clearance, enters_zone: world.in_zone(end) || world.in_zone(mid) });
+    }
+}
+
+/// The shield's choice given the policy's scores (higher is better) and the actions' safety:
+/// the best-scored allowed action, else the action with the largest clearance that stays out
+/// of zones, else the one with the largest clearance. Ties go to the lower index.
+pub fn choose(scores: &[f32], safety: &[ActionSafety], cfg: &ShieldConfig) -> ActionIndex {
+    let mut best: Option<(f32, usize)> = None;
+    for (i, (s, a)) in scores.iter().zip(safety).enumerate() {
+        if a.allowed(cfg) && best.is_none_or(|(b, _)| *s > b) {
+            best = Some((*s, i));
+        }
+    }
+    if let Some((_, i)) = best {
+        return i;
+    }
+    let mut fallback = (true, f64::NEG_INFINITY, 0usize);
+    for (i, a) in safety.iter().enumerate() {
+        let key = (a.enters_zone, a.clearance);
+        let better = (!key.0 && fallback.0) || (key.0 == fallback.0 && key.1 > fallback.1);
+        if better {
+            fallback = (key.0, key.1, i);
+        }
+    }
+    fallback.2
+}
+
+/// A learned policy behind the shield.
+#[derive(Clone, Debug)]
+pub struct Shielded {
+    inner: QPolicy,
+    cfg: ShieldConfig,
+    name: String,
+    safety: Vec<ActionSafety>,
+    overrides: u64,
+}
+
+impl Shielded {
+    /// `inner` behind a shield with `cfg`.
+    pub fn new(inner: QPolicy, cfg: ShieldConfig) -> Self {
+        let name = format!("{}+shield", inner.name());
+        Self { inner, cfg, name, safety: Vec::new(), overrides: 0 }
+    }
+
+    /// How many decisions differed from the unshielded policy's since construction.
+    pub fn overrides(&self) -> u64 {
+        self.overrides
+    }
+}
+
+impl Policy for Shielded {
+    fn name(&self) -> &str {
+        &self.name
+    }
+
+    fn reset(&mut self, world: &World) {
+        self.inner.reset(world);
+    }
+
+    fn act(&mut self, world: &World) -> ActionIndex {
+        assess(world, &mut self.safety);
+        let scores = self.inner.evaluate(world);
+        let chosen = choose(scores, &self.safety, &self.cfg);
+        if chosen != crate::qnet::argmax(scores) {
+            self.overrides += 1;
+        }
+        chosen
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn safe(clearance: f64) -> ActionSafety {
+        ActionSafety { clearance, enters_zone: false }
+    }
+
+    #[test]
+    fn the_best_allowed_action_wins() {
+        let cfg = ShieldConfig::default();
+        let scores = [5.0, 3.0, 4.0];
+        // The top-scored action would come within 0.5 of a UAV: the next best allowed one.
+        assert_eq!(choose(&scores, &[safe(0.5), safe(2.0), safe(f64::INFINITY)], &cfg), 2);
+        // Everything clear: plain argmax.
+        assert_eq!(choose(&scores, &[safe(9.0), safe(9.0), safe(9.0)], &cfg), 0);
+    }
+
+    #[test]
+    fn zones_are_avoided_and_the_fallback_keeps_the_most_room() {
+        let cfg = ShieldConfig::default();
+        let zone = ActionSafety { clearance: 5.0, enters_zone: true };
+        assert_eq!(choose(&[9.0, 1.0], &[zone, safe(3.0)], &cfg), 1);
+        // Nothing allowed: the largest clearance outside zones, even if another scores higher.
+        assert_eq!(choose(&[9.0, 1.0, 2.0], &[safe(0.2), safe(0.1), zone], &cfg), 0);
+        // Everything in zones: the largest clearance.
+        let z = |c| ActionSafety { clearance: c, enters_zone: true };
+        assert_eq!(choose(&[1.0, 2.0], &[z(4.0), z(1.0)], &cfg), 0);
+    }
+}
