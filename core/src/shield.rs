@@ -21,13 +21,13 @@ use crate::world::World;
 #[serde(default, deny_unknown_fields)]
 pub struct ShieldConfig {
     /// Smallest allowed gap between the discs of the typical UAV and a sensed UAV over the
-    /// next step. Default 1.
+    /// next step. Default 2 (chosen on the validation seed: 1, 2, 3, 4, 5 tried).
     pub margin: f64,
 }
 
 impl Default for ShieldConfig {
     fn default() -> Self {
-        Self { margin: 1.0 }
+        Self { margin: 2.0 }
     }
 }
 

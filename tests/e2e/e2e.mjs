@@ -59,6 +59,22 @@ try {
   metrics.decision = await page.locator("[data-testid=decision]").first().innerText();
   await page.screenshot({ path: shot });
 
+  // The learned policy behind the shield next to the plain one, on the same mission.
+  const shielded = await page.locator("[data-testid=policy-a] option[value='d3qn-s1+shield']").count();
+  if (shielded) {
+    await page.click("[data-testid=reset]");
+    await page.selectOption("[data-testid=policy-a]", "d3qn-s1+shield");
+    await page.waitForFunction(() => document.querySelector("[data-testid=loading]") === null);
+    await page.check("[data-testid=compare]");
+    await page.selectOption("[data-testid=policy-b]", "d3qn-s1");
+    await page.waitForFunction(() => document.querySelector("[data-testid=loading]") === null);
+    await page.click("[data-testid=play]");
+    await page.waitForFunction(() => document.querySelectorAll("[data-testid=outcome]").length === 2, null, { timeout: 60000 });
+    metrics.compare_outcomes = await page.locator("[data-testid=outcome]").allInnerTexts();
+    await page.screenshot({ path: shot.replace(/\.png$/, "-compare.png") });
+    await page.uncheck("[data-testid=compare]");
+  }
+
   // Frame rate with 20 other UAVs at 10x.
   await page.click("[data-testid=reset]");
   const sliders = page.locator("input[type=range]");

@@ -59,8 +59,8 @@ pub struct PolicyArgs {
     /// are dropped before the argmax.
     #[arg(long)]
     pub shield: bool,
-    /// The shield's margin (gap between discs). Default 1.
-    #[arg(long, value_name = "UNITS", default_value_t = 1.0, requires = "shield")]
+    /// The shield's margin (gap between discs). Default 2.
+    #[arg(long, value_name = "UNITS", default_value_t = 2.0, requires = "shield")]
     pub shield_margin: f64,
 }
 

@@ -338,7 +338,7 @@ pub fn run(opts: &Options, policies_dir: &Path, bar: ProgressBar) -> Result<Stri
 /// Beyond the paper: every shipped policy with and without the safety shield.
 fn shield(r: &mut Runner) -> Result<String> {
     let mut md = String::from(
-        "## The safety shield (beyond the paper)\n\nEach policy at its own deadline, J in [2,10] and J = 20, as trained (plain) and behind `uav_core::shield` (margin 1: actions that would come within 1 of a sensed UAV over the next step, or enter a zone, are dropped before the argmax).\n\n",
+        "## The safety shield (beyond the paper)\n\nEach policy at its own deadline, J in [2,10] and J = 20, as trained (plain) and behind `uav_core::shield` (margin 2: actions that would come within 2 of a sensed UAV over the next step, or enter a zone, are dropped before the argmax).\n\n",
     );
     let header: Vec<String> =
         ["policy", "J", "SR plain", "SR shielded", "CR plain", "CR shielded", "zone plain", "zone shielded", "DR shielded"].iter().map(|s| s.to_string()).collect();

@@ -174,7 +174,11 @@ impl Ctx {
                     ctx.loaded.update(|l| {
                         l.insert(entry.id.clone(), Arc::new(file));
                     });
-                    ctx.error.set(None);
+                    // Clear an earlier failure to load a policy, never another message (a broken
+                    // share link's report must survive the default policy's loading).
+                    if ctx.error.with_untracked(|e| e.as_deref().is_some_and(|e| e.starts_with("policies/"))) {
+                        ctx.error.set(None);
+                    }
                 }
                 Err(e) => ctx.error.set(Some(e)),
             }
@@ -523,10 +527,10 @@ fn PlayerControls(ctx: Ctx) -> impl IntoView {
                 <select data-testid="policy-a" on:change=on_policy_a>{policy_options(ctx, ctx.policy_a)}</select>
             </label>
             <label class="row">
-                <input type="checkbox" prop:checked=move || ctx.compare.get()
+                <input type="checkbox" data-testid="compare" prop:checked=move || ctx.compare.get()
                     on:change=move |ev| { ctx.compare.set(event_target_checked(&ev)); ctx.reset(); } />
                 " compare with "
-                <select on:change=on_policy_b disabled=move || !ctx.compare.get()>{policy_options(ctx, ctx.policy_b)}</select>
+                <select data-testid="policy-b" on:change=on_policy_b disabled=move || !ctx.compare.get()>{policy_options(ctx, ctx.policy_b)}</select>
             </label>
             <div class="row buttons">
                 <button data-testid="play" on:click=toggle_play>{move || if ctx.playing.get() { "⏸ Pause" } else { "▶ Play" }}</button>

@@ -199,8 +199,9 @@ fn run(cfg: &TrainConfig, runs: &Path, resume: bool, stop: Arc<AtomicBool>, prog
     };
 
     let mut e = actor.next_episode;
-    while e < cfg.episodes {
-        if cfg.eval_every > 0 && e % cfg.eval_every == 0 {
+    // Validation every eval_every episodes and once more after the last one.
+    while e <= cfg.episodes {
+        if cfg.eval_every > 0 && (e % cfg.eval_every == 0 || e == cfg.episodes) {
             let file = export(cfg, &std_, &ctx.current, policy_meta(e, ctx.requests_sent));
             let summary = validate(cfg, &file)?;
             evals.row(&format!(
@@ -214,6 +215,9 @@ fn run(cfg: &TrainConfig, runs: &Path, resume: bool, stop: Arc<AtomicBool>, prog
             }
         }
 
+        if e == cfg.episodes {
+            break;
+        }
         let scenario = generate(&cfg.generator, &mut stream(cfg.seed, e))?;
         match &mut world {
             Some(w) => w.reset(&scenario)?,
