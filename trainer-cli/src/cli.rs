@@ -360,7 +360,7 @@ pub struct TablesArgs {
     #[arg(long, default_value_t = 2)]
     pub seed: u64,
     /// Compute only these tables: by-nodes, by-data, by-others, noise, algorithms, baselines,
-    /// figures.
+    /// shield (beyond the paper), figures.
     #[arg(long, num_args = 1..)]
     pub only: Vec<String>,
     /// Folder of the policy files (d3qn-s1.json, ...).
