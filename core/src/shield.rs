@@ -95,19 +95,66 @@ pub fn choose(scores: &[f32], safety: &[ActionSafety], cfg: &ShieldConfig) -> Ac
     fallback.2
 }
 
-/// A learned policy behind the shield.
+/// A policy that scores every action of the action set (higher is better); the shield takes
+/// the best-scored allowed one.
+pub trait Scored {
+    /// Short name (the shielded policy is called `NAME+shield`).
+    fn name(&self) -> &str;
+    /// Called once after the world is reset.
+    fn reset(&mut self, _world: &World) {}
+    /// One score per action, in action order.
+    fn scores(&mut self, world: &World) -> &[f32];
+}
+
+impl Scored for QPolicy {
+    fn name(&self) -> &str {
+        Policy::name(self)
+    }
+    fn reset(&mut self, world: &World) {
+        Policy::reset(self, world);
+    }
+    fn scores(&mut self, world: &World) -> &[f32] {
+        self.evaluate(world)
+    }
+}
+
+/// The straight-line baseline as scores: minus the distance from each action's end point to
+/// the destination. Behind the shield it is a non-learning collision-avoiding baseline that
+/// shows what the shield alone achieves (it collects only the data on its way).
+#[derive(Clone, Debug, Default)]
+pub struct GoalScores {
+    scores: Vec<f32>,
+}
+
+impl Scored for GoalScores {
+    fn name(&self) -> &str {
+        "straight"
+    }
+    fn scores(&mut self, world: &World) -> &[f32] {
+        let uav = world.uav();
+        let dt = world.config().world.dt;
+        self.scores.clear();
+        for a in world.actions().actions() {
+            let end = uav.position + a.speed * dt * unit(uav.heading + a.rotation);
+            self.scores.push(-((uav.destination - end).length() as f32));
+        }
+        &self.scores
+    }
+}
+
+/// A scored policy behind the shield (by default a learned one).
 #[derive(Clone, Debug)]
-pub struct Shielded {
-    inner: QPolicy,
+pub struct Shielded<P: Scored = QPolicy> {
+    inner: P,
     cfg: ShieldConfig,
     name: String,
     safety: Vec<ActionSafety>,
     overrides: u64,
 }
 
-impl Shielded {
+impl<P: Scored> Shielded<P> {
     /// `inner` behind a shield with `cfg`.
-    pub fn new(inner: QPolicy, cfg: ShieldConfig) -> Self {
+    pub fn new(inner: P, cfg: ShieldConfig) -> Self {
         let name = format!("{}+shield", inner.name());
         Self { inner, cfg, name, safety: Vec::new(), overrides: 0 }
     }
@@ -118,7 +165,7 @@ impl Shielded {
     }
 }
 
-impl Policy for Shielded {
+impl<P: Scored> Policy for Shielded<P> {
     fn name(&self) -> &str {
         &self.name
     }
@@ -129,7 +176,7 @@ impl Policy for Shielded {
 
     fn act(&mut self, world: &World) -> ActionIndex {
         assess(world, &mut self.safety);
-        let scores = self.inner.evaluate(world);
+        let scores = self.inner.scores(world);
         let chosen = choose(scores, &self.safety, &self.cfg);
         if chosen != crate::qnet::argmax(scores) {
             self.overrides += 1;

@@ -60,3 +60,25 @@ fn the_shield_removes_collisions_and_zone_entries_of_a_random_network() {
     assert!(shielded.1 <= 1, "zone entries behind the shield: {shielded:?}");
     assert!(shielded.0 * 3 <= plain.0.max(1), "UAV collisions: plain {plain:?}, shielded {shielded:?}");
 }
+
+#[test]
+fn the_straight_baseline_behind_the_shield_avoids_what_it_used_to_hit() {
+    use uav_core::policy::Straight;
+    use uav_core::shield::GoalScores;
+    let cfg = EnvConfig::default();
+    let generator = GeneratorConfig { others: Range::new(10, 10), ..GeneratorConfig::default() };
+    let (mut plain, mut shielded) = ((0, 0, 0), (0, 0, 0));
+    for i in 0..80 {
+        let s = generate(&generator, &mut stream(5, i)).unwrap();
+        let a = evaluate(&cfg, &s, &mut Straight).unwrap();
+        let b = evaluate(&cfg, &s, &mut Shielded::new(GoalScores::default(), ShieldConfig::default())).unwrap();
+        plain = (plain.0 + u32::from(a.collided_uav), plain.1 + u32::from(a.collided_zone), plain.2 + u32::from(a.arrived));
+        shielded = (shielded.0 + u32::from(b.collided_uav), shielded.1 + u32::from(b.collided_zone), shielded.2 + u32::from(b.arrived));
+    }
+    // Straight lines between the departure and landing areas miss the map's zones but meet
+    // UAVs; behind the shield they meet far fewer, enter no zone, and still arrive.
+    assert!(plain.0 >= 20, "plain straight lines should meet UAVs: {plain:?}");
+    assert_eq!(shielded.1, 0, "zone entries behind the shield: {shielded:?}");
+    assert!(shielded.0 * 4 <= plain.0, "UAV collisions: plain {plain:?}, shielded {shielded:?}");
+    assert!(shielded.2 >= 76, "arrivals behind the shield: {shielded:?}");
+}

@@ -5,7 +5,7 @@ use uav_core::EnvConfig;
 use uav_core::config::Setting;
 use uav_core::policy::{Baseline, Policy};
 use uav_core::qnet::{PolicyFile, QPolicy};
-use uav_core::shield::{ShieldConfig, Shielded};
+use uav_core::shield::{GoalScores, ShieldConfig, Shielded};
 
 use crate::cli::{PolicyArgs, PolicyName};
 
@@ -18,14 +18,29 @@ pub enum Chosen {
     Learned(Box<QPolicy>, Setting),
     /// A learned network behind the safety shield.
     Shielded(Box<QPolicy>, Setting, ShieldConfig),
+    /// The straight-line baseline behind the safety shield.
+    ShieldedStraight(ShieldConfig),
+}
+
+fn shield_config(args: &PolicyArgs) -> Result<ShieldConfig> {
+    anyhow::ensure!(
+        args.shield_margin.is_finite() && args.shield_margin >= 0.0,
+        "--shield-margin must be a finite number >= 0, got {}",
+        args.shield_margin
+    );
+    Ok(ShieldConfig { margin: args.shield_margin })
 }
 
 impl Chosen {
     /// Reads the policy flags (and the policy file).
     pub fn from_args(args: &PolicyArgs) -> Result<Self> {
         Ok(match args.policy {
+            PolicyName::Straight if args.shield => Chosen::ShieldedStraight(shield_config(args)?),
             PolicyName::Straight => Chosen::Baseline(Baseline::Straight),
-            PolicyName::Waypoints => Chosen::Baseline(Baseline::Waypoints),
+            PolicyName::Waypoints => {
+                anyhow::ensure!(!args.shield, "--shield needs a policy that scores its actions: d3qn or straight, not waypoints");
+                Chosen::Baseline(Baseline::Waypoints)
+            }
             PolicyName::D3qn => {
                 let path = args.weights.as_ref().context("--policy d3qn needs --weights FILE")?;
                 let text = std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
@@ -33,12 +48,7 @@ impl Chosen {
                 let setting = file.setting;
                 let policy = Box::new(QPolicy::from_file(&file)?);
                 if args.shield {
-                    anyhow::ensure!(
-                        args.shield_margin.is_finite() && args.shield_margin >= 0.0,
-                        "--shield-margin must be a finite number >= 0, got {}",
-                        args.shield_margin
-                    );
-                    Chosen::Shielded(policy, setting, ShieldConfig { margin: args.shield_margin })
+                    Chosen::Shielded(policy, setting, shield_config(args)?)
                 } else {
                     Chosen::Learned(policy, setting)
                 }
@@ -52,13 +62,14 @@ impl Chosen {
             Chosen::Baseline(b) => b.build(),
             Chosen::Learned(p, _) => Box::new((**p).clone()),
             Chosen::Shielded(p, _, cfg) => Box::new(Shielded::new((**p).clone(), *cfg)),
+            Chosen::ShieldedStraight(cfg) => Box::new(Shielded::new(GoalScores::default(), *cfg)),
         }
     }
 
     /// The environment a learned policy was trained in, if any.
     pub fn env(&self) -> Option<&EnvConfig> {
         match self {
-            Chosen::Baseline(_) => None,
+            Chosen::Baseline(_) | Chosen::ShieldedStraight(_) => None,
             Chosen::Learned(p, _) | Chosen::Shielded(p, _, _) => Some(p.env()),
         }
     }
@@ -66,7 +77,7 @@ impl Chosen {
     /// A learned policy's setting, if any.
     pub fn setting(&self) -> Option<Setting> {
         match self {
-            Chosen::Baseline(_) => None,
+            Chosen::Baseline(_) | Chosen::ShieldedStraight(_) => None,
             Chosen::Learned(_, s) | Chosen::Shielded(_, s, _) => Some(*s),
         }
     }

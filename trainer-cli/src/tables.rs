@@ -14,7 +14,7 @@ use uav_core::metrics::Summary;
 use uav_core::observation::SensingNoise;
 use uav_core::policy::{Baseline, Policy};
 use uav_core::qnet::{PolicyFile, QPolicy};
-use uav_core::shield::{ShieldConfig, Shielded};
+use uav_core::shield::{GoalScores, ShieldConfig, Shielded};
 use uav_core::rng::{derive_seed, stream};
 use uav_core::scenario::generate;
 use uav_core::trajectory::simulate;
@@ -30,6 +30,7 @@ pub const TABLES: [&str; 8] = ["by-nodes", "by-data", "by-others", "noise", "alg
 enum Flier {
     Learned(Box<QPolicy>),
     Shielded(Box<QPolicy>),
+    ShieldedStraight,
     Baseline(Baseline),
 }
 
@@ -37,7 +38,7 @@ impl Flier {
     fn env(&self) -> EnvConfig {
         match self {
             Flier::Learned(p) | Flier::Shielded(p) => p.env().for_evaluation(),
-            Flier::Baseline(_) => EnvConfig::default(),
+            Flier::Baseline(_) | Flier::ShieldedStraight => EnvConfig::default(),
         }
     }
 }
@@ -123,6 +124,7 @@ impl Runner<'_> {
                     Box::new(if noise.is_active() { p.with_noise(noise, derive_seed(seed, i)) } else { p })
                 }
                 Flier::Shielded(p) => Box::new(Shielded::new((**p).clone(), ShieldConfig::default())),
+                Flier::ShieldedStraight => Box::new(Shielded::new(GoalScores::default(), ShieldConfig::default())),
                 Flier::Baseline(b) => b.build(),
             }
         };
@@ -369,6 +371,26 @@ fn shield(r: &mut Runner) -> Result<String> {
             csv.push(csv_row("shield", &format!("{name} J={jl} plain"), &plain, f64::NAN, f64::NAN));
             csv.push(csv_row("shield", &format!("{name} J={jl} shielded"), &shielded, f64::NAN, f64::NAN));
         }
+    }
+    // What the shield alone achieves: the straight-line baseline behind it (no learning).
+    for j in [(2, 10), (20, 20)] {
+        let g = generator(100.0, (5, 10), (1.0, 3.0), j);
+        let plain = r.cell(&Flier::Baseline(Baseline::Straight), &g, SensingNoise::default())?;
+        let shielded = r.cell(&Flier::ShieldedStraight, &g, SensingNoise::default())?;
+        let jl = if j.0 == j.1 { j.0.to_string() } else { format!("{}-{}", j.0, j.1) };
+        rows.push(vec![
+            "straight (no learning)".to_string(),
+            jl.clone(),
+            pct(plain.sr),
+            format!("{} {}", pct(shielded.sr), ci(&shielded, "sr")),
+            pct(plain.cr),
+            format!("{} {}", pct(shielded.cr), ci(&shielded, "cr")),
+            pct(plain.zone_rate),
+            pct(shielded.zone_rate),
+            pct(shielded.dr),
+        ]);
+        csv.push(csv_row("shield", &format!("straight J={jl} plain"), &plain, f64::NAN, f64::NAN));
+        csv.push(csv_row("shield", &format!("straight J={jl} shielded"), &shielded, f64::NAN, f64::NAN));
     }
     if !rows.is_empty() {
         md += &emit(&r.opts.out, "shield", &header, &rows, &csv, &CSV_HEADER)?;

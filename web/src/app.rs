@@ -66,7 +66,11 @@ fn now() -> f64 {
 }
 
 fn baseline_entries() -> Vec<(String, String)> {
-    vec![("waypoints".into(), "Nodes as waypoints (baseline)".into()), ("straight".into(), "Straight line (baseline)".into())]
+    vec![
+        ("waypoints".into(), "Nodes as waypoints (baseline)".into()),
+        ("straight".into(), "Straight line (baseline)".into()),
+        (format!("straight{SHIELD_SUFFIX}"), "Straight line + safety shield (baseline)".into()),
+    ]
 }
 
 /// The default scenario: the paper's randomisation with seed 7.
@@ -106,6 +110,7 @@ impl Ctx {
         match id {
             "straight" => Some(PolicyChoice::Baseline(Baseline::Straight)),
             "waypoints" => Some(PolicyChoice::Baseline(Baseline::Waypoints)),
+            "straight+shield" => Some(PolicyChoice::ShieldedStraight),
             _ => {
                 let (base, shield) = match id.strip_suffix(SHIELD_SUFFIX) {
                     Some(base) => (base, true),

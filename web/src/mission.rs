@@ -9,7 +9,7 @@ use uav_core::geometry::Vec2;
 use uav_core::policy::{Baseline, Policy};
 use uav_core::qnet::{PolicyFile, QPolicy};
 use uav_core::scenario::Scenario;
-use uav_core::shield::{ShieldConfig, Shielded};
+use uav_core::shield::{GoalScores, ShieldConfig, Shielded};
 use uav_core::trajectory::Outcome;
 use uav_core::world::{World, WorldError};
 
@@ -18,6 +18,8 @@ use uav_core::world::{World, WorldError};
 pub enum PolicyChoice {
     /// A baseline that needs no file.
     Baseline(Baseline),
+    /// The straight-line baseline behind the safety shield (no learning).
+    ShieldedStraight,
     /// A trained policy from `static/policies/`.
     Learned {
         /// Its id in the manifest.
@@ -38,6 +40,7 @@ impl PolicyChoice {
         match self {
             PolicyChoice::Baseline(Baseline::Straight) => "straight line".into(),
             PolicyChoice::Baseline(Baseline::Waypoints) => "nodes as waypoints".into(),
+            PolicyChoice::ShieldedStraight => "straight line + shield".into(),
             PolicyChoice::Learned { id, .. } => id.clone(),
         }
     }
@@ -46,7 +49,7 @@ impl PolicyChoice {
     /// otherwise SPEC.md's defaults.
     pub fn env(&self) -> EnvConfig {
         match self {
-            PolicyChoice::Baseline(_) => EnvConfig::default(),
+            PolicyChoice::Baseline(_) | PolicyChoice::ShieldedStraight => EnvConfig::default(),
             PolicyChoice::Learned { file, .. } => file.env.for_evaluation(),
         }
     }
@@ -54,6 +57,7 @@ impl PolicyChoice {
     pub(crate) fn build(&self) -> Result<Box<dyn Policy>, String> {
         Ok(match self {
             PolicyChoice::Baseline(b) => b.build(),
+            PolicyChoice::ShieldedStraight => Box::new(Shielded::new(GoalScores::default(), ShieldConfig::default())),
             PolicyChoice::Learned { file, shield, .. } => {
                 let policy = QPolicy::from_file(file).map_err(|e| e.to_string())?;
                 if *shield { Box::new(Shielded::new(policy, ShieldConfig::default())) } else { Box::new(policy) }
