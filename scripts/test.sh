@@ -8,6 +8,10 @@ cd "$(dirname "$0")/.."
 echo "== native tests (release: the training tests need optimised code)"
 cargo test --workspace --release --locked
 
+echo "== tables smoke run (the shipped policies, 20 episodes per cell)"
+cargo run --release --locked -q -p trainer-cli -- tables --episodes 20 --only algorithms shield --out target/tables-smoke
+test -s target/tables-smoke/algorithms.md && test -s target/tables-smoke/shield.csv
+
 echo "== wasm32: golden digests under Node"
 cargo test -p skyharvest-tests --target wasm32-unknown-unknown --test golden --locked
 

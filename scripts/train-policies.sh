@@ -10,18 +10,20 @@ BIN=target/release/trainer-cli
 mkdir -p runs/logs
 
 # The recipe shared by every run (docs/training/README.md says why each value).
-COMMON="--layout mapped --progress 0.5 --gamma 0.95 --episodes 2000 --epsilon 0.5 0.05 1600 --validate 500 300"
+COMMON="--layout mapped --gamma 0.95 --episodes 2000 --epsilon 0.5 0.05 1600 --validate 500 300"
 declare -A ARGS=(
   # d3qn-s1 ran as the experiment k1-a1-10 (same flags, renamed afterwards).
-  [d3qn-s1]="--algo d3qn --setting s1 --seed 1 --train-config docs/training/exp-a1-10.json"
-  [dqn-s1]="--algo dqn --setting s1 --seed 1 --train-config docs/training/exp-a1-10.json"
-  [ddqn-s1]="--algo ddqn --setting s1 --seed 1 --train-config docs/training/exp-a1-10.json"
-  [dueling-s1]="--algo dueling --setting s1 --seed 1 --train-config docs/training/exp-a1-10.json"
-  [d3qn-noca-s1]="--algo d3qn --setting s1 --seed 1 --train-config docs/training/exp-a1-10.json --no-collision-avoidance"
-  [d3qn-s3]="--algo d3qn --setting s3 --seed 1 --train-config docs/training/exp-a1-10-s23.json"
-  [d3qn-s2]="--algo d3qn --setting s2 --seed 1 --train-config docs/training/exp-a1-10-s23.json"
-  [d3qn-s1-seed2]="--algo d3qn --setting s1 --seed 2 --train-config docs/training/exp-a1-10.json"
-  [d3qn-s1-seed3]="--algo d3qn --setting s1 --seed 3 --train-config docs/training/exp-a1-10.json"
+  [d3qn-s1]="--algo d3qn --setting s1 --seed 1 --train-config docs/training/exp-a1-10.json --progress 0.5"
+  [dqn-s1]="--algo dqn --setting s1 --seed 1 --train-config docs/training/exp-a1-10.json --progress 0.5"
+  [ddqn-s1]="--algo ddqn --setting s1 --seed 1 --train-config docs/training/exp-a1-10.json --progress 0.5"
+  [dueling-s1]="--algo dueling --setting s1 --seed 1 --train-config docs/training/exp-a1-10.json --progress 0.5"
+  [d3qn-noca-s1]="--algo d3qn --setting s1 --seed 1 --train-config docs/training/exp-a1-10.json --progress 0.5 --no-collision-avoidance"
+  # S2 and S3 ran as d3qn-s2-c and d3qn-s3-c (these flags): the variant with the best
+  # validation SR among three (docs/training/README.md).
+  [d3qn-s3]="--algo d3qn --setting s3 --seed 1 --train-config docs/training/exp-s3-progress2-timeout50-nonterminal.json --progress 2"
+  [d3qn-s2]="--algo d3qn --setting s2 --seed 1 --train-config docs/training/exp-s3-progress2-timeout50-nonterminal.json --progress 2"
+  [d3qn-s1-seed2]="--algo d3qn --setting s1 --seed 2 --train-config docs/training/exp-a1-10.json --progress 0.5"
+  [d3qn-s1-seed3]="--algo d3qn --setting s1 --seed 3 --train-config docs/training/exp-a1-10.json --progress 0.5"
 )
 ORDER=(d3qn-s1 dqn-s1 ddqn-s1 dueling-s1 d3qn-noca-s1 d3qn-s3 d3qn-s2 d3qn-s1-seed2 d3qn-s1-seed3)
 [ $# -gt 0 ] && ORDER=("$@")

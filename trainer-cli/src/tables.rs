@@ -346,7 +346,7 @@ fn shield(r: &mut Runner) -> Result<String> {
         ["policy", "J", "SR plain", "SR shielded", "CR plain", "CR shielded", "zone plain", "zone shielded", "DR shielded"].iter().map(|s| s.to_string()).collect();
     let mut rows = Vec::new();
     let mut csv = Vec::new();
-    for name in ["d3qn-s1", "d3qn-s2", "d3qn-s3", "dueling-s1", "ddqn-s1", "dqn-s1", "d3qn-noca-s1"] {
+    for name in ["d3qn-s1", "d3qn-s1-long", "d3qn-s2", "d3qn-s3", "dueling-s1", "ddqn-s1", "dqn-s1", "d3qn-noca-s1"] {
         let Some(p) = r.policies.get(name)? else {
             md += &missing(name);
             continue;
@@ -404,9 +404,10 @@ fn baselines(r: &mut Runner) -> Result<String> {
     let waypoints = Flier::Baseline(Baseline::Waypoints);
     let d3qn = r.learned("d3qn-s1")?;
     let noca = r.learned("d3qn-noca-s1")?;
-    // Mission time with no other UAVs. The paper's waypoint baseline averages 112.54 s, beyond
-    // the 100 s deadline, so its runs had a longer one: both use 200 s here.
-    let g0 = generator(200.0, (5, 10), (1.0, 3.0), (0, 0));
+    // Mission time with no other UAVs, both at S1's T_t = 100 s: the deadline d3qn-s1 was
+    // trained with (a learned policy sees the time left, so a longer deadline lies outside its
+    // training); our waypoint baseline needs about 65 s, well within it.
+    let g0 = generator(100.0, (5, 10), (1.0, 3.0), (0, 0));
     let w0 = r.cell(&waypoints, &g0, SensingNoise::default())?;
     let mut rows = vec![vec![
         "nodes as waypoints".to_string(),
@@ -440,7 +441,7 @@ fn baselines(r: &mut Runner) -> Result<String> {
     }
     let header: Vec<String> = ["", "mission time, J = 0 (s)", "CR, J = 20"].iter().map(|s| s.to_string()).collect();
     md += &emit(&r.opts.out, "baselines", &header, &rows, &csv, &CSV_HEADER)?;
-    md += "\nThe paper's D3QN row at J = 20 is setting S3 (CR 0.6 %); d3qn-s1 is shown here, d3qn-s3 in the noise table.\n\n";
+    md += "\nMission times at J = 0 are means over the missions that arrived, with T_t = 100 s for both (the paper's waypoint baseline, 112.54 s, must have had a longer deadline). The paper's D3QN row at J = 20 is setting S3 (CR 0.6 %); d3qn-s1 is shown here, d3qn-s3 in the noise table.\n\n";
 
     // Fig. 9: CR against J with and without collision avoidance in training.
     let js: Vec<u32> = (1..=10).map(|k| 2 * k).collect();
