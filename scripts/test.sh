@@ -9,7 +9,9 @@ echo "== native tests (release: the training tests need optimised code)"
 cargo test --workspace --release --locked
 
 echo "== tables smoke run (the shipped policies, 20 episodes per cell)"
-cargo run --release --locked -q -p trainer-cli -- tables --episodes 20 --only algorithms shield --out target/tables-smoke
+# The binary `cargo test --workspace` just built (a `cargo run -p trainer-cli` would resolve
+# other features and rebuild burn).
+target/release/trainer-cli tables --episodes 20 --only algorithms shield --out target/tables-smoke
 test -s target/tables-smoke/algorithms.md && test -s target/tables-smoke/shield.csv
 
 echo "== wasm32: golden digests under Node"
