@@ -344,21 +344,26 @@ fn shield(r: &mut Runner) -> Result<String> {
     );
     let header: Vec<String> =
         ["policy", "J", "SR plain", "SR shielded", "CR plain", "CR shielded", "zone plain", "zone shielded", "DR shielded"].iter().map(|s| s.to_string()).collect();
+    // (label, CSV key, plain, shielded, deadline): each shipped policy at its own deadline, then
+    // what the shield alone achieves: the straight-line baseline behind it (no learning).
+    let mut pairs = Vec::new();
+    for name in ["d3qn-s1", "d3qn-s1-long", "d3qn-s2", "d3qn-s3", "dueling-s1", "ddqn-s1", "dqn-s1", "d3qn-noca-s1"] {
+        match r.policies.get(name)? {
+            Some(p) => pairs.push((name, name, Flier::Learned(p.clone()), Flier::Shielded(p), f_setting(name).deadline_s())),
+            None => md += &missing(name),
+        }
+    }
+    pairs.push(("straight (no learning)", "straight", Flier::Baseline(Baseline::Straight), Flier::ShieldedStraight, Setting::S1.deadline_s()));
     let mut rows = Vec::new();
     let mut csv = Vec::new();
-    for name in ["d3qn-s1", "d3qn-s1-long", "d3qn-s2", "d3qn-s3", "dueling-s1", "ddqn-s1", "dqn-s1", "d3qn-noca-s1"] {
-        let Some(p) = r.policies.get(name)? else {
-            md += &missing(name);
-            continue;
-        };
-        let deadline = f_setting(name).deadline_s();
+    for (label, key, plain_flier, shielded_flier, deadline) in &pairs {
         for j in [(2, 10), (20, 20)] {
-            let g = generator(deadline, (5, 10), (1.0, 3.0), j);
-            let plain = r.cell(&Flier::Learned(p.clone()), &g, SensingNoise::default())?;
-            let shielded = r.cell(&Flier::Shielded(p.clone()), &g, SensingNoise::default())?;
+            let g = generator(*deadline, (5, 10), (1.0, 3.0), j);
+            let plain = r.cell(plain_flier, &g, SensingNoise::default())?;
+            let shielded = r.cell(shielded_flier, &g, SensingNoise::default())?;
             let jl = if j.0 == j.1 { j.0.to_string() } else { format!("{}-{}", j.0, j.1) };
             rows.push(vec![
-                name.to_string(),
+                label.to_string(),
                 jl.clone(),
                 pct(plain.sr),
                 format!("{} {}", pct(shielded.sr), ci(&shielded, "sr")),
@@ -368,29 +373,9 @@ fn shield(r: &mut Runner) -> Result<String> {
                 pct(shielded.zone_rate),
                 pct(shielded.dr),
             ]);
-            csv.push(csv_row("shield", &format!("{name} J={jl} plain"), &plain, f64::NAN, f64::NAN));
-            csv.push(csv_row("shield", &format!("{name} J={jl} shielded"), &shielded, f64::NAN, f64::NAN));
+            csv.push(csv_row("shield", &format!("{key} J={jl} plain"), &plain, f64::NAN, f64::NAN));
+            csv.push(csv_row("shield", &format!("{key} J={jl} shielded"), &shielded, f64::NAN, f64::NAN));
         }
-    }
-    // What the shield alone achieves: the straight-line baseline behind it (no learning).
-    for j in [(2, 10), (20, 20)] {
-        let g = generator(100.0, (5, 10), (1.0, 3.0), j);
-        let plain = r.cell(&Flier::Baseline(Baseline::Straight), &g, SensingNoise::default())?;
-        let shielded = r.cell(&Flier::ShieldedStraight, &g, SensingNoise::default())?;
-        let jl = if j.0 == j.1 { j.0.to_string() } else { format!("{}-{}", j.0, j.1) };
-        rows.push(vec![
-            "straight (no learning)".to_string(),
-            jl.clone(),
-            pct(plain.sr),
-            format!("{} {}", pct(shielded.sr), ci(&shielded, "sr")),
-            pct(plain.cr),
-            format!("{} {}", pct(shielded.cr), ci(&shielded, "cr")),
-            pct(plain.zone_rate),
-            pct(shielded.zone_rate),
-            pct(shielded.dr),
-        ]);
-        csv.push(csv_row("shield", &format!("straight J={jl} plain"), &plain, f64::NAN, f64::NAN));
-        csv.push(csv_row("shield", &format!("straight J={jl} shielded"), &shielded, f64::NAN, f64::NAN));
     }
     if !rows.is_empty() {
         md += &emit(&r.opts.out, "shield", &header, &rows, &csv, &CSV_HEADER)?;

@@ -44,9 +44,10 @@ fn circle(ctx: &CanvasRenderingContext2d, c: Vec2, r: f64) {
     let _ = ctx.arc(c.x, c.y, r.max(0.5), 0.0, TAU);
 }
 
-fn zone_path(ctx: &CanvasRenderingContext2d, view: &View, z: &Zone) {
+/// Starts a path through `points` (map coordinates), not yet stroked or closed.
+fn polyline(ctx: &CanvasRenderingContext2d, view: &View, points: &[Vec2]) {
     ctx.begin_path();
-    for (i, v) in z.vertices().iter().enumerate() {
+    for (i, v) in points.iter().enumerate() {
         let p = view.to_canvas(*v);
         if i == 0 {
             ctx.move_to(p.x, p.y);
@@ -54,6 +55,19 @@ fn zone_path(ctx: &CanvasRenderingContext2d, view: &View, z: &Zone) {
             ctx.line_to(p.x, p.y);
         }
     }
+}
+
+/// Starts a path of an × of half-size `k` centred on the canvas point `c`, not yet stroked.
+fn cross(ctx: &CanvasRenderingContext2d, c: Vec2, k: f64) {
+    ctx.begin_path();
+    ctx.move_to(c.x - k, c.y - k);
+    ctx.line_to(c.x + k, c.y + k);
+    ctx.move_to(c.x + k, c.y - k);
+    ctx.line_to(c.x - k, c.y + k);
+}
+
+fn zone_path(ctx: &CanvasRenderingContext2d, view: &View, z: &Zone) {
+    polyline(ctx, view, &z.vertices());
     ctx.close_path();
 }
 
@@ -165,27 +179,14 @@ pub fn draw(ctx: &CanvasRenderingContext2d, width: f64, height: f64, view: &View
     let dest = view.to_canvas(w.uav().destination);
     ctx.set_stroke_style_str(NAVY);
     ctx.set_line_width(2.5 * d);
-    let k = 7.0 * d;
-    ctx.begin_path();
-    ctx.move_to(dest.x - k, dest.y - k);
-    ctx.line_to(dest.x + k, dest.y + k);
-    ctx.move_to(dest.x + k, dest.y - k);
-    ctx.line_to(dest.x - k, dest.y + k);
+    cross(ctx, dest, 7.0 * d);
     ctx.stroke();
 
     // Other UAVs: trails, discs, (before the start) their first destinations.
     for (i, (o_uav, trail)) in w.others().iter().zip(&run.other_trails).enumerate() {
         ctx.set_stroke_style_str("rgba(192, 57, 43, 0.35)");
         ctx.set_line_width(1.2 * d);
-        ctx.begin_path();
-        for (k, p) in trail.iter().enumerate() {
-            let c = view.to_canvas(*p);
-            if k == 0 {
-                ctx.move_to(c.x, c.y);
-            } else {
-                ctx.line_to(c.x, c.y);
-            }
-        }
+        polyline(ctx, view, trail);
         ctx.stroke();
         let prev = run.prev_others.get(i).copied().unwrap_or(o_uav.position);
         let c = view.to_canvas(lerp(prev, o_uav.position, o.alpha));
@@ -196,12 +197,7 @@ pub fn draw(ctx: &CanvasRenderingContext2d, width: f64, height: f64, view: &View
             let t = view.to_canvas(o_uav.destination);
             ctx.set_stroke_style_str("rgba(192, 57, 43, 0.5)");
             ctx.set_line_width(1.0 * d);
-            let k = 4.0 * d;
-            ctx.begin_path();
-            ctx.move_to(t.x - k, t.y - k);
-            ctx.line_to(t.x + k, t.y + k);
-            ctx.move_to(t.x + k, t.y - k);
-            ctx.line_to(t.x - k, t.y + k);
+            cross(ctx, t, 4.0 * d);
             ctx.stroke();
         }
         if matches!(o.selected, Some(Entity::Other(j)) | Some(Entity::OtherDestination(j)) if j == i) {
@@ -215,15 +211,7 @@ pub fn draw(ctx: &CanvasRenderingContext2d, width: f64, height: f64, view: &View
     // The typical UAV: trail with a dot per step, sensing circle, link line, disc, heading.
     ctx.set_stroke_style_str(NAVY);
     ctx.set_line_width(1.8 * d);
-    ctx.begin_path();
-    for (k, p) in run.trail.iter().enumerate() {
-        let c = view.to_canvas(*p);
-        if k == 0 {
-            ctx.move_to(c.x, c.y);
-        } else {
-            ctx.line_to(c.x, c.y);
-        }
-    }
+    polyline(ctx, view, &run.trail);
     ctx.stroke();
     ctx.set_fill_style_str(NAVY);
     for p in &run.trail {
