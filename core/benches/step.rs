@@ -54,6 +54,7 @@ fn orca_agents(bencher: Bencher, n: usize) {
             radius: rng.random_range(0.5..1.5),
             max_speed: 5.0,
             pref_velocity: Vec2::new(rng.random_range(-4.0..4.0), rng.random_range(-4.0..4.0)),
+            margin: 0.0,
         })
         .collect();
     let zones = uav_core::config::default_no_fly_zones();

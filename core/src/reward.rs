@@ -26,6 +26,8 @@ pub struct StepFacts {
     pub arrived: bool,
     /// Whether the deadline passed without arrival at this step.
     pub timed_out: bool,
+    /// The heading change of the step, |φ_r| in radians.
+    pub turn: f64,
 }
 
 /// The reward split into its terms.
@@ -48,6 +50,9 @@ pub struct RewardTerms {
     /// −timeout when the deadline passes without arrival, beyond the paper.
     #[serde(default)]
     pub timeout: f64,
+    /// −turn · |φ_r|, beyond the paper (smooth flight).
+    #[serde(default)]
+    pub turn: f64,
 }
 
 impl RewardTerms {
@@ -71,12 +76,13 @@ impl RewardTerms {
             step: -cfg.alpha6,
             progress: cfg.progress * (f.dist_before - f.dist_after),
             timeout: if f.timed_out { -cfg.timeout } else { 0.0 },
+            turn: -cfg.turn * f.turn,
         }
     }
 
     /// The sum R_t.
     pub fn total(&self) -> f64 {
-        self.data + self.collision + self.zone + self.deadline + self.arrival + self.step + self.progress + self.timeout
+        self.data + self.collision + self.zone + self.deadline + self.arrival + self.step + self.progress + self.timeout + self.turn
     }
 }
 
@@ -95,6 +101,7 @@ mod tests {
             max_speed: 5.0,
             arrived: false,
             timed_out: false,
+            turn: 0.0,
         }
     }
 
@@ -103,6 +110,14 @@ mod tests {
         let t = RewardTerms::compute(&RewardConfig::default(), &quiet());
         assert_eq!(t, RewardTerms { step: -0.05, ..RewardTerms::default() });
         assert_eq!(t.total(), -0.05);
+    }
+
+    #[test]
+    fn turn_term_costs_per_radian() {
+        let cfg = RewardConfig { turn: 0.5, ..RewardConfig::default() };
+        let t = RewardTerms::compute(&cfg, &StepFacts { turn: std::f64::consts::PI / 9.0, ..quiet() });
+        assert!((t.turn + 0.5 * std::f64::consts::PI / 9.0).abs() < 1e-15);
+        assert_eq!(RewardTerms::compute(&RewardConfig::default(), &StepFacts { turn: 1.0, ..quiet() }).turn, 0.0);
     }
 
     #[test]
@@ -164,7 +179,7 @@ mod timeout_tests {
 
     #[test]
     fn timeout_penalty_is_off_by_default() {
-        let f = StepFacts { collected: 0.0, min_clearance: f64::INFINITY, in_zone: false, time_left: 0.0, dist_before: 3.0, dist_after: 3.0, max_speed: 5.0, arrived: false, timed_out: true };
+        let f = StepFacts { collected: 0.0, min_clearance: f64::INFINITY, in_zone: false, time_left: 0.0, dist_before: 3.0, dist_after: 3.0, max_speed: 5.0, arrived: false, timed_out: true, turn: 0.0 };
         assert_eq!(RewardTerms::compute(&RewardConfig::default(), &f).timeout, 0.0);
         let cfg = RewardConfig { timeout: 20.0, ..RewardConfig::default() };
         assert_eq!(RewardTerms::compute(&cfg, &f).timeout, -20.0);

@@ -62,10 +62,26 @@ impl Roadmap {
         &self.nodes
     }
 
+    /// Distance from `p` to the nearest zone boundary (∞ without zones).
+    pub fn distance_to_zones(&self, p: Vec2) -> f64 {
+        let mut d2 = f64::INFINITY;
+        for poly in &self.polygons {
+            let n = poly.len();
+            for i in 0..n {
+                d2 = d2.min(dist_sq_point_segment(poly[i], poly[(i + 1) % n], p));
+            }
+        }
+        d2.sqrt()
+    }
+
     /// Whether the segment a–b keeps 0.9 × clearance from every zone.
     pub fn is_visible(&self, a: Vec2, b: Vec2) -> bool {
-        let c = 0.9 * self.clearance;
-        let c2 = c * c;
+        self.is_visible_with(a, b, 0.9 * self.clearance)
+    }
+
+    /// Whether the segment a–b keeps `clearance` from every zone.
+    pub fn is_visible_with(&self, a: Vec2, b: Vec2, clearance: f64) -> bool {
+        let c2 = clearance * clearance;
         self.polygons.iter().all(|poly| {
             let n = poly.len();
             (0..n).all(|i| segment_dist_sq(a, b, poly[i], poly[(i + 1) % n]) >= c2)
@@ -76,7 +92,14 @@ impl Roadmap {
     /// fly to (ending with `goal`). When the goal is directly visible, or no path exists, the
     /// list is just `[goal]`.
     pub fn plan(&self, from: Vec2, goal: Vec2) -> Vec<Vec2> {
-        if self.nodes.is_empty() || self.is_visible(from, goal) {
+        self.plan_with(from, goal, 0.9 * self.clearance)
+    }
+
+    /// [`Roadmap::plan`], where the first leg (from `from`) needs to keep only
+    /// `first_clearance` from the zones: a flier that has come closer to a zone than the
+    /// roadmap's clearance still finds its way out along the roadmap.
+    pub fn plan_with(&self, from: Vec2, goal: Vec2, first_clearance: f64) -> Vec<Vec2> {
+        if self.nodes.is_empty() || self.is_visible_with(from, goal, first_clearance) {
             return vec![goal];
         }
         let n = self.nodes.len();
@@ -101,7 +124,7 @@ impl Roadmap {
             }
         }
         let first = (0..n)
-            .filter(|&i| dist[i].is_finite() && self.is_visible(from, self.nodes[i]))
+            .filter(|&i| dist[i].is_finite() && self.is_visible_with(from, self.nodes[i], first_clearance))
             .min_by(|&a, &b| ((from - self.nodes[a]).length() + dist[a]).total_cmp(&((from - self.nodes[b]).length() + dist[b])));
         let Some(mut i) = first else { return vec![goal] };
         let mut path = vec![self.nodes[i]];
@@ -112,6 +135,17 @@ impl Roadmap {
         path.push(goal);
         path
     }
+}
+
+/// Length of the polyline from `from` through `path`.
+pub fn path_length(from: Vec2, path: &[Vec2]) -> f64 {
+    let mut at = from;
+    let mut len = 0.0;
+    for p in path {
+        len += (*p - at).length();
+        at = *p;
+    }
+    len
 }
 
 /// Squared distance between segments a–b and c–d.

@@ -45,6 +45,23 @@ pub struct StepRecord {
     pub remaining: Vec<f64>,
     /// The other UAVs.
     pub others: Vec<OtherRecord>,
+    /// With more than one ORCA sub-step per Δt: the positions at each intermediate sub-step
+    /// instant of this step (not its start or end), so that every sub-step's closest approach
+    /// can be re-derived from the file. Absent otherwise.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub sub: Vec<SubStepRecord>,
+}
+
+/// The UAVs' positions at one intermediate ORCA sub-step instant of a step.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SubStepRecord {
+    /// Time in s.
+    pub t: f64,
+    /// The typical UAV's position.
+    pub position: Vec2,
+    /// The other UAVs' positions, in the order of `others`.
+    pub others: Vec<Vec2>,
 }
 
 /// Another UAV in a step record.
@@ -118,6 +135,11 @@ impl StepRecord {
             rate: last.map_or(0.0, |s| s.mean_rate),
             remaining: world.nodes().iter().map(|n| n.remaining).collect(),
             others: world.others().iter().map(|o| OtherRecord { position: o.position, velocity: o.velocity, radius: o.radius }).collect(),
+            sub: if last.is_some() {
+                world.substeps().map(|(t, position, others)| SubStepRecord { t, position, others: others.to_vec() }).collect()
+            } else {
+                Vec::new()
+            },
         }
     }
 }

@@ -10,7 +10,7 @@
 use rand::RngExt;
 
 use crate::actions::{Action, ActionIndex, ActionSet, ActionSetError};
-use crate::config::EnvConfig;
+use crate::config::{EnvConfig, SensedVelocity};
 use crate::geometry::{Rect, Vec2, Zone, closest_approach, first_time_within, unit, wrap_angle};
 use crate::orca::{AgentState, Obstacles, Orca, OrcaParams};
 use crate::radio::Radio;
@@ -173,6 +173,10 @@ pub struct World {
     node_positions: Vec<Vec2>,
     remaining_buf: Vec<f64>,
     collected_buf: Vec<f64>,
+    /// The last step's intermediate ORCA sub-step instants: times, and per instant the typical
+    /// UAV's position followed by the others' (see [`World::substeps`]).
+    sub_times: Vec<f64>,
+    sub_positions: Vec<Vec2>,
 }
 
 fn check_config(cfg: &EnvConfig) -> Result<(), WorldError> {
@@ -237,6 +241,8 @@ impl World {
             node_positions: Vec::new(),
             remaining_buf: Vec::new(),
             collected_buf: Vec::new(),
+            sub_times: Vec::new(),
+            sub_positions: Vec::new(),
         };
         world.load(scenario);
         Ok(world)
@@ -292,6 +298,8 @@ impl World {
         self.status = Status::default();
         self.rng = WorldRng::seed_from_u64(s.seed);
         self.last = None;
+        self.sub_times.clear();
+        self.sub_positions.clear();
     }
 
     /// The config the world runs under.
@@ -362,6 +370,19 @@ impl World {
     pub fn last_step(&self) -> Option<&StepOutcome> {
         self.last.as_ref()
     }
+    /// The last step's intermediate ORCA sub-step instants (none with one sub-step per Δt):
+    /// for each, its time, the typical UAV's position and the other UAVs' positions. Between
+    /// two consecutive instants of a step (its start, these, its end) every other UAV moves in
+    /// a straight line at constant velocity, and the typical UAV flies its step's velocity
+    /// until it arrives, then hovers, so closest approaches can be re-derived from them.
+    pub fn substeps(&self) -> impl ExactSizeIterator<Item = (f64, Vec2, &[Vec2])> + '_ {
+        let per = self.others.len() + 1;
+        self.sub_times.iter().enumerate().map(move |(k, &t)| {
+            let chunk = &self.sub_positions[k * per..(k + 1) * per];
+            (t, chunk[0], &chunk[1..])
+        })
+    }
+
     /// Whether `p` is inside a no-fly zone or outside the area.
     pub fn in_zone(&self, p: Vec2) -> bool {
         !self.area.contains(p) || self.zones.iter().any(|z| z.contains(p))
@@ -466,6 +487,7 @@ impl World {
                 max_speed: self.cfg.motion.max_speed,
                 arrived,
                 timed_out,
+                turn: rotation.abs(),
             },
         );
 
@@ -515,7 +537,11 @@ impl World {
             time_step: h,
         };
         let r = self.uav.radius;
+        let own_margin = if oc.mutual_margin { oc.avoidance_margin } else { 0.0 };
         let mut min_clearance = f64::INFINITY;
+        let t_start = self.time_s;
+        self.sub_times.clear();
+        self.sub_positions.clear();
         for k in 0..k_sub {
             let t0 = k as f64 * h;
             self.agents_buf.clear();
@@ -540,19 +566,25 @@ impl World {
                     radius: o.radius,
                     max_speed: oc.max_speed,
                     pref_velocity: pref,
+                    margin: own_margin,
                 });
             }
             let moving = self.agents_buf.len();
             if oc.sense_typical {
-                // Others sense where the typical UAV is and how it has been moving: its last
-                // step's velocity at the first sub-step, its current one after that.
-                let sensed_velocity = if k == 0 { self.uav.velocity } else if t0 < move_time { velocity } else { Vec2::ZERO };
+                // Others sense where the typical UAV is and how it is moving (in the
+                // `non-cooperative` preset: its last step's velocity at the first sub-step).
+                let current = if t0 < move_time { velocity } else { Vec2::ZERO };
+                let sensed_velocity = match oc.sensed_velocity {
+                    SensedVelocity::PreviousStep if k == 0 => self.uav.velocity,
+                    _ => current,
+                };
                 self.agents_buf.push(AgentState {
                     position: p0 + velocity * t0.min(move_time),
                     velocity: sensed_velocity,
                     radius: r,
                     max_speed: self.cfg.motion.max_speed,
                     pref_velocity: sensed_velocity,
+                    margin: oc.avoidance_margin,
                 });
             }
             self.orca.new_velocities(&self.agents_buf, moving, &self.obstacles, &params, &mut self.velocities_buf);
@@ -582,6 +614,12 @@ impl World {
                         self.routes[i] = self.roadmap.plan(self.others[i].position, p);
                     }
                 }
+            }
+            if k + 1 < k_sub {
+                let t1 = t0 + h;
+                self.sub_times.push(t_start + t1);
+                self.sub_positions.push(p0 + velocity * t1.min(move_time));
+                self.sub_positions.extend(self.others.iter().map(|o| o.position));
             }
         }
         min_clearance

@@ -4,10 +4,10 @@
 //! --test golden`).
 
 use uav_core::actions::ActionSet;
-use uav_core::config::{EnvConfig, GeneratorConfig, Range, Setting};
+use uav_core::config::{EnvConfig, GeneratorConfig, OthersPreset, Range, Setting};
 use uav_core::digest::episode_digest;
 use uav_core::observation::observation_len;
-use uav_core::policy::{Baseline, Policy};
+use uav_core::policy::{Policy, PolicyChoice};
 use uav_core::qnet::{Algo, Dense, FORMAT, FORMAT_VERSION, LayerFile, PolicyFile, QPolicy, Standardizer};
 use uav_core::rng::WorldRng;
 use uav_core::rng::stream;
@@ -24,6 +24,8 @@ pub struct GoldenCase {
     pub policy: GoldenPolicy,
     /// Setting of the config.
     pub setting: Setting,
+    /// The other UAVs' world.
+    pub world: OthersPreset,
     /// Generator.
     pub generator: GeneratorConfig,
     /// Seed and episode index of the scenario stream.
@@ -35,8 +37,8 @@ pub struct GoldenCase {
 /// A policy of a golden case.
 #[derive(Clone, Copy, Debug)]
 pub enum GoldenPolicy {
-    /// A baseline.
-    Baseline(Baseline),
+    /// A policy that needs no file, by id (`straight`, `waypoints`, `planner`).
+    Baseline(&'static str),
     /// A 59 → 256 → 256 → 35 network with seeded random weights (exercises the inference path).
     RandomNet(u64),
 }
@@ -80,40 +82,83 @@ pub fn random_policy_file(env: &EnvConfig, seed: u64) -> PolicyFile {
     }
 }
 
-/// The golden episodes: the paper's randomisation with both baselines, a crowded S3 case and a
-/// map with a polygon zone.
+/// The golden episodes: the paper's randomisation with the baselines and the planner, a
+/// crowded S3 case, a map with a polygon zone and a random network, in the calibrated world;
+/// and the cases of the world before calibration in the `non-cooperative` preset, whose
+/// digests for the straight line and the network are those recorded before the calibration
+/// (the preset is that world, bit for bit).
 pub fn golden_cases() -> Vec<GoldenCase> {
     let mut cases = Vec::new();
-    for index in 0..3 {
-        for policy in [Baseline::Straight, Baseline::Waypoints] {
+    for world in OthersPreset::ALL {
+        let prefix = match world {
+            OthersPreset::Calibrated => "",
+            OthersPreset::NonCooperative => "noncoop-",
+        };
+        let policies: &[&'static str] =
+            if world == OthersPreset::Calibrated { &["straight", "waypoints", "planner"] } else { &["straight", "waypoints"] };
+        for index in 0..3 {
+            for &policy in policies {
+                cases.push(GoldenCase {
+                    name: format!("{prefix}{policy}-default-{index}"),
+                    policy: GoldenPolicy::Baseline(policy),
+                    setting: Setting::S1,
+                    world,
+                    generator: GeneratorConfig::default(),
+                    seed: 2022,
+                    index,
+                });
+            }
+        }
+        let crowded = GeneratorConfig { others: Range::new(20, 20), ..GeneratorConfig::for_setting(Setting::S3) };
+        let crowded_policies: &[&'static str] = if world == OthersPreset::Calibrated { &["straight", "planner"] } else { &["straight"] };
+        for &policy in crowded_policies {
             cases.push(GoldenCase {
-                name: format!("{policy:?}-default-{index}").to_lowercase(),
+                name: format!("{prefix}{policy}-crowded-s3"),
                 policy: GoldenPolicy::Baseline(policy),
-                setting: Setting::S1,
-                generator: GeneratorConfig::default(),
-                seed: 2022,
-                index,
+                setting: Setting::S3,
+                world,
+                generator: crowded.clone(),
+                seed: 7,
+                index: 0,
             });
         }
+        let mut polygon = GeneratorConfig::default();
+        polygon.no_fly_zones.push(
+            serde_json::from_str(r#"{"polygon": [[50, 70], [70, 60], [80, 80], [60, 75]]}"#).expect("a valid polygon"),
+        );
+        let polygon_policies: &[&'static str] = if world == OthersPreset::Calibrated { &["waypoints", "planner"] } else { &["waypoints"] };
+        for &policy in polygon_policies {
+            cases.push(GoldenCase {
+                name: format!("{prefix}{policy}-polygon"),
+                policy: GoldenPolicy::Baseline(policy),
+                setting: Setting::S1,
+                world,
+                generator: polygon.clone(),
+                seed: 11,
+                index: 3,
+            });
+        }
+        cases.push(GoldenCase {
+            name: format!("{prefix}qnet-random-net"),
+            policy: GoldenPolicy::RandomNet(5),
+            setting: Setting::S1,
+            world,
+            generator: GeneratorConfig::default(),
+            seed: 2022,
+            index: 5,
+        });
     }
-    let crowded = GeneratorConfig { others: Range::new(20, 20), ..GeneratorConfig::for_setting(Setting::S3) };
-    cases.push(GoldenCase { name: "straight-crowded-s3".into(), policy: GoldenPolicy::Baseline(Baseline::Straight), setting: Setting::S3, generator: crowded, seed: 7, index: 0 });
-    let mut polygon = GeneratorConfig::default();
-    polygon.no_fly_zones.push(
-        serde_json::from_str(r#"{"polygon": [[50, 70], [70, 60], [80, 80], [60, 75]]}"#).expect("a valid polygon"),
-    );
-    cases.push(GoldenCase { name: "waypoints-polygon".into(), policy: GoldenPolicy::Baseline(Baseline::Waypoints), setting: Setting::S1, generator: polygon, seed: 11, index: 3 });
-    cases.push(GoldenCase { name: "qnet-random-net".into(), policy: GoldenPolicy::RandomNet(5), setting: Setting::S1, generator: GeneratorConfig::default(), seed: 2022, index: 5 });
     cases
 }
 
 /// Runs a golden case: its digest (hex), number of steps and outcome.
 pub fn run_golden(case: &GoldenCase) -> (String, u32, Outcome) {
     let scenario = generate(&case.generator, &mut stream(case.seed, case.index)).expect("the golden scenario generates");
-    let cfg = EnvConfig::for_setting(case.setting);
+    let mut cfg = EnvConfig::for_setting(case.setting);
+    cfg.others = case.world.config();
     let mut world = World::new(&cfg, &scenario).expect("the golden scenario is valid");
     let mut policy: Box<dyn Policy> = match case.policy {
-        GoldenPolicy::Baseline(b) => b.build(),
+        GoldenPolicy::Baseline(id) => PolicyChoice::parse(id, |_| None, &[]).expect("a known policy").build(),
         GoldenPolicy::RandomNet(seed) => Box::new(QPolicy::from_file(&random_policy_file(&cfg, seed)).expect("a valid random policy")),
     };
     let digest = episode_digest(&mut world, policy.as_mut());

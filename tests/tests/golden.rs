@@ -41,3 +41,23 @@ fn golden_episodes_are_not_trivial() {
     assert!(collected > 10.0);
     assert!(collisions >= 1, "no golden case meets another UAV");
 }
+
+#[cfg_attr(not(target_arch = "wasm32"), test)]
+#[cfg_attr(target_arch = "wasm32", wasm_bindgen_test)]
+fn the_non_cooperative_preset_is_the_world_before_calibration() {
+    // Digests recorded before the calibration (golden.txt at commit df2d7ce), when the one
+    // world was what the `non-cooperative` preset is now. The straight line and the network
+    // do not depend on the waypoint baseline's heading rule, so they must not have changed.
+    let before = [
+        ("noncoop-straight-default-0", "e2c4fed69020c53e"),
+        ("noncoop-straight-default-1", "f7d7ad125523e4f7"),
+        ("noncoop-straight-default-2", "f30a86cccaa76708"),
+        ("noncoop-straight-crowded-s3", "6555bc4c48edb32b"),
+        ("noncoop-qnet-random-net", "3092dc72ef28a459"),
+    ];
+    let cases = skyharvest_tests::golden_cases();
+    for (name, digest) in before {
+        let case = cases.iter().find(|c| c.name == name).unwrap_or_else(|| panic!("no golden case {name}"));
+        assert_eq!(skyharvest_tests::run_golden(case).0, digest, "{name}");
+    }
+}

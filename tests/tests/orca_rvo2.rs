@@ -77,6 +77,7 @@ fn single_step_velocities_match_rvo2() {
                 radius: a.radius,
                 max_speed: a.max_speed,
                 pref_velocity: a.pref_velocity.into(),
+                margin: 0.0,
             })
             .collect();
         for (i, expected) in case.new_velocities.iter().enumerate() {
@@ -98,7 +99,7 @@ fn a_circle_swap_follows_rvo2() {
     let mut agents: Vec<AgentState> = c
         .starts
         .iter()
-        .map(|&p| AgentState { position: p.into(), velocity: Vec2::ZERO, radius: 1.5, max_speed: 2.0, pref_velocity: Vec2::ZERO })
+        .map(|&p| AgentState { position: p.into(), velocity: Vec2::ZERO, radius: 1.5, max_speed: 2.0, pref_velocity: Vec2::ZERO, margin: 0.0 })
         .collect();
     let goals: Vec<Vec2> = c.goals.iter().map(|&g| g.into()).collect();
     let mut orca = Orca::new();

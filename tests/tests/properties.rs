@@ -49,7 +49,7 @@ proptest! {
         max_neighbors in 0usize..12,
     ) {
         let agents: Vec<AgentState> = agents.into_iter().map(|(x, y, vx, vy, r, m, px, py)| AgentState {
-            position: Vec2::new(x, y), velocity: Vec2::new(vx, vy), radius: r, max_speed: m, pref_velocity: Vec2::new(px, py),
+            position: Vec2::new(x, y), velocity: Vec2::new(vx, vy), radius: r, max_speed: m, pref_velocity: Vec2::new(px, py), margin: 0.0,
         }).collect();
         let square = [Vec2::new(20.0, 20.0), Vec2::new(40.0, 20.0), Vec2::new(40.0, 40.0), Vec2::new(20.0, 40.0)];
         let obstacles = if obstacle { Obstacles::from_polygons([&square[..]]) } else { Obstacles::new() };

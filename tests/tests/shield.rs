@@ -65,7 +65,10 @@ fn the_shield_removes_collisions_and_zone_entries_of_a_random_network() {
 fn the_straight_baseline_behind_the_shield_avoids_what_it_used_to_hit() {
     use uav_core::policy::Straight;
     use uav_core::shield::GoalScores;
-    let cfg = EnvConfig::default();
+    // In the calibrated world the other UAVs avoid a straight line themselves; the worst-case
+    // preset, where they graze it, shows what the shield alone does.
+    let mut cfg = EnvConfig::default();
+    cfg.others = uav_core::config::OthersPreset::NonCooperative.config();
     let generator = GeneratorConfig { others: Range::new(10, 10), ..GeneratorConfig::default() };
     let (mut plain, mut shielded) = ((0, 0, 0), (0, 0, 0));
     for i in 0..80 {

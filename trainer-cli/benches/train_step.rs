@@ -44,7 +44,7 @@ fn filled_replay() -> Replay {
 fn learner(backend: Backend) -> Learner {
     let device = backend.device().autodiff();
     let net = QNetwork::new(OBS, &[256, 256], ACTIONS, true, &mut WorldRng::seed_from_u64(2), &device);
-    Learner::new(net, &device, LearnerConfig { lr: 3e-4, l2: 1e-4, adam_epsilon: 1e-8, loss: Loss::Mse })
+    Learner::new(net, &device, LearnerConfig { lr: 3e-4, l2: 1e-4, adam_epsilon: 1e-8, loss: Loss::Mse, expert_margin: 0.8, expert_weight: 0.0 })
 }
 
 fn targets(online: &QNet, target: &QNet, batch: &Batch, device: &burn::tensor::Device) -> Vec<f32> {

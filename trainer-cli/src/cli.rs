@@ -41,6 +41,9 @@ pub enum PolicyName {
     Straight,
     /// The paper's nodes-as-waypoints baseline.
     Waypoints,
+    /// The classical planner (beyond the paper): zone-aware tour, collection over the nodes,
+    /// deadline-aware skipping, always behind the safety shield.
+    Planner,
     /// A trained network (any of the four algorithms), from --weights.
     D3qn,
 }
@@ -54,13 +57,13 @@ pub struct PolicyArgs {
     /// The policy file of `--policy d3qn` (e.g. static/policies/d3qn-s1.json).
     #[arg(long, value_name = "FILE", required_if_eq("policy", "d3qn"))]
     pub weights: Option<PathBuf>,
-    /// Fly a learned policy behind the safety shield (beyond the paper): actions that would
-    /// come within --shield-margin of a sensed UAV over the next step, or enter a no-fly zone,
-    /// are dropped before the argmax.
+    /// Fly behind the safety shield (beyond the paper): actions that would come within
+    /// --shield-margin of a sensed UAV over the next step, or enter a no-fly zone, are dropped
+    /// before the best-scored one is taken. For d3qn and straight; the planner always has it.
     #[arg(long)]
     pub shield: bool,
     /// The shield's margin (gap between discs). Default 2.
-    #[arg(long, value_name = "UNITS", default_value_t = 2.0, requires = "shield")]
+    #[arg(long, value_name = "UNITS", default_value_t = 2.0)]
     pub shield_margin: f64,
 }
 
@@ -71,8 +74,13 @@ pub struct WorldArgs {
     /// for s2 and s3). Default: a learned policy's own, else s1.
     #[arg(long, value_enum)]
     pub setting: Option<SettingArg>,
+    /// The other UAVs' world: `calibrated` (the default: ORCA at 5 Hz with a 0.175 margin, as
+    /// calibrated to the paper's baselines) or `non-cooperative` (the worst case: one ORCA
+    /// update per step, no margin).
+    #[arg(long, value_name = "PRESET", default_value = "calibrated")]
+    pub others_preset: uav_core::config::OthersPreset,
     /// An environment config (JSON, fields of uav_core::config::EnvConfig; missing fields keep
-    /// the SPEC defaults). Applied after --setting.
+    /// the SPEC defaults). Applied after --setting and --others-preset.
     #[arg(long, value_name = "FILE")]
     pub config: Option<PathBuf>,
 }
@@ -328,6 +336,26 @@ pub struct TrainArgs {
     /// The learner's burn backend.
     #[arg(long, value_enum, default_value = "flex")]
     pub backend: crate::train::Backend,
+    /// Learn from the planner's demonstrations (DQfD, beyond the paper): this many planner
+    /// missions fill a demonstration memory.
+    #[arg(long, value_name = "EPISODES")]
+    pub demonstrations: Option<u64>,
+    /// Share of every minibatch drawn from the demonstrations (default 0.25).
+    #[arg(long, requires = "demonstrations")]
+    pub demo_share: Option<f64>,
+    /// Gradient steps on the demonstrations alone before the first episode.
+    #[arg(long, requires = "demonstrations")]
+    pub pretrain_steps: Option<u64>,
+    /// The large-margin loss's margin (default 0.8) and weight (default 1).
+    #[arg(long, num_args = 2, value_names = ["MARGIN", "WEIGHT"], requires = "demonstrations")]
+    pub demo_margin: Option<Vec<f32>>,
+    /// With --n-step > 1, also store every step as a 1-step transition (DQfD's two TD losses).
+    #[arg(long)]
+    pub td_both: bool,
+    /// Draw each training episode's deadline uniformly from MIN..MAX seconds (validation keeps
+    /// the setting's).
+    #[arg(long, num_args = 2, value_names = ["MIN", "MAX"])]
+    pub deadline_range: Option<Vec<f64>>,
     /// Random-mission options.
     #[command(flatten)]
     pub generator: GeneratorArgs,
@@ -360,7 +388,7 @@ pub struct TablesArgs {
     #[arg(long, default_value_t = 2)]
     pub seed: u64,
     /// Compute only these tables: by-nodes, by-data, by-others, noise, algorithms, baselines,
-    /// shield (beyond the paper), figures.
+    /// shield and worlds (beyond the paper), figures.
     #[arg(long, num_args = 1..)]
     pub only: Vec<String>,
     /// Folder of the policy files (d3qn-s1.json, ...).

@@ -8,13 +8,11 @@ use std::path::{Path, PathBuf};
 use anyhow::{Context, Result};
 use indicatif::ProgressBar;
 use plotters::prelude::*;
-use uav_core::EnvConfig;
-use uav_core::config::{GeneratorConfig, Range, Setting};
+use uav_core::config::{GeneratorConfig, OthersConfig, OthersPreset, Range, Setting};
 use uav_core::metrics::Summary;
 use uav_core::observation::SensingNoise;
-use uav_core::policy::{Baseline, Policy};
-use uav_core::qnet::{PolicyFile, QPolicy};
-use uav_core::shield::{GoalScores, ShieldConfig, Shielded};
+use uav_core::policy::{Policy, PolicyChoice, PolicyKind};
+use uav_core::shield::ShieldConfig;
 use uav_core::rng::{derive_seed, stream};
 use uav_core::scenario::generate;
 use uav_core::trajectory::simulate;
@@ -23,30 +21,12 @@ use crate::evaluate::{Source, summary};
 use crate::paper;
 
 /// The tables, by name (`--only`).
-pub const TABLES: [&str; 8] = ["by-nodes", "by-data", "by-others", "noise", "algorithms", "baselines", "shield", "figures"];
-
-/// What a cell flies.
-#[derive(Clone)]
-enum Flier {
-    Learned(Box<QPolicy>),
-    Shielded(Box<QPolicy>),
-    ShieldedStraight,
-    Baseline(Baseline),
-}
-
-impl Flier {
-    fn env(&self) -> EnvConfig {
-        match self {
-            Flier::Learned(p) | Flier::Shielded(p) => p.env().for_evaluation(),
-            Flier::Baseline(_) | Flier::ShieldedStraight => EnvConfig::default(),
-        }
-    }
-}
+pub const TABLES: [&str; 9] = ["by-nodes", "by-data", "by-others", "noise", "algorithms", "baselines", "shield", "worlds", "figures"];
 
 /// The shipped policies, loaded once.
 pub struct Policies {
     dir: PathBuf,
-    loaded: std::collections::BTreeMap<String, Option<Box<QPolicy>>>,
+    loaded: std::collections::BTreeMap<String, Option<PolicyChoice>>,
 }
 
 impl Policies {
@@ -55,13 +35,12 @@ impl Policies {
         Self { dir: dir.to_path_buf(), loaded: Default::default() }
     }
 
-    fn get(&mut self, name: &str) -> Result<Option<Box<QPolicy>>> {
+    fn get(&mut self, name: &str) -> Result<Option<PolicyChoice>> {
         if !self.loaded.contains_key(name) {
             let path = self.dir.join(format!("{name}.json"));
             let p = if path.exists() {
-                let text = std::fs::read_to_string(&path).with_context(|| format!("cannot read {}", path.display()))?;
-                let file = PolicyFile::from_json(&text).with_context(|| format!("{} is not a usable policy", path.display()))?;
-                Some(Box::new(QPolicy::from_file(&file)?))
+                let file = crate::policies::read_policy_file(&path)?;
+                Some(PolicyChoice::learned(name, std::sync::Arc::new(file))?)
             } else {
                 None
             };
@@ -112,27 +91,22 @@ fn generator(deadline: f64, nodes: (u32, u32), data: (f64, f64), others: (u32, u
 
 impl Runner<'_> {
     /// One cell: `flier` on `episodes` scenarios of `g`, with optional sensing noise.
-    fn cell(&mut self, flier: &Flier, g: &GeneratorConfig, noise: SensingNoise) -> Result<Summary> {
+    fn cell(&mut self, flier: &PolicyChoice, g: &GeneratorConfig, noise: SensingNoise) -> Result<Summary> {
+        self.cell_in(flier, g, noise, &OthersConfig::default())
+    }
+
+    /// One cell in the world of `others`.
+    fn cell_in(&mut self, flier: &PolicyChoice, g: &GeneratorConfig, noise: SensingNoise, others: &OthersConfig) -> Result<Summary> {
         self.cells += 1;
         let seed = derive_seed(self.opts.seed, self.cells);
         let source = Source::Random { generator: g, seed: self.opts.seed, episodes: self.opts.episodes };
-        let env = flier.env();
-        let make = |i: u64| -> Box<dyn Policy + Send> {
-            match flier {
-                Flier::Learned(p) => {
-                    let p = (**p).clone();
-                    Box::new(if noise.is_active() { p.with_noise(noise, derive_seed(seed, i)) } else { p })
-                }
-                Flier::Shielded(p) => Box::new(Shielded::new((**p).clone(), ShieldConfig::default())),
-                Flier::ShieldedStraight => Box::new(Shielded::new(GoalScores::default(), ShieldConfig::default())),
-                Flier::Baseline(b) => b.build(),
-            }
-        };
+        let env = flier.env(None, others);
+        let make = |i: u64| -> Box<dyn Policy + Send> { flier.build_with_noise(noise, derive_seed(seed, i)) };
         summary(&source, &env, &make, &self.bar)
     }
 
-    fn learned(&mut self, name: &str) -> Result<Option<Flier>> {
-        Ok(self.policies.get(name)?.map(Flier::Learned))
+    fn learned(&mut self, name: &str) -> Result<Option<PolicyChoice>> {
+        self.policies.get(name)
     }
 }
 
@@ -316,6 +290,16 @@ pub fn run(opts: &Options, policies_dir: &Path, bar: ProgressBar) -> Result<Stri
             ]);
             csv.push(csv_row("algorithms", label, &s, paper::algorithms::SR[k], paper::algorithms::CR[k]));
         }
+        // Beyond the paper: the classical planner (no learning) every learned policy must beat.
+        let s = r.cell(&PolicyChoice::planner(), &generator(100.0, (5, 10), (1.0, 3.0), (2, 10)), SensingNoise::default())?;
+        rows.push(vec![
+            "Planner + shield (beyond the paper, no learning)".into(),
+            format!("{} {}", pct(s.sr), ci(&s, "sr")),
+            pct(s.dr),
+            pct(s.dsr),
+            format!("{} {}", pct(s.cr), ci(&s, "cr")),
+        ]);
+        csv.push(csv_row("algorithms", "planner", &s, f64::NAN, f64::NAN));
         if !rows.is_empty() {
             md += &emit(&opts.out, "algorithms", &header, &rows, &csv, &CSV_HEADER)?;
             md += "\n";
@@ -328,6 +312,10 @@ pub fn run(opts: &Options, policies_dir: &Path, bar: ProgressBar) -> Result<Stri
 
     if want("shield") {
         md += &shield(&mut r)?;
+    }
+
+    if want("worlds") {
+        md += &worlds(&mut r)?;
     }
 
     if want("figures") {
@@ -349,11 +337,17 @@ fn shield(r: &mut Runner) -> Result<String> {
     let mut pairs = Vec::new();
     for name in ["d3qn-s1", "d3qn-s1-long", "d3qn-s2", "d3qn-s3", "dueling-s1", "ddqn-s1", "dqn-s1", "d3qn-noca-s1"] {
         match r.policies.get(name)? {
-            Some(p) => pairs.push((name, name, Flier::Learned(p.clone()), Flier::Shielded(p), f_setting(name).deadline_s())),
+            Some(p) => {
+                let deadline = p.setting().unwrap_or(Setting::S1).deadline_s();
+                pairs.push((name, name, p.clone(), p.shielded(ShieldConfig::default())?, deadline));
+            }
             None => md += &missing(name),
         }
     }
-    pairs.push(("straight (no learning)", "straight", Flier::Baseline(Baseline::Straight), Flier::ShieldedStraight, Setting::S1.deadline_s()));
+    let straight = PolicyChoice::plain(PolicyKind::Straight);
+    pairs.push(("straight (no learning)", "straight", straight.clone(), straight.shielded(ShieldConfig::default())?, Setting::S1.deadline_s()));
+    let planner = PolicyChoice::planner();
+    pairs.push(("planner (no learning)", "planner", planner.clone().unshielded(), planner, Setting::S1.deadline_s()));
     let mut rows = Vec::new();
     let mut csv = Vec::new();
     for (label, key, plain_flier, shielded_flier, deadline) in &pairs {
@@ -384,9 +378,56 @@ fn shield(r: &mut Runner) -> Result<String> {
     Ok(md)
 }
 
+/// Beyond the paper: the baselines, the planner and d3qn-s1 in both worlds of other UAVs (the
+/// calibrated default and the `non-cooperative` worst case), by J.
+fn worlds(r: &mut Runner) -> Result<String> {
+    let mut md = String::from(
+        "## The two worlds of other UAVs (beyond the paper)\n\nEach policy at T_t = 100 s in the calibrated world (the default: the other UAVs run ORCA at 5 Hz with a 0.175 margin, docs/CALIBRATION.md) and in the `non-cooperative` preset (one ORCA update per step on the typical UAV's previous velocity, no margin: the world before calibration, the worst case).\n\n",
+    );
+    let mut fliers = vec![
+        PolicyChoice::plain(PolicyKind::Waypoints),
+        PolicyChoice::plain(PolicyKind::Straight),
+        PolicyChoice::planner(),
+    ];
+    match r.learned("d3qn-s1")? {
+        Some(p) => {
+            fliers.push(p.clone());
+            fliers.push(p.shielded(ShieldConfig::default())?);
+        }
+        None => md += &missing("d3qn-s1"),
+    }
+    let header: Vec<String> = ["policy", "J", "world", "SR", "DR", "CR", "zone entries", "timeouts", "mission time (s)"].iter().map(|s| s.to_string()).collect();
+    let mut rows = Vec::new();
+    let mut csv = Vec::new();
+    for flier in &fliers {
+        for j in [(0, 0), (2, 10), (20, 20)] {
+            let jl = if j.0 == j.1 { j.0.to_string() } else { format!("{}-{}", j.0, j.1) };
+            for preset in OthersPreset::ALL {
+                let g = generator(100.0, (5, 10), (1.0, 3.0), j);
+                let s = r.cell_in(flier, &g, SensingNoise::default(), &preset.config())?;
+                rows.push(vec![
+                    flier.label(),
+                    jl.clone(),
+                    preset.name().to_string(),
+                    format!("{} {}", pct(s.sr), ci(&s, "sr")),
+                    pct(s.dr),
+                    format!("{} {}", pct(s.cr), ci(&s, "cr")),
+                    pct(s.zone_rate),
+                    pct(s.timeout_rate),
+                    format!("{:.2}", s.mission_time_s),
+                ]);
+                csv.push(csv_row("worlds", &format!("{} J={jl} {}", flier.id(), preset.name()), &s, f64::NAN, f64::NAN));
+            }
+        }
+    }
+    md += &emit(&r.opts.out, "worlds", &header, &rows, &csv, &CSV_HEADER)?;
+    md += "\n";
+    Ok(md)
+}
+
 fn baselines(r: &mut Runner) -> Result<String> {
     let mut md = String::from("## Baselines (paper IV-F and Fig. 9)\n\n");
-    let waypoints = Flier::Baseline(Baseline::Waypoints);
+    let waypoints = PolicyChoice::plain(PolicyKind::Waypoints);
     let d3qn = r.learned("d3qn-s1")?;
     let noca = r.learned("d3qn-noca-s1")?;
     // Mission time with no other UAVs, both at S1's T_t = 100 s: the deadline d3qn-s1 was
@@ -424,6 +465,16 @@ fn baselines(r: &mut Runner) -> Result<String> {
     } else {
         md += &missing("d3qn-s1");
     }
+    let planner = PolicyChoice::planner();
+    let p0 = r.cell(&planner, &g0, SensingNoise::default())?;
+    let p20 = r.cell(&planner, &g20, SensingNoise::default())?;
+    rows.push(vec![
+        "Planner + shield (beyond the paper, no learning)".into(),
+        format!("{:.2}", p0.mission_time_s),
+        format!("{} {}", pct(p20.cr), ci(&p20, "cr")),
+    ]);
+    csv.push(csv_row("baselines", "planner J=0", &p0, f64::NAN, f64::NAN));
+    csv.push(csv_row("baselines", "planner J=20", &p20, f64::NAN, f64::NAN));
     let header: Vec<String> = ["", "mission time, J = 0 (s)", "CR, J = 20"].iter().map(|s| s.to_string()).collect();
     md += &emit(&r.opts.out, "baselines", &header, &rows, &csv, &CSV_HEADER)?;
     md += "\nMission times at J = 0 are means over the missions that arrived, with T_t = 100 s for both (the paper's waypoint baseline, 112.54 s, must have had a longer deadline). The paper's D3QN row at J = 20 is setting S3 (CR 0.6 %); d3qn-s1 is shown here, d3qn-s3 in the noise table.\n\n";
@@ -433,7 +484,7 @@ fn baselines(r: &mut Runner) -> Result<String> {
     let mut curves: Vec<(String, Vec<(f64, f64)>)> = Vec::new();
     for name in ["d3qn-s1", "d3qn-s2", "d3qn-noca-s1"] {
         let Some(f) = r.learned(name)? else { continue };
-        let setting = f_setting(name);
+        let setting = f.setting().unwrap_or(Setting::S1);
         let mut pts = Vec::new();
         for &j in &js {
             let s = r.cell(&f, &generator(setting.deadline_s(), (5, 10), (1.0, 3.0), (j, j)), SensingNoise::default())?;
@@ -454,16 +505,6 @@ fn baselines(r: &mut Runner) -> Result<String> {
         std::fs::write(r.opts.out.join("fig9-cr-vs-j.csv"), csv)?;
     }
     Ok(md)
-}
-
-fn f_setting(name: &str) -> Setting {
-    if name.ends_with("s3") {
-        Setting::S3
-    } else if name.ends_with("s2") {
-        Setting::S2
-    } else {
-        Setting::S1
-    }
 }
 
 fn plot_cr(curves: &[(String, Vec<(f64, f64)>)], base: &Path) -> Result<()> {
@@ -511,11 +552,12 @@ where
 /// The trajectory figures (paper Figs. 6, 7, 8, 10) with d3qn-s1 (or the waypoint baseline).
 fn figures(r: &mut Runner) -> Result<String> {
     let mut md = String::from("## Trajectories (paper Figs. 6-8 and 10)\n\n");
-    let (policy, label): (Box<dyn Fn() -> Box<dyn Policy + Send>>, &str) = match r.learned("d3qn-s1")? {
-        Some(Flier::Learned(p)) => (Box::new(move || Box::new((*p).clone()) as Box<dyn Policy + Send>), "d3qn-s1"),
-        _ => (Box::new(|| Baseline::Waypoints.build()), "nodes-as-waypoints (no d3qn-s1 policy)"),
+    let (choice, label) = match r.learned("d3qn-s1")? {
+        Some(p) => (p, "d3qn-s1"),
+        None => (PolicyChoice::plain(PolicyKind::Waypoints), "nodes-as-waypoints (no d3qn-s1 policy)"),
     };
-    let env = r.learned("d3qn-s1")?.map_or_else(EnvConfig::default, |f| f.env());
+    let policy = || choice.build();
+    let env = choice.env(None, &OthersConfig::default());
     let seed = r.opts.seed;
     let fly = |g: &GeneratorConfig, k: u64, title: String| -> Result<(uav_core::trajectory::Trajectory, String)> {
         let s = generate(g, &mut stream(derive_seed(seed, 1000 + k), 0))?;

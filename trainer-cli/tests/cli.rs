@@ -59,9 +59,20 @@ fn generate_check_simulate_and_evaluate() {
     assert_eq!(report["episodes"], 200);
     let sr = report["sr"].as_f64().unwrap();
     let cr = report["cr"].as_f64().unwrap();
-    // Flying straight through traffic collides often (SPEC: about 35 %) and succeeds otherwise.
-    assert!(cr > 0.2 && cr < 0.5, "CR {cr}");
-    assert!(sr > 0.5 && sr < 0.8, "SR {sr}");
+    // In the calibrated world the other UAVs avoid a straight line (0.4 % of missions collide
+    // at J in [2, 10]); in the worst-case preset they graze it (about 35 %).
+    assert!(cr < 0.03, "CR {cr}");
+    assert!(sr > 0.95, "SR {sr}");
+    let worst: serde_json::Value = serde_json::from_str(&ok(&[
+        "eval", "--policy", "straight", "--random", "200", "--seed", "1", "--json", "--others-preset", "non-cooperative",
+    ]))
+    .unwrap();
+    let cr_worst = worst["cr"].as_f64().unwrap();
+    assert!(cr_worst > 0.2 && cr_worst < 0.5, "non-cooperative CR {cr_worst}");
+    // The planner (beyond the paper) flies every mission of the paper's randomisation.
+    let planner: serde_json::Value = serde_json::from_str(&ok(&["eval", "--policy", "planner", "--random", "100", "--seed", "1", "--json"])).unwrap();
+    assert!(planner["sr"].as_f64().unwrap() > 0.95 && planner["dr"].as_f64().unwrap() > 0.98, "{planner}");
+    assert_eq!(planner["policy"], "planner");
     // Thread count does not change the result.
     let one: serde_json::Value =
         serde_json::from_str(&ok(&["eval", "--policy", "straight", "--random", "200", "--seed", "1", "--json", "--threads", "1"])).unwrap();
@@ -93,6 +104,15 @@ fn bad_input_gets_a_clear_error_naming_the_field() {
     let out = cli(&["scenario", "--check", bad.to_str().unwrap()]);
     assert!(!out.status.success());
     assert!(String::from_utf8_lossy(&out.stdout).contains("nodes[0].data"));
+
+    let out = cli(&["eval", "--policy", "straight", "--random", "10", "--others-preset", "polite"]);
+    assert!(!out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("--others-preset") && err.contains("calibrated or non-cooperative"), "{err}");
+
+    let out = cli(&["eval", "--policy", "waypoints", "--shield", "--random", "10"]);
+    assert!(!out.status.success());
+    assert!(String::from_utf8_lossy(&out.stderr).contains("cannot fly behind the shield"));
 }
 
 #[test]

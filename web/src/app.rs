@@ -11,10 +11,10 @@ use std::sync::Arc;
 
 use leptos::html;
 use leptos::prelude::*;
-use uav_core::config::{GeneratorConfig, Range};
+use uav_core::config::{GeneratorConfig, OthersPreset, Range};
 use uav_core::geometry::Vec2;
-use uav_core::policy::Baseline;
-use uav_core::qnet::PolicyFile;
+use uav_core::policy::PolicyChoice;
+use uav_core::policy::choice::SHIELD_SUFFIX;
 use uav_core::rng::stream;
 use uav_core::scenario::{Scenario, generate, generate_others};
 use wasm_bindgen::JsCast;
@@ -22,7 +22,7 @@ use wasm_bindgen::prelude::Closure;
 
 use crate::batch::Batch;
 use crate::editor::{self, Entity};
-use crate::mission::{Mission, PolicyChoice, SHIELD_SUFFIX};
+use crate::mission::Mission;
 use crate::policies::{self, Entry};
 use crate::render::{self, Overlay};
 use crate::view::View;
@@ -67,6 +67,7 @@ fn now() -> f64 {
 
 fn baseline_entries() -> Vec<(String, String)> {
     vec![
+        ("planner".into(), "Planner + safety shield (beyond the paper, no learning)".into()),
         ("waypoints".into(), "Nodes as waypoints (baseline)".into()),
         ("straight".into(), "Straight line (baseline)".into()),
         (format!("straight{SHIELD_SUFFIX}"), "Straight line + safety shield (baseline)".into()),
@@ -93,7 +94,10 @@ struct Ctx {
     policy_b: RwSignal<String>,
     compare: RwSignal<bool>,
     manifest: RwSignal<Vec<Entry>>,
-    loaded: RwSignal<BTreeMap<String, Arc<PolicyFile>>>,
+    /// The trained policies fetched so far, by manifest id (plain choices).
+    loaded: RwSignal<BTreeMap<String, PolicyChoice>>,
+    /// The other UAVs' world.
+    world: RwSignal<OthersPreset>,
     loading: RwSignal<Option<String>>,
     fps: RwSignal<f64>,
     frame_ms: RwSignal<f64>,
@@ -107,18 +111,7 @@ struct Ctx {
 impl Ctx {
     /// The policy choice for an id, if it is ready (baselines always are).
     fn choice(&self, id: &str) -> Option<PolicyChoice> {
-        match id {
-            "straight" => Some(PolicyChoice::Baseline(Baseline::Straight)),
-            "waypoints" => Some(PolicyChoice::Baseline(Baseline::Waypoints)),
-            "straight+shield" => Some(PolicyChoice::ShieldedStraight),
-            _ => {
-                let (base, shield) = match id.strip_suffix(SHIELD_SUFFIX) {
-                    Some(base) => (base, true),
-                    None => (id, false),
-                };
-                self.loaded.with_untracked(|l| l.get(base).cloned()).map(|file| PolicyChoice::Learned { id: id.to_string(), file, shield })
-            }
-        }
+        self.loaded.with_untracked(|l| PolicyChoice::parse(id, |base| l.get(base).cloned(), &[]).ok())
     }
 
     fn choices(&self) -> Vec<PolicyChoice> {
@@ -133,7 +126,7 @@ impl Ctx {
     fn reset(&self) {
         let scenario = self.scenario.get_untracked();
         let choices = self.choices();
-        let result = Mission::new(scenario, &choices);
+        let result = Mission::new(scenario, &choices, &self.world.get_untracked().config());
         self.sim.update_value(|s| {
             s.pending = 0.0;
             match result {
@@ -175,16 +168,19 @@ impl Ctx {
         ctx.loading.set(Some(entry.label.clone()));
         leptos::task::spawn_local(async move {
             match policies::fetch_policy(&entry).await {
-                Ok(file) => {
-                    ctx.loaded.update(|l| {
-                        l.insert(entry.id.clone(), Arc::new(file));
-                    });
+                Ok(file) => match PolicyChoice::learned(entry.id.clone(), Arc::new(file)) {
+                    Ok(choice) => {
+                        ctx.loaded.update(|l| {
+                            l.insert(entry.id.clone(), choice);
+                        });
                     // Clear an earlier failure to load a policy, never another message (a broken
                     // share link's report must survive the default policy's loading).
-                    if ctx.error.with_untracked(|e| e.as_deref().is_some_and(|e| e.starts_with("policies/"))) {
-                        ctx.error.set(None);
+                        if ctx.error.with_untracked(|e| e.as_deref().is_some_and(|e| e.starts_with("policies/"))) {
+                            ctx.error.set(None);
+                        }
                     }
-                }
+                    Err(e) => ctx.error.set(Some(format!("policies/{}: {e}", entry.id))),
+                },
                 Err(e) => ctx.error.set(Some(e)),
             }
             ctx.loading.set(None);
@@ -218,6 +214,7 @@ pub fn App() -> impl IntoView {
         compare: RwSignal::new(false),
         manifest: RwSignal::new(Vec::new()),
         loaded: RwSignal::new(BTreeMap::new()),
+        world: RwSignal::new(OthersPreset::default()),
         loading: RwSignal::new(None),
         fps: RwSignal::new(0.0),
         frame_ms: RwSignal::new(0.0),
@@ -543,6 +540,17 @@ fn PlayerControls(ctx: Ctx) -> impl IntoView {
                 <button data-testid="reset" on:click=move |_| ctx.reset()>"Reset"</button>
             </div>
             <label class="row">
+                "Other UAVs fly "
+                <select data-testid="world" on:change=move |ev| {
+                    let preset = event_target_value(&ev).parse().unwrap_or_default();
+                    ctx.world.set(preset);
+                    ctx.reset();
+                }>
+                    <option value="calibrated" selected=move || ctx.world.get() == OthersPreset::Calibrated>"calibrated (ORCA at 5 Hz, margin 0.175)"</option>
+                    <option value="non-cooperative" selected=move || ctx.world.get() == OthersPreset::NonCooperative>"non-cooperative (worst case)"</option>
+                </select>
+            </label>
+            <label class="row">
                 {move || format!("Speed {}×", ctx.speed.get())}
                 <input type="range" min="1" max="20" step="1" prop:value=move || ctx.speed.get().to_string()
                     on:input=move |ev| ctx.speed.set(event_target_value(&ev).parse().unwrap_or(5.0)) />
@@ -792,7 +800,7 @@ fn BatchControls(ctx: Ctx) -> impl IntoView {
         let deadline = ctx.scenario.get_untracked().deadline_s;
         let g = GeneratorConfig { deadline_s: deadline, ..GeneratorConfig::default() };
         ctx.batch_result.set(None);
-        ctx.sim.update_value(|s| s.batch = Some(Batch::new(choice, g, ctx.seed.get_untracked(), 100)));
+        ctx.sim.update_value(|s| s.batch = Some(Batch::new(choice, ctx.world.get_untracked().config(), g, ctx.seed.get_untracked(), 100)));
     };
     let pct = |x: f64| format!("{:.1} %", 100.0 * x);
     view! {

@@ -1,7 +1,7 @@
 //! "Run 100 random missions" in the page: episodes run in slices between animation frames
 //! (each slice stops once its time budget is spent), so the page never freezes.
 
-use uav_core::config::GeneratorConfig;
+use uav_core::config::{GeneratorConfig, OthersConfig};
 use uav_core::metrics::{Summary, Tally};
 use uav_core::rng::stream;
 use uav_core::scenario::generate;
@@ -12,6 +12,7 @@ use crate::mission::PolicyChoice;
 /// A batch evaluation in progress.
 pub struct Batch {
     choice: PolicyChoice,
+    others: OthersConfig,
     generator: GeneratorConfig,
     seed: u64,
     total: u64,
@@ -22,9 +23,10 @@ pub struct Batch {
 }
 
 impl Batch {
-    /// `total` random missions of `generator` seeded `seed`, flown by `choice`.
-    pub fn new(choice: PolicyChoice, generator: GeneratorConfig, seed: u64, total: u64) -> Self {
-        Self { choice, generator, seed, total, done: 0, tally: Tally::default(), error: None }
+    /// `total` random missions of `generator` seeded `seed`, flown by `choice` in the world of
+    /// `others`.
+    pub fn new(choice: PolicyChoice, others: OthersConfig, generator: GeneratorConfig, seed: u64, total: u64) -> Self {
+        Self { choice, others, generator, seed, total, done: 0, tally: Tally::default(), error: None }
     }
 
     /// Episodes finished.
@@ -63,8 +65,8 @@ impl Batch {
 
     fn run_one(&mut self) -> Result<(), String> {
         let s = generate(&self.generator, &mut stream(self.seed, self.done)).map_err(|e| e.to_string())?;
-        let mut world = World::new(&self.choice.env(), &s).map_err(|e| e.to_string())?;
-        let mut policy = self.choice.build()?;
+        let mut world = World::new(&self.choice.env(None, &self.others), &s).map_err(|e| e.to_string())?;
+        let mut policy = self.choice.build();
         let o = uav_core::trajectory::run_with(&mut world, policy.as_mut(), |_| {});
         self.tally.add(&o);
         self.done += 1;
@@ -75,11 +77,11 @@ impl Batch {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use uav_core::policy::Baseline;
+    use uav_core::policy::PolicyKind;
 
     #[test]
     fn slices_add_up_to_the_whole_batch() {
-        let mut b = Batch::new(PolicyChoice::Baseline(Baseline::Straight), GeneratorConfig::default(), 1, 25);
+        let mut b = Batch::new(PolicyChoice::plain(PolicyKind::Straight), OthersConfig::default(), GeneratorConfig::default(), 1, 25);
         // A fake clock that advances 1 ms per read: each slice runs a few episodes.
         let clock = std::cell::Cell::new(0.0);
         let tick = || {

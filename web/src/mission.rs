@@ -2,85 +2,13 @@
 //! side), each a `uav-core` world, a policy and the history the canvas draws. Nothing here
 //! knows the DOM; the app drives it and reads it.
 
-use std::sync::Arc;
-
-use uav_core::config::EnvConfig;
+use uav_core::config::OthersConfig;
 use uav_core::geometry::Vec2;
-use uav_core::policy::{Baseline, Policy};
-use uav_core::qnet::{PolicyFile, QPolicy};
+pub use uav_core::policy::PolicyChoice;
+use uav_core::policy::Policy;
 use uav_core::scenario::Scenario;
-use uav_core::shield::{GoalScores, ShieldConfig, Shielded};
 use uav_core::trajectory::Outcome;
 use uav_core::world::{World, WorldError};
-
-/// A policy the page can fly.
-#[derive(Clone, Debug)]
-pub enum PolicyChoice {
-    /// A baseline that needs no file.
-    Baseline(Baseline),
-    /// The straight-line baseline behind the safety shield (no learning).
-    ShieldedStraight,
-    /// A trained policy from `static/policies/`.
-    Learned {
-        /// Its id in the manifest.
-        id: String,
-        /// The parsed file.
-        file: Arc<PolicyFile>,
-        /// Fly it behind the safety shield ([`uav_core::shield`]).
-        shield: bool,
-    },
-}
-
-/// The suffix of a policy id that asks for the safety shield (`d3qn-s1+shield`).
-pub const SHIELD_SUFFIX: &str = "+shield";
-
-impl PolicyChoice {
-    /// A label for the panel.
-    pub fn label(&self) -> String {
-        match self {
-            PolicyChoice::Baseline(Baseline::Straight) => "straight line".into(),
-            PolicyChoice::Baseline(Baseline::Waypoints) => "nodes as waypoints".into(),
-            PolicyChoice::ShieldedStraight => "straight line + shield".into(),
-            PolicyChoice::Learned { id, .. } => id.clone(),
-        }
-    }
-
-    /// The environment the policy flies in: a learned policy's own (its observation layout),
-    /// otherwise SPEC.md's defaults.
-    pub fn env(&self) -> EnvConfig {
-        match self {
-            PolicyChoice::Baseline(_) | PolicyChoice::ShieldedStraight => EnvConfig::default(),
-            PolicyChoice::Learned { file, .. } => file.env.for_evaluation(),
-        }
-    }
-
-    pub(crate) fn build(&self) -> Result<Box<dyn Policy>, String> {
-        Ok(match self {
-            PolicyChoice::Baseline(b) => b.build(),
-            PolicyChoice::ShieldedStraight => Box::new(Shielded::new(GoalScores::default(), ShieldConfig::default())),
-            PolicyChoice::Learned { file, shield, .. } => {
-                let policy = QPolicy::from_file(file).map_err(|e| e.to_string())?;
-                if *shield { Box::new(Shielded::new(policy, ShieldConfig::default())) } else { Box::new(policy) }
-            }
-        })
-    }
-
-    /// A warning when the scenario's no-fly zones are not the map the policy was trained on.
-    pub fn map_warning(&self, scenario: &Scenario) -> Option<String> {
-        let PolicyChoice::Learned { id, file, .. } = self else { return None };
-        if file.trained_zones == scenario.no_fly_zones {
-            return None;
-        }
-        Some(match file.env.sensing.layout {
-            uav_core::config::ObservationLayout::Paper => format!(
-                "{id} cannot see no-fly zones (the paper's state has no map features): it learned the training map by heart. These zones differ from that map, so it will not avoid them."
-            ),
-            uav_core::config::ObservationLayout::Mapped => format!(
-                "{id} senses no-fly zones only through 8 range readings and was trained on one fixed map. These zones differ from that map: expect it to fly less well."
-            ),
-        })
-    }
-}
 
 /// One policy flying one copy of the scenario.
 pub struct Run {
@@ -107,10 +35,10 @@ pub struct Run {
 }
 
 impl Run {
-    /// A fresh run of `scenario`.
-    pub fn new(choice: PolicyChoice, scenario: &Scenario) -> Result<Self, String> {
-        let world = World::new(&choice.env(), scenario).map_err(|e: WorldError| e.to_string())?;
-        let mut policy = choice.build()?;
+    /// A fresh run of `scenario` in the world of `others`.
+    pub fn new(choice: PolicyChoice, scenario: &Scenario, others: &OthersConfig) -> Result<Self, String> {
+        let world = World::new(&choice.env(None, others), scenario).map_err(|e: WorldError| e.to_string())?;
+        let mut policy: Box<dyn Policy> = choice.build();
         policy.reset(&world);
         let prev_others: Vec<Vec2> = world.others().iter().map(|o| o.position).collect();
         Ok(Self {
@@ -182,9 +110,9 @@ pub struct Mission {
 }
 
 impl Mission {
-    /// Runs of `scenario` for each policy.
-    pub fn new(scenario: Scenario, choices: &[PolicyChoice]) -> Result<Self, String> {
-        let runs = choices.iter().map(|c| Run::new(c.clone(), &scenario)).collect::<Result<_, _>>()?;
+    /// Runs of `scenario` for each policy, in the world of `others`.
+    pub fn new(scenario: Scenario, choices: &[PolicyChoice], others: &OthersConfig) -> Result<Self, String> {
+        let runs = choices.iter().map(|c| Run::new(c.clone(), &scenario, others)).collect::<Result<_, _>>()?;
         Ok(Self { scenario, runs })
     }
 
@@ -207,13 +135,15 @@ impl Mission {
 mod tests {
     use super::*;
     use uav_core::config::GeneratorConfig;
+    use uav_core::policy::PolicyKind;
     use uav_core::rng::stream;
     use uav_core::scenario::generate;
 
     #[test]
     fn runs_fly_to_the_end_and_report() {
         let s = generate(&GeneratorConfig::default(), &mut stream(1, 0)).unwrap();
-        let mut m = Mission::new(s, &[PolicyChoice::Baseline(Baseline::Straight), PolicyChoice::Baseline(Baseline::Waypoints)]).unwrap();
+        let choices = [PolicyChoice::plain(PolicyKind::Straight), PolicyChoice::plain(PolicyKind::Waypoints), PolicyChoice::planner()];
+        let mut m = Mission::new(s, &choices, &OthersConfig::default()).unwrap();
         let clock = || 0.0;
         let mut steps = 0;
         while m.step(&clock) {

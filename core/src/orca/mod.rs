@@ -44,6 +44,9 @@ pub struct AgentState {
     pub max_speed: f64,
     /// Preferred velocity.
     pub pref_velocity: Vec2,
+    /// Extra clearance the other agents keep from this one: they avoid a disc of
+    /// `radius + margin` (0 in RVO2).
+    pub margin: f64,
 }
 
 /// Reusable scratch space for ORCA (no allocation per call once warm).
@@ -324,7 +327,7 @@ impl Orca {
             let relative_position = other.position - agent.position;
             let relative_velocity = agent.velocity - other.velocity;
             let dist_sq = relative_position.length_squared();
-            let combined_radius = agent.radius + other.radius;
+            let combined_radius = agent.radius + other.radius + other.margin;
             let combined_radius_sq = combined_radius * combined_radius;
 
             let direction;

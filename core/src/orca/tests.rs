@@ -23,7 +23,7 @@ impl Sim {
     fn new(starts: &[Vec2], goals: &[Vec2], radius: f64, max_speed: f64, obstacles: Obstacles) -> Self {
         let agents = starts
             .iter()
-            .map(|&p| AgentState { position: p, velocity: Vec2::ZERO, radius, max_speed, pref_velocity: Vec2::ZERO })
+            .map(|&p| AgentState { position: p, velocity: Vec2::ZERO, radius, max_speed, pref_velocity: Vec2::ZERO, margin: 0.0 })
             .collect();
         Self {
             agents,
@@ -153,8 +153,8 @@ fn agents_route_around_an_obstacle() {
 #[test]
 fn agent_lines_are_reciprocal_halves() {
     // Two agents approaching head-on: each takes half of the needed change, in mirror image.
-    let a = AgentState { position: Vec2::new(-2.0, 0.0), velocity: Vec2::new(1.0, 0.0), radius: 0.5, max_speed: 2.0, pref_velocity: Vec2::new(1.0, 0.0) };
-    let b = AgentState { position: Vec2::new(2.0, 0.0), velocity: Vec2::new(-1.0, 0.0), radius: 0.5, max_speed: 2.0, pref_velocity: Vec2::new(-1.0, 0.0) };
+    let a = AgentState { position: Vec2::new(-2.0, 0.0), velocity: Vec2::new(1.0, 0.0), radius: 0.5, max_speed: 2.0, pref_velocity: Vec2::new(1.0, 0.0), margin: 0.0 };
+    let b = AgentState { position: Vec2::new(2.0, 0.0), velocity: Vec2::new(-1.0, 0.0), radius: 0.5, max_speed: 2.0, pref_velocity: Vec2::new(-1.0, 0.0), margin: 0.0 };
     let agents = [a, b];
     let mut orca = Orca::new();
     let va = orca.new_velocity(0, &agents, &Obstacles::new(), &PARAMS);
@@ -170,7 +170,7 @@ fn agent_lines_are_reciprocal_halves() {
 
 #[test]
 fn no_neighbours_means_the_clamped_preferred_velocity() {
-    let a = AgentState { position: Vec2::ZERO, velocity: Vec2::ZERO, radius: 1.0, max_speed: 2.0, pref_velocity: Vec2::new(3.0, 4.0) };
+    let a = AgentState { position: Vec2::ZERO, velocity: Vec2::ZERO, radius: 1.0, max_speed: 2.0, pref_velocity: Vec2::new(3.0, 4.0), margin: 0.0 };
     let far = AgentState { position: Vec2::new(100.0, 0.0), ..a };
     let v = Orca::new().new_velocity(0, &[a, far], &Obstacles::new(), &PARAMS);
     assert!((v - Vec2::new(1.2, 1.6)).length() < 1e-12);
@@ -179,7 +179,7 @@ fn no_neighbours_means_the_clamped_preferred_velocity() {
 #[test]
 fn max_neighbours_keeps_the_nearest() {
     let params = OrcaParams { max_neighbors: 2, ..PARAMS };
-    let me = AgentState { position: Vec2::ZERO, velocity: Vec2::ZERO, radius: 0.5, max_speed: 1.0, pref_velocity: Vec2::ZERO };
+    let me = AgentState { position: Vec2::ZERO, velocity: Vec2::ZERO, radius: 0.5, max_speed: 1.0, pref_velocity: Vec2::ZERO, margin: 0.0 };
     let at = |x: f64| AgentState { position: Vec2::new(x, 0.0), ..me };
     let agents = [me, at(5.0), at(2.0), at(4.0), at(3.0)];
     let mut orca = Orca::new();
@@ -189,7 +189,7 @@ fn max_neighbours_keeps_the_nearest() {
 
 #[test]
 fn coincident_agents_get_a_finite_velocity() {
-    let a = AgentState { position: Vec2::ZERO, velocity: Vec2::ZERO, radius: 1.0, max_speed: 2.0, pref_velocity: Vec2::X };
+    let a = AgentState { position: Vec2::ZERO, velocity: Vec2::ZERO, radius: 1.0, max_speed: 2.0, pref_velocity: Vec2::X, margin: 0.0 };
     let v = Orca::new().new_velocity(0, &[a, a], &Obstacles::new(), &PARAMS);
     assert!(v.is_finite() && v.length() <= 2.0 + 1e-9);
 }
@@ -209,6 +209,7 @@ fn random_crowds_never_exceed_max_speed() {
                 radius: rng.random_range(0.5..1.5),
                 max_speed: rng.random_range(0.5..5.0),
                 pref_velocity: Vec2::new(rng.random_range(-8.0..8.0), rng.random_range(-8.0..8.0)),
+                margin: 0.0,
             })
             .collect();
         let mut out = Vec::new();

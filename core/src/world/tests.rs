@@ -239,3 +239,62 @@ fn bad_configs_are_named() {
     cfg.motion.speeds.push(7.0);
     assert!(World::new(&cfg, &s).unwrap_err().to_string().starts_with("motion.speeds[5]"));
 }
+
+/// One other UAV flying head-on at `speed` at the typical UAV, which flies straight at full
+/// speed: the smallest clearance of the encounter.
+fn head_on_clearance(others: crate::config::OthersConfig, speed: f64) -> f64 {
+    let mut s = open_scenario(Vec2::new(10.0, 50.0), Vec2::new(90.0, 50.0));
+    s.others = vec![OtherSpec { start: Vec2::new(90.0, 50.0), destination: Vec2::new(10.0, 50.0), radius: 1.0, preferred_speed: speed }];
+    let cfg = EnvConfig { others, ..EnvConfig::default() };
+    let mut w = World::new(&cfg, &s).unwrap();
+    let straight = act(&w, 4, 3);
+    let mut min = f64::INFINITY;
+    while !w.is_done() {
+        min = min.min(w.step(straight).min_clearance);
+    }
+    assert!(w.status().arrived, "the typical UAV flies straight through");
+    min
+}
+
+#[test]
+fn head_on_the_calibrated_others_keep_clear_and_the_non_cooperative_ones_graze() {
+    use crate::config::OthersPreset;
+    // Preferred speeds 1-4 of the paper's range [1, 5]. (At 5, the others' maximum, closing at
+    // 10 per second, the calibrated pass overlaps by 0.025: docs/CALIBRATION.md.)
+    for speed in [1.0, 2.0, 3.0, 4.0] {
+        let calibrated = head_on_clearance(OthersPreset::Calibrated.config(), speed);
+        assert!(calibrated > 0.05, "calibrated, speed {speed}: the pass comes within {calibrated} of contact");
+        // Without the margin and with a one-step-late sensor, ORCA takes half of the
+        // avoidance, too late: a collision by the paper's rule (d <= r + r_j).
+        let old = head_on_clearance(OthersPreset::NonCooperative.config(), speed);
+        assert!(old <= 0.0, "non-cooperative, speed {speed}: clearance {old}");
+    }
+}
+
+#[test]
+fn substeps_are_recorded_between_the_steps_end_points() {
+    let mut s = open_scenario(Vec2::new(10.0, 50.0), Vec2::new(90.0, 50.0));
+    s.others = vec![OtherSpec { start: Vec2::new(90.0, 52.0), destination: Vec2::new(10.0, 52.0), radius: 1.0, preferred_speed: 4.0 }];
+    let mut w = world(&s);
+    let k = w.config().others.orca_substeps as usize;
+    assert!(k > 1, "the calibrated world takes several ORCA sub-steps per step");
+    let start = w.others()[0].position;
+    let p0 = w.uav().position;
+    w.step(act(&w, 4, 3));
+    let subs: Vec<_> = w.substeps().map(|(t, p, o)| (t, p, o.to_vec())).collect();
+    assert_eq!(subs.len(), k - 1);
+    for (i, (t, p, o)) in subs.iter().enumerate() {
+        let frac = (i + 1) as f64 / k as f64;
+        assert!((t - frac).abs() < 1e-12);
+        assert!((*p - (p0 + Vec2::new(5.0 * frac, 0.0))).length() < 1e-9, "{p}");
+        assert_eq!(o.len(), 1);
+        // The other UAV is somewhere between its start and its end of step.
+        assert!(o[0].x < start.x && o[0].x > w.others()[0].position.x);
+    }
+    let mut single = EnvConfig::default();
+    single.others.orca_substeps = 1;
+    let mut w1 = World::new(&single, &s).unwrap();
+    w1.step(act(&w1, 4, 3));
+    assert_eq!(w1.substeps().len(), 0);
+}
+

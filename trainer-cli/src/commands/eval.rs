@@ -6,14 +6,14 @@ use uav_core::metrics::Summary;
 use crate::cli::EvalArgs;
 use crate::evaluate::{Source, summary};
 use crate::io;
-use crate::policies::Chosen;
+use crate::policies;
 
 pub fn run(args: EvalArgs) -> Result<()> {
     if let Some(t) = args.threads {
         rayon::ThreadPoolBuilder::new().num_threads(t).build_global().context("cannot set the thread count")?;
     }
-    let chosen = Chosen::from_args(&args.policy)?;
-    let (cfg, setting) = super::env_config(&args.world, Some(&chosen))?;
+    let chosen = policies::choose(&args.policy)?;
+    let (cfg, setting) = super::env_config(&args.world, &chosen)?;
     let generator = args.generator.to_config(setting)?;
     let batch = match &args.batch {
         Some(path) => Some(io::read_batch(path)?),
@@ -33,7 +33,7 @@ pub fn run(args: EvalArgs) -> Result<()> {
 
     if args.json {
         let report = serde_json::json!({
-            "policy": chosen.name(),
+            "policy": chosen.id(),
             "weights": args.policy.weights.as_ref().map(|p| p.display().to_string()),
             "setting": setting.name(),
             "source": if args.batch.is_some() { "batch" } else { "random" },
@@ -52,7 +52,7 @@ pub fn run(args: EvalArgs) -> Result<()> {
         });
         println!("{}", serde_json::to_string_pretty(&report)?);
     } else {
-        print_table(&args, &chosen.name(), generator.deadline_s, &summary, elapsed);
+        print_table(&args, &chosen.id(), generator.deadline_s, &summary, elapsed);
     }
     Ok(())
 }

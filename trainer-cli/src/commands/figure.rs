@@ -5,15 +5,15 @@ use uav_core::trajectory::simulate;
 
 use crate::cli::FigureArgs;
 use crate::io;
-use crate::policies::Chosen;
+use crate::policies;
 
 pub fn run(args: FigureArgs) -> Result<()> {
-    let chosen = Chosen::from_args(&args.policy)?;
-    let (cfg, _) = super::env_config(&args.world, Some(&chosen))?;
+    let chosen = policies::choose(&args.policy)?;
+    let (cfg, _) = super::env_config(&args.world, &chosen)?;
     let scenario = io::read_scenario(&args.scenario)?;
     let mut policy = chosen.build();
     let traj = simulate(&cfg, &scenario, &mut policy).context("cannot simulate the scenario")?;
-    let title = format!("{} · {}", chosen.name(), args.scenario.display());
+    let title = format!("{} · {}", chosen.id(), args.scenario.display());
     let (svg, png) = crate::figure::write_figure(&[(traj, title)], &args.out)?;
     println!("wrote {} and {}", svg.display(), png.display());
     Ok(())

@@ -16,7 +16,7 @@ use uav_core::EnvConfig;
 use uav_core::config::Setting;
 
 use crate::cli::{Cli, Command, WorldArgs};
-use crate::policies::Chosen;
+use uav_core::policy::PolicyChoice;
 
 /// Runs the parsed command.
 pub fn run(cli: Cli) -> Result<()> {
@@ -32,14 +32,12 @@ pub fn run(cli: Cli) -> Result<()> {
 }
 
 /// The setting and environment config of a command: `--setting`, else a learned policy's own,
-/// else S1; the environment a learned policy was trained in, else the setting's; then
-/// `--config` overlaid.
-pub fn env_config(args: &WorldArgs, policy: Option<&Chosen>) -> Result<(EnvConfig, Setting)> {
-    let setting: Setting = args.setting.map(Into::into).or_else(|| policy.and_then(Chosen::setting)).unwrap_or(Setting::S1);
-    let base = match policy.and_then(Chosen::env) {
-        Some(env) => env.for_evaluation(),
-        None => EnvConfig::for_setting(setting),
-    };
+/// else S1; the environment a learned policy was trained in (its observation layout and action
+/// set), else the setting's; the other UAVs of `--others-preset`; then `--config` overlaid.
+pub fn env_config(args: &WorldArgs, policy: &PolicyChoice) -> Result<(EnvConfig, Setting)> {
+    let requested: Option<Setting> = args.setting.map(Into::into);
+    let setting = requested.or_else(|| policy.setting()).unwrap_or(Setting::S1);
+    let base = policy.env(requested, &args.others_preset.config());
     Ok((overlay(base, args.config.as_deref())?, setting))
 }
 

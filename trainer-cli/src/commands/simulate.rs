@@ -8,11 +8,11 @@ use uav_core::trajectory::simulate;
 
 use crate::cli::SimulateArgs;
 use crate::io;
-use crate::policies::Chosen;
+use crate::policies;
 
 pub fn run(args: SimulateArgs) -> Result<()> {
-    let chosen = Chosen::from_args(&args.policy)?;
-    let (cfg, _) = super::env_config(&args.world, Some(&chosen))?;
+    let chosen = policies::choose(&args.policy)?;
+    let (cfg, _) = super::env_config(&args.world, &chosen)?;
     let mut out = io::writer(args.out.as_deref())?;
     if let Some(path) = &args.scenario {
         let scenario = io::read_scenario(path)?;

@@ -110,6 +110,23 @@ fn config_from_args(a: &TrainArgs) -> Result<TrainConfig> {
         cfg.eval_episodes = v[1];
     }
     cfg.backend = a.backend;
+    if let Some(n) = a.demonstrations {
+        cfg.demonstrations.episodes = n;
+    }
+    if let Some(v) = a.demo_share {
+        cfg.demonstrations.share = v;
+    }
+    if let Some(v) = a.pretrain_steps {
+        cfg.demonstrations.pretrain_steps = v;
+    }
+    if let Some(v) = &a.demo_margin {
+        cfg.demonstrations.margin = v[0];
+        cfg.demonstrations.weight = v[1];
+    }
+    cfg.td_both |= a.td_both;
+    if let Some(v) = &a.deadline_range {
+        cfg.deadline_range = Some([v[0], v[1]]);
+    }
     if a.no_collision_avoidance {
         cfg = cfg.without_collision_avoidance();
     }

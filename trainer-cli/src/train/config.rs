@@ -87,6 +87,44 @@ pub struct TrainConfig {
     pub eval_episodes: u64,
     /// The learner's backend. Default flex.
     pub backend: Backend,
+    /// Demonstrations from the classical planner (DQfD, beyond the paper). Default off.
+    #[serde(default)]
+    pub demonstrations: DemoConfig,
+    /// With `n_step` > 1, store each step both as a 1-step and as an n-step transition (DQfD's
+    /// two TD losses, weighted equally). Default false.
+    #[serde(default)]
+    pub td_both: bool,
+    /// Draw each training episode's deadline T_t uniformly from [min, max] (beyond the paper:
+    /// one policy for both deadlines of Table II); validation keeps the generator's. Default
+    /// none.
+    #[serde(default)]
+    pub deadline_range: Option<[f64; 2]>,
+}
+
+/// Learning from the planner's demonstrations (Hester et al., "Deep Q-learning from
+/// Demonstrations", AAAI 2018): the planner's episodes fill a demonstration memory that is
+/// never overwritten; the network is pre-trained on it alone, then every minibatch holds a
+/// fixed share of demonstrations, on which a large-margin loss pulls the demonstrated action's
+/// Q value above every other action's by `margin`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct DemoConfig {
+    /// Planner episodes in the demonstration memory (0: no demonstrations). Default 0.
+    pub episodes: u64,
+    /// Share of every minibatch drawn from the demonstrations. Default 0.25.
+    pub share: f64,
+    /// Gradient steps on demonstrations alone before the first episode. Default 0.
+    pub pretrain_steps: u64,
+    /// The margin l(a_E, a) for a ≠ a_E. Default 0.8 (DQfD's).
+    pub margin: f32,
+    /// Weight λ_E of the large-margin loss. Default 1.
+    pub weight: f32,
+}
+
+impl Default for DemoConfig {
+    fn default() -> Self {
+        Self { episodes: 0, share: 0.25, pretrain_steps: 0, margin: 0.8, weight: 1.0 }
+    }
 }
 
 fn one() -> usize {
@@ -124,6 +162,9 @@ impl TrainConfig {
             eval_every: 250,
             eval_episodes: 300,
             backend: Backend::Flex,
+            demonstrations: DemoConfig::default(),
+            td_both: false,
+            deadline_range: None,
         }
     }
 
@@ -157,6 +198,13 @@ impl TrainConfig {
         anyhow::ensure!((1..=100).contains(&self.n_step), "--n-step must be in 1..=100");
         anyhow::ensure!(!self.hidden.is_empty() && self.hidden.iter().all(|&h| h > 0), "hidden layers must be non-empty");
         anyhow::ensure!(self.checkpoint_every > 0, "--checkpoint-every must be at least 1");
+        let d = &self.demonstrations;
+        anyhow::ensure!((0.0..=1.0).contains(&d.share), "demonstrations.share must be in [0, 1], got {}", d.share);
+        anyhow::ensure!(d.margin.is_finite() && d.margin >= 0.0 && d.weight.is_finite() && d.weight >= 0.0, "demonstrations.margin and .weight must be finite and >= 0");
+        anyhow::ensure!(d.pretrain_steps == 0 || d.episodes > 0, "demonstrations.pretrain_steps needs demonstrations.episodes > 0");
+        if let Some([lo, hi]) = self.deadline_range {
+            anyhow::ensure!(lo > 0.0 && lo <= hi && hi <= uav_core::scenario::limits::DEADLINE_S, "deadline_range must satisfy 0 < min <= max <= 10000, got [{lo}, {hi}]");
+        }
         Ok(())
     }
 }

@@ -30,6 +30,11 @@ pub struct LearnerConfig {
     pub adam_epsilon: f32,
     /// Loss.
     pub loss: Loss,
+    /// DQfD's large-margin loss on demonstrations: the margin l(a_E, a) for a ≠ a_E and its
+    /// weight λ_E (0 turns it off).
+    pub expert_margin: f32,
+    /// λ_E.
+    pub expert_weight: f32,
 }
 
 /// The online network and its optimiser.
@@ -62,6 +67,13 @@ impl Learner {
 
     /// One step on `states` `[batch × inputs]`, `actions`, `targets`; returns the loss.
     pub fn step(&mut self, states: &[f32], actions: &[u32], targets: &[f32]) -> f32 {
+        self.step_with_experts(states, actions, targets, &[])
+    }
+
+    /// One step where the rows with `expert[i] = 1` are demonstrations: besides the TD loss
+    /// they get DQfD's large-margin loss, max_a [Q(s, a) + l(a_E, a)] − Q(s, a_E), averaged
+    /// over the demonstrations and weighted by λ_E. An empty `expert` means none.
+    pub fn step_with_experts(&mut self, states: &[f32], actions: &[u32], targets: &[f32], expert: &[f32]) -> f32 {
         let n = actions.len();
         let inputs = states.len() / n;
         debug_assert_eq!(states.len(), n * inputs);
@@ -70,8 +82,8 @@ impl Learner {
         let y = Tensor::<2>::from_data(TensorData::new(targets.to_vec(), [1, n]), &self.device);
         let model = self.model.take().expect("the model is present");
         let q = model.forward(x); // [actions, n]
-        let q_sa = q.gather(0, a); // [1, n]
-        let diff = q_sa - y;
+        let q_sa = q.clone().gather(0, a); // [1, n]
+        let diff = q_sa.clone() - y;
         let loss = match self.cfg.loss {
             Loss::Mse => diff.clone().powi_scalar(2).mean(),
             Loss::Huber => {
@@ -81,6 +93,22 @@ impl Learner {
                 let linear = abs - quadratic.clone();
                 (quadratic.powi_scalar(2).mul_scalar(0.5) + linear).mean()
             }
+        };
+        let demos = expert.iter().filter(|&&e| e > 0.0).count();
+        let loss = if demos > 0 && self.cfg.expert_weight > 0.0 {
+            // margins[a, i] = l for a ≠ a_E(i), 0 for a = a_E(i).
+            let n_actions = q.dims()[0];
+            let mut margins = vec![self.cfg.expert_margin; n_actions * n];
+            for (i, &a) in actions.iter().enumerate() {
+                margins[a as usize * n + i] = 0.0;
+            }
+            let margins = Tensor::<2>::from_data(TensorData::new(margins, [n_actions, n]), &self.device);
+            let mask = Tensor::<2>::from_data(TensorData::new(expert.to_vec(), [1, n]), &self.device);
+            let worst = (q + margins).max_dim(0); // [1, n]
+            let large_margin = ((worst - q_sa) * mask).sum().div_scalar(demos as f32);
+            loss + large_margin.mul_scalar(self.cfg.expert_weight)
+        } else {
+            loss
         };
         let loss_value = values(loss.clone())[0];
         let grads = GradientsParams::from_grads(loss.backward(), &model);
@@ -133,7 +161,30 @@ mod tests {
     fn learner(seed: u64) -> Learner {
         let device = Device::flex().autodiff();
         let net = QNetwork::new(6, &[16, 16], 4, true, &mut WorldRng::seed_from_u64(seed), &device);
-        Learner::new(net, &device, LearnerConfig { lr: 1e-3, l2: 1e-4, adam_epsilon: 1e-8, loss: Loss::Mse })
+        Learner::new(net, &device, LearnerConfig { lr: 1e-3, l2: 1e-4, adam_epsilon: 1e-8, loss: Loss::Mse, expert_margin: 0.8, expert_weight: 1.0 })
+    }
+
+    #[test]
+    fn the_large_margin_loss_makes_the_demonstrated_action_the_greedy_one() {
+        // Targets equal for every action: only the margin loss prefers one. After training on
+        // demonstrations of action 2 in every state, the network's argmax is 2.
+        let mut rng = WorldRng::seed_from_u64(4);
+        let mut l = learner(2);
+        let s: Vec<f32> = (0..32 * 6).map(|_| rng.random_range(-1.0f32..1.0)).collect();
+        let a = vec![2u32; 32];
+        let y = vec![0.0f32; 32];
+        let no_margin = l.step(&s, &a, &y);
+        assert!(no_margin.is_finite());
+        for _ in 0..300 {
+            l.step_with_experts(&s, &a, &y, &[1.0; 32]);
+        }
+        let net = l.folded();
+        let mut scratch = uav_core::qnet::Scratch::default();
+        let mut q = vec![0.0; 4];
+        for row in s.chunks(6) {
+            net.forward(row, &mut scratch, &mut q);
+            assert_eq!(uav_core::qnet::argmax(&q), 2, "{q:?}");
+        }
     }
 
     #[test]

@@ -18,7 +18,7 @@ pub mod replay;
 pub mod run;
 pub mod stats;
 
-pub use config::{Backend, TrainConfig};
+pub use config::{Backend, DemoConfig, TrainConfig};
 pub use learner::Loss;
 pub use run::train;
 

@@ -23,12 +23,26 @@ pub struct Batch {
     pub truncated: Vec<f32>,
     /// The discount of the bootstrap from s': γ^n for an n-step transition.
     pub discount: Vec<f32>,
+    /// 1 where the transition is a demonstration (its action is the demonstrator's).
+    pub expert: Vec<f32>,
 }
 
 impl Batch {
     /// Number of transitions.
     pub fn len(&self) -> usize {
         self.actions.len()
+    }
+
+    /// Empties the batch, keeping its memory.
+    pub fn clear(&mut self) {
+        self.states.clear();
+        self.actions.clear();
+        self.rewards.clear();
+        self.next_states.clear();
+        self.terminal.clear();
+        self.truncated.clear();
+        self.discount.clear();
+        self.expert.clear();
     }
 }
 
@@ -96,24 +110,25 @@ impl Replay {
 
     /// Samples `n` transitions uniformly (with replacement) into `batch`.
     pub fn sample(&self, n: usize, rng: &mut WorldRng, batch: &mut Batch) {
-        assert!(self.len > 0, "sampling an empty replay memory");
+        batch.clear();
+        self.sample_append(n, rng, batch, false);
+    }
+
+    /// Samples `n` more transitions uniformly (with replacement) onto the end of `batch`,
+    /// marked as demonstrations when `expert`.
+    pub fn sample_append(&self, n: usize, rng: &mut WorldRng, batch: &mut Batch, expert: bool) {
+        assert!(n == 0 || self.len > 0, "sampling an empty replay memory");
         let o = self.obs;
-        batch.states.resize(n * o, 0.0);
-        batch.next_states.resize(n * o, 0.0);
-        batch.actions.resize(n, 0);
-        batch.rewards.resize(n, 0.0);
-        batch.terminal.resize(n, 0.0);
-        batch.truncated.resize(n, 0.0);
-        batch.discount.resize(n, 0.0);
-        for k in 0..n {
+        for _ in 0..n {
             let i = rng.random_range(0..self.len);
-            batch.states[k * o..(k + 1) * o].copy_from_slice(&self.states[i * o..(i + 1) * o]);
-            batch.next_states[k * o..(k + 1) * o].copy_from_slice(&self.next_states[i * o..(i + 1) * o]);
-            batch.actions[k] = self.actions[i];
-            batch.rewards[k] = self.rewards[i];
-            batch.terminal[k] = self.terminal[i] as f32;
-            batch.truncated[k] = self.truncated[i] as f32;
-            batch.discount[k] = self.discount[i];
+            batch.states.extend_from_slice(&self.states[i * o..(i + 1) * o]);
+            batch.next_states.extend_from_slice(&self.next_states[i * o..(i + 1) * o]);
+            batch.actions.push(self.actions[i]);
+            batch.rewards.push(self.rewards[i]);
+            batch.terminal.push(self.terminal[i] as f32);
+            batch.truncated.push(self.truncated[i] as f32);
+            batch.discount.push(self.discount[i]);
+            batch.expert.push(expert as u8 as f32);
         }
     }
 

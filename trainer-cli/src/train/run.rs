@@ -17,7 +17,7 @@ use uav_core::qnet::{BurnQNet, FORMAT, FORMAT_VERSION, PolicyFile, QNet, QPolicy
 use uav_core::rng::{WorldRng, derive_seed, stream};
 use uav_core::scenario::generate;
 use uav_core::trajectory::{Outcome, evaluate};
-use uav_core::world::World;
+use uav_core::world::{StepOutcome, World};
 
 use super::checkpoint::{self, ActorState, RngState, RunDir, Version};
 use super::config::TrainConfig;
@@ -32,6 +32,8 @@ const SEED_INIT: u64 = 0x1;
 const SEED_SAMPLE: u64 = 0x2;
 const SEED_EXPLORE: u64 = 0x3;
 const SEED_STATS: u64 = 0x4;
+const SEED_DEMO: u64 = 0x5;
+const SEED_DEADLINE: u64 = 0x6;
 /// Validation episodes use a fixed seed of their own, never the test seed (2).
 pub const VALIDATION_SEED: u64 = 0x5eed_0a11d;
 
@@ -51,7 +53,7 @@ pub struct TrainOutcome {
 }
 
 enum Work {
-    Update { states: Vec<f32>, actions: Vec<u32>, targets: Vec<f32> },
+    Update { states: Vec<f32>, actions: Vec<u32>, targets: Vec<f32>, expert: Vec<f32> },
     Save { dir: PathBuf, reply: mpsc::Sender<Result<()>> },
     Stop,
 }
@@ -111,7 +113,14 @@ fn run(cfg: &TrainConfig, runs: &Path, resume: bool, stop: Arc<AtomicBool>, prog
     // The learner thread owns burn's autodiff state.
     let (work_tx, work_rx) = mpsc::sync_channel::<Work>(2);
     let (pub_tx, pub_rx) = mpsc::channel::<RawPublished>();
-    let learner_cfg = LearnerConfig { lr: cfg.lr, l2: cfg.l2, adam_epsilon: cfg.adam_epsilon, loss: cfg.loss };
+    let learner_cfg = LearnerConfig {
+        lr: cfg.lr,
+        l2: cfg.l2,
+        adam_epsilon: cfg.adam_epsilon,
+        loss: cfg.loss,
+        expert_margin: cfg.demonstrations.margin,
+        expert_weight: cfg.demonstrations.weight,
+    };
     let (backend, hidden, dueling, seed) = (cfg.backend, cfg.hidden.clone(), cfg.algo.dueling(), cfg.seed);
     let load_from = resume_from.clone();
     let learner_thread = std::thread::Builder::new().name("learner".into()).spawn(move || -> Result<Learner> {
@@ -174,6 +183,17 @@ fn run(cfg: &TrainConfig, runs: &Path, resume: bool, stop: Arc<AtomicBool>, prog
         waited_s: 0.0,
         targets_s: 0.0,
     };
+    // The planner's demonstrations (DQfD): rebuilt from their seeds on every start, so they
+    // need no checkpoint; the network is pre-trained on them once, before the first episode.
+    let demo = if cfg.demonstrations.episodes > 0 { Some(demonstrations(cfg, &mut ctx)?) } else { None };
+    if let Some(d) = &demo
+        && actor.next_episode == 0
+        && ctx.requests_sent == 0
+    {
+        for _ in 0..cfg.demonstrations.pretrain_steps {
+            ctx.request_update(&replay, Some(d))?;
+        }
+    }
     // A resumed run keeps the rows of the episodes before its checkpoint.
     let mut metrics = CsvLog::open(&run.metrics(), HEADER, actor.next_episode)?;
     let mut evals = CsvLog::open(&run.eval(), EVAL_HEADER, actor.next_episode)?;
@@ -218,7 +238,10 @@ fn run(cfg: &TrainConfig, runs: &Path, resume: bool, stop: Arc<AtomicBool>, prog
         if e == cfg.episodes {
             break;
         }
-        let scenario = generate(&cfg.generator, &mut stream(cfg.seed, e))?;
+        let mut scenario = generate(&cfg.generator, &mut stream(cfg.seed, e))?;
+        if let Some([lo, hi]) = cfg.deadline_range {
+            scenario.deadline_s = uav_core::scenario::uniform(&mut stream(derive_seed(cfg.seed, SEED_DEADLINE), e), lo, hi);
+        }
         match &mut world {
             Some(w) => w.reset(&scenario)?,
             None => world = Some(World::new(&cfg.env, &scenario)?),
@@ -238,20 +261,10 @@ fn run(cfg: &TrainConfig, runs: &Path, resume: bool, stop: Arc<AtomicBool>, prog
             let out = w.step(a);
             reward += out.reward;
             ctx.observe(w, &mut s_next);
-            window.push_back((s.clone(), a, out.reward));
-            if out.done {
-                // Flush: every window start gets the rest of the episode.
-                while !window.is_empty() {
-                    push_window(&mut replay, &window, &s_next, out.terminal, out.truncated, cfg.gamma);
-                    window.pop_front();
-                }
-            } else if window.len() == cfg.n_step {
-                push_window(&mut replay, &window, &s_next, false, false, cfg.gamma);
-                window.pop_front();
-            }
+            record(&mut replay, &mut window, &s, a, &out, &s_next, cfg);
             actor.env_steps += 1;
-            if replay.len() >= cfg.learn_start {
-                ctx.request_update(&replay)?;
+            if replay.len() >= cfg.learn_start || demo.is_some() {
+                ctx.request_update(&replay, demo.as_ref())?;
             }
             std::mem::swap(&mut s, &mut s_next);
         }
@@ -327,6 +340,58 @@ fn run(cfg: &TrainConfig, runs: &Path, resume: bool, stop: Arc<AtomicBool>, prog
     })
 }
 
+/// Records step (s, a, out, s') of an episode: into `window`, and into `replay` each n-step
+/// transition the step completes (with `td_both`, each 1-step one too).
+fn record(replay: &mut Replay, window: &mut VecDeque<(Vec<f32>, usize, f64)>, s: &[f32], a: usize, out: &StepOutcome, s_next: &[f32], cfg: &TrainConfig) {
+    window.push_back((s.to_vec(), a, out.reward));
+    if cfg.td_both && cfg.n_step > 1 {
+        replay.push(s, a, out.reward as f32, s_next, out.terminal, out.truncated, cfg.gamma as f32);
+    }
+    if out.done {
+        // Flush: every window start gets the rest of the episode.
+        while !window.is_empty() {
+            push_window(replay, window, s_next, out.terminal, out.truncated, cfg.gamma);
+            window.pop_front();
+        }
+    } else if window.len() == cfg.n_step {
+        push_window(replay, window, s_next, false, false, cfg.gamma);
+        window.pop_front();
+    }
+}
+
+/// The demonstration memory: the planner (behind the shield) flies `demonstrations.episodes`
+/// training-distribution missions of their own seeds; every step is recorded as the agent's
+/// are, the planner's action as the demonstrated one.
+fn demonstrations(cfg: &TrainConfig, ctx: &mut Actor) -> Result<Replay> {
+    let obs_len = observation_len(&cfg.env.sensing);
+    let d = &cfg.demonstrations;
+    // About 80 steps a mission (more with td_both).
+    let per = if cfg.td_both && cfg.n_step > 1 { 2 } else { 1 };
+    let mut memory = Replay::new((d.episodes as usize * 120 * per).max(1), obs_len);
+    let planner = uav_core::policy::PolicyChoice::planner();
+    let mut s = Vec::with_capacity(obs_len);
+    let mut s_next = Vec::with_capacity(obs_len);
+    for i in 0..d.episodes {
+        let mut scenario = generate(&cfg.generator, &mut stream(derive_seed(cfg.seed, SEED_DEMO), i))?;
+        if let Some([lo, hi]) = cfg.deadline_range {
+            scenario.deadline_s = uav_core::scenario::uniform(&mut stream(derive_seed(cfg.seed, SEED_DEMO ^ SEED_DEADLINE), i), lo, hi);
+        }
+        let mut w = World::new(&cfg.env, &scenario)?;
+        let mut policy = planner.build();
+        policy.reset(&w);
+        let mut window = VecDeque::with_capacity(cfg.n_step);
+        ctx.observe(&w, &mut s);
+        while !w.is_done() {
+            let a = policy.act(&w);
+            let out = w.step(a);
+            ctx.observe(&w, &mut s_next);
+            record(&mut memory, &mut window, &s, a, &out, &s_next, cfg);
+            std::mem::swap(&mut s, &mut s_next);
+        }
+    }
+    Ok(memory)
+}
+
 /// Stores the n-step transition that starts at the window's front: the discounted rewards of
 /// the window, then a bootstrap from `s_next` discounted by γ^len.
 fn push_window(replay: &mut Replay, window: &VecDeque<(Vec<f32>, usize, f64)>, s_next: &[f32], terminal: bool, truncated: bool, gamma: f64) {
@@ -348,9 +413,9 @@ fn learner_loop(learner: &mut Learner, work: Receiver<Work>, publish: mpsc::Send
         let Ok(job) = work.recv() else { break };
         wait += t0.elapsed().as_secs_f64();
         match job {
-            Work::Update { states, actions, targets } => {
+            Work::Update { states, actions, targets, expert } => {
                 let t1 = Instant::now();
-                let loss = learner.step(&states, &actions, &targets);
+                let loss = learner.step_with_experts(&states, &actions, &targets, &expert);
                 let t2 = Instant::now();
                 let raw = learner.raw();
                 step += (t2 - t1).as_secs_f64();
@@ -421,8 +486,10 @@ impl Actor<'_> {
     }
 
     /// Prepares and sends gradient step `requests_sent + 1`, acting two steps behind: the
-    /// network of step `requests_sent − 1` computes its targets.
-    fn request_update(&mut self, replay: &Replay) -> Result<()> {
+    /// network of step `requests_sent − 1` computes its targets. With demonstrations, a share
+    /// of the minibatch comes from them (all of it until the agent's memory holds
+    /// `learn_start` transitions).
+    fn request_update(&mut self, replay: &Replay, demo: Option<&Replay>) -> Result<()> {
         let needed = self.requests_sent.saturating_sub(1);
         while self.current_version < needed {
             let p = self.next_published()?;
@@ -435,7 +502,16 @@ impl Actor<'_> {
             self.target_burn = None;
         }
         let n = self.cfg.batch;
-        replay.sample(n, &mut self.sample_rng, &mut self.batch);
+        let from_demo = match demo {
+            None => 0,
+            Some(_) if replay.len() < self.cfg.learn_start => n,
+            Some(_) => ((self.cfg.demonstrations.share * n as f64).round() as usize).min(n),
+        };
+        self.batch.clear();
+        if let Some(d) = demo {
+            d.sample_append(from_demo, &mut self.sample_rng, &mut self.batch, true);
+        }
+        replay.sample_append(n - from_demo, &mut self.sample_rng, &mut self.batch, false);
         debug_assert_eq!(self.batch.len(), n);
         let a_count = self.q.len();
         let t_targets = Instant::now();
@@ -460,7 +536,7 @@ impl Actor<'_> {
         }
         self.targets_s += t_targets.elapsed().as_secs_f64();
         self.work_tx
-            .send(Work::Update { states: self.batch.states.clone(), actions: self.batch.actions.clone(), targets })
+            .send(Work::Update { states: self.batch.states.clone(), actions: self.batch.actions.clone(), targets, expert: self.batch.expert.clone() })
             .map_err(|_| anyhow::anyhow!("the learner thread stopped"))?;
         self.requests_sent += 1;
         Ok(())

@@ -1,5 +1,13 @@
 //! Policies: anything that picks an action index from the world. The baselines that need no
-//! learning live here; the learned D3QN policy (in [`crate::qnet`]) implements the same trait.
+//! learning live here, with the classical planner ([`planner`], beyond the paper) and the one
+//! type that names every policy a front end can fly ([`choice`]); the learned D3QN policy (in
+//! [`crate::qnet`]) implements the same trait.
+
+pub mod choice;
+pub mod planner;
+
+pub use choice::{ChoiceError, PolicyChoice, PolicyKind};
+pub use planner::{Planner, PlannerConfig};
 
 use crate::actions::ActionIndex;
 use crate::geometry::{Vec2, angle_of, unit, wrap_angle};
@@ -48,6 +56,57 @@ pub fn steer_towards(world: &World, target: Vec2) -> ActionIndex {
     best.2
 }
 
+/// Half the smallest non-zero rotation of the action set: the bearing error within which no
+/// turn brings the heading closer to the target (`None` when the set cannot fly straight on).
+pub fn hold_tolerance(world: &World) -> Option<f64> {
+    let actions = world.actions().actions();
+    if !actions.iter().any(|a| a.rotation == 0.0) {
+        return None;
+    }
+    actions.iter().map(|a| a.rotation.abs()).filter(|r| *r > 0.0).reduce(f64::min).map(|r| 0.5 * r)
+}
+
+/// Like [`steer_towards`], but keeps the heading while the bearing error to `target` is within
+/// [`hold_tolerance`], so that a straight leg is flown on one heading instead of alternating
+/// between the two headings either side of the bearing. `last_turn` is the last non-zero
+/// rotation on this leg (0 if none): a turn back the other way needs an error beyond twice the
+/// tolerance (hysteresis), so a bearing that falls between two headings does not make the UAV
+/// swing from one to the other. Among the actions that keep the heading it takes the speed
+/// whose end point comes closest to `target`.
+pub fn steer_holding(world: &World, target: Vec2, last_turn: f64) -> ActionIndex {
+    let uav = world.uav();
+    let to = target - uav.position;
+    if let Some(tol) = hold_tolerance(world)
+        && to.length() > 1e-9
+    {
+        let error = wrap_angle(angle_of(to) - uav.heading);
+        let limit = if error * last_turn < 0.0 { 2.0 * tol } else { tol };
+        if error.abs() <= limit
+            && let Some(i) = best_straight_on(world, target)
+        {
+            return i;
+        }
+    }
+    steer_towards(world, target)
+}
+
+/// The action that keeps the heading whose end point comes closest to `target`.
+fn best_straight_on(world: &World, target: Vec2) -> Option<ActionIndex> {
+    let uav = world.uav();
+    let dt = world.config().world.dt;
+    let mut best = (f64::INFINITY, None);
+    for (i, a) in world.actions().actions().iter().enumerate() {
+        if a.rotation != 0.0 {
+            continue;
+        }
+        let d = (target - (uav.position + a.speed * dt * unit(uav.heading))).length();
+        if d < best.0 - 1e-9 {
+            best = (d, Some(i));
+        }
+    }
+    best.1
+}
+
 /// Flies straight to the destination within the kinematic limits, ignoring everything else.
 #[derive(Clone, Debug, Default)]
 pub struct Straight;
@@ -63,12 +122,16 @@ impl Policy for Straight {
 
 /// The paper's nodes-as-waypoints baseline: visit the nodes in nearest-neighbour order from
 /// the start (each counts as reached within `reach` of it; a node reached with data left is
-/// hovered over until it is empty), then fly to the destination. It ignores other UAVs and
-/// no-fly zones, as the paper's benchmark does.
+/// hovered over, at speed 0, until it is empty), then fly to the destination. Each leg is
+/// flown on a held heading ([`steer_holding`]). It ignores other UAVs and no-fly zones, as the
+/// paper's benchmark does.
 #[derive(Clone, Debug)]
 pub struct Waypoints {
     order: Vec<usize>,
     next: usize,
+    /// The last non-zero rotation on the current leg, and that leg's target.
+    last_turn: f64,
+    leg: Option<usize>,
     /// Distance at which a node counts as reached. Default 1 (the goal tolerance).
     pub reach: f64,
     /// Skip nodes whose data is already collected instead of visiting them (beyond the paper).
@@ -78,7 +141,7 @@ pub struct Waypoints {
 
 impl Default for Waypoints {
     fn default() -> Self {
-        Self { order: Vec::new(), next: 0, reach: 1.0, skip_drained: false }
+        Self { order: Vec::new(), next: 0, last_turn: 0.0, leg: None, reach: 1.0, skip_drained: false }
     }
 }
 
@@ -112,6 +175,22 @@ pub fn nearest_neighbour_order(start: Vec2, points: &[Vec2]) -> Vec<usize> {
     order
 }
 
+impl Waypoints {
+    /// One step of the leg to `target` (node `leg`, or the destination), on a held heading.
+    fn fly_leg(&mut self, world: &World, leg: Option<usize>, target: Vec2) -> ActionIndex {
+        if self.leg != leg {
+            self.leg = leg;
+            self.last_turn = 0.0;
+        }
+        let a = steer_holding(world, target, self.last_turn);
+        let rotation = world.actions().get(a).map_or(0.0, |a| a.rotation);
+        if rotation != 0.0 {
+            self.last_turn = rotation;
+        }
+        a
+    }
+}
+
 impl Policy for Waypoints {
     fn name(&self) -> &str {
         "waypoints"
@@ -121,6 +200,8 @@ impl Policy for Waypoints {
         let points: Vec<Vec2> = world.nodes().iter().map(|n| n.position).collect();
         self.order = nearest_neighbour_order(world.uav().position, &points);
         self.next = 0;
+        self.last_turn = 0.0;
+        self.leg = None;
     }
 
     fn act(&mut self, world: &World) -> ActionIndex {
@@ -136,28 +217,9 @@ impl Policy for Waypoints {
                 // Hover over the node until its data is in.
                 return steer_towards(world, p);
             }
-            return steer_towards(world, node.position);
+            return self.fly_leg(world, Some(i), node.position);
         }
-        steer_towards(world, world.uav().destination)
-    }
-}
-
-/// The policies that need no learning, by name.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Baseline {
-    /// [`Straight`].
-    Straight,
-    /// [`Waypoints`].
-    Waypoints,
-}
-
-impl Baseline {
-    /// A fresh policy.
-    pub fn build(self) -> Box<dyn Policy + Send> {
-        match self {
-            Baseline::Straight => Box::new(Straight),
-            Baseline::Waypoints => Box::new(Waypoints::default()),
-        }
+        self.fly_leg(world, None, world.uav().destination)
     }
 }
 
@@ -223,6 +285,46 @@ mod tests {
         }
         // Order from (5, 5): (50, 50) is 63.6 away, (80, 10) 75.2, (20, 60) 57.0 → (20, 60) first.
         assert_eq!(wp.order(), &[1, 2, 0]);
+    }
+
+    #[test]
+    fn waypoint_legs_hold_their_heading() {
+        // Long legs in several directions: on each, once the UAV has turned onto the leg and
+        // until the final approach (the last 10 units, where it must home in within 1 of the
+        // node), the heading never alternates (no turn right after a turn the other way) and
+        // it turns at most three times (without the hysteresis the first leg swings ±20° every step).
+        let s = scenario(&[(80.0, 20.0, 0.5), (70.0, 90.0, 0.5), (10.0, 60.0, 0.5)]);
+        let mut w = World::new(&EnvConfig::default(), &s).unwrap();
+        let mut wp = Waypoints::default();
+        wp.reset(&w);
+        let mut legs: Vec<Vec<f64>> = vec![Vec::new()];
+        let mut target = wp.current();
+        while !w.is_done() {
+            let a = wp.act(&w);
+            if wp.current() != target {
+                target = wp.current();
+                legs.push(Vec::new());
+            }
+            let goal = wp.current().map_or(s.uav.destination, |i| s.nodes[i].position);
+            let rotation = w.actions().get(a).unwrap().rotation;
+            let approaching = (goal - w.uav().position).length() <= 10.0;
+            w.step(a);
+            if !approaching {
+                legs.last_mut().unwrap().push(rotation);
+            }
+        }
+        assert!(w.status().success());
+        assert!(legs.len() >= 4, "{} legs", legs.len());
+        for (k, leg) in legs.iter().enumerate() {
+            // Skip the initial turn onto the leg (consecutive turns the same way).
+            let first_straight = leg.iter().position(|r| *r == 0.0).unwrap_or(leg.len());
+            let rest = &leg[first_straight..];
+            let turns = rest.iter().filter(|r| **r != 0.0).count();
+            assert!(turns <= 3, "leg {k} turns {turns} times after settling: {leg:?}");
+            for pair in rest.windows(2) {
+                assert!(pair[0] * pair[1] >= 0.0, "leg {k} alternates its heading: {leg:?}");
+            }
+        }
     }
 
     #[test]

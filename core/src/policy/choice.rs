@@ -1,0 +1,258 @@
+//! The one type that names a policy a front end can fly (the CLI, the tables, the app): what
+//! flies, whether the safety shield is on, its id (`d3qn-s1+shield`, `planner`), its setting
+//! and the environment it flies in.
+//!
+//! Ids: `straight`, `waypoints`, `planner` (always behind the shield; `planner-unshielded` is
+//! the planner alone, for the ablation), a learned policy's manifest id (e.g. `d3qn-s1`), and
+//! any of `straight` or a learned id followed by [`SHIELD_SUFFIX`].
+
+use std::sync::Arc;
+
+use crate::config::{EnvConfig, ObservationLayout, OthersConfig, Setting};
+use crate::observation::SensingNoise;
+use crate::policy::planner::Planner;
+use crate::policy::{Policy, Straight, Waypoints};
+use crate::qnet::{PolicyError, PolicyFile, QPolicy};
+use crate::scenario::Scenario;
+use crate::shield::{GoalScores, ShieldConfig, Shielded};
+
+/// The suffix of a policy id that asks for the safety shield (`d3qn-s1+shield`).
+pub const SHIELD_SUFFIX: &str = "+shield";
+
+/// The id of the planner without its shield.
+pub const PLANNER_UNSHIELDED: &str = "planner-unshielded";
+
+/// What flies.
+#[derive(Clone, Debug)]
+pub enum PolicyKind {
+    /// Straight to the destination ([`Straight`]; behind the shield, [`GoalScores`]).
+    Straight,
+    /// The paper's nodes-as-waypoints baseline ([`Waypoints`]).
+    Waypoints,
+    /// The classical planner ([`Planner`], beyond the paper).
+    Planner,
+    /// A trained network.
+    Learned {
+        /// Its id (the manifest's, or the file's name).
+        id: String,
+        /// The parsed file.
+        file: Arc<PolicyFile>,
+        /// The policy built from it, cloned for every episode.
+        policy: Arc<QPolicy>,
+    },
+}
+
+/// A policy and whether it flies behind the safety shield.
+#[derive(Clone, Debug)]
+pub struct PolicyChoice {
+    /// What flies.
+    pub kind: PolicyKind,
+    /// The shield's settings, when it is on.
+    pub shield: Option<ShieldConfig>,
+}
+
+/// Why a policy id or choice is not usable.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum ChoiceError {
+    /// No such policy.
+    #[error("unknown policy `{id}`: expected straight, waypoints, planner or a trained policy's id ({known})")]
+    Unknown {
+        /// The id asked for.
+        id: String,
+        /// The learned ids that exist, comma-separated.
+        known: String,
+    },
+    /// The waypoint baseline does not score its actions, so the shield cannot pick among them.
+    #[error("`waypoints` cannot fly behind the shield (it does not score its actions): use straight, planner or a trained policy")]
+    NotScored,
+    /// A policy file that cannot be used.
+    #[error(transparent)]
+    Policy(#[from] PolicyError),
+}
+
+impl PolicyChoice {
+    /// A choice without the shield.
+    pub fn plain(kind: PolicyKind) -> Self {
+        Self { kind, shield: None }
+    }
+
+    /// The planner as it is meant to fly: behind the shield.
+    pub fn planner() -> Self {
+        Self { kind: PolicyKind::Planner, shield: Some(ShieldConfig::default()) }
+    }
+
+    /// A learned policy from its file.
+    pub fn learned(id: impl Into<String>, file: Arc<PolicyFile>) -> Result<Self, ChoiceError> {
+        let policy = Arc::new(QPolicy::from_file(&file)?);
+        Ok(Self::plain(PolicyKind::Learned { id: id.into(), file, policy }))
+    }
+
+    /// This choice behind the shield with `cfg` (refused for the waypoint baseline).
+    pub fn shielded(self, cfg: ShieldConfig) -> Result<Self, ChoiceError> {
+        if matches!(self.kind, PolicyKind::Waypoints) {
+            return Err(ChoiceError::NotScored);
+        }
+        Ok(Self { shield: Some(cfg), ..self })
+    }
+
+    /// This choice without the shield.
+    pub fn unshielded(self) -> Self {
+        Self { shield: None, ..self }
+    }
+
+    /// Parses an id; `learned(id)` returns the (plain) choice of a trained policy of that id, if
+    /// there is one, and `known` lists the trained ids for the error message.
+    pub fn parse(id: &str, learned: impl Fn(&str) -> Option<PolicyChoice>, known: &[String]) -> Result<Self, ChoiceError> {
+        let (base, shield) = match id.strip_suffix(SHIELD_SUFFIX) {
+            Some(base) => (base, true),
+            None => (id, false),
+        };
+        let choice = match base {
+            "straight" => Self::plain(PolicyKind::Straight),
+            "waypoints" => Self::plain(PolicyKind::Waypoints),
+            "planner" => return Ok(Self::planner()),
+            PLANNER_UNSHIELDED if !shield => return Ok(Self::plain(PolicyKind::Planner)),
+            other => match learned(other) {
+                Some(choice) => choice.unshielded(),
+                None => return Err(ChoiceError::Unknown { id: id.to_string(), known: known.join(", ") }),
+            },
+        };
+        if shield { choice.shielded(ShieldConfig::default()) } else { Ok(choice) }
+    }
+
+    /// The id: the base name, with [`SHIELD_SUFFIX`] when shielded (the planner's own id
+    /// includes its shield).
+    pub fn id(&self) -> String {
+        let base = match &self.kind {
+            PolicyKind::Straight => "straight",
+            PolicyKind::Waypoints => "waypoints",
+            PolicyKind::Planner => return if self.shield.is_some() { "planner".into() } else { PLANNER_UNSHIELDED.into() },
+            PolicyKind::Learned { id, .. } => id,
+        };
+        if self.shield.is_some() { format!("{base}{SHIELD_SUFFIX}") } else { base.to_string() }
+    }
+
+    /// A label for people (the app's panel, the tables' rows).
+    pub fn label(&self) -> String {
+        let shield = if self.shield.is_some() { " + shield" } else { "" };
+        match &self.kind {
+            PolicyKind::Straight => format!("straight line{shield}"),
+            PolicyKind::Waypoints => "nodes as waypoints".into(),
+            PolicyKind::Planner if self.shield.is_some() => "planner (beyond the paper)".into(),
+            PolicyKind::Planner => "planner without its shield".into(),
+            PolicyKind::Learned { id, .. } => format!("{id}{shield}"),
+        }
+    }
+
+    /// Whether a network flies.
+    pub fn is_learned(&self) -> bool {
+        matches!(self.kind, PolicyKind::Learned { .. })
+    }
+
+    /// The policy file of a learned policy.
+    pub fn file(&self) -> Option<&PolicyFile> {
+        match &self.kind {
+            PolicyKind::Learned { file, .. } => Some(file),
+            _ => None,
+        }
+    }
+
+    /// The setting a learned policy was trained in (its file records it).
+    pub fn setting(&self) -> Option<Setting> {
+        self.file().map(|f| f.setting)
+    }
+
+    /// The environment the policy flies in, in the world of `others`: a learned policy's own
+    /// (its observation layout, action set and reward) under SPEC's episode rules, otherwise
+    /// the setting's defaults (`setting`, else the policy's, else S1).
+    pub fn env(&self, setting: Option<Setting>, others: &OthersConfig) -> EnvConfig {
+        match self.file() {
+            Some(f) => {
+                let mut env = f.env.for_evaluation_in(others);
+                if let Some(s) = setting {
+                    env.reward.apply_setting(s);
+                }
+                env
+            }
+            None => {
+                let mut env = EnvConfig::for_setting(setting.unwrap_or(Setting::S1));
+                env.others = others.clone();
+                env
+            }
+        }
+    }
+
+    /// A fresh policy for one episode.
+    pub fn build(&self) -> Box<dyn Policy + Send> {
+        self.build_with_noise(SensingNoise::default(), 0)
+    }
+
+    /// A fresh policy for one episode; a learned one sees the other UAVs through `noise` drawn
+    /// from a generator seeded with `seed` (paper IV-E; the baselines sense nothing noisy).
+    pub fn build_with_noise(&self, noise: SensingNoise, seed: u64) -> Box<dyn Policy + Send> {
+        let learned = |p: &Arc<QPolicy>| {
+            let p = (**p).clone();
+            if noise.is_active() { p.with_noise(noise, seed) } else { p }
+        };
+        match (&self.kind, self.shield) {
+            (PolicyKind::Straight, None) => Box::new(Straight),
+            (PolicyKind::Straight, Some(cfg)) => Box::new(Shielded::new(GoalScores::default(), cfg)),
+            (PolicyKind::Waypoints, _) => Box::new(Waypoints::default()),
+            (PolicyKind::Planner, None) => Box::new(Planner::default()),
+            (PolicyKind::Planner, Some(cfg)) => Box::new(Shielded::new(Planner::default(), cfg)),
+            (PolicyKind::Learned { policy, .. }, None) => Box::new(learned(policy)),
+            (PolicyKind::Learned { policy, .. }, Some(cfg)) => Box::new(Shielded::new(learned(policy), cfg)),
+        }
+    }
+
+    /// A warning when the scenario's no-fly zones are not the map a learned policy was trained
+    /// on (the paper's state cannot see zones).
+    pub fn map_warning(&self, scenario: &Scenario) -> Option<String> {
+        let PolicyKind::Learned { id, file, .. } = &self.kind else { return None };
+        if file.trained_zones == scenario.no_fly_zones {
+            return None;
+        }
+        Some(match file.env.sensing.layout {
+            ObservationLayout::Paper => format!(
+                "{id} cannot see no-fly zones (the paper's state has no map features): it learned the training map by heart. These zones differ from that map, so it will not avoid them."
+            ),
+            ObservationLayout::Mapped => format!(
+                "{id} senses no-fly zones only through 8 range readings and was trained on one fixed map. These zones differ from that map: expect it to fly less well."
+            ),
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn none(_: &str) -> Option<PolicyChoice> {
+        None
+    }
+
+    #[test]
+    fn ids_round_trip() {
+        for id in ["straight", "straight+shield", "waypoints", "planner", PLANNER_UNSHIELDED] {
+            let c = PolicyChoice::parse(id, none, &[]).unwrap();
+            assert_eq!(c.id(), id);
+        }
+        assert!(PolicyChoice::parse("planner", none, &[]).unwrap().shield.is_some(), "the planner flies shielded");
+        assert_eq!(PolicyChoice::parse("planner+shield", none, &[]).unwrap().id(), "planner");
+    }
+
+    #[test]
+    fn bad_ids_say_what_exists() {
+        let err = PolicyChoice::parse("d3qn-s9", none, &["d3qn-s1".into()]).unwrap_err();
+        assert!(err.to_string().contains("d3qn-s9") && err.to_string().contains("d3qn-s1"), "{err}");
+        assert_eq!(PolicyChoice::parse("waypoints+shield", none, &[]).unwrap_err(), ChoiceError::NotScored);
+    }
+
+    #[test]
+    fn baselines_fly_in_the_world_they_are_given() {
+        let others = crate::config::OthersPreset::NonCooperative.config();
+        let env = PolicyChoice::plain(PolicyKind::Straight).env(Some(Setting::S3), &others);
+        assert_eq!(env.others, others);
+        assert_eq!(env.reward.alpha2, Setting::S3.alpha2());
+    }
+}

@@ -1,0 +1,493 @@
+//! A classical planner for the typical UAV (beyond the paper): what a careful engineer would
+//! deploy without learning, and the opponent every learned policy is measured against.
+//!
+//! At reset it orders the nodes by nearest neighbour, then 2-opt, on zone-aware distances
+//! (shortest paths along a visibility roadmap around the no-fly zones, the kind the other UAVs
+//! use, with the planner's own clearance), from the start to the destination. Each node gets a
+//! collection point: the node itself (directly above it the link is best) or, for a node inside
+//! or close to a zone, the nearest point outside that keeps the clearance. Then, every step:
+//!
+//! 1. When the time left no longer covers the flight to the destination (its roadmap length at
+//!    full speed, times a reserve factor, plus a reserve), it flies home.
+//! 2. Otherwise it targets the first node of the order that still has data and can be emptied
+//!    with time left for the flight home (fly to the collection point, collect the rest at the
+//!    rate there, fly home, with the same reserve); a node that cannot be is skipped for good.
+//! 3. It flies the roadmap path to the target on held headings (no turn while the bearing is
+//!    within half a rotation step), passing the roadmap's corners at full speed, and hovers at
+//!    the collection point until the node is empty, turning towards the next leg meanwhile.
+//!
+//! Data flows whenever a node is in range, so most nodes are emptied on the approach and are
+//! then passed by. The planner scores every action (higher is better: the held heading first,
+//! then the end point nearest the path's next point), so it flies behind the safety shield
+//! ([`crate::shield`]), as [`crate::policy::PolicyKind::Planner`] always does; it knows nothing
+//! of the other UAVs itself.
+
+use serde::{Deserialize, Serialize};
+
+use crate::actions::ActionIndex;
+use crate::geometry::{Vec2, angle_of, unit, wrap_angle};
+use crate::policy::{Policy, hold_tolerance};
+use crate::qnet::argmax;
+use crate::roadmap::{Roadmap, path_length};
+use crate::shield::Scored;
+use crate::world::World;
+
+/// The planner's settings.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct PlannerConfig {
+    /// Clearance of the planner's legs and collection points from the no-fly zones. Default 3.
+    pub zone_clearance: f64,
+    /// Clearance of collection points from the area's edges. Default 1.
+    pub edge_clearance: f64,
+    /// Every time estimate is multiplied by this factor. Default 1.1.
+    pub reserve_factor: f64,
+    /// And this many seconds are added to it. Default 4.
+    pub reserve_s: f64,
+    /// The collection point counts as reached (the UAV hovers) within this distance. Default 1.
+    pub reach: f64,
+    /// Improve the nearest-neighbour order by 2-opt. Default true.
+    pub two_opt: bool,
+}
+
+impl Default for PlannerConfig {
+    fn default() -> Self {
+        Self { zone_clearance: 3.0, edge_clearance: 1.0, reserve_factor: 1.1, reserve_s: 4.0, reach: 1.0, two_opt: true }
+    }
+}
+
+/// What the planner is flying to.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Target {
+    /// Node `i` (its collection point).
+    Node(usize),
+    /// The destination.
+    Destination,
+}
+
+/// The planner (see the module documentation).
+#[derive(Clone, Debug)]
+pub struct Planner {
+    cfg: PlannerConfig,
+    roadmap: Roadmap,
+    points: Vec<Vec2>,
+    order: Vec<usize>,
+    skipped: Vec<bool>,
+    target: Target,
+    path: Vec<Vec2>,
+    scores: Vec<f32>,
+    /// The heading at the last decision, and the last non-zero turn on the current leg (read
+    /// off the heading, so a turn the shield chose counts too).
+    prev_heading: Option<f64>,
+    last_turn: f64,
+}
+
+impl Default for Planner {
+    fn default() -> Self {
+        Self::new(PlannerConfig::default())
+    }
+}
+
+/// First-leg clearance when planning from the UAV's position (it may have come closer to a
+/// zone than the roadmap's clearance, e.g. after a shield veto).
+const FIRST_LEG_CLEARANCE: f64 = 0.25;
+
+impl Planner {
+    /// A planner with `cfg`.
+    pub fn new(cfg: PlannerConfig) -> Self {
+        Self {
+            cfg,
+            roadmap: Roadmap::default(),
+            points: Vec::new(),
+            order: Vec::new(),
+            skipped: Vec::new(),
+            target: Target::Destination,
+            path: Vec::new(),
+            scores: Vec::new(),
+            prev_heading: None,
+            last_turn: 0.0,
+        }
+    }
+
+    /// The nodes in visiting order (after `reset`).
+    pub fn order(&self) -> &[usize] {
+        &self.order
+    }
+
+    /// Each node's collection point (after `reset`).
+    pub fn collection_points(&self) -> &[Vec2] {
+        &self.points
+    }
+
+    /// The current target (after a decision).
+    pub fn target(&self) -> Target {
+        self.target
+    }
+
+    /// The planned path to the current target, from the UAV's position (after a decision).
+    pub fn path(&self) -> &[Vec2] {
+        &self.path
+    }
+
+    /// Whether node `i` was given up for lack of time.
+    pub fn skipped(&self, i: usize) -> bool {
+        self.skipped.get(i).copied().unwrap_or(false)
+    }
+
+    /// Zone-aware distance between two free points.
+    fn distance(&self, a: Vec2, b: Vec2) -> f64 {
+        path_length(a, &self.roadmap.plan(a, b))
+    }
+
+    /// The roadmap path from the UAV's position: its first leg keeps [`FIRST_LEG_CLEARANCE`]
+    /// from the zones, or less when the UAV is closer than that to one (it must not cross it).
+    fn path_from(&self, p: Vec2, b: Vec2) -> Vec<Vec2> {
+        let clearance = FIRST_LEG_CLEARANCE.min(0.9 * self.roadmap.distance_to_zones(p));
+        self.roadmap.plan_with(p, b, clearance)
+    }
+
+    /// Zone-aware distance from the UAV's position.
+    fn distance_from(&self, p: Vec2, b: Vec2) -> f64 {
+        path_length(p, &self.path_from(p, b))
+    }
+
+    fn is_free(&self, world: &World, p: Vec2) -> bool {
+        let area = world.area();
+        let e = self.cfg.edge_clearance;
+        p.x >= area.min.x + e
+            && p.x <= area.max.x - e
+            && p.y >= area.min.y + e
+            && p.y <= area.max.y - e
+            && !world.in_zone(p)
+            && self.roadmap.is_visible_with(p, p, self.cfg.zone_clearance)
+    }
+
+    /// Where to collect node `q`'s data: `q` itself when free, else the nearest free point on
+    /// rings of growing radius around it (32 directions per ring).
+    fn collection_point(&self, world: &World, q: Vec2) -> Vec2 {
+        if self.is_free(world, q) {
+            return q;
+        }
+        for ring in 1..=120 {
+            let r = 0.5 * ring as f64;
+            for k in 0..32 {
+                let p = q + r * unit(k as f64 * std::f64::consts::TAU / 32.0);
+                if self.is_free(world, p) {
+                    return p;
+                }
+            }
+        }
+        q
+    }
+
+    /// Nearest neighbour then 2-opt over the open path start → nodes → destination.
+    fn plan_order(&mut self, start: Vec2, destination: Vec2) {
+        let n = self.points.len();
+        // Index 0 = start, 1..=n the nodes, n + 1 the destination.
+        let mut sites = Vec::with_capacity(n + 2);
+        sites.push(start);
+        sites.extend_from_slice(&self.points);
+        sites.push(destination);
+        let m = sites.len();
+        let mut d = vec![0.0; m * m];
+        for i in 0..m {
+            for j in (i + 1)..m {
+                let dij = self.distance(sites[i], sites[j]);
+                d[i * m + j] = dij;
+                d[j * m + i] = dij;
+            }
+        }
+        let mut seq = vec![0usize];
+        let mut left: Vec<usize> = (1..=n).collect();
+        while !left.is_empty() {
+            let at = *seq.last().expect("the sequence starts with the start");
+            let (k, _) = left.iter().enumerate().fold((0, f64::INFINITY), |best, (k, &j)| if d[at * m + j] < best.1 { (k, d[at * m + j]) } else { best });
+            seq.push(left.remove(k));
+        }
+        seq.push(n + 1);
+        if self.cfg.two_opt {
+            for _ in 0..100 {
+                let mut improved = false;
+                for i in 1..seq.len() - 2 {
+                    for k in (i + 1)..seq.len() - 1 {
+                        let (a, b, c, e) = (seq[i - 1], seq[i], seq[k], seq[k + 1]);
+                        let delta = d[a * m + c] + d[b * m + e] - d[a * m + b] - d[c * m + e];
+                        if delta < -1e-9 {
+                            seq[i..=k].reverse();
+                            improved = true;
+                        }
+                    }
+                }
+                if !improved {
+                    break;
+                }
+            }
+        }
+        self.order = seq[1..seq.len() - 1].iter().map(|&s| s - 1).collect();
+    }
+
+    /// Time estimate with the reserve.
+    fn with_reserve(&self, seconds: f64) -> f64 {
+        seconds * self.cfg.reserve_factor + self.cfg.reserve_s
+    }
+
+    /// Picks the target for this step (skipping nodes for good when time is short).
+    fn choose_target(&mut self, world: &World) -> Target {
+        let p = world.uav().position;
+        let v = world.uav().max_speed;
+        let dest = world.uav().destination;
+        let time_left = world.time_left_s();
+        if time_left <= self.with_reserve(self.distance_from(p, dest) / v) {
+            return Target::Destination;
+        }
+        for k in 0..self.order.len() {
+            let i = self.order[k];
+            let node = &world.nodes()[i];
+            if self.skipped[i] || !node.is_active() {
+                continue;
+            }
+            let c = self.points[i];
+            let rate = world.radio().rate((c - node.position).length_squared());
+            let collect = if rate > 0.0 { node.remaining / rate } else { f64::INFINITY };
+            let need = self.with_reserve(self.distance_from(p, c) / v + collect + self.distance(c, dest) / v);
+            if need <= time_left {
+                return Target::Node(i);
+            }
+            self.skipped[i] = true;
+        }
+        Target::Destination
+    }
+
+    /// The first node after `after` in the order that is still to be visited.
+    fn next_after(&self, world: &World, after: usize) -> Option<usize> {
+        let k = self.order.iter().position(|&i| i == after)?;
+        self.order[k + 1..].iter().copied().find(|&i| !self.skipped[i] && world.nodes()[i].is_active())
+    }
+
+    fn target_point(&self, world: &World, t: Target) -> Vec2 {
+        match t {
+            Target::Node(i) => self.points[i],
+            Target::Destination => world.uav().destination,
+        }
+    }
+
+    /// Scores for this step; fills `self.scores`.
+    fn decide(&mut self, world: &World) {
+        let uav = *world.uav();
+        let p = uav.position;
+        let dt = world.config().world.dt;
+        let target = self.choose_target(world);
+        if let Some(h) = self.prev_heading {
+            let turn = wrap_angle(uav.heading - h);
+            if turn.abs() > 1e-9 {
+                self.last_turn = turn;
+            }
+        }
+        if target != self.target {
+            self.last_turn = 0.0;
+        }
+        self.prev_heading = Some(uav.heading);
+        self.target = target;
+        let goal = self.target_point(world, self.target);
+        self.path = self.path_from(p, goal);
+        let actions = world.actions().actions();
+        self.scores.clear();
+
+        let hovering = matches!(self.target, Target::Node(_)) && (goal - p).length() <= self.cfg.reach;
+        if hovering {
+            // Collect directly above the node; turn towards the next leg meanwhile.
+            let Target::Node(i) = self.target else { unreachable!() };
+            let next = self.next_after(world, i).map_or(Target::Destination, Target::Node);
+            let next_point = self.target_point(world, next);
+            let first = self.path_from(p, next_point)[0];
+            let bearing = if (first - p).length() > 1e-9 { angle_of(first - p) } else { uav.heading };
+            for a in actions {
+                let score = if a.speed == 0.0 {
+                    10.0 - wrap_angle(bearing - (uav.heading + a.rotation)).abs()
+                } else {
+                    -(goal - (p + a.speed * dt * unit(uav.heading + a.rotation))).length()
+                };
+                self.scores.push(score as f32);
+            }
+            return;
+        }
+
+        // The path's next point; a corner of the roadmap is passed at full speed.
+        let mut carrot_k = 0;
+        while carrot_k + 1 < self.path.len() && (self.path[carrot_k] - p).length() <= uav.max_speed * dt {
+            carrot_k += 1;
+        }
+        let carrot = self.path[carrot_k];
+        let to = carrot - p;
+        // Hold the heading while the bearing is within half a rotation step (within a whole one
+        // when the last turn on this leg went the other way: hysteresis against swinging).
+        let hold = hold_tolerance(world).is_some_and(|tol| {
+            let error = wrap_angle(angle_of(to) - uav.heading);
+            let limit = if error * self.last_turn < 0.0 { 2.0 * tol } else { tol };
+            to.length() > 1e-9 && error.abs() <= limit
+        });
+        // Score = minus the time to go after the action: the distance left beyond the reach of
+        // the target at full speed, plus the turn still needed at the full rotation rate (so a
+        // target behind the UAV is turned to, not waited for). Reaching the destination in this
+        // step beats everything, sooner better.
+        let turn_rate = world.config().motion.max_rotation;
+        let last = carrot_k + 1 == self.path.len();
+        let reach = match self.target {
+            _ if !last => 0.0,
+            Target::Node(_) => self.cfg.reach,
+            Target::Destination => world.config().world.goal_tolerance,
+        };
+        for a in actions {
+            let heading = uav.heading + a.rotation;
+            let v = a.speed * unit(heading);
+            let end = p + v * dt;
+            let rest = carrot - end;
+            let beyond = (rest.length() - reach).max(0.0);
+            let turn = if beyond > 0.0 { wrap_angle(angle_of(rest) - heading).abs() } else { 0.0 };
+            let mut score = -(beyond / uav.max_speed + turn / turn_rate) - 1e-2 * rest.length() - 1e-3 * a.rotation.abs();
+            if last && self.target == Target::Destination
+                && let Some(t) = crate::geometry::first_time_within(p, v, carrot, reach, dt)
+            {
+                score = 1000.0 - t;
+            }
+            self.scores.push(score as f32);
+        }
+        // Hold the heading: the best action that keeps it comes first (only that one, so that
+        // when the shield vetoes it the others keep their order).
+        if hold
+            && let Some(k) = (0..actions.len()).filter(|&k| actions[k].rotation == 0.0 && actions[k].speed > 0.0).max_by(|&a, &b| self.scores[a].total_cmp(&self.scores[b]))
+        {
+            self.scores[k] += 100.0;
+        }
+    }
+}
+
+impl Scored for Planner {
+    fn name(&self) -> &str {
+        "planner"
+    }
+
+    fn reset(&mut self, world: &World) {
+        self.roadmap = Roadmap::new(world.zones(), world.area(), self.cfg.zone_clearance);
+        self.points = world.nodes().iter().map(|n| self.collection_point(world, n.position)).collect();
+        self.skipped = vec![false; self.points.len()];
+        self.plan_order(world.uav().position, world.uav().destination);
+        self.target = Target::Destination;
+        self.path.clear();
+        self.prev_heading = None;
+        self.last_turn = 0.0;
+    }
+
+    fn scores(&mut self, world: &World) -> &[f32] {
+        self.decide(world);
+        &self.scores
+    }
+}
+
+impl Policy for Planner {
+    fn name(&self) -> &str {
+        "planner"
+    }
+
+    fn reset(&mut self, world: &World) {
+        Scored::reset(self, world);
+    }
+
+    fn act(&mut self, world: &World) -> ActionIndex {
+        self.decide(world);
+        argmax(&self.scores)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::config::EnvConfig;
+    use crate::geometry::{Rect, Zone};
+    use crate::scenario::{NodeSpec, Scenario, UavSpec, VERSION};
+
+    fn scenario(nodes: &[(f64, f64, f64)], zones: Vec<Zone>, deadline: f64) -> Scenario {
+        Scenario {
+            version: VERSION,
+            seed: 3,
+            area: Rect::new(Vec2::ZERO, Vec2::splat(100.0)),
+            altitude: 50.0,
+            deadline_s: deadline,
+            snr_threshold_db: -5.0,
+            no_fly_zones: zones,
+            uav: UavSpec { start: Vec2::new(5.0, 5.0), heading: Some(0.0), destination: Vec2::new(95.0, 95.0), radius: 1.0 },
+            nodes: nodes.iter().map(|&(x, y, d)| NodeSpec { position: Vec2::new(x, y), data: d }).collect(),
+            others: vec![],
+        }
+    }
+
+    fn fly(s: &Scenario) -> (World, Planner) {
+        let mut w = World::new(&EnvConfig::default(), s).unwrap();
+        let mut p = Planner::default();
+        Policy::reset(&mut p, &w);
+        while !w.is_done() {
+            let a = p.act(&w);
+            w.step(a);
+        }
+        (w, p)
+    }
+
+    #[test]
+    fn two_opt_untangles_a_crossing_order() {
+        // Nearest neighbour from (5, 5): (20, 20), then (80, 20) (a tie with (20, 80) broken by
+        // index), (80, 80), (20, 80), and a long last leg to (95, 95): 277.7. 2-opt reverses the
+        // last two: (20, 20) (80, 20) (20, 80) (80, 80), 247.3, the optimum.
+        let s = scenario(&[(20.0, 20.0, 1.0), (80.0, 20.0, 1.0), (20.0, 80.0, 1.0), (80.0, 80.0, 1.0)], vec![], 400.0);
+        let w = World::new(&EnvConfig::default(), &s).unwrap();
+        let mut p = Planner::default();
+        Policy::reset(&mut p, &w);
+        let len = |order: &[usize]| {
+            let mut at = s.uav.start;
+            let mut l = 0.0;
+            for &i in order {
+                l += (s.nodes[i].position - at).length();
+                at = s.nodes[i].position;
+            }
+            l + (s.uav.destination - at).length()
+        };
+        let mut nn = Planner::new(PlannerConfig { two_opt: false, ..PlannerConfig::default() });
+        Policy::reset(&mut nn, &w);
+        assert_eq!(nn.order(), &[0, 1, 3, 2]);
+        assert_eq!(p.order(), &[0, 1, 2, 3]);
+        // Every node appears once.
+        let mut sorted = p.order().to_vec();
+        sorted.sort();
+        assert_eq!(sorted, vec![0, 1, 2, 3]);
+        let best = 2.0 * 15.0f64.hypot(15.0) + 60.0 + 60.0f64.hypot(60.0) + 60.0;
+        assert!((len(p.order()) - best).abs() < 1e-6, "{} vs {best}", len(p.order()));
+    }
+
+    #[test]
+    fn collects_everything_and_keeps_out_of_zones() {
+        let zones = vec![Zone::Rect(Rect::new(Vec2::new(30.0, 30.0), Vec2::new(60.0, 60.0)))];
+        // One node inside the zone, one behind it.
+        let s = scenario(&[(45.0, 45.0, 2.0), (70.0, 70.0, 2.0), (20.0, 80.0, 2.0)], zones.clone(), 200.0);
+        let mut w = World::new(&EnvConfig::default(), &s).unwrap();
+        let mut p = Planner::default();
+        Policy::reset(&mut p, &w);
+        let inside = p.collection_points()[0];
+        assert!(!zones[0].contains(inside) && (inside - Vec2::new(45.0, 45.0)).length() > 15.0);
+        while !w.is_done() {
+            let a = p.act(&w);
+            w.step(a);
+            assert!(!w.in_zone(w.uav().position), "entered a zone at {}", w.uav().position);
+        }
+        assert!(w.status().success(), "{:?}", w.status());
+        assert!((w.collected() - 6.0).abs() < 1e-9, "collected {}", w.collected());
+    }
+
+    #[test]
+    fn skips_nodes_rather_than_miss_the_deadline() {
+        // Far corners with much data and a tight deadline: the planner must give some up.
+        let s = scenario(&[(95.0, 5.0, 3.0), (5.0, 95.0, 3.0), (50.0, 50.0, 3.0)], vec![], 45.0);
+        let (w, p) = fly(&s);
+        assert!(w.status().arrived && !w.status().timed_out, "{:?}", w.status());
+        assert!((0..3).any(|i| p.skipped(i)));
+        assert!(w.collected() > 0.0);
+    }
+}
