@@ -19,7 +19,11 @@ fn main() {
 
 /// A world with `j` other UAVs, 10 steps into the episode.
 fn busy_world(j: u32) -> World {
-    let g = GeneratorConfig { others: Range::new(j, j), nodes: Range::new(8, 8), ..GeneratorConfig::default() };
+    let g = GeneratorConfig {
+        others: Range::new(j, j),
+        nodes: Range::new(8, 8),
+        ..GeneratorConfig::default()
+    };
     let s = generate(&g, &mut stream(42, 0)).unwrap();
     let mut w = World::new(&EnvConfig::default(), &s).unwrap();
     for _ in 0..10 {
@@ -58,14 +62,29 @@ fn orca_agents(bencher: Bencher, n: usize) {
         })
         .collect();
     let zones = uav_core::config::default_no_fly_zones();
-    let obstacles = Obstacles::from_polygons(zones.iter().map(|z| z.vertices()).collect::<Vec<_>>().iter().map(|v| v.as_slice()));
-    let params = OrcaParams { neighbor_dist: 10.0, max_neighbors: 10, time_horizon: 5.0, time_horizon_obst: 5.0, time_step: 1.0 };
+    let obstacles = Obstacles::from_polygons(
+        zones
+            .iter()
+            .map(|z| z.vertices())
+            .collect::<Vec<_>>()
+            .iter()
+            .map(|v| v.as_slice()),
+    );
+    let params = OrcaParams {
+        neighbor_dist: 10.0,
+        max_neighbors: 10,
+        time_horizon: 5.0,
+        time_horizon_obst: 5.0,
+        time_step: 1.0,
+    };
     let mut orca = Orca::new();
     let mut out = Vec::with_capacity(n);
-    bencher.counter(divan::counter::ItemsCount::new(n)).bench_local(|| {
-        orca.new_velocities(black_box(&agents), n, &obstacles, &params, &mut out);
-        black_box(&out);
-    });
+    bencher
+        .counter(divan::counter::ItemsCount::new(n))
+        .bench_local(|| {
+            orca.new_velocities(black_box(&agents), n, &obstacles, &params, &mut out);
+            black_box(&out);
+        });
 }
 
 #[divan::bench]

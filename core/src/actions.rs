@@ -62,26 +62,45 @@ impl ActionSet {
     /// (`dt` is the decision period: the rotation limit is T_r·Δt).
     pub fn new(motion: &MotionConfig, dt: f64) -> Result<Self, ActionSetError> {
         if motion.speeds.is_empty() || motion.rotations.is_empty() {
-            return Err(ActionSetError::Empty { speeds: motion.speeds.len(), rotations: motion.rotations.len() });
+            return Err(ActionSetError::Empty {
+                speeds: motion.speeds.len(),
+                rotations: motion.rotations.len(),
+            });
         }
         let max_rot = motion.max_rotation * dt;
         for (index, &value) in motion.speeds.iter().enumerate() {
             if !(0.0..=motion.max_speed).contains(&value) {
-                return Err(ActionSetError::Speed { index, value, max: motion.max_speed });
+                return Err(ActionSetError::Speed {
+                    index,
+                    value,
+                    max: motion.max_speed,
+                });
             }
         }
         for (index, &value) in motion.rotations.iter().enumerate() {
             // A little slack for π/3 computed two ways.
             if !value.is_finite() || value.abs() > max_rot * (1.0 + 1e-12) {
-                return Err(ActionSetError::Rotation { index, value, max: max_rot });
+                return Err(ActionSetError::Rotation {
+                    index,
+                    value,
+                    max: max_rot,
+                });
             }
         }
         let actions = motion
             .speeds
             .iter()
-            .flat_map(|&speed| motion.rotations.iter().map(move |&rotation| Action { speed, rotation }))
+            .flat_map(|&speed| {
+                motion
+                    .rotations
+                    .iter()
+                    .map(move |&rotation| Action { speed, rotation })
+            })
             .collect();
-        Ok(Self { actions, rotations: motion.rotations.len() })
+        Ok(Self {
+            actions,
+            rotations: motion.rotations.len(),
+        })
     }
 
     /// Number of actions |A|.
@@ -125,21 +144,61 @@ mod tests {
     fn default_set_has_35_actions_in_speed_major_order() {
         let set = ActionSet::default();
         assert_eq!(set.len(), 35);
-        assert_eq!(set.get(0), Some(Action { speed: 0.0, rotation: -PI / 3.0 }));
-        assert_eq!(set.get(34), Some(Action { speed: 5.0, rotation: PI / 3.0 }));
-        assert_eq!(set.get(set.index_of(4, 3)), Some(Action { speed: 5.0, rotation: 0.0 }));
+        assert_eq!(
+            set.get(0),
+            Some(Action {
+                speed: 0.0,
+                rotation: -PI / 3.0
+            })
+        );
+        assert_eq!(
+            set.get(34),
+            Some(Action {
+                speed: 5.0,
+                rotation: PI / 3.0
+            })
+        );
+        assert_eq!(
+            set.get(set.index_of(4, 3)),
+            Some(Action {
+                speed: 5.0,
+                rotation: 0.0
+            })
+        );
         assert_eq!(set.get(35), None);
     }
 
     #[test]
     fn limits_are_enforced() {
-        let fast = MotionConfig { speeds: vec![0.0, 6.0], ..MotionConfig::default() };
-        assert_eq!(ActionSet::new(&fast, 1.0), Err(ActionSetError::Speed { index: 1, value: 6.0, max: 5.0 }));
-        let sharp = MotionConfig { rotations: vec![0.0, 1.2], ..MotionConfig::default() };
-        assert!(matches!(ActionSet::new(&sharp, 1.0), Err(ActionSetError::Rotation { index: 1, .. })));
+        let fast = MotionConfig {
+            speeds: vec![0.0, 6.0],
+            ..MotionConfig::default()
+        };
+        assert_eq!(
+            ActionSet::new(&fast, 1.0),
+            Err(ActionSetError::Speed {
+                index: 1,
+                value: 6.0,
+                max: 5.0
+            })
+        );
+        let sharp = MotionConfig {
+            rotations: vec![0.0, 1.2],
+            ..MotionConfig::default()
+        };
+        assert!(matches!(
+            ActionSet::new(&sharp, 1.0),
+            Err(ActionSetError::Rotation { index: 1, .. })
+        ));
         // With Δt = 0.5 the default rotations of ±π/3 break T_r·Δt = π/6.
         assert!(ActionSet::new(&MotionConfig::default(), 0.5).is_err());
-        let empty = MotionConfig { speeds: vec![], ..MotionConfig::default() };
-        assert!(matches!(ActionSet::new(&empty, 1.0), Err(ActionSetError::Empty { .. })));
+        let empty = MotionConfig {
+            speeds: vec![],
+            ..MotionConfig::default()
+        };
+        assert!(matches!(
+            ActionSet::new(&empty, 1.0),
+            Err(ActionSetError::Empty { .. })
+        ));
     }
 }

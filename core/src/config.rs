@@ -72,7 +72,12 @@ pub struct WorldConfig {
 
 impl Default for WorldConfig {
     fn default() -> Self {
-        Self { dt: 1.0, goal_tolerance: 1.0, terminal_on_collision: false, terminal_on_zone: false }
+        Self {
+            dt: 1.0,
+            goal_tolerance: 1.0,
+            terminal_on_collision: false,
+            terminal_on_zone: false,
+        }
     }
 }
 
@@ -285,7 +290,9 @@ impl std::str::FromStr for OthersPreset {
         Self::ALL
             .into_iter()
             .find(|p| p.name() == s.to_ascii_lowercase())
-            .ok_or_else(|| format!("unknown world preset `{s}`, expected calibrated or non-cooperative"))
+            .ok_or_else(|| {
+                format!("unknown world preset `{s}`, expected calibrated or non-cooperative")
+            })
     }
 }
 
@@ -564,7 +571,10 @@ impl Default for GeneratorConfig {
 impl GeneratorConfig {
     /// The generator for one of the paper's settings (only the deadline differs).
     pub fn for_setting(setting: Setting) -> Self {
-        Self { deadline_s: setting.deadline_s(), ..Self::default() }
+        Self {
+            deadline_s: setting.deadline_s(),
+            ..Self::default()
+        }
     }
 }
 
@@ -585,9 +595,30 @@ mod tests {
 
     #[test]
     fn settings_carry_the_papers_values() {
-        assert_eq!((Setting::S1.alpha2(), Setting::S1.distance_buffer(), Setting::S1.deadline_s()), (10.0, 0.2, 100.0));
-        assert_eq!((Setting::S2.alpha2(), Setting::S2.distance_buffer(), Setting::S2.deadline_s()), (30.0, 1.0, 200.0));
-        assert_eq!((Setting::S3.alpha2(), Setting::S3.distance_buffer(), Setting::S3.deadline_s()), (50.0, 10.0, 200.0));
+        assert_eq!(
+            (
+                Setting::S1.alpha2(),
+                Setting::S1.distance_buffer(),
+                Setting::S1.deadline_s()
+            ),
+            (10.0, 0.2, 100.0)
+        );
+        assert_eq!(
+            (
+                Setting::S2.alpha2(),
+                Setting::S2.distance_buffer(),
+                Setting::S2.deadline_s()
+            ),
+            (30.0, 1.0, 200.0)
+        );
+        assert_eq!(
+            (
+                Setting::S3.alpha2(),
+                Setting::S3.distance_buffer(),
+                Setting::S3.deadline_s()
+            ),
+            (50.0, 10.0, 200.0)
+        );
         assert_eq!("S2".parse::<Setting>(), Ok(Setting::S2));
         assert!("s4".parse::<Setting>().is_err());
     }

@@ -33,14 +33,29 @@ impl Digest {
     /// Mixes in the observable state of a world.
     pub fn world(&mut self, w: &World) {
         let u = w.uav();
-        for x in [u.position.x, u.position.y, u.heading, u.velocity.x, u.velocity.y, w.time_s(), w.collected()] {
+        for x in [
+            u.position.x,
+            u.position.y,
+            u.heading,
+            u.velocity.x,
+            u.velocity.y,
+            w.time_s(),
+            w.collected(),
+        ] {
             self.f64(x);
         }
         for n in w.nodes() {
             self.f64(n.remaining);
         }
         for o in w.others() {
-            for x in [o.position.x, o.position.y, o.velocity.x, o.velocity.y, o.destination.x, o.destination.y] {
+            for x in [
+                o.position.x,
+                o.position.y,
+                o.velocity.x,
+                o.velocity.y,
+                o.destination.x,
+                o.destination.y,
+            ] {
                 self.f64(x);
             }
         }
@@ -69,7 +84,12 @@ pub fn episode_digest(world: &mut World, policy: &mut dyn Policy) -> Digest {
         d.world(world);
     }
     let st = world.status();
-    d.u64(st.arrived as u64 | (st.collided_uav as u64) << 1 | (st.collided_zone as u64) << 2 | (st.timed_out as u64) << 3);
+    d.u64(
+        st.arrived as u64
+            | (st.collided_uav as u64) << 1
+            | (st.collided_zone as u64) << 2
+            | (st.timed_out as u64) << 3,
+    );
     d
 }
 

@@ -65,12 +65,22 @@ pub fn dist_sq_point_segment(a: Vec2, b: Vec2, p: Vec2) -> f64 {
 /// constant relative velocity `rel_vel`, over `[0, duration]`. Returns `(distance, time)`.
 pub fn closest_approach(rel_pos: Vec2, rel_vel: Vec2, duration: f64) -> (f64, f64) {
     let w2 = rel_vel.length_squared();
-    let t = if w2 > 0.0 { (-rel_pos.dot(rel_vel) / w2).clamp(0.0, duration.max(0.0)) } else { 0.0 };
+    let t = if w2 > 0.0 {
+        (-rel_pos.dot(rel_vel) / w2).clamp(0.0, duration.max(0.0))
+    } else {
+        0.0
+    };
     ((rel_pos + t * rel_vel).length(), t)
 }
 
 /// First time in `[0, duration]` at which `p0 + t·v` is within `radius` of `target`, if any.
-pub fn first_time_within(p0: Vec2, v: Vec2, target: Vec2, radius: f64, duration: f64) -> Option<f64> {
+pub fn first_time_within(
+    p0: Vec2,
+    v: Vec2,
+    target: Vec2,
+    radius: f64,
+    duration: f64,
+) -> Option<f64> {
     let d = p0 - target;
     let c = d.length_squared() - radius * radius;
     if c <= 0.0 {
@@ -128,8 +138,12 @@ pub mod point {
             f.write_str("a point [x, y]")
         }
         fn visit_seq<A: SeqAccess<'de>>(self, mut seq: A) -> Result<Vec2, A::Error> {
-            let x: f64 = seq.next_element()?.ok_or_else(|| A::Error::invalid_length(0, &self))?;
-            let y: f64 = seq.next_element()?.ok_or_else(|| A::Error::invalid_length(1, &self))?;
+            let x: f64 = seq
+                .next_element()?
+                .ok_or_else(|| A::Error::invalid_length(0, &self))?;
+            let y: f64 = seq
+                .next_element()?
+                .ok_or_else(|| A::Error::invalid_length(1, &self))?;
             let mut n = 2;
             while seq.next_element::<IgnoredAny>()?.is_some() {
                 n += 1;
@@ -176,7 +190,12 @@ impl Rect {
 
     /// Corners in counter-clockwise order, starting at `min`.
     pub fn corners(&self) -> [Vec2; 4] {
-        [self.min, Vec2::new(self.max.x, self.min.y), self.max, Vec2::new(self.min.x, self.max.y)]
+        [
+            self.min,
+            Vec2::new(self.max.x, self.min.y),
+            self.max,
+            Vec2::new(self.min.x, self.max.y),
+        ]
     }
 
     /// Distance from an inside point along the unit ray `dir` to the rectangle's boundary; 0 if
@@ -239,7 +258,12 @@ impl Polygon {
                 if j == i + 1 || (i == 0 && j == n - 1) {
                     continue;
                 }
-                if segments_cross(vertices[i], vertices[(i + 1) % n], vertices[j], vertices[(j + 1) % n]) {
+                if segments_cross(
+                    vertices[i],
+                    vertices[(i + 1) % n],
+                    vertices[j],
+                    vertices[(j + 1) % n],
+                ) {
                     return Err(PolygonError::SelfIntersecting(i, j));
                 }
             }
@@ -285,7 +309,8 @@ fn segments_cross(a: Vec2, b: Vec2, c: Vec2, d: Vec2) -> bool {
     let d2 = det(b - a, d - a);
     let d3 = det(d - c, a - c);
     let d4 = det(d - c, b - c);
-    ((d1 > 0.0 && d2 < 0.0) || (d1 < 0.0 && d2 > 0.0)) && ((d3 > 0.0 && d4 < 0.0) || (d3 < 0.0 && d4 > 0.0))
+    ((d1 > 0.0 && d2 < 0.0) || (d1 < 0.0 && d2 > 0.0))
+        && ((d3 > 0.0 && d4 < 0.0) || (d3 < 0.0 && d4 > 0.0))
 }
 
 /// A no-fly zone: an axis-aligned rectangle or a simple polygon.
@@ -325,7 +350,9 @@ impl Zone {
         }
         let v = self.vertices();
         let n = v.len();
-        (0..n).filter_map(|i| ray_segment(origin, dir, v[i], v[(i + 1) % n])).reduce(f64::min)
+        (0..n)
+            .filter_map(|i| ray_segment(origin, dir, v[i], v[(i + 1) % n]))
+            .reduce(f64::min)
     }
 
     /// Bounding box.
@@ -335,7 +362,9 @@ impl Zone {
             Zone::Polygon(p) => {
                 let v = p.vertices();
                 let min = v.iter().fold(Vec2::splat(f64::INFINITY), |m, p| m.min(*p));
-                let max = v.iter().fold(Vec2::splat(f64::NEG_INFINITY), |m, p| m.max(*p));
+                let max = v
+                    .iter()
+                    .fold(Vec2::splat(f64::NEG_INFINITY), |m, p| m.max(*p));
                 Rect::new(min, max)
             }
         }
@@ -345,7 +374,9 @@ impl Zone {
     pub fn translated(&self, offset: Vec2) -> Zone {
         match self {
             Zone::Rect(r) => Zone::Rect(Rect::new(r.min + offset, r.max + offset)),
-            Zone::Polygon(p) => Zone::Polygon(Polygon { vertices: p.vertices.iter().map(|v| *v + offset).collect() }),
+            Zone::Polygon(p) => Zone::Polygon(Polygon {
+                vertices: p.vertices.iter().map(|v| *v + offset).collect(),
+            }),
         }
     }
 }
@@ -385,7 +416,9 @@ impl TryFrom<ZoneSpec> for Zone {
             (None, None, Some(points)) => Polygon::new(points.into_iter().map(|p| p.0).collect())
                 .map(Zone::Polygon)
                 .map_err(|e| format!("polygon: {e}")),
-            (None, None, None) => Err("give either `min` and `max` (a rectangle) or `polygon`".into()),
+            (None, None, None) => {
+                Err("give either `min` and `max` (a rectangle) or `polygon`".into())
+            }
             (Some(_), None, None) | (None, Some(_), None) => {
                 Err("a rectangle needs both `min` and `max`".into())
             }
@@ -397,8 +430,16 @@ impl TryFrom<ZoneSpec> for Zone {
 impl From<Zone> for ZoneSpec {
     fn from(zone: Zone) -> Self {
         match zone {
-            Zone::Rect(r) => ZoneSpec { min: Some(Point(r.min)), max: Some(Point(r.max)), polygon: None },
-            Zone::Polygon(p) => ZoneSpec { min: None, max: None, polygon: Some(p.vertices.iter().map(|v| Point(*v)).collect()) },
+            Zone::Rect(r) => ZoneSpec {
+                min: Some(Point(r.min)),
+                max: Some(Point(r.max)),
+                polygon: None,
+            },
+            Zone::Polygon(p) => ZoneSpec {
+                min: None,
+                max: None,
+                polygon: Some(p.vertices.iter().map(|v| Point(*v)).collect()),
+            },
         }
     }
 }
@@ -439,25 +480,69 @@ mod tests {
 
     #[test]
     fn first_time_within_solves_the_entry_time() {
-        let t = first_time_within(Vec2::ZERO, Vec2::new(5.0, 0.0), Vec2::new(4.0, 0.0), 1.0, 1.0);
+        let t = first_time_within(
+            Vec2::ZERO,
+            Vec2::new(5.0, 0.0),
+            Vec2::new(4.0, 0.0),
+            1.0,
+            1.0,
+        );
         assert!((t.unwrap() - 0.6).abs() < 1e-12);
-        assert_eq!(first_time_within(Vec2::ZERO, Vec2::new(5.0, 0.0), Vec2::new(4.0, 2.0), 1.0, 1.0), None);
-        assert_eq!(first_time_within(Vec2::ZERO, Vec2::new(1.0, 0.0), Vec2::new(4.0, 0.0), 1.0, 1.0), None);
-        assert_eq!(first_time_within(Vec2::ZERO, Vec2::ZERO, Vec2::new(0.5, 0.0), 1.0, 1.0), Some(0.0));
+        assert_eq!(
+            first_time_within(
+                Vec2::ZERO,
+                Vec2::new(5.0, 0.0),
+                Vec2::new(4.0, 2.0),
+                1.0,
+                1.0
+            ),
+            None
+        );
+        assert_eq!(
+            first_time_within(
+                Vec2::ZERO,
+                Vec2::new(1.0, 0.0),
+                Vec2::new(4.0, 0.0),
+                1.0,
+                1.0
+            ),
+            None
+        );
+        assert_eq!(
+            first_time_within(Vec2::ZERO, Vec2::ZERO, Vec2::new(0.5, 0.0), 1.0, 1.0),
+            Some(0.0)
+        );
     }
 
     #[test]
     fn polygon_orientation_is_normalised_and_tested() {
-        let cw = vec![Vec2::new(0.0, 0.0), Vec2::new(0.0, 2.0), Vec2::new(2.0, 2.0), Vec2::new(2.0, 0.0)];
+        let cw = vec![
+            Vec2::new(0.0, 0.0),
+            Vec2::new(0.0, 2.0),
+            Vec2::new(2.0, 2.0),
+            Vec2::new(2.0, 0.0),
+        ];
         let p = Polygon::new(cw).unwrap();
         assert!(signed_area(p.vertices()) > 0.0);
         assert!(p.contains(Vec2::new(1.0, 1.0)));
         assert!(!p.contains(Vec2::new(3.0, 1.0)));
-        let bow = vec![Vec2::new(0.0, 0.0), Vec2::new(2.0, 2.0), Vec2::new(2.0, 0.0), Vec2::new(0.0, 2.0)];
+        let bow = vec![
+            Vec2::new(0.0, 0.0),
+            Vec2::new(2.0, 2.0),
+            Vec2::new(2.0, 0.0),
+            Vec2::new(0.0, 2.0),
+        ];
         assert_eq!(Polygon::new(bow), Err(PolygonError::SelfIntersecting(0, 2)));
-        let line = vec![Vec2::new(0.0, 0.0), Vec2::new(1.0, 1.0), Vec2::new(2.0, 2.0)];
+        let line = vec![
+            Vec2::new(0.0, 0.0),
+            Vec2::new(1.0, 1.0),
+            Vec2::new(2.0, 2.0),
+        ];
         assert_eq!(Polygon::new(line), Err(PolygonError::Degenerate));
-        assert_eq!(Polygon::new(vec![Vec2::ZERO]), Err(PolygonError::TooFewVertices(1)));
+        assert_eq!(
+            Polygon::new(vec![Vec2::ZERO]),
+            Err(PolygonError::TooFewVertices(1))
+        );
     }
 
     #[test]
@@ -479,7 +564,8 @@ mod tests {
         assert!(rect.contains(Vec2::new(40.0, 60.0)));
         let json = serde_json::to_string(&rect).unwrap();
         assert_eq!(json, r#"{"min":[30.0,55.0],"max":[45.0,75.0]}"#);
-        let tri: Zone = serde_json::from_str(r#"{"polygon": [[60, 20], [75, 20], [75, 40]]}"#).unwrap();
+        let tri: Zone =
+            serde_json::from_str(r#"{"polygon": [[60, 20], [75, 20], [75, 40]]}"#).unwrap();
         assert!(tri.contains(Vec2::new(70.0, 22.0)));
         for bad in [
             r#"{"min": [1, 1]}"#,

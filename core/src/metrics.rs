@@ -155,7 +155,12 @@ mod tests {
 
     #[test]
     fn rates_over_episodes() {
-        let eps = [outcome(true, false, 4.0, 60.0), outcome(true, false, 3.0, 80.0), outcome(false, true, 1.0, 100.0), outcome(false, false, 0.0, 100.0)];
+        let eps = [
+            outcome(true, false, 4.0, 60.0),
+            outcome(true, false, 3.0, 80.0),
+            outcome(false, true, 1.0, 100.0),
+            outcome(false, false, 0.0, 100.0),
+        ];
         let s = eps.iter().collect::<Tally>().summary();
         assert_eq!(s.episodes, 4);
         assert_eq!(s.sr, 0.5);
@@ -168,7 +173,10 @@ mod tests {
 
     #[test]
     fn merging_equals_counting_together() {
-        let a = [outcome(true, false, 4.0, 60.0), outcome(false, true, 1.0, 100.0)];
+        let a = [
+            outcome(true, false, 4.0, 60.0),
+            outcome(false, true, 1.0, 100.0),
+        ];
         let b = [outcome(true, false, 2.0, 50.0)];
         let mut t = a.iter().collect::<Tally>();
         t.merge(&b.iter().collect::<Tally>());
@@ -179,7 +187,10 @@ mod tests {
     fn wilson_interval_matches_the_textbook() {
         // 94 of 100: the Wilson interval is [0.8752, 0.9722].
         let (lo, hi) = wilson(94, 100);
-        assert!((lo - 0.8752).abs() < 1e-4 && (hi - 0.9722).abs() < 1e-4, "{lo} {hi}");
+        assert!(
+            (lo - 0.8752).abs() < 1e-4 && (hi - 0.9722).abs() < 1e-4,
+            "{lo} {hi}"
+        );
         // 0 of 5000 still has a positive upper bound (3.84/5003.84 ≈ 0.000767).
         let (lo, hi) = wilson(0, 5000);
         assert_eq!(lo, 0.0);

@@ -38,7 +38,10 @@ pub fn observation_len(cfg: &SensingConfig) -> usize {
 
 /// Names of the features in order (for docs, debugging and μ/σ reports).
 pub fn feature_names(cfg: &SensingConfig) -> Vec<String> {
-    let mut names: Vec<String> = ["vx", "vy", "gx", "gy", "dg", "ag", "r", "vmax", "theta"].iter().map(|s| s.to_string()).collect();
+    let mut names: Vec<String> = ["vx", "vy", "gx", "gy", "dg", "ag", "r", "vmax", "theta"]
+        .iter()
+        .map(|s| s.to_string())
+        .collect();
     for j in 0..cfg.max_neighbors {
         for f in ["px", "py", "vx", "vy", "d", "a", "r"] {
             names.push(format!("uav{j}.{f}"));
@@ -98,13 +101,26 @@ impl Observer {
 
     /// As [`Observer::observe`], with sensing noise drawn from `rng` (ignored when `noise`
     /// is inactive or `rng` is `None`).
-    pub fn observe_with_noise(&mut self, world: &World, noise: SensingNoise, rng: Option<&mut WorldRng>, out: &mut Vec<f32>) {
+    pub fn observe_with_noise(
+        &mut self,
+        world: &World,
+        noise: SensingNoise,
+        rng: Option<&mut WorldRng>,
+        out: &mut Vec<f32>,
+    ) {
         self.observe_as(world, &world.config().sensing, noise, rng, out);
     }
 
     /// As [`Observer::observe_with_noise`], with the sensing config `cfg` instead of the
     /// world's (a learned policy observes as it was trained, whatever the world's config).
-    pub fn observe_as(&mut self, world: &World, cfg: &SensingConfig, noise: SensingNoise, mut rng: Option<&mut WorldRng>, out: &mut Vec<f32>) {
+    pub fn observe_as(
+        &mut self,
+        world: &World,
+        cfg: &SensingConfig,
+        noise: SensingNoise,
+        mut rng: Option<&mut WorldRng>,
+        out: &mut Vec<f32>,
+    ) {
         out.clear();
         let uav = world.uav();
         let p = uav.position;
@@ -116,7 +132,17 @@ impl Observer {
         // Own block.
         let v = to_frame(uav.velocity, cos_t, sin_t);
         let g = to_frame(to_goal, cos_t, sin_t);
-        for x in [v.x, v.y, g.x, g.y, to_goal.length(), angle_of(g), uav.radius, uav.max_speed, wrap_angle(uav.heading - theta_r)] {
+        for x in [
+            v.x,
+            v.y,
+            g.x,
+            g.y,
+            to_goal.length(),
+            angle_of(g),
+            uav.radius,
+            uav.max_speed,
+            wrap_angle(uav.heading - theta_r),
+        ] {
             push(x);
         }
 
@@ -155,7 +181,11 @@ impl Observer {
         self.near.clear();
         for (i, n) in world.nodes().iter().enumerate() {
             let d2 = (n.position - p).length_squared();
-            self.powers.push(if n.is_active() { radio.received_power(d2) } else { 0.0 });
+            self.powers.push(if n.is_active() {
+                radio.received_power(d2)
+            } else {
+                0.0
+            });
             if n.is_active() {
                 self.near.push((d2, i));
             }
@@ -170,8 +200,20 @@ impl Observer {
                         PowerScale::Watts => self.powers[i],
                         PowerScale::Dbm => linear_to_db(self.powers[i] / 1e-3),
                     };
-                    let link = if radio.link_indicator(&self.powers, i) { 1.0 } else { 0.0 };
-                    for x in [rp.x, rp.y, rp.length(), angle_of(rp), n.remaining, power, link] {
+                    let link = if radio.link_indicator(&self.powers, i) {
+                        1.0
+                    } else {
+                        0.0
+                    };
+                    for x in [
+                        rp.x,
+                        rp.y,
+                        rp.length(),
+                        angle_of(rp),
+                        n.remaining,
+                        power,
+                        link,
+                    ] {
                         push(x);
                     }
                 }
@@ -201,7 +243,11 @@ impl Observer {
 }
 
 fn uniform_vec(rng: &mut WorldRng, u: f64) -> Vec2 {
-    if u > 0.0 { Vec2::new(rng.random_range(-u..=u), rng.random_range(-u..=u)) } else { Vec2::ZERO }
+    if u > 0.0 {
+        Vec2::new(rng.random_range(-u..=u), rng.random_range(-u..=u))
+    } else {
+        Vec2::ZERO
+    }
 }
 
 #[cfg(test)]

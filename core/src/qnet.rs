@@ -146,22 +146,44 @@ impl QNet {
             if let Some(prev) = layers.last().map(|d: &Dense| d.outputs)
                 && l.inputs != prev
             {
-                return Err(shape(format!("layers[{k}].inputs"), format!("is {}, expected {prev}", l.inputs)));
+                return Err(shape(
+                    format!("layers[{k}].inputs"),
+                    format!("is {}, expected {prev}", l.inputs),
+                ));
             }
             if l.outputs == 0 || l.inputs == 0 || l.outputs > 1 << 16 || l.inputs > 1 << 16 {
-                return Err(shape(format!("layers[{k}]"), format!("unreasonable size {} × {}", l.inputs, l.outputs)));
+                return Err(shape(
+                    format!("layers[{k}]"),
+                    format!("unreasonable size {} × {}", l.inputs, l.outputs),
+                ));
             }
             let weights = decode_f32(&format!("layers[{k}].weights"), &l.weights)?;
             let bias = decode_f32(&format!("layers[{k}].bias"), &l.bias)?;
             if weights.len() != l.inputs * l.outputs {
-                return Err(shape(format!("layers[{k}].weights"), format!("has {} values, expected {} × {}", weights.len(), l.inputs, l.outputs)));
+                return Err(shape(
+                    format!("layers[{k}].weights"),
+                    format!(
+                        "has {} values, expected {} × {}",
+                        weights.len(),
+                        l.inputs,
+                        l.outputs
+                    ),
+                ));
             }
             if bias.len() != l.outputs {
-                return Err(shape(format!("layers[{k}].bias"), format!("has {} values, expected {}", bias.len(), l.outputs)));
+                return Err(shape(
+                    format!("layers[{k}].bias"),
+                    format!("has {} values, expected {}", bias.len(), l.outputs),
+                ));
             }
             check_finite(format!("layers[{k}].weights"), &weights)?;
             check_finite(format!("layers[{k}].bias"), &bias)?;
-            layers.push(Dense { inputs: l.inputs, outputs: l.outputs, weights, bias });
+            layers.push(Dense {
+                inputs: l.inputs,
+                outputs: l.outputs,
+                weights,
+                bias,
+            });
         }
         Ok(Self::new(layers))
     }
@@ -309,11 +331,20 @@ fn encode_f32(v: &[f32]) -> String {
 fn decode_f32(field: &str, s: &str) -> Result<Vec<f32>, PolicyError> {
     let bytes = base64::engine::general_purpose::STANDARD
         .decode(s)
-        .map_err(|e| PolicyError::Shape { field: field.to_string(), message: format!("not base64: {e}") })?;
+        .map_err(|e| PolicyError::Shape {
+            field: field.to_string(),
+            message: format!("not base64: {e}"),
+        })?;
     if bytes.len() % 4 != 0 {
-        return Err(PolicyError::Shape { field: field.to_string(), message: format!("{} bytes is not a whole number of f32", bytes.len()) });
+        return Err(PolicyError::Shape {
+            field: field.to_string(),
+            message: format!("{} bytes is not a whole number of f32", bytes.len()),
+        });
     }
-    Ok(bytes.chunks_exact(4).map(|c| f32::from_le_bytes([c[0], c[1], c[2], c[3]])).collect())
+    Ok(bytes
+        .chunks_exact(4)
+        .map(|c| f32::from_le_bytes([c[0], c[1], c[2], c[3]]))
+        .collect())
 }
 
 fn check_finite(field: String, v: &[f32]) -> Result<(), PolicyError> {
@@ -326,14 +357,20 @@ fn check_finite(field: String, v: &[f32]) -> Result<(), PolicyError> {
 impl LayerFile {
     /// Encodes a dense layer.
     pub fn from_dense(d: &Dense) -> Self {
-        Self { inputs: d.inputs, outputs: d.outputs, weights: encode_f32(&d.weights), bias: encode_f32(&d.bias) }
+        Self {
+            inputs: d.inputs,
+            outputs: d.outputs,
+            weights: encode_f32(&d.weights),
+            bias: encode_f32(&d.bias),
+        }
     }
 }
 
 impl PolicyFile {
     /// Parses and validates a policy file.
     pub fn from_json(text: &str) -> Result<Self, PolicyError> {
-        let file: PolicyFile = serde_json::from_str(text).map_err(|e| PolicyError::Parse(e.to_string()))?;
+        let file: PolicyFile =
+            serde_json::from_str(text).map_err(|e| PolicyError::Parse(e.to_string()))?;
         file.network()?;
         Ok(file)
     }
@@ -346,37 +383,66 @@ impl PolicyFile {
     /// Checks the format, the version and every shape, and decodes the network.
     pub fn network(&self) -> Result<QNet, PolicyError> {
         if self.format != FORMAT {
-            return Err(PolicyError::Version { field: "format", message: format!("expected `{FORMAT}`, got `{}`", self.format) });
+            return Err(PolicyError::Version {
+                field: "format",
+                message: format!("expected `{FORMAT}`, got `{}`", self.format),
+            });
         }
         if self.version != FORMAT_VERSION {
             return Err(PolicyError::Version {
                 field: "version",
-                message: format!("unsupported version {}, this build reads version {FORMAT_VERSION}", self.version),
+                message: format!(
+                    "unsupported version {}, this build reads version {FORMAT_VERSION}",
+                    self.version
+                ),
             });
         }
         let shape = |field: String, message: String| PolicyError::Shape { field, message };
-        let set = ActionSet::new(&self.env.motion, self.env.world.dt).map_err(|e| shape("env.motion".into(), e.to_string()))?;
+        let set = ActionSet::new(&self.env.motion, self.env.world.dt)
+            .map_err(|e| shape("env.motion".into(), e.to_string()))?;
         if set.actions() != self.actions.as_slice() {
-            return Err(shape("actions".into(), format!("{} actions do not match the {} of env.motion", self.actions.len(), set.len())));
+            return Err(shape(
+                "actions".into(),
+                format!(
+                    "{} actions do not match the {} of env.motion",
+                    self.actions.len(),
+                    set.len()
+                ),
+            ));
         }
         let obs_len = observation_len(&self.env.sensing);
-        for (name, v) in [("standardizer.mean", &self.standardizer.mean), ("standardizer.std", &self.standardizer.std)] {
+        for (name, v) in [
+            ("standardizer.mean", &self.standardizer.mean),
+            ("standardizer.std", &self.standardizer.std),
+        ] {
             if v.len() != obs_len {
-                return Err(shape(name.into(), format!("has {} values, the observation has {obs_len}", v.len())));
+                return Err(shape(
+                    name.into(),
+                    format!("has {} values, the observation has {obs_len}", v.len()),
+                ));
             }
             check_finite(name.into(), v)?;
         }
         if let Some(i) = self.standardizer.std.iter().position(|&s| s <= 0.0) {
-            return Err(shape("standardizer.std".into(), format!("value {i} is not positive")));
+            return Err(shape(
+                "standardizer.std".into(),
+                format!("value {i} is not positive"),
+            ));
         }
         if let Some(first) = self.layers.first()
             && first.inputs != obs_len
         {
-            return Err(shape("layers[0].inputs".into(), format!("is {}, expected {obs_len}", first.inputs)));
+            return Err(shape(
+                "layers[0].inputs".into(),
+                format!("is {}, expected {obs_len}", first.inputs),
+            ));
         }
         let net = QNet::from_layer_files(&self.layers)?;
         if net.outputs() != set.len() {
-            return Err(shape(format!("layers[{}].outputs", self.layers.len() - 1), format!("is {}, the action set has {}", net.outputs(), set.len())));
+            return Err(shape(
+                format!("layers[{}].outputs", self.layers.len() - 1),
+                format!("is {}, the action set has {}", net.outputs(), set.len()),
+            ));
         }
         Ok(net)
     }
@@ -441,8 +507,13 @@ impl QPolicy {
 
     /// The standardised observation of `world` followed by its Q values.
     pub fn evaluate(&mut self, world: &World) -> &[f32] {
-        let rng = if self.noise.is_active() { Some(&mut self.noise_rng) } else { None };
-        self.observer.observe_as(world, &self.env.sensing, self.noise, rng, &mut self.obs);
+        let rng = if self.noise.is_active() {
+            Some(&mut self.noise_rng)
+        } else {
+            None
+        };
+        self.observer
+            .observe_as(world, &self.env.sensing, self.noise, rng, &mut self.obs);
         self.standardizer.apply(&mut self.obs);
         self.net.forward(&self.obs, &mut self.scratch, &mut self.q);
         &self.q

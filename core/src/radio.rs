@@ -54,7 +54,11 @@ impl Radio {
     /// Path loss L(d) = (d² + H²)^(α/2) for horizontal distance² `d2`.
     pub fn path_loss(&self, d2: f64) -> f64 {
         let x = d2 + self.altitude * self.altitude;
-        if self.alpha == 2.0 { x } else { libm::pow(x, self.alpha / 2.0) }
+        if self.alpha == 2.0 {
+            x
+        } else {
+            libm::pow(x, self.alpha / 2.0)
+        }
     }
 
     /// UAV antenna gain G_V(d) = H / sqrt(d² + H²).
@@ -65,7 +69,11 @@ impl Radio {
     /// H · (d² + H²)^(-(1+α)/2) = G_V(d) / L(d), the channel's power gain.
     fn channel_gain(&self, d2: f64) -> f64 {
         let x = d2 + self.altitude * self.altitude;
-        let g = if self.alpha == 2.0 { 1.0 / (x * x.sqrt()) } else { libm::pow(x, -(1.0 + self.alpha) / 2.0) };
+        let g = if self.alpha == 2.0 {
+            1.0 / (x * x.sqrt())
+        } else {
+            libm::pow(x, -(1.0 + self.alpha) / 2.0)
+        };
         self.altitude * g
     }
 
@@ -82,7 +90,11 @@ impl Radio {
     /// Rate R_n = bandwidth · log2(1 + S_n) if S_n ≥ T_s, else 0 (data units per second).
     pub fn rate(&self, d2: f64) -> f64 {
         let s = self.snr(d2);
-        if s >= self.threshold { self.bandwidth * libm::log2(1.0 + s) } else { 0.0 }
+        if s >= self.threshold {
+            self.bandwidth * libm::log2(1.0 + s)
+        } else {
+            0.0
+        }
     }
 
     /// Horizontal distance within which S_n ≥ T_s (0 if the threshold is never met).
@@ -99,7 +111,12 @@ impl Radio {
         match self.indicator {
             LinkIndicator::Snr => powers[n] / self.noise_w >= self.threshold,
             LinkIndicator::Sinr => {
-                let interference: f64 = powers.iter().enumerate().filter(|&(i, _)| i != n).map(|(_, p)| p).sum();
+                let interference: f64 = powers
+                    .iter()
+                    .enumerate()
+                    .filter(|&(i, _)| i != n)
+                    .map(|(_, p)| p)
+                    .sum();
                 powers[n] / (self.noise_w + interference) >= self.threshold
             }
         }
@@ -141,7 +158,9 @@ impl Radio {
         for i in 0..k {
             let s = (i as f64 + 0.5) / k as f64;
             let pos = path(s);
-            let Some(n) = self.schedule(pos, nodes, remaining) else { break };
+            let Some(n) = self.schedule(pos, nodes, remaining) else {
+                break;
+            };
             let got = (self.rate((nodes[n] - pos).length_squared()) * dt).min(remaining[n]);
             if got > 0.0 {
                 remaining[n] -= got;
@@ -181,8 +200,16 @@ mod tests {
     #[test]
     fn coverage_radius_matches_hand_computation() {
         // -5 dB: (d² + 2500)^1.5 = 1258.93·50/0.316228 → d = 30.15.
-        assert!((radio(-5.0).coverage_radius() - 30.15).abs() < 0.005, "{}", radio(-5.0).coverage_radius());
-        assert!((radio(-4.0).coverage_radius() - 20.59).abs() < 0.005, "{}", radio(-4.0).coverage_radius());
+        assert!(
+            (radio(-5.0).coverage_radius() - 30.15).abs() < 0.005,
+            "{}",
+            radio(-5.0).coverage_radius()
+        );
+        assert!(
+            (radio(-4.0).coverage_radius() - 20.59).abs() < 0.005,
+            "{}",
+            radio(-4.0).coverage_radius()
+        );
         // Above -2.98 dB nothing is ever covered.
         assert_eq!(radio(-2.0).coverage_radius(), 0.0);
     }
@@ -206,14 +233,21 @@ mod tests {
         assert!((r.path_loss(d2) - 3400.0).abs() < 1e-9);
         assert!((r.antenna_gain(d2) - 50.0 / 3400f64.sqrt()).abs() < 1e-12);
         // The general-α formula agrees with the α = 2 fast path.
-        let general = Radio { alpha: 2.000_000_001, ..r.clone() };
+        let general = Radio {
+            alpha: 2.000_000_001,
+            ..r.clone()
+        };
         assert!((general.received_power(d2) / r.received_power(d2) - 1.0).abs() < 1e-6);
     }
 
     #[test]
     fn scheduling_picks_the_strongest_active_node() {
         let r = radio(-5.0);
-        let nodes = [Vec2::new(10.0, 0.0), Vec2::new(3.0, 0.0), Vec2::new(5.0, 0.0)];
+        let nodes = [
+            Vec2::new(10.0, 0.0),
+            Vec2::new(3.0, 0.0),
+            Vec2::new(5.0, 0.0),
+        ];
         assert_eq!(r.schedule(Vec2::ZERO, &nodes, &[1.0, 1.0, 1.0]), Some(1));
         assert_eq!(r.schedule(Vec2::ZERO, &nodes, &[1.0, 0.0, 1.0]), Some(2));
         assert_eq!(r.schedule(Vec2::ZERO, &nodes, &[0.0, 0.0, 0.0]), None);
@@ -226,7 +260,10 @@ mod tests {
         let powers = [p, p, p];
         assert!(r.link_indicator(&powers, 0));
         // Under SINR two equally strong nodes push the ratio to 5.04e-7 / 2.008e-6 = -6.0 dB.
-        let sinr = Radio { indicator: LinkIndicator::Sinr, ..r };
+        let sinr = Radio {
+            indicator: LinkIndicator::Sinr,
+            ..r
+        };
         assert!(!sinr.link_indicator(&powers, 0));
         // Alone, the SINR is the SNR (-2.98 dB).
         assert!(sinr.link_indicator(&[p, 0.0, 0.0], 0));
@@ -251,7 +288,13 @@ mod tests {
         assert!((total - got[0] - got[1]).abs() < 1e-15);
         // Out of coverage nothing is collected.
         let mut rem = [1.0];
-        let total = r.collect(|_| Vec2::new(40.0, 0.0), 1.0, &[Vec2::ZERO], &mut rem, &mut [0.0]);
+        let total = r.collect(
+            |_| Vec2::new(40.0, 0.0),
+            1.0,
+            &[Vec2::ZERO],
+            &mut rem,
+            &mut [0.0],
+        );
         assert_eq!(total, 0.0);
         assert_eq!(rem[0], 1.0);
     }

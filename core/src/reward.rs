@@ -66,7 +66,11 @@ impl RewardTerms {
             0.0
         };
         let t_min = f.dist_after / f.max_speed;
-        let deadline = if f.time_left < t_min { cfg.alpha4 * (f.time_left - t_min) } else { 0.0 };
+        let deadline = if f.time_left < t_min {
+            cfg.alpha4 * (f.time_left - t_min)
+        } else {
+            0.0
+        };
         Self {
             data: cfg.alpha1 * f.collected,
             collision,
@@ -82,7 +86,15 @@ impl RewardTerms {
 
     /// The sum R_t.
     pub fn total(&self) -> f64 {
-        self.data + self.collision + self.zone + self.deadline + self.arrival + self.step + self.progress + self.timeout + self.turn
+        self.data
+            + self.collision
+            + self.zone
+            + self.deadline
+            + self.arrival
+            + self.step
+            + self.progress
+            + self.timeout
+            + self.turn
     }
 }
 
@@ -108,22 +120,56 @@ mod tests {
     #[test]
     fn a_quiet_step_costs_only_the_step_penalty() {
         let t = RewardTerms::compute(&RewardConfig::default(), &quiet());
-        assert_eq!(t, RewardTerms { step: -0.05, ..RewardTerms::default() });
+        assert_eq!(
+            t,
+            RewardTerms {
+                step: -0.05,
+                ..RewardTerms::default()
+            }
+        );
         assert_eq!(t.total(), -0.05);
     }
 
     #[test]
     fn turn_term_costs_per_radian() {
-        let cfg = RewardConfig { turn: 0.5, ..RewardConfig::default() };
-        let t = RewardTerms::compute(&cfg, &StepFacts { turn: std::f64::consts::PI / 9.0, ..quiet() });
+        let cfg = RewardConfig {
+            turn: 0.5,
+            ..RewardConfig::default()
+        };
+        let t = RewardTerms::compute(
+            &cfg,
+            &StepFacts {
+                turn: std::f64::consts::PI / 9.0,
+                ..quiet()
+            },
+        );
         assert!((t.turn + 0.5 * std::f64::consts::PI / 9.0).abs() < 1e-15);
-        assert_eq!(RewardTerms::compute(&RewardConfig::default(), &StepFacts { turn: 1.0, ..quiet() }).turn, 0.0);
+        assert_eq!(
+            RewardTerms::compute(
+                &RewardConfig::default(),
+                &StepFacts {
+                    turn: 1.0,
+                    ..quiet()
+                }
+            )
+            .turn,
+            0.0
+        );
     }
 
     #[test]
     fn data_term_is_alpha1_per_unit() {
-        let cfg = RewardConfig { alpha1: 2.0, ..RewardConfig::default() };
-        let t = RewardTerms::compute(&cfg, &StepFacts { collected: 0.75, ..quiet() });
+        let cfg = RewardConfig {
+            alpha1: 2.0,
+            ..RewardConfig::default()
+        };
+        let t = RewardTerms::compute(
+            &cfg,
+            &StepFacts {
+                collected: 0.75,
+                ..quiet()
+            },
+        );
         assert_eq!(t.data, 1.5);
     }
 
@@ -132,7 +178,16 @@ mod tests {
         // S2: α2 = 30, d_b = 1.
         let mut cfg = RewardConfig::default();
         cfg.apply_setting(crate::config::Setting::S2);
-        let at = |c: f64| RewardTerms::compute(&cfg, &StepFacts { min_clearance: c, ..quiet() }).collision;
+        let at = |c: f64| {
+            RewardTerms::compute(
+                &cfg,
+                &StepFacts {
+                    min_clearance: c,
+                    ..quiet()
+                },
+            )
+            .collision
+        };
         assert_eq!(at(-0.3), -30.0);
         assert_eq!(at(0.0), -30.0);
         assert!((at(0.25) - -22.5).abs() < 1e-12);
@@ -144,9 +199,22 @@ mod tests {
     #[test]
     fn zone_arrival_and_step_terms() {
         let cfg = RewardConfig::default();
-        let t = RewardTerms::compute(&cfg, &StepFacts { in_zone: true, ..quiet() });
+        let t = RewardTerms::compute(
+            &cfg,
+            &StepFacts {
+                in_zone: true,
+                ..quiet()
+            },
+        );
         assert_eq!(t.zone, -10.0);
-        let t = RewardTerms::compute(&cfg, &StepFacts { arrived: true, dist_after: 0.0, ..quiet() });
+        let t = RewardTerms::compute(
+            &cfg,
+            &StepFacts {
+                arrived: true,
+                dist_after: 0.0,
+                ..quiet()
+            },
+        );
         assert_eq!(t.arrival, 30.0);
         assert_eq!(t.deadline, 0.0);
     }
@@ -155,9 +223,21 @@ mod tests {
     fn deadline_term_fires_only_when_the_deadline_is_out_of_reach() {
         let cfg = RewardConfig::default();
         // 55 away at v_max 5 needs 11 s: 12 s left is fine, 8 s left costs 0.5 · (8 − 11).
-        let ok = RewardTerms::compute(&cfg, &StepFacts { time_left: 12.0, ..quiet() });
+        let ok = RewardTerms::compute(
+            &cfg,
+            &StepFacts {
+                time_left: 12.0,
+                ..quiet()
+            },
+        );
         assert_eq!(ok.deadline, 0.0);
-        let late = RewardTerms::compute(&cfg, &StepFacts { time_left: 8.0, ..quiet() });
+        let late = RewardTerms::compute(
+            &cfg,
+            &StepFacts {
+                time_left: 8.0,
+                ..quiet()
+            },
+        );
         assert!((late.deadline - -1.5).abs() < 1e-12);
     }
 
@@ -165,10 +245,19 @@ mod tests {
     fn progress_term_is_off_by_default_and_rewards_closing_in() {
         let t = RewardTerms::compute(&RewardConfig::default(), &quiet());
         assert_eq!(t.progress, 0.0);
-        let cfg = RewardConfig { progress: 0.5, ..RewardConfig::default() };
+        let cfg = RewardConfig {
+            progress: 0.5,
+            ..RewardConfig::default()
+        };
         let t = RewardTerms::compute(&cfg, &quiet());
         assert_eq!(t.progress, 2.5);
-        let away = RewardTerms::compute(&cfg, &StepFacts { dist_after: 62.0, ..quiet() });
+        let away = RewardTerms::compute(
+            &cfg,
+            &StepFacts {
+                dist_after: 62.0,
+                ..quiet()
+            },
+        );
         assert_eq!(away.progress, -1.0);
     }
 }
@@ -179,10 +268,37 @@ mod timeout_tests {
 
     #[test]
     fn timeout_penalty_is_off_by_default() {
-        let f = StepFacts { collected: 0.0, min_clearance: f64::INFINITY, in_zone: false, time_left: 0.0, dist_before: 3.0, dist_after: 3.0, max_speed: 5.0, arrived: false, timed_out: true, turn: 0.0 };
-        assert_eq!(RewardTerms::compute(&RewardConfig::default(), &f).timeout, 0.0);
-        let cfg = RewardConfig { timeout: 20.0, ..RewardConfig::default() };
+        let f = StepFacts {
+            collected: 0.0,
+            min_clearance: f64::INFINITY,
+            in_zone: false,
+            time_left: 0.0,
+            dist_before: 3.0,
+            dist_after: 3.0,
+            max_speed: 5.0,
+            arrived: false,
+            timed_out: true,
+            turn: 0.0,
+        };
+        assert_eq!(
+            RewardTerms::compute(&RewardConfig::default(), &f).timeout,
+            0.0
+        );
+        let cfg = RewardConfig {
+            timeout: 20.0,
+            ..RewardConfig::default()
+        };
         assert_eq!(RewardTerms::compute(&cfg, &f).timeout, -20.0);
-        assert_eq!(RewardTerms::compute(&cfg, &StepFacts { timed_out: false, ..f }).timeout, 0.0);
+        assert_eq!(
+            RewardTerms::compute(
+                &cfg,
+                &StepFacts {
+                    timed_out: false,
+                    ..f
+                }
+            )
+            .timeout,
+            0.0
+        );
     }
 }

@@ -16,7 +16,10 @@ pub const fn mix64(mut z: u64) -> u64 {
 /// A seed for item `index` of a stream seeded `seed` (e.g. episode `index` of an evaluation),
 /// independent of how many items are drawn or in which order.
 pub const fn derive_seed(seed: u64, index: u64) -> u64 {
-    mix64(mix64(seed ^ 0x5851_f42d_4c95_7f2d).wrapping_add(mix64(index.wrapping_add(0x9e37_79b9_7f4a_7c15))))
+    mix64(
+        mix64(seed ^ 0x5851_f42d_4c95_7f2d)
+            .wrapping_add(mix64(index.wrapping_add(0x9e37_79b9_7f4a_7c15))),
+    )
 }
 
 /// A generator for item `index` of a stream seeded `seed`.

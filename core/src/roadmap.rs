@@ -44,7 +44,12 @@ impl Roadmap {
                 }
             }
         }
-        let mut map = Self { polygons, nodes, visible: Vec::new(), clearance };
+        let mut map = Self {
+            polygons,
+            nodes,
+            visible: Vec::new(),
+            clearance,
+        };
         let n = map.nodes.len();
         map.visible = vec![false; n * n];
         for i in 0..n {
@@ -104,12 +109,24 @@ impl Roadmap {
         }
         let n = self.nodes.len();
         // Dijkstra from the goal over the nodes (n is small: O(n²)).
-        let mut dist: Vec<f64> =
-            self.nodes.iter().map(|&v| if self.is_visible(v, goal) { (goal - v).length() } else { f64::INFINITY }).collect();
+        let mut dist: Vec<f64> = self
+            .nodes
+            .iter()
+            .map(|&v| {
+                if self.is_visible(v, goal) {
+                    (goal - v).length()
+                } else {
+                    f64::INFINITY
+                }
+            })
+            .collect();
         let mut next: Vec<Option<usize>> = vec![None; n];
         let mut done = vec![false; n];
         for _ in 0..n {
-            let Some(u) = (0..n).filter(|&i| !done[i] && dist[i].is_finite()).min_by(|&a, &b| dist[a].total_cmp(&dist[b])) else {
+            let Some(u) = (0..n)
+                .filter(|&i| !done[i] && dist[i].is_finite())
+                .min_by(|&a, &b| dist[a].total_cmp(&dist[b]))
+            else {
                 break;
             };
             done[u] = true;
@@ -124,9 +141,16 @@ impl Roadmap {
             }
         }
         let first = (0..n)
-            .filter(|&i| dist[i].is_finite() && self.is_visible_with(from, self.nodes[i], first_clearance))
-            .min_by(|&a, &b| ((from - self.nodes[a]).length() + dist[a]).total_cmp(&((from - self.nodes[b]).length() + dist[b])));
-        let Some(mut i) = first else { return vec![goal] };
+            .filter(|&i| {
+                dist[i].is_finite() && self.is_visible_with(from, self.nodes[i], first_clearance)
+            })
+            .min_by(|&a, &b| {
+                ((from - self.nodes[a]).length() + dist[a])
+                    .total_cmp(&((from - self.nodes[b]).length() + dist[b]))
+            });
+        let Some(mut i) = first else {
+            return vec![goal];
+        };
         let mut path = vec![self.nodes[i]];
         while let Some(j) = next[i] {
             path.push(self.nodes[j]);
@@ -151,8 +175,19 @@ pub fn path_length(from: Vec2, path: &[Vec2]) -> f64 {
 /// Squared distance between segments a–b and c–d.
 fn segment_dist_sq(a: Vec2, b: Vec2, c: Vec2, d: Vec2) -> f64 {
     let cross = |o: Vec2, p: Vec2, q: Vec2| crate::geometry::det(p - o, q - o);
-    let (d1, d2, d3, d4) = (cross(a, b, c), cross(a, b, d), cross(c, d, a), cross(c, d, b));
-    if ((d1 > 0.0) != (d2 > 0.0)) && ((d3 > 0.0) != (d4 > 0.0)) && d1 != 0.0 && d2 != 0.0 && d3 != 0.0 && d4 != 0.0 {
+    let (d1, d2, d3, d4) = (
+        cross(a, b, c),
+        cross(a, b, d),
+        cross(c, d, a),
+        cross(c, d, b),
+    );
+    if ((d1 > 0.0) != (d2 > 0.0))
+        && ((d3 > 0.0) != (d4 > 0.0))
+        && d1 != 0.0
+        && d2 != 0.0
+        && d3 != 0.0
+        && d4 != 0.0
+    {
         return 0.0;
     }
     dist_sq_point_segment(c, d, a)
@@ -175,13 +210,20 @@ mod tests {
         let map = Roadmap::new(&default_no_fly_zones(), &area(), 2.5);
         assert_eq!(map.nodes().len(), 8);
         // The corner (30, 55) of the first zone gets a node at (27.5, 52.5).
-        assert!(map.nodes().iter().any(|p| (*p - Vec2::new(27.5, 52.5)).length() < 1e-9));
+        assert!(
+            map.nodes()
+                .iter()
+                .any(|p| (*p - Vec2::new(27.5, 52.5)).length() < 1e-9)
+        );
     }
 
     #[test]
     fn a_direct_path_needs_no_detour() {
         let map = Roadmap::new(&default_no_fly_zones(), &area(), 2.5);
-        assert_eq!(map.plan(Vec2::new(5.0, 5.0), Vec2::new(95.0, 95.0)), vec![Vec2::new(95.0, 95.0)]);
+        assert_eq!(
+            map.plan(Vec2::new(5.0, 5.0), Vec2::new(95.0, 95.0)),
+            vec![Vec2::new(95.0, 95.0)]
+        );
     }
 
     #[test]
@@ -204,8 +246,34 @@ mod tests {
     #[test]
     fn segment_distance_cases() {
         let o = Vec2::ZERO;
-        assert_eq!(segment_dist_sq(o, Vec2::new(2.0, 0.0), Vec2::new(1.0, -1.0), Vec2::new(1.0, 1.0)), 0.0);
-        assert!((segment_dist_sq(o, Vec2::new(2.0, 0.0), Vec2::new(0.0, 3.0), Vec2::new(2.0, 3.0)) - 9.0).abs() < 1e-12);
-        assert!((segment_dist_sq(o, Vec2::new(1.0, 0.0), Vec2::new(2.0, 1.0), Vec2::new(2.0, 5.0)) - 2.0).abs() < 1e-12);
+        assert_eq!(
+            segment_dist_sq(
+                o,
+                Vec2::new(2.0, 0.0),
+                Vec2::new(1.0, -1.0),
+                Vec2::new(1.0, 1.0)
+            ),
+            0.0
+        );
+        assert!(
+            (segment_dist_sq(
+                o,
+                Vec2::new(2.0, 0.0),
+                Vec2::new(0.0, 3.0),
+                Vec2::new(2.0, 3.0)
+            ) - 9.0)
+                .abs()
+                < 1e-12
+        );
+        assert!(
+            (segment_dist_sq(
+                o,
+                Vec2::new(1.0, 0.0),
+                Vec2::new(2.0, 1.0),
+                Vec2::new(2.0, 5.0)
+            ) - 2.0)
+                .abs()
+                < 1e-12
+        );
     }
 }

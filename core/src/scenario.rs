@@ -158,7 +158,10 @@ pub enum ScenarioError {
 
 impl ScenarioError {
     fn field(path: impl Into<String>, message: impl Into<String>) -> Self {
-        Self::Field { path: path.into(), message: message.into() }
+        Self::Field {
+            path: path.into(),
+            message: message.into(),
+        }
     }
 
     /// The field path, when the error is about a field.
@@ -178,9 +181,13 @@ impl Scenario {
             let path = e.path().to_string();
             let inner = e.into_inner();
             match inner.classify() {
-                serde_json::error::Category::Syntax | serde_json::error::Category::Eof | serde_json::error::Category::Io => {
-                    ScenarioError::Syntax { line: inner.line(), column: inner.column(), message: strip_position(&inner.to_string()) }
-                }
+                serde_json::error::Category::Syntax
+                | serde_json::error::Category::Eof
+                | serde_json::error::Category::Io => ScenarioError::Syntax {
+                    line: inner.line(),
+                    column: inner.column(),
+                    message: strip_position(&inner.to_string()),
+                },
                 serde_json::error::Category::Data => {
                     let message = strip_position(&inner.to_string());
                     // For an unknown field the path ends at the field itself: name its parent.
@@ -189,7 +196,11 @@ impl Scenario {
                     } else {
                         path
                     };
-                    let path = if path == "." || path.is_empty() { "scenario".to_string() } else { path };
+                    let path = if path == "." || path.is_empty() {
+                        "scenario".to_string()
+                    } else {
+                        path
+                    };
                     ScenarioError::field(path, message)
                 }
             }
@@ -211,24 +222,47 @@ impl Scenario {
     /// Checks every value. Run by [`Scenario::from_json`] and by `World::new`.
     pub fn validate(&self) -> Result<(), ScenarioError> {
         if self.version != VERSION {
-            return Err(ScenarioError::field("version", format!("unsupported version {}, expected {VERSION}", self.version)));
+            return Err(ScenarioError::field(
+                "version",
+                format!("unsupported version {}, expected {VERSION}", self.version),
+            ));
         }
         let a = &self.area;
         finite_point("area.min", a.min)?;
         finite_point("area.max", a.max)?;
         if a.min.x >= a.max.x || a.min.y >= a.max.y {
-            return Err(ScenarioError::field("area", format!("min {:?} must be below and left of max {:?}", a.min.to_array(), a.max.to_array())));
+            return Err(ScenarioError::field(
+                "area",
+                format!(
+                    "min {:?} must be below and left of max {:?}",
+                    a.min.to_array(),
+                    a.max.to_array()
+                ),
+            ));
         }
         if a.size().max_element() > limits::AREA {
-            return Err(ScenarioError::field("area", format!("extent {} exceeds {}", a.size().max_element(), limits::AREA)));
+            return Err(ScenarioError::field(
+                "area",
+                format!("extent {} exceeds {}", a.size().max_element(), limits::AREA),
+            ));
         }
         positive("altitude", self.altitude, 1e6)?;
         positive("deadline_s", self.deadline_s, limits::DEADLINE_S)?;
         if !self.snr_threshold_db.is_finite() {
-            return Err(ScenarioError::field("snr_threshold_db", format!("must be finite, got {}", self.snr_threshold_db)));
+            return Err(ScenarioError::field(
+                "snr_threshold_db",
+                format!("must be finite, got {}", self.snr_threshold_db),
+            ));
         }
         if self.no_fly_zones.len() > limits::ZONES {
-            return Err(ScenarioError::field("no_fly_zones", format!("at most {} zones, got {}", limits::ZONES, self.no_fly_zones.len())));
+            return Err(ScenarioError::field(
+                "no_fly_zones",
+                format!(
+                    "at most {} zones, got {}",
+                    limits::ZONES,
+                    self.no_fly_zones.len()
+                ),
+            ));
         }
         for (i, z) in self.no_fly_zones.iter().enumerate() {
             if let Zone::Polygon(p) = z
@@ -236,7 +270,11 @@ impl Scenario {
             {
                 return Err(ScenarioError::field(
                     format!("no_fly_zones[{i}].polygon"),
-                    format!("at most {} vertices, got {}", limits::POLYGON_VERTICES, p.vertices().len()),
+                    format!(
+                        "at most {} vertices, got {}",
+                        limits::POLYGON_VERTICES,
+                        p.vertices().len()
+                    ),
                 ));
             }
         }
@@ -248,31 +286,51 @@ impl Scenario {
         if let Some(h) = u.heading
             && !h.is_finite()
         {
-            return Err(ScenarioError::field("uav.heading", format!("must be finite, got {h}")));
+            return Err(ScenarioError::field(
+                "uav.heading",
+                format!("must be finite, got {h}"),
+            ));
         }
 
         if self.nodes.len() > limits::NODES {
-            return Err(ScenarioError::field("nodes", format!("at most {} nodes, got {}", limits::NODES, self.nodes.len())));
+            return Err(ScenarioError::field(
+                "nodes",
+                format!("at most {} nodes, got {}", limits::NODES, self.nodes.len()),
+            ));
         }
         for (i, n) in self.nodes.iter().enumerate() {
             let path = format!("nodes[{i}].position");
             finite_point(&path, n.position)?;
             if !self.area.contains(n.position) {
-                return Err(ScenarioError::field(path, format!("{:?} lies outside the area", n.position.to_array())));
+                return Err(ScenarioError::field(
+                    path,
+                    format!("{:?} lies outside the area", n.position.to_array()),
+                ));
             }
             positive(&format!("nodes[{i}].data"), n.data, limits::DATA)?;
         }
 
         if self.others.len() > limits::OTHERS {
-            return Err(ScenarioError::field("others", format!("at most {} other UAVs, got {}", limits::OTHERS, self.others.len())));
+            return Err(ScenarioError::field(
+                "others",
+                format!(
+                    "at most {} other UAVs, got {}",
+                    limits::OTHERS,
+                    self.others.len()
+                ),
+            ));
         }
         for (i, o) in self.others.iter().enumerate() {
             self.free_point(&format!("others[{i}].start"), o.start)?;
             self.free_point(&format!("others[{i}].destination"), o.destination)?;
             positive(&format!("others[{i}].radius"), o.radius, limits::RADIUS)?;
             let path = format!("others[{i}].preferred_speed");
-            if !o.preferred_speed.is_finite() || o.preferred_speed < 0.0 || o.preferred_speed > 1e3 {
-                return Err(ScenarioError::field(path, format!("must be in [0, 1000], got {}", o.preferred_speed)));
+            if !o.preferred_speed.is_finite() || o.preferred_speed < 0.0 || o.preferred_speed > 1e3
+            {
+                return Err(ScenarioError::field(
+                    path,
+                    format!("must be in [0, 1000], got {}", o.preferred_speed),
+                ));
             }
         }
         Ok(())
@@ -282,10 +340,16 @@ impl Scenario {
     fn free_point(&self, path: &str, p: Vec2) -> Result<(), ScenarioError> {
         finite_point(path, p)?;
         if !self.area.contains(p) {
-            return Err(ScenarioError::field(path, format!("{:?} lies outside the area", p.to_array())));
+            return Err(ScenarioError::field(
+                path,
+                format!("{:?} lies outside the area", p.to_array()),
+            ));
         }
         if let Some(i) = self.no_fly_zones.iter().position(|z| z.contains(p)) {
-            return Err(ScenarioError::field(path, format!("{:?} lies inside no_fly_zones[{i}]", p.to_array())));
+            return Err(ScenarioError::field(
+                path,
+                format!("{:?} lies inside no_fly_zones[{i}]", p.to_array()),
+            ));
         }
         Ok(())
     }
@@ -300,7 +364,10 @@ fn finite_point(path: &str, p: Vec2) -> Result<(), ScenarioError> {
     if p.is_finite() {
         Ok(())
     } else {
-        Err(ScenarioError::field(path, format!("must be finite, got [{}, {}]", p.x, p.y)))
+        Err(ScenarioError::field(
+            path,
+            format!("must be finite, got [{}, {}]", p.x, p.y),
+        ))
     }
 }
 
@@ -310,7 +377,10 @@ fn positive(path: &str, x: f64, max: f64) -> Result<(), ScenarioError> {
     } else if x <= 0.0 {
         Err(ScenarioError::field(path, format!("must be > 0, got {x}")))
     } else if x > max {
-        Err(ScenarioError::field(path, format!("must be at most {max}, got {x}")))
+        Err(ScenarioError::field(
+            path,
+            format!("must be at most {max}, got {x}"),
+        ))
     } else {
         Ok(())
     }
@@ -357,7 +427,11 @@ pub fn generate(cfg: &GeneratorConfig, rng: &mut WorldRng) -> Result<Scenario, G
     check_range("others", cfg.others.min as f64, cfg.others.max as f64)?;
     check_range("data", cfg.data.min, cfg.data.max)?;
     check_range("other_radius", cfg.other_radius.min, cfg.other_radius.max)?;
-    check_range("preferred_speed", cfg.preferred_speed.min, cfg.preferred_speed.max)?;
+    check_range(
+        "preferred_speed",
+        cfg.preferred_speed.min,
+        cfg.preferred_speed.max,
+    )?;
 
     let seed: u64 = rng.random();
     let free = |p: Vec2| !cfg.no_fly_zones.iter().any(|z| z.contains(p));
@@ -366,7 +440,10 @@ pub fn generate(cfg: &GeneratorConfig, rng: &mut WorldRng) -> Result<Scenario, G
 
     let n = rng.random_range(cfg.nodes.min..=cfg.nodes.max);
     let nodes = (0..n)
-        .map(|_| NodeSpec { position: uniform_in(rng, &cfg.area), data: uniform(rng, cfg.data.min, cfg.data.max) })
+        .map(|_| NodeSpec {
+            position: uniform_in(rng, &cfg.area),
+            data: uniform(rng, cfg.data.min, cfg.data.max),
+        })
         .collect();
 
     let j = rng.random_range(cfg.others.min..=cfg.others.max);
@@ -380,7 +457,12 @@ pub fn generate(cfg: &GeneratorConfig, rng: &mut WorldRng) -> Result<Scenario, G
         deadline_s: cfg.deadline_s,
         snr_threshold_db: cfg.snr_threshold_db,
         no_fly_zones: cfg.no_fly_zones.clone(),
-        uav: UavSpec { start, heading: None, destination, radius: cfg.uav_radius },
+        uav: UavSpec {
+            start,
+            heading: None,
+            destination,
+            radius: cfg.uav_radius,
+        },
         nodes,
         others,
     })
@@ -389,7 +471,12 @@ pub fn generate(cfg: &GeneratorConfig, rng: &mut WorldRng) -> Result<Scenario, G
 /// Draws `count` other UAVs as [`generate`] does: radius and preferred speed from the
 /// config's ranges, start and first destination anywhere in the area outside the no-fly zones,
 /// starts clear of `typical_start` and of each other.
-pub fn generate_others(cfg: &GeneratorConfig, typical_start: Vec2, count: usize, rng: &mut WorldRng) -> Result<Vec<OtherSpec>, GenerateError> {
+pub fn generate_others(
+    cfg: &GeneratorConfig,
+    typical_start: Vec2,
+    count: usize,
+    rng: &mut WorldRng,
+) -> Result<Vec<OtherSpec>, GenerateError> {
     let free = |p: Vec2| !cfg.no_fly_zones.iter().any(|z| z.contains(p));
     let mut others: Vec<OtherSpec> = Vec::with_capacity(count);
     for k in 0..count {
@@ -399,37 +486,68 @@ pub fn generate_others(cfg: &GeneratorConfig, typical_start: Vec2, count: usize,
         let start_k = sample_where(rng, &cfg.area, &format!("other UAV {k}"), |p| {
             free(p)
                 && (p - typical_start).length() >= cfg.clear_start_radius
-                && placed.iter().all(|o| (p - o.start).length() >= o.radius + radius + cfg.separation_margin)
+                && placed
+                    .iter()
+                    .all(|o| (p - o.start).length() >= o.radius + radius + cfg.separation_margin)
         })?;
-        let destination_k = sample_where(rng, &cfg.area, &format!("other UAV {k}'s destination"), free)?;
-        others.push(OtherSpec { start: start_k, destination: destination_k, radius, preferred_speed });
+        let destination_k = sample_where(
+            rng,
+            &cfg.area,
+            &format!("other UAV {k}'s destination"),
+            free,
+        )?;
+        others.push(OtherSpec {
+            start: start_k,
+            destination: destination_k,
+            radius,
+            preferred_speed,
+        });
     }
     Ok(others)
 }
 
 fn check_range(field: &'static str, min: f64, max: f64) -> Result<(), GenerateError> {
-    if min.is_finite() && max.is_finite() && min <= max { Ok(()) } else { Err(GenerateError::BadRange { field, min, max }) }
+    if min.is_finite() && max.is_finite() && min <= max {
+        Ok(())
+    } else {
+        Err(GenerateError::BadRange { field, min, max })
+    }
 }
 
 /// Uniform in [min, max] (exactly `min` when the range is a point).
 pub fn uniform(rng: &mut WorldRng, min: f64, max: f64) -> f64 {
-    if min == max { min } else { rng.random_range(min..=max) }
+    if min == max {
+        min
+    } else {
+        rng.random_range(min..=max)
+    }
 }
 
 /// Uniform in a rectangle.
 pub fn uniform_in(rng: &mut WorldRng, r: &Rect) -> Vec2 {
-    Vec2::new(uniform(rng, r.min.x, r.max.x), uniform(rng, r.min.y, r.max.y))
+    Vec2::new(
+        uniform(rng, r.min.x, r.max.x),
+        uniform(rng, r.min.y, r.max.y),
+    )
 }
 
 /// Rejection-samples a point of `r` that satisfies `ok`.
-pub fn sample_where(rng: &mut WorldRng, r: &Rect, what: &str, ok: impl Fn(Vec2) -> bool) -> Result<Vec2, GenerateError> {
+pub fn sample_where(
+    rng: &mut WorldRng,
+    r: &Rect,
+    what: &str,
+    ok: impl Fn(Vec2) -> bool,
+) -> Result<Vec2, GenerateError> {
     for _ in 0..ATTEMPTS {
         let p = uniform_in(rng, r);
         if ok(p) {
             return Ok(p);
         }
     }
-    Err(GenerateError::Crowded { what: what.to_string(), attempts: ATTEMPTS })
+    Err(GenerateError::Crowded {
+        what: what.to_string(),
+        attempts: ATTEMPTS,
+    })
 }
 
 #[cfg(test)]

@@ -67,7 +67,10 @@ pub fn assess(world: &World, out: &mut Vec<ActionSafety>) {
             let (d, _) = closest_approach(rel, o.velocity - v, dt);
             clearance = clearance.min(d - uav.radius - o.radius);
         }
-        out.push(ActionSafety { clearance, enters_zone: world.in_zone(end) || world.in_zone(mid) });
+        out.push(ActionSafety {
+            clearance,
+            enters_zone: world.in_zone(end) || world.in_zone(mid),
+        });
     }
 }
 
@@ -156,7 +159,13 @@ impl<P: Scored> Shielded<P> {
     /// `inner` behind a shield with `cfg`.
     pub fn new(inner: P, cfg: ShieldConfig) -> Self {
         let name = format!("{}+shield", inner.name());
-        Self { inner, cfg, name, safety: Vec::new(), overrides: 0 }
+        Self {
+            inner,
+            cfg,
+            name,
+            safety: Vec::new(),
+            overrides: 0,
+        }
     }
 
     /// How many decisions differed from the unshielded policy's since construction.
@@ -190,7 +199,10 @@ mod tests {
     use super::*;
 
     fn safe(clearance: f64) -> ActionSafety {
-        ActionSafety { clearance, enters_zone: false }
+        ActionSafety {
+            clearance,
+            enters_zone: false,
+        }
     }
 
     #[test]
@@ -198,7 +210,10 @@ mod tests {
         let cfg = ShieldConfig::default();
         let scores = [5.0, 3.0, 4.0];
         // The top-scored action would come within 0.5 of a UAV: the next best allowed one.
-        assert_eq!(choose(&scores, &[safe(0.5), safe(2.0), safe(f64::INFINITY)], &cfg), 2);
+        assert_eq!(
+            choose(&scores, &[safe(0.5), safe(2.0), safe(f64::INFINITY)], &cfg),
+            2
+        );
         // Everything clear: plain argmax.
         assert_eq!(choose(&scores, &[safe(9.0), safe(9.0), safe(9.0)], &cfg), 0);
     }
@@ -206,12 +221,21 @@ mod tests {
     #[test]
     fn zones_are_avoided_and_the_fallback_keeps_the_most_room() {
         let cfg = ShieldConfig::default();
-        let zone = ActionSafety { clearance: 5.0, enters_zone: true };
+        let zone = ActionSafety {
+            clearance: 5.0,
+            enters_zone: true,
+        };
         assert_eq!(choose(&[9.0, 1.0], &[zone, safe(3.0)], &cfg), 1);
         // Nothing allowed: the largest clearance outside zones, even if another scores higher.
-        assert_eq!(choose(&[9.0, 1.0, 2.0], &[safe(0.2), safe(0.1), zone], &cfg), 0);
+        assert_eq!(
+            choose(&[9.0, 1.0, 2.0], &[safe(0.2), safe(0.1), zone], &cfg),
+            0
+        );
         // Everything in zones: the largest clearance.
-        let z = |c| ActionSafety { clearance: c, enters_zone: true };
+        let z = |c| ActionSafety {
+            clearance: c,
+            enters_zone: true,
+        };
         assert_eq!(choose(&[1.0, 2.0], &[z(4.0), z(1.0)], &cfg), 0);
     }
 }

@@ -116,7 +116,11 @@ impl Outcome {
 
     /// Collected / total (1 when there was nothing to collect).
     pub fn data_ratio(&self) -> f64 {
-        if self.total > 0.0 { (self.collected / self.total).min(1.0) } else { 1.0 }
+        if self.total > 0.0 {
+            (self.collected / self.total).min(1.0)
+        } else {
+            1.0
+        }
     }
 }
 
@@ -134,9 +138,24 @@ impl StepRecord {
             scheduled: last.and_then(|s| s.scheduled),
             rate: last.map_or(0.0, |s| s.mean_rate),
             remaining: world.nodes().iter().map(|n| n.remaining).collect(),
-            others: world.others().iter().map(|o| OtherRecord { position: o.position, velocity: o.velocity, radius: o.radius }).collect(),
+            others: world
+                .others()
+                .iter()
+                .map(|o| OtherRecord {
+                    position: o.position,
+                    velocity: o.velocity,
+                    radius: o.radius,
+                })
+                .collect(),
             sub: if last.is_some() {
-                world.substeps().map(|(t, position, others)| SubStepRecord { t, position, others: others.to_vec() }).collect()
+                world
+                    .substeps()
+                    .map(|(t, position, others)| SubStepRecord {
+                        t,
+                        position,
+                        others: others.to_vec(),
+                    })
+                    .collect()
             } else {
                 Vec::new()
             },
@@ -145,7 +164,11 @@ impl StepRecord {
 }
 
 /// Runs `policy` in `world` until the episode ends, calling `on_step` after every step.
-pub fn run_with(world: &mut World, policy: &mut dyn Policy, mut on_step: impl FnMut(&World)) -> Outcome {
+pub fn run_with(
+    world: &mut World,
+    policy: &mut dyn Policy,
+    mut on_step: impl FnMut(&World),
+) -> Outcome {
     policy.reset(world);
     while !world.is_done() {
         let a = policy.act(world);
@@ -156,17 +179,30 @@ pub fn run_with(world: &mut World, policy: &mut dyn Policy, mut on_step: impl Fn
 }
 
 /// Flies `scenario` with `policy` and returns only the outcome.
-pub fn evaluate(cfg: &EnvConfig, scenario: &Scenario, policy: &mut dyn Policy) -> Result<Outcome, WorldError> {
+pub fn evaluate(
+    cfg: &EnvConfig,
+    scenario: &Scenario,
+    policy: &mut dyn Policy,
+) -> Result<Outcome, WorldError> {
     let mut world = World::new(cfg, scenario)?;
     Ok(run_with(&mut world, policy, |_| {}))
 }
 
 /// Flies `scenario` with `policy` and records the whole trajectory.
-pub fn simulate(cfg: &EnvConfig, scenario: &Scenario, policy: &mut dyn Policy) -> Result<Trajectory, WorldError> {
+pub fn simulate(
+    cfg: &EnvConfig,
+    scenario: &Scenario,
+    policy: &mut dyn Policy,
+) -> Result<Trajectory, WorldError> {
     let mut world = World::new(cfg, scenario)?;
     let mut steps = vec![StepRecord::of(&world)];
     let outcome = run_with(&mut world, policy, |w| steps.push(StepRecord::of(w)));
-    Ok(Trajectory { scenario: scenario.clone(), policy: policy.name().to_string(), steps, outcome })
+    Ok(Trajectory {
+        scenario: scenario.clone(),
+        policy: policy.name().to_string(),
+        steps,
+        outcome,
+    })
 }
 
 #[cfg(test)]
@@ -177,7 +213,9 @@ mod tests {
 
     #[test]
     fn trajectory_round_trips_and_matches_the_outcome() {
-        let s = crate::scenario::generate(&GeneratorConfig::default(), &mut crate::rng::stream(1, 0)).unwrap();
+        let s =
+            crate::scenario::generate(&GeneratorConfig::default(), &mut crate::rng::stream(1, 0))
+                .unwrap();
         let cfg = EnvConfig::default();
         let traj = simulate(&cfg, &s, &mut Waypoints::default()).unwrap();
         assert_eq!(traj.policy, "waypoints");
@@ -192,6 +230,9 @@ mod tests {
         let back: Trajectory = serde_json::from_str(&json).unwrap();
         assert!(back == traj, "the trajectory changed in a JSON round trip");
         // Same outcome without recording.
-        assert_eq!(evaluate(&cfg, &s, &mut Waypoints::default()).unwrap(), traj.outcome);
+        assert_eq!(
+            evaluate(&cfg, &s, &mut Waypoints::default()).unwrap(),
+            traj.outcome
+        );
     }
 }

@@ -14,9 +14,9 @@ use crate::config::{EnvConfig, SensedVelocity};
 use crate::geometry::{Rect, Vec2, Zone, closest_approach, first_time_within, unit, wrap_angle};
 use crate::orca::{AgentState, Obstacles, Orca, OrcaParams};
 use crate::radio::Radio;
-use crate::roadmap::Roadmap;
 use crate::reward::{RewardTerms, StepFacts};
 use crate::rng::{SeedableRng, WorldRng};
+use crate::roadmap::Roadmap;
 use crate::scenario::{Scenario, ScenarioError, sample_where};
 
 /// The typical UAV.
@@ -185,13 +185,22 @@ fn check_config(cfg: &EnvConfig) -> Result<(), WorldError> {
         return bad("world.dt", format!("must be > 0, got {}", cfg.world.dt));
     }
     if cfg.world.goal_tolerance.is_nan() || cfg.world.goal_tolerance < 0.0 {
-        return bad("world.goal_tolerance", format!("must be >= 0, got {}", cfg.world.goal_tolerance));
+        return bad(
+            "world.goal_tolerance",
+            format!("must be >= 0, got {}", cfg.world.goal_tolerance),
+        );
     }
     if cfg.motion.max_speed.is_nan() || cfg.motion.max_speed <= 0.0 {
-        return bad("motion.max_speed", format!("must be > 0, got {}", cfg.motion.max_speed));
+        return bad(
+            "motion.max_speed",
+            format!("must be > 0, got {}", cfg.motion.max_speed),
+        );
     }
     if !(cfg.others.time_horizon > 0.0 && cfg.others.time_horizon_obst > 0.0) {
-        return bad("others.time_horizon", "time horizons must be > 0".to_string());
+        return bad(
+            "others.time_horizon",
+            "time horizons must be > 0".to_string(),
+        );
     }
     if cfg.others.orca_substeps == 0 || cfg.radio.substeps == 0 {
         return bad("substeps", "sub-step counts must be >= 1".to_string());
@@ -251,7 +260,11 @@ impl World {
     /// Restarts with another scenario under the same config, reusing allocations.
     pub fn reset(&mut self, scenario: &Scenario) -> Result<(), WorldError> {
         scenario.validate()?;
-        self.radio = Radio::new(&self.cfg.radio, scenario.altitude, scenario.snr_threshold_db);
+        self.radio = Radio::new(
+            &self.cfg.radio,
+            scenario.altitude,
+            scenario.snr_threshold_db,
+        );
         self.load(scenario);
         Ok(())
     }
@@ -263,10 +276,16 @@ impl World {
         for z in &self.zones {
             self.obstacles.add_polygon(&z.vertices());
         }
-        self.roadmap =
-            if self.cfg.others.roadmap { Roadmap::new(&self.zones, &self.area, self.cfg.others.roadmap_clearance) } else { Roadmap::default() };
+        self.roadmap = if self.cfg.others.roadmap {
+            Roadmap::new(&self.zones, &self.area, self.cfg.others.roadmap_clearance)
+        } else {
+            Roadmap::default()
+        };
         self.deadline_s = s.deadline_s;
-        let heading = s.uav.heading.unwrap_or_else(|| crate::geometry::angle_of(s.uav.destination - s.uav.start));
+        let heading = s
+            .uav
+            .heading
+            .unwrap_or_else(|| crate::geometry::angle_of(s.uav.destination - s.uav.start));
         self.uav = Uav {
             position: s.uav.start,
             heading: wrap_angle(heading),
@@ -285,12 +304,18 @@ impl World {
         }));
         self.routes.clear();
         for o in &self.others {
-            self.routes.push(self.roadmap.plan(o.position, o.destination));
+            self.routes
+                .push(self.roadmap.plan(o.position, o.destination));
         }
         self.nodes.clear();
-        self.nodes.extend(s.nodes.iter().map(|n| Node { position: n.position, initial: n.data, remaining: n.data }));
+        self.nodes.extend(s.nodes.iter().map(|n| Node {
+            position: n.position,
+            initial: n.data,
+            remaining: n.data,
+        }));
         self.node_positions.clear();
-        self.node_positions.extend(self.nodes.iter().map(|n| n.position));
+        self.node_positions
+            .extend(self.nodes.iter().map(|n| n.position));
         self.total_data = s.total_data();
         self.collected_total = 0.0;
         self.time_s = 0.0;
@@ -412,7 +437,10 @@ impl World {
     /// # Panics
     /// If `action` is out of range: policies are checked against the action set when loaded.
     pub fn step(&mut self, action: ActionIndex) -> StepOutcome {
-        let a = self.actions.get(action).unwrap_or_else(|| panic!("action {action} out of range 0..{}", self.actions.len()));
+        let a = self
+            .actions
+            .get(action)
+            .unwrap_or_else(|| panic!("action {action} out of range 0..{}", self.actions.len()));
         let mut out = self.step_action(a);
         out.action = Some(action);
         self.last = Some(out);
@@ -422,7 +450,11 @@ impl World {
     /// Advances one Δt with an explicit action, clamped to the kinematic limits.
     pub fn step_action(&mut self, action: Action) -> StepOutcome {
         if self.status.done {
-            return StepOutcome { done: true, min_clearance: f64::INFINITY, ..StepOutcome::default() };
+            return StepOutcome {
+                done: true,
+                min_clearance: f64::INFINITY,
+                ..StepOutcome::default()
+            };
         }
         let dt = self.cfg.world.dt;
         let speed = action.speed.clamp(0.0, self.cfg.motion.max_speed);
@@ -434,7 +466,13 @@ impl World {
         let heading = wrap_angle(self.uav.heading + rotation);
         let velocity = speed * unit(heading);
         // Arrival: the step's path passes within the goal tolerance of p^D at time τ.
-        let arrive_at = first_time_within(p0, velocity, self.uav.destination, self.cfg.world.goal_tolerance, dt);
+        let arrive_at = first_time_within(
+            p0,
+            velocity,
+            self.uav.destination,
+            self.cfg.world.goal_tolerance,
+            dt,
+        );
         let move_time = arrive_at.unwrap_or(dt);
         let typical_at = |t: f64| p0 + velocity * t.min(move_time);
 
@@ -442,9 +480,16 @@ impl World {
 
         // Data over the step's path.
         self.remaining_buf.clear();
-        self.remaining_buf.extend(self.nodes.iter().map(|n| n.remaining));
+        self.remaining_buf
+            .extend(self.nodes.iter().map(|n| n.remaining));
         self.collected_buf.resize(self.nodes.len(), 0.0);
-        let collected = self.radio.collect(|s| typical_at(s * dt), dt, &self.node_positions, &mut self.remaining_buf, &mut self.collected_buf);
+        let collected = self.radio.collect(
+            |s| typical_at(s * dt),
+            dt,
+            &self.node_positions,
+            &mut self.remaining_buf,
+            &mut self.collected_buf,
+        );
         for (n, r) in self.nodes.iter_mut().zip(&self.remaining_buf) {
             n.remaining = *r;
         }
@@ -473,7 +518,8 @@ impl World {
         let collided_uav = min_clearance <= 0.0;
         let dist_after = (self.uav.destination - self.uav.position).length();
 
-        let terminal_event = (self.cfg.world.terminal_on_collision && collided_uav) || (self.cfg.world.terminal_on_zone && entered_zone);
+        let terminal_event = (self.cfg.world.terminal_on_collision && collided_uav)
+            || (self.cfg.world.terminal_on_zone && entered_zone);
         let timed_out = !arrived && !terminal_event && self.time_s >= self.deadline_s - 1e-9;
         let terms = RewardTerms::compute(
             &self.cfg.reward,
@@ -537,7 +583,11 @@ impl World {
             time_step: h,
         };
         let r = self.uav.radius;
-        let own_margin = if oc.mutual_margin { oc.avoidance_margin } else { 0.0 };
+        let own_margin = if oc.mutual_margin {
+            oc.avoidance_margin
+        } else {
+            0.0
+        };
         let mut min_clearance = f64::INFINITY;
         let t_start = self.time_s;
         self.sub_times.clear();
@@ -547,14 +597,25 @@ impl World {
             self.agents_buf.clear();
             for (o, route) in self.others.iter().zip(&mut self.routes) {
                 // Fly to the route's next point; pass intermediate points at full speed.
-                while route.len() > 1 && (route[0] - o.position).length() <= (o.preferred_speed * h).max(oc.retarget_distance) {
+                while route.len() > 1
+                    && (route[0] - o.position).length()
+                        <= (o.preferred_speed * h).max(oc.retarget_distance)
+                {
                     route.remove(0);
                 }
                 let target = route.first().copied().unwrap_or(o.destination);
                 let to_goal = target - o.position;
                 let dist = to_goal.length();
-                let speed = if route.len() > 1 { o.preferred_speed } else { o.preferred_speed.min(dist / h) };
-                let mut pref = if dist > 0.0 { to_goal / dist * speed } else { Vec2::ZERO };
+                let speed = if route.len() > 1 {
+                    o.preferred_speed
+                } else {
+                    o.preferred_speed.min(dist / h)
+                };
+                let mut pref = if dist > 0.0 {
+                    to_goal / dist * speed
+                } else {
+                    Vec2::ZERO
+                };
                 if oc.perturbation > 0.0 {
                     let angle = self.rng.random::<f64>() * std::f64::consts::TAU;
                     let mag = self.rng.random::<f64>() * oc.perturbation;
@@ -587,7 +648,13 @@ impl World {
                     margin: oc.avoidance_margin,
                 });
             }
-            self.orca.new_velocities(&self.agents_buf, moving, &self.obstacles, &params, &mut self.velocities_buf);
+            self.orca.new_velocities(
+                &self.agents_buf,
+                moving,
+                &self.obstacles,
+                &params,
+                &mut self.velocities_buf,
+            );
 
             let typ0 = p0 + velocity * t0.min(move_time);
             for (o, &v) in self.others.iter_mut().zip(&self.velocities_buf) {
@@ -607,9 +674,15 @@ impl World {
             }
             // Others that reached their destination draw a new one (traffic stays at J).
             for i in 0..self.others.len() {
-                if (self.others[i].destination - self.others[i].position).length() <= oc.retarget_distance {
+                if (self.others[i].destination - self.others[i].position).length()
+                    <= oc.retarget_distance
+                {
                     let zones = &self.zones;
-                    if let Ok(p) = sample_where(&mut self.rng, &self.area, "a new destination", |p| !zones.iter().any(|z| z.contains(p))) {
+                    if let Ok(p) =
+                        sample_where(&mut self.rng, &self.area, "a new destination", |p| {
+                            !zones.iter().any(|z| z.contains(p))
+                        })
+                    {
                         self.others[i].destination = p;
                         self.routes[i] = self.roadmap.plan(self.others[i].position, p);
                     }
@@ -619,7 +692,8 @@ impl World {
                 let t1 = t0 + h;
                 self.sub_times.push(t_start + t1);
                 self.sub_positions.push(p0 + velocity * t1.min(move_time));
-                self.sub_positions.extend(self.others.iter().map(|o| o.position));
+                self.sub_positions
+                    .extend(self.others.iter().map(|o| o.position));
             }
         }
         min_clearance

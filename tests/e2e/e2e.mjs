@@ -89,6 +89,20 @@ try {
   metrics.fps_20_uavs_10x = parseFloat(fpsText);
   metrics.frame_work_ms = parseFloat(fpsText.split(", ")[1]);
 
+  // The planner (beyond the paper) in the worst-case world of other UAVs.
+  await page.click("[data-testid=play]");
+  await page.click("[data-testid=reset]");
+  await page.selectOption("[data-testid=policy-a]", "planner");
+  await page.selectOption("[data-testid=world]", "non-cooperative");
+  await sliders.first().fill("20");
+  await page.click("[data-testid=play]");
+  const plannerBanner = page.locator("[data-testid=outcome]").first();
+  await plannerBanner.waitFor({ timeout: 60000 });
+  metrics.planner_outcome = await plannerBanner.innerText();
+  if (!metrics.planner_outcome.startsWith("planner")) fail(`planner banner: ${metrics.planner_outcome}`);
+  await page.screenshot({ path: shot.replace(/\.png$/, "-planner.png") });
+  await page.selectOption("[data-testid=world]", "calibrated");
+
   // A hostile share link: the error names the problem, the default mission stays.
   const page2 = await browser.newPage();
   const hostile = Buffer.from(JSON.stringify({ version: 1, uav: { start: [5, 5], destination: [95, 95] }, nodes: [{ position: [1, 1], data: -3 }] })).toString("base64url");

@@ -8,7 +8,9 @@ use uav_core::config::{EnvConfig, GeneratorConfig, OthersPreset, Range, Setting}
 use uav_core::digest::episode_digest;
 use uav_core::observation::observation_len;
 use uav_core::policy::{Policy, PolicyChoice};
-use uav_core::qnet::{Algo, Dense, FORMAT, FORMAT_VERSION, LayerFile, PolicyFile, QPolicy, Standardizer};
+use uav_core::qnet::{
+    Algo, Dense, FORMAT, FORMAT_VERSION, LayerFile, PolicyFile, QPolicy, Standardizer,
+};
 use uav_core::rng::WorldRng;
 use uav_core::rng::stream;
 use uav_core::scenario::generate;
@@ -76,7 +78,10 @@ pub fn random_policy_file(env: &EnvConfig, seed: u64) -> PolicyFile {
         env: env.clone(),
         trained_zones: uav_core::config::default_no_fly_zones(),
         actions: actions.actions().to_vec(),
-        standardizer: Standardizer { mean: (0..obs).map(|k| k as f32 * 0.1).collect(), std: (0..obs).map(|k| 1.0 + k as f32).collect() },
+        standardizer: Standardizer {
+            mean: (0..obs).map(|k| k as f32 * 0.1).collect(),
+            std: (0..obs).map(|k| 1.0 + k as f32).collect(),
+        },
         layers,
         meta: Default::default(),
     }
@@ -94,8 +99,11 @@ pub fn golden_cases() -> Vec<GoldenCase> {
             OthersPreset::Calibrated => "",
             OthersPreset::NonCooperative => "noncoop-",
         };
-        let policies: &[&'static str] =
-            if world == OthersPreset::Calibrated { &["straight", "waypoints", "planner"] } else { &["straight", "waypoints"] };
+        let policies: &[&'static str] = if world == OthersPreset::Calibrated {
+            &["straight", "waypoints", "planner"]
+        } else {
+            &["straight", "waypoints"]
+        };
         for index in 0..3 {
             for &policy in policies {
                 cases.push(GoldenCase {
@@ -109,8 +117,15 @@ pub fn golden_cases() -> Vec<GoldenCase> {
                 });
             }
         }
-        let crowded = GeneratorConfig { others: Range::new(20, 20), ..GeneratorConfig::for_setting(Setting::S3) };
-        let crowded_policies: &[&'static str] = if world == OthersPreset::Calibrated { &["straight", "planner"] } else { &["straight"] };
+        let crowded = GeneratorConfig {
+            others: Range::new(20, 20),
+            ..GeneratorConfig::for_setting(Setting::S3)
+        };
+        let crowded_policies: &[&'static str] = if world == OthersPreset::Calibrated {
+            &["straight", "planner"]
+        } else {
+            &["straight"]
+        };
         for &policy in crowded_policies {
             cases.push(GoldenCase {
                 name: format!("{prefix}{policy}-crowded-s3"),
@@ -124,9 +139,14 @@ pub fn golden_cases() -> Vec<GoldenCase> {
         }
         let mut polygon = GeneratorConfig::default();
         polygon.no_fly_zones.push(
-            serde_json::from_str(r#"{"polygon": [[50, 70], [70, 60], [80, 80], [60, 75]]}"#).expect("a valid polygon"),
+            serde_json::from_str(r#"{"polygon": [[50, 70], [70, 60], [80, 80], [60, 75]]}"#)
+                .expect("a valid polygon"),
         );
-        let polygon_policies: &[&'static str] = if world == OthersPreset::Calibrated { &["waypoints", "planner"] } else { &["waypoints"] };
+        let polygon_policies: &[&'static str] = if world == OthersPreset::Calibrated {
+            &["waypoints", "planner"]
+        } else {
+            &["waypoints"]
+        };
         for &policy in polygon_policies {
             cases.push(GoldenCase {
                 name: format!("{prefix}{policy}-polygon"),
@@ -153,13 +173,18 @@ pub fn golden_cases() -> Vec<GoldenCase> {
 
 /// Runs a golden case: its digest (hex), number of steps and outcome.
 pub fn run_golden(case: &GoldenCase) -> (String, u32, Outcome) {
-    let scenario = generate(&case.generator, &mut stream(case.seed, case.index)).expect("the golden scenario generates");
+    let scenario = generate(&case.generator, &mut stream(case.seed, case.index))
+        .expect("the golden scenario generates");
     let mut cfg = EnvConfig::for_setting(case.setting);
     cfg.others = case.world.config();
     let mut world = World::new(&cfg, &scenario).expect("the golden scenario is valid");
     let mut policy: Box<dyn Policy> = match case.policy {
-        GoldenPolicy::Baseline(id) => PolicyChoice::parse(id, |_| None, &[]).expect("a known policy").build(),
-        GoldenPolicy::RandomNet(seed) => Box::new(QPolicy::from_file(&random_policy_file(&cfg, seed)).expect("a valid random policy")),
+        GoldenPolicy::Baseline(id) => PolicyChoice::parse(id, |_| None, &[])
+            .expect("a known policy")
+            .build(),
+        GoldenPolicy::RandomNet(seed) => Box::new(
+            QPolicy::from_file(&random_policy_file(&cfg, seed)).expect("a valid random policy"),
+        ),
     };
     let digest = episode_digest(&mut world, policy.as_mut());
     (digest.hex(), world.steps(), Outcome::of(&world))

@@ -22,6 +22,12 @@ fn golden_digests_match_in_the_browser() {
 
 #[wasm_bindgen_test]
 fn scenario_errors_are_the_same_in_the_browser() {
-    let err = uav_core::Scenario::from_json(r#"{"version": 1, "uav": {"start": [35, 60], "destination": [95, 95]}, "nodes": []}"#).unwrap_err();
-    assert_eq!(err.to_string(), "uav.start: [35.0, 60.0] lies inside no_fly_zones[0]");
+    let err = uav_core::Scenario::from_json(
+        r#"{"version": 1, "uav": {"start": [35, 60], "destination": [95, 95]}, "nodes": []}"#,
+    )
+    .unwrap_err();
+    assert_eq!(
+        err.to_string(),
+        "uav.start: [35.0, 60.0] lies inside no_fly_zones[0]"
+    );
 }

@@ -19,7 +19,13 @@ fn golden_episodes_have_their_recorded_digests() {
         return;
     }
     let expected: Vec<&str> = GOLDEN.lines().filter(|l| !l.trim().is_empty()).collect();
-    assert_eq!(expected.len(), lines.len(), "the golden file lists {} cases, the code {}", expected.len(), lines.len());
+    assert_eq!(
+        expected.len(),
+        lines.len(),
+        "the golden file lists {} cases, the code {}",
+        expected.len(),
+        lines.len()
+    );
     for (got, want) in lines.iter().zip(&expected) {
         assert_eq!(got, want, "digest changed (got left, recorded right)");
     }
@@ -57,7 +63,10 @@ fn the_non_cooperative_preset_is_the_world_before_calibration() {
     ];
     let cases = skyharvest_tests::golden_cases();
     for (name, digest) in before {
-        let case = cases.iter().find(|c| c.name == name).unwrap_or_else(|| panic!("no golden case {name}"));
+        let case = cases
+            .iter()
+            .find(|c| c.name == name)
+            .unwrap_or_else(|| panic!("no golden case {name}"));
         assert_eq!(skyharvest_tests::run_golden(case).0, digest, "{name}");
     }
 }

@@ -49,7 +49,8 @@ struct Circle {
 }
 
 fn reference() -> Reference {
-    serde_json::from_str(include_str!("../data/rvo2_reference.json")).expect("the RVO2 reference parses")
+    serde_json::from_str(include_str!("../data/rvo2_reference.json"))
+        .expect("the RVO2 reference parses")
 }
 
 #[test]
@@ -66,7 +67,11 @@ fn single_step_velocities_match_rvo2() {
             time_horizon_obst: p.time_horizon_obst,
             time_step: p.time_step,
         };
-        let polygons: Vec<Vec<Vec2>> = case.obstacles.iter().map(|poly| poly.iter().map(|&v| Vec2::from(v)).collect()).collect();
+        let polygons: Vec<Vec<Vec2>> = case
+            .obstacles
+            .iter()
+            .map(|poly| poly.iter().map(|&v| Vec2::from(v)).collect())
+            .collect();
         let obstacles = Obstacles::from_polygons(polygons.iter().map(|p| p.as_slice()));
         let agents: Vec<AgentState> = case
             .agents
@@ -84,7 +89,10 @@ fn single_step_velocities_match_rvo2() {
             let v = orca.new_velocity(i, &agents, &obstacles, &params);
             let err = (v - Vec2::from(*expected)).length();
             worst = worst.max(err);
-            assert!(err < 1e-3, "case {k}, agent {i}: ours {v}, RVO2 {expected:?} (error {err})");
+            assert!(
+                err < 1e-3,
+                "case {k}, agent {i}: ours {v}, RVO2 {expected:?} (error {err})"
+            );
             checked += 1;
         }
     }
@@ -95,11 +103,24 @@ fn single_step_velocities_match_rvo2() {
 #[test]
 fn a_circle_swap_follows_rvo2() {
     let c = reference().circle;
-    let params = OrcaParams { neighbor_dist: 15.0, max_neighbors: 10, time_horizon: 10.0, time_horizon_obst: 10.0, time_step: 0.25 };
+    let params = OrcaParams {
+        neighbor_dist: 15.0,
+        max_neighbors: 10,
+        time_horizon: 10.0,
+        time_horizon_obst: 10.0,
+        time_step: 0.25,
+    };
     let mut agents: Vec<AgentState> = c
         .starts
         .iter()
-        .map(|&p| AgentState { position: p.into(), velocity: Vec2::ZERO, radius: 1.5, max_speed: 2.0, pref_velocity: Vec2::ZERO, margin: 0.0 })
+        .map(|&p| AgentState {
+            position: p.into(),
+            velocity: Vec2::ZERO,
+            radius: 1.5,
+            max_speed: 2.0,
+            pref_velocity: Vec2::ZERO,
+            margin: 0.0,
+        })
         .collect();
     let goals: Vec<Vec2> = c.goals.iter().map(|&g| g.into()).collect();
     let mut orca = Orca::new();
@@ -111,7 +132,11 @@ fn a_circle_swap_follows_rvo2() {
         for _ in 0..c.frames_every {
             for (a, g) in agents.iter_mut().zip(&goals) {
                 let to_goal = *g - a.position;
-                a.pref_velocity = if to_goal.length_squared() > 1.0 { to_goal.normalize() } else { to_goal };
+                a.pref_velocity = if to_goal.length_squared() > 1.0 {
+                    to_goal.normalize()
+                } else {
+                    to_goal
+                };
             }
             orca.new_velocities(&agents, n, &obstacles, &params, &mut out);
             for (a, v) in agents.iter_mut().zip(&out) {
@@ -121,7 +146,11 @@ fn a_circle_swap_follows_rvo2() {
         }
         for (a, expected) in agents.iter().zip(frame) {
             let err = (a.position - Vec2::from(*expected)).length();
-            assert!(err < 1e-2, "frame {f}: ours {} RVO2 {expected:?}", a.position);
+            assert!(
+                err < 1e-2,
+                "frame {f}: ours {} RVO2 {expected:?}",
+                a.position
+            );
         }
     }
 }

@@ -18,7 +18,10 @@ fn fly(g: &GeneratorConfig, seed: u64, episodes: u64) -> Tally {
         let s = generate(g, &mut stream(seed, i)).unwrap();
         let mut policy = planner.build();
         let o = evaluate(&cfg, &s, &mut policy).unwrap();
-        assert!(!o.collided_zone, "mission {i} of seed {seed}: the planner entered a zone");
+        assert!(
+            !o.collided_zone,
+            "mission {i} of seed {seed}: the planner entered a zone"
+        );
         tally.add(&o);
     }
     tally
@@ -28,7 +31,10 @@ fn fly(g: &GeneratorConfig, seed: u64, episodes: u64) -> Tally {
 fn alone_it_always_arrives_in_time_with_the_data() {
     // No other UAVs: every mission of the paper's randomisation is feasible (the straight line
     // takes about 26 s of the 100).
-    let g = GeneratorConfig { others: Range::new(0, 0), ..GeneratorConfig::default() };
+    let g = GeneratorConfig {
+        others: Range::new(0, 0),
+        ..GeneratorConfig::default()
+    };
     let t = fly(&g, 41, 300);
     assert_eq!(t.timeouts, 0, "timeouts: {t:?}");
     assert_eq!(t.successes, 300);
@@ -48,11 +54,19 @@ fn in_traffic_it_keeps_out_of_zones_and_makes_the_deadline() {
 #[test]
 fn a_tight_deadline_makes_it_skip_nodes_not_miss_the_landing() {
     // 45 s leaves time for the flight to the landing area (about 26 s) but not for every node.
-    let g = GeneratorConfig { others: Range::new(0, 0), deadline_s: 45.0, ..GeneratorConfig::default() };
+    let g = GeneratorConfig {
+        others: Range::new(0, 0),
+        deadline_s: 45.0,
+        ..GeneratorConfig::default()
+    };
     let t = fly(&g, 43, 200);
     assert_eq!(t.timeouts, 0, "timeouts: {t:?}");
     let s = t.summary();
-    assert!(s.dr < 0.99, "with 45 s some data must be left behind (DR {})", s.dr);
+    assert!(
+        s.dr < 0.99,
+        "with 45 s some data must be left behind (DR {})",
+        s.dr
+    );
 }
 
 #[test]
@@ -60,13 +74,28 @@ fn on_maps_it_has_never_seen_it_still_keeps_out() {
     // Zones moved around and a polygon added: the planner plans on whatever map it is given.
     for k in 0..40u64 {
         let shift = Vec2::new((k % 5) as f64 * 6.0 - 12.0, (k / 5 % 4) as f64 * 6.0 - 9.0);
-        let mut zones: Vec<Zone> = uav_core::config::default_no_fly_zones().iter().map(|z| z.translated(shift)).collect();
-        zones.push(serde_json::from_str(r#"{"polygon": [[50, 70], [70, 60], [80, 80], [60, 75]]}"#).unwrap());
-        let g = GeneratorConfig { no_fly_zones: zones, ..GeneratorConfig::default() };
+        let mut zones: Vec<Zone> = uav_core::config::default_no_fly_zones()
+            .iter()
+            .map(|z| z.translated(shift))
+            .collect();
+        zones.push(
+            serde_json::from_str(r#"{"polygon": [[50, 70], [70, 60], [80, 80], [60, 75]]}"#)
+                .unwrap(),
+        );
+        let g = GeneratorConfig {
+            no_fly_zones: zones,
+            ..GeneratorConfig::default()
+        };
         let s = generate(&g, &mut stream(44, k)).unwrap();
         let mut world = World::new(&EnvConfig::default(), &s).unwrap();
         let mut policy = PolicyChoice::planner().build();
-        let o = run_with(&mut world, policy.as_mut(), |w| assert!(!w.in_zone(w.uav().position), "map {k}: inside a zone at {}", w.uav().position));
+        let o = run_with(&mut world, policy.as_mut(), |w| {
+            assert!(
+                !w.in_zone(w.uav().position),
+                "map {k}: inside a zone at {}",
+                w.uav().position
+            )
+        });
         assert!(o.arrived, "map {k}: {o:?}");
     }
 }

@@ -13,7 +13,10 @@ use uav_core::scenario::{Scenario, generate};
 use uav_core::{Vec2, World};
 
 fn scenario(seed: u64, others: u32) -> Scenario {
-    let cfg = GeneratorConfig { others: Range::new(others, others), ..GeneratorConfig::default() };
+    let cfg = GeneratorConfig {
+        others: Range::new(others, others),
+        ..GeneratorConfig::default()
+    };
     generate(&cfg, &mut stream(seed, 0)).expect("generates")
 }
 

@@ -14,7 +14,15 @@ use uav_core::scenario::generate;
 use uav_core::shield::{ShieldConfig, Shielded};
 use uav_core::trajectory::evaluate;
 
-const EXPECTED: [&str; 7] = ["d3qn-s1", "d3qn-s2", "d3qn-s3", "dueling-s1", "ddqn-s1", "dqn-s1", "d3qn-noca-s1"];
+const EXPECTED: [&str; 7] = [
+    "d3qn-s1",
+    "d3qn-s2",
+    "d3qn-s3",
+    "dueling-s1",
+    "ddqn-s1",
+    "dqn-s1",
+    "d3qn-noca-s1",
+];
 
 fn policies_dir() -> &'static Path {
     Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../static/policies"))
@@ -22,31 +30,54 @@ fn policies_dir() -> &'static Path {
 
 #[test]
 fn every_shipped_policy_loads_and_flies() {
-    let manifest: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(policies_dir().join("index.json")).unwrap()).unwrap();
+    let manifest: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(policies_dir().join("index.json")).unwrap())
+            .unwrap();
     let entries = manifest["policies"].as_array().expect("a policies array");
     let ids: Vec<&str> = entries.iter().map(|e| e["id"].as_str().unwrap()).collect();
     for want in EXPECTED {
-        assert!(ids.contains(&want), "{want} is missing from static/policies/index.json");
+        assert!(
+            ids.contains(&want),
+            "{want} is missing from static/policies/index.json"
+        );
     }
     for e in entries {
         let id = e["id"].as_str().unwrap();
-        let text = std::fs::read_to_string(policies_dir().join(e["file"].as_str().unwrap())).unwrap();
+        let text =
+            std::fs::read_to_string(policies_dir().join(e["file"].as_str().unwrap())).unwrap();
         let file = PolicyFile::from_json(&text).unwrap_or_else(|err| panic!("{id}: {err}"));
-        assert!(file.meta.contains_key("command") && file.meta.contains_key("commit"), "{id}: provenance missing");
+        assert!(
+            file.meta.contains_key("command") && file.meta.contains_key("commit"),
+            "{id}: provenance missing"
+        );
         let env = file.env.for_evaluation();
-        let generator = GeneratorConfig { deadline_s: file.setting.deadline_s(), others: Range::new(2, 10), ..GeneratorConfig::default() };
+        let generator = GeneratorConfig {
+            deadline_s: file.setting.deadline_s(),
+            others: Range::new(2, 10),
+            ..GeneratorConfig::default()
+        };
         let (mut plain, mut shielded) = (Tally::default(), Tally::default());
         for i in 0..100 {
             let s = generate(&generator, &mut stream(2, i)).unwrap();
             plain.add(&evaluate(&env, &s, &mut QPolicy::from_file(&file).unwrap()).unwrap());
-            let mut behind = Shielded::new(QPolicy::from_file(&file).unwrap(), ShieldConfig::default());
+            let mut behind =
+                Shielded::new(QPolicy::from_file(&file).unwrap(), ShieldConfig::default());
             shielded.add(&evaluate(&env, &s, &mut behind).unwrap());
         }
         let (p, s) = (plain.summary(), shielded.summary());
         // Floors far below every shipped policy's measured rates (docs/RESULTS.md: SR 38-51 %
         // plain, 69-95 % shielded): an untrained network arrives almost never.
-        assert!(p.arrival_rate >= 0.5, "{id}: arrival rate {:.2}", p.arrival_rate);
+        assert!(
+            p.arrival_rate >= 0.5,
+            "{id}: arrival rate {:.2}",
+            p.arrival_rate
+        );
         assert!(p.sr >= 0.15, "{id}: SR {:.2}", p.sr);
-        assert!(s.sr >= 0.5 && s.cr <= 0.1, "{id} behind the shield: SR {:.2}, CR {:.2}", s.sr, s.cr);
+        assert!(
+            s.sr >= 0.5 && s.cr <= 0.1,
+            "{id} behind the shield: SR {:.2}, CR {:.2}",
+            s.sr,
+            s.cr
+        );
     }
 }

@@ -15,7 +15,11 @@ use uav_core::trajectory::{Trajectory, simulate};
 /// arrive inside it) and hovering after, the other from `b0` to `b1`.
 fn interval_clearance(a0: Vec2, a1: Vec2, b0: Vec2, b1: Vec2, stop: f64, radii: f64) -> f64 {
     // Times in units of the interval: the typical UAV covers a0 → a1 in [0, stop].
-    let va = if stop > 0.0 { (a1 - a0) / stop } else { Vec2::ZERO };
+    let va = if stop > 0.0 {
+        (a1 - a0) / stop
+    } else {
+        Vec2::ZERO
+    };
     let vb = b1 - b0;
     let (d1, _) = closest_approach(b0 - a0, vb - va, stop);
     let mut d = d1;
@@ -36,11 +40,19 @@ fn rederive(t: &Trajectory, use_sub: bool) -> Vec<f64> {
     for w in t.steps.windows(2) {
         let (prev, cur) = (&w[0], &w[1]);
         // The step's instants: its start, the recorded sub-steps, its end.
-        let mut instants: Vec<(f64, Vec2, Vec<Vec2>)> = vec![(prev.t, prev.position, prev.others.iter().map(|o| o.position).collect())];
+        let mut instants: Vec<(f64, Vec2, Vec<Vec2>)> = vec![(
+            prev.t,
+            prev.position,
+            prev.others.iter().map(|o| o.position).collect(),
+        )];
         if use_sub {
             instants.extend(cur.sub.iter().map(|s| (s.t, s.position, s.others.clone())));
         }
-        instants.push((cur.t, cur.position, cur.others.iter().map(|o| o.position).collect()));
+        instants.push((
+            cur.t,
+            cur.position,
+            cur.others.iter().map(|o| o.position).collect(),
+        ));
         let mut min = f64::INFINITY;
         for k in instants.windows(2) {
             let ((t0, a0, b0), (t1, a1, b1)) = (&k[0], &k[1]);
@@ -49,7 +61,14 @@ fn rederive(t: &Trajectory, use_sub: bool) -> Vec<f64> {
                 _ => 1.0,
             };
             for (j, o) in cur.others.iter().enumerate() {
-                min = min.min(interval_clearance(*a0, *a1, b0[j], b1[j], stop, r + o.radius));
+                min = min.min(interval_clearance(
+                    *a0,
+                    *a1,
+                    b0[j],
+                    b1[j],
+                    stop,
+                    r + o.radius,
+                ));
             }
         }
         out.push(min);
@@ -59,7 +78,10 @@ fn rederive(t: &Trajectory, use_sub: bool) -> Vec<f64> {
 
 #[test]
 fn collisions_can_be_rederived_from_the_file_alone() {
-    let g = GeneratorConfig { others: Range::new(20, 20), ..GeneratorConfig::default() };
+    let g = GeneratorConfig {
+        others: Range::new(20, 20),
+        ..GeneratorConfig::default()
+    };
     let cfg = EnvConfig::default();
     assert!(cfg.others.orca_substeps > 1);
     let (mut collided, mut end_point_false_alarms, mut worst_false_overlap) = (0, 0, 0.0f64);
@@ -70,22 +92,37 @@ fn collisions_can_be_rederived_from_the_file_alone() {
         // Everything below reads the file, not the world.
         let json = serde_json::to_string(&traj).unwrap();
         let file: Trajectory = serde_json::from_str(&json).unwrap();
-        assert!(file.steps[1..].iter().all(|r| r.sub.len() == cfg.others.orca_substeps as usize - 1), "every step records its sub-steps");
+        assert!(
+            file.steps[1..]
+                .iter()
+                .all(|r| r.sub.len() == cfg.others.orca_substeps as usize - 1),
+            "every step records its sub-steps"
+        );
         let per_step = rederive(&file, true);
         let hit = per_step.iter().any(|c| *c <= 0.0);
-        assert_eq!(hit, file.outcome.collided_uav, "mission {i}: re-derived {hit}, recorded {}", file.outcome.collided_uav);
+        assert_eq!(
+            hit, file.outcome.collided_uav,
+            "mission {i}: re-derived {hit}, recorded {}",
+            file.outcome.collided_uav
+        );
         collided += hit as u32;
         // From the end points alone the closest approaches come out wrong.
         let coarse = rederive(&file, false);
         if !hit && coarse.iter().any(|c| *c <= 0.0) {
             end_point_false_alarms += 1;
-            worst_false_overlap = worst_false_overlap.max(-coarse.iter().copied().fold(f64::INFINITY, f64::min));
+            worst_false_overlap =
+                worst_false_overlap.max(-coarse.iter().copied().fold(f64::INFINITY, f64::min));
         }
     }
     assert!(collided > 0, "no mission collided: the test checks nothing");
     // Why the file records the sub-steps: the end points alone misjudge the closest approach.
-    assert!(end_point_false_alarms > 0, "the end points alone agree with the world here; the test shows nothing");
-    eprintln!("{collided} of 150 missions collided; end points alone would add {end_point_false_alarms} (overlap up to {worst_false_overlap:.2})");
+    assert!(
+        end_point_false_alarms > 0,
+        "the end points alone agree with the world here; the test shows nothing"
+    );
+    eprintln!(
+        "{collided} of 150 missions collided; end points alone would add {end_point_false_alarms} (overlap up to {worst_false_overlap:.2})"
+    );
 }
 
 #[test]
@@ -93,7 +130,12 @@ fn one_substep_writes_no_sub_field() {
     let mut cfg = EnvConfig::default();
     cfg.others.orca_substeps = 1;
     let s = generate(&GeneratorConfig::default(), &mut stream(3, 0)).unwrap();
-    let traj = simulate(&cfg, &s, &mut PolicyChoice::plain(PolicyKind::Straight).build()).unwrap();
+    let traj = simulate(
+        &cfg,
+        &s,
+        &mut PolicyChoice::plain(PolicyKind::Straight).build(),
+    )
+    .unwrap();
     let json = serde_json::to_string(&traj).unwrap();
     assert!(!json.contains("\"sub\""));
 }

@@ -36,22 +36,50 @@ fn filled_replay() -> Replay {
     for _ in 0..100_000 {
         s.iter_mut().for_each(|x| *x = rng.random_range(-2.0..2.0));
         s2.iter_mut().for_each(|x| *x = rng.random_range(-2.0..2.0));
-        r.push(&s, rng.random_range(0..ACTIONS), rng.random_range(-1.0..1.0), &s2, false, false, 0.99);
+        r.push(
+            &s,
+            rng.random_range(0..ACTIONS),
+            rng.random_range(-1.0..1.0),
+            &s2,
+            false,
+            false,
+            0.99,
+        );
     }
     r
 }
 
 fn learner(backend: Backend) -> Learner {
     let device = backend.device().autodiff();
-    let net = QNetwork::new(OBS, &[256, 256], ACTIONS, true, &mut WorldRng::seed_from_u64(2), &device);
-    Learner::new(net, &device, LearnerConfig { lr: 3e-4, l2: 1e-4, adam_epsilon: 1e-8, loss: Loss::Mse, expert_margin: 0.8, expert_weight: 0.0 })
+    let net = QNetwork::new(
+        OBS,
+        &[256, 256],
+        ACTIONS,
+        true,
+        &mut WorldRng::seed_from_u64(2),
+        &device,
+    );
+    Learner::new(
+        net,
+        &device,
+        LearnerConfig {
+            lr: 3e-4,
+            l2: 1e-4,
+            adam_epsilon: 1e-8,
+            loss: Loss::Mse,
+            expert_margin: 0.8,
+            expert_weight: 0.0,
+        },
+    )
 }
 
 fn targets(online: &QNet, target: &QNet, batch: &Batch, device: &burn::tensor::Device) -> Vec<f32> {
     let qt = BurnQNet::new(target, device).forward_batch(&batch.next_states, BATCH, device);
     let qo = BurnQNet::new(online, device).forward_batch(&batch.next_states, BATCH, device);
     (0..BATCH)
-        .map(|i| batch.rewards[i] + 0.99 * qt[i * ACTIONS + argmax(&qo[i * ACTIONS..(i + 1) * ACTIONS])])
+        .map(|i| {
+            batch.rewards[i] + 0.99 * qt[i * ACTIONS + argmax(&qo[i * ACTIONS..(i + 1) * ACTIONS])]
+        })
         .collect()
 }
 

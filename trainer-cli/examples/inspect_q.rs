@@ -20,7 +20,13 @@ fn main() {
         let out = world.step(a);
         ret += out.reward;
         rewards.push(out.reward);
-        qs.push((world.time_s(), q[a], q.iter().cloned().fold(f32::INFINITY, f32::min), a, (world.uav().destination - world.uav().position).length()));
+        qs.push((
+            world.time_s(),
+            q[a],
+            q.iter().cloned().fold(f32::INFINITY, f32::min),
+            a,
+            (world.uav().destination - world.uav().position).length(),
+        ));
     }
     // Discounted return-to-go with γ = 0.99 against the greedy Q.
     let mut g = 0.0;
@@ -30,7 +36,10 @@ fn main() {
         togo[i] = g;
     }
     for (i, (t, qa, qmin, a, d)) in qs.iter().enumerate().step_by(4) {
-        println!("t {t:5.0}  Q(a*) {qa:8.2}  min Q {qmin:8.2}  return-to-go {:8.2}  a {a:2}  dist {d:5.1}", togo[i]);
+        println!(
+            "t {t:5.0}  Q(a*) {qa:8.2}  min Q {qmin:8.2}  return-to-go {:8.2}  a {a:2}  dist {d:5.1}",
+            togo[i]
+        );
     }
     println!("return {ret:.2}, status {:?}", world.status());
 }

@@ -12,10 +12,31 @@ fn main() {
 }
 
 fn run() {
-    let steps: usize = std::env::args().nth(1).and_then(|s| s.parse().ok()).unwrap_or(500);
+    let steps: usize = std::env::args()
+        .nth(1)
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(500);
     let device = Backend::Flex.device().autodiff();
-    let net = QNetwork::new(59, &[256, 256], 35, true, &mut WorldRng::seed_from_u64(2), &device);
-    let mut l = Learner::new(net, &device, LearnerConfig { lr: 3e-4, l2: 1e-4, adam_epsilon: 1e-8, loss: Loss::Mse, expert_margin: 0.8, expert_weight: 0.0 });
+    let net = QNetwork::new(
+        59,
+        &[256, 256],
+        35,
+        true,
+        &mut WorldRng::seed_from_u64(2),
+        &device,
+    );
+    let mut l = Learner::new(
+        net,
+        &device,
+        LearnerConfig {
+            lr: 3e-4,
+            l2: 1e-4,
+            adam_epsilon: 1e-8,
+            loss: Loss::Mse,
+            expert_margin: 0.8,
+            expert_weight: 0.0,
+        },
+    );
     let mut rng = WorldRng::seed_from_u64(1);
     let s: Vec<f32> = (0..256 * 59).map(|_| rng.random_range(-2.0..2.0)).collect();
     let a: Vec<u32> = (0..256).map(|_| rng.random_range(0..35)).collect();
@@ -25,5 +46,9 @@ fn run() {
         l.step(&s, &a, &y);
     }
     let per = t.elapsed().as_secs_f64() / steps as f64;
-    println!("{:.3} ms per gradient step ({:.0} steps/s)", per * 1e3, 1.0 / per);
+    println!(
+        "{:.3} ms per gradient step ({:.0} steps/s)",
+        per * 1e3,
+        1.0 / per
+    );
 }

@@ -134,13 +134,31 @@ impl GeneratorArgs {
         g.others = Range::new(self.others[0], self.others[1]);
         g.data = Range::new(self.data[0], self.data[1]);
         if let Some(d) = self.deadline {
-            anyhow::ensure!(d > 0.0 && d <= uav_core::scenario::limits::DEADLINE_S, "--deadline must be in (0, 10000], got {d}");
+            anyhow::ensure!(
+                d > 0.0 && d <= uav_core::scenario::limits::DEADLINE_S,
+                "--deadline must be in (0, 10000], got {d}"
+            );
             g.deadline_s = d;
         }
         g.snr_threshold_db = self.snr_threshold;
-        anyhow::ensure!(g.nodes.min <= g.nodes.max, "--nodes: MIN {} is above MAX {}", g.nodes.min, g.nodes.max);
-        anyhow::ensure!(g.others.min <= g.others.max, "--others: MIN {} is above MAX {}", g.others.min, g.others.max);
-        anyhow::ensure!(g.data.min > 0.0 && g.data.min <= g.data.max, "--data: need 0 < MIN <= MAX, got {} {}", g.data.min, g.data.max);
+        anyhow::ensure!(
+            g.nodes.min <= g.nodes.max,
+            "--nodes: MIN {} is above MAX {}",
+            g.nodes.min,
+            g.nodes.max
+        );
+        anyhow::ensure!(
+            g.others.min <= g.others.max,
+            "--others: MIN {} is above MAX {}",
+            g.others.min,
+            g.others.max
+        );
+        anyhow::ensure!(
+            g.data.min > 0.0 && g.data.min <= g.data.max,
+            "--data: need 0 < MIN <= MAX, got {} {}",
+            g.data.min,
+            g.data.max
+        );
         Ok(g)
     }
 }
@@ -149,7 +167,12 @@ impl GeneratorArgs {
 #[derive(Debug, Args)]
 pub struct SimulateArgs {
     /// A scenario file (JSON, SPEC.md version 1).
-    #[arg(long, value_name = "FILE", conflicts_with = "batch", required_unless_present = "batch")]
+    #[arg(
+        long,
+        value_name = "FILE",
+        conflicts_with = "batch",
+        required_unless_present = "batch"
+    )]
     pub scenario: Option<PathBuf>,
     /// A JSON-lines batch of scenarios; writes one trajectory per line, in order.
     #[arg(long, value_name = "FILE")]
@@ -175,7 +198,12 @@ pub struct EvalArgs {
     #[command(flatten)]
     pub policy: PolicyArgs,
     /// Evaluate the scenarios of a JSON-lines batch.
-    #[arg(long, value_name = "FILE", conflicts_with = "random", required_unless_present = "random")]
+    #[arg(
+        long,
+        value_name = "FILE",
+        conflicts_with = "random",
+        required_unless_present = "random"
+    )]
     pub batch: Option<PathBuf>,
     /// Evaluate this many random scenarios (the paper's randomisation).
     #[arg(long, value_name = "EPISODES")]

@@ -44,7 +44,9 @@ impl Source<'_> {
 
     fn scenario(&self, i: u64) -> Result<Scenario> {
         match self {
-            Source::Random { generator, seed, .. } => generate(generator, &mut stream(*seed, i)).context("cannot generate a scenario"),
+            Source::Random {
+                generator, seed, ..
+            } => generate(generator, &mut stream(*seed, i)).context("cannot generate a scenario"),
             Source::Batch(b) => Ok(b[i as usize].clone()),
         }
     }
@@ -52,13 +54,19 @@ impl Source<'_> {
 
 /// Flies every episode of `source` with a fresh policy from `make(i)` (the episode index, for
 /// per-episode seeds such as sensing noise), ticking `bar`.
-pub fn outcomes(source: &Source, env: &EnvConfig, make: &(dyn Fn(u64) -> Box<dyn Policy + Send> + Sync), bar: &ProgressBar) -> Result<Vec<Outcome>> {
+pub fn outcomes(
+    source: &Source,
+    env: &EnvConfig,
+    make: &(dyn Fn(u64) -> Box<dyn Policy + Send> + Sync),
+    bar: &ProgressBar,
+) -> Result<Vec<Outcome>> {
     (0..source.len())
         .into_par_iter()
         .map(|i| {
             let scenario = source.scenario(i)?;
             let mut policy = make(i);
-            let o = evaluate(env, &scenario, &mut policy).with_context(|| format!("episode {i}"))?;
+            let o =
+                evaluate(env, &scenario, &mut policy).with_context(|| format!("episode {i}"))?;
             bar.inc(1);
             Ok(o)
         })
@@ -66,7 +74,12 @@ pub fn outcomes(source: &Source, env: &EnvConfig, make: &(dyn Fn(u64) -> Box<dyn
 }
 
 /// [`outcomes`] tallied.
-pub fn summary(source: &Source, env: &EnvConfig, make: &(dyn Fn(u64) -> Box<dyn Policy + Send> + Sync), bar: &ProgressBar) -> Result<Summary> {
+pub fn summary(
+    source: &Source,
+    env: &EnvConfig,
+    make: &(dyn Fn(u64) -> Box<dyn Policy + Send> + Sync),
+    bar: &ProgressBar,
+) -> Result<Summary> {
     let mut tally = Tally::default();
     for o in outcomes(source, env, make, bar)? {
         tally.add(&o);

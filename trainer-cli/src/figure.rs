@@ -20,7 +20,11 @@ fn err<E: std::fmt::Debug>(e: E) -> anyhow::Error {
 }
 
 /// Draws one trajectory into `area` with `title`.
-pub fn draw_trajectory<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, traj: &Trajectory, title: &str) -> Result<()>
+pub fn draw_trajectory<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    traj: &Trajectory,
+    title: &str,
+) -> Result<()>
 where
     DB::ErrorType: 'static,
 {
@@ -33,19 +37,42 @@ where
         .y_label_area_size(32)
         .build_cartesian_2d(lo.x..hi.x, lo.y..hi.y)
         .map_err(err)?;
-    chart.configure_mesh().disable_mesh().label_style(("sans-serif", 11)).draw().map_err(err)?;
+    chart
+        .configure_mesh()
+        .disable_mesh()
+        .label_style(("sans-serif", 11))
+        .draw()
+        .map_err(err)?;
     let g = GeneratorConfig::default();
-    for (r, c) in [(g.departure, RGBColor(52, 120, 246)), (g.landing, RGBColor(46, 160, 67))] {
-        chart.draw_series(std::iter::once(Rectangle::new([(r.min.x, r.min.y), (r.max.x, r.max.y)], c.mix(0.25).filled()))).map_err(err)?;
+    for (r, c) in [
+        (g.departure, RGBColor(52, 120, 246)),
+        (g.landing, RGBColor(46, 160, 67)),
+    ] {
+        chart
+            .draw_series(std::iter::once(Rectangle::new(
+                [(r.min.x, r.min.y), (r.max.x, r.max.y)],
+                c.mix(0.25).filled(),
+            )))
+            .map_err(err)?;
     }
     for z in &s.no_fly_zones {
         let pts: Vec<(f64, f64)> = z.vertices().iter().map(|v| (v.x, v.y)).collect();
         match z {
             Zone::Rect(r) => {
-                chart.draw_series(std::iter::once(Rectangle::new([(r.min.x, r.min.y), (r.max.x, r.max.y)], RGBColor(154, 154, 154).filled()))).map_err(err)?;
+                chart
+                    .draw_series(std::iter::once(Rectangle::new(
+                        [(r.min.x, r.min.y), (r.max.x, r.max.y)],
+                        RGBColor(154, 154, 154).filled(),
+                    )))
+                    .map_err(err)?;
             }
             Zone::Polygon(_) => {
-                chart.draw_series(std::iter::once(Polygon::new(pts, RGBColor(154, 154, 154).filled()))).map_err(err)?;
+                chart
+                    .draw_series(std::iter::once(Polygon::new(
+                        pts,
+                        RGBColor(154, 154, 154).filled(),
+                    )))
+                    .map_err(err)?;
             }
         }
     }
@@ -65,24 +92,67 @@ where
                 .filter(|(x, y)| *x >= lo.x && *x <= hi.x && *y >= lo.y && *y <= hi.y)
                 .collect();
             if arc.len() > 1 {
-                chart.draw_series(std::iter::once(PathElement::new(arc, GREEN.mix(0.45).stroke_width(1)))).map_err(err)?;
+                chart
+                    .draw_series(std::iter::once(PathElement::new(
+                        arc,
+                        GREEN.mix(0.45).stroke_width(1),
+                    )))
+                    .map_err(err)?;
             }
         }
-        chart.draw_series(std::iter::once(TriangleMarker::new((n.position.x, n.position.y), 7, GREEN.filled()))).map_err(err)?;
+        chart
+            .draw_series(std::iter::once(TriangleMarker::new(
+                (n.position.x, n.position.y),
+                7,
+                GREEN.filled(),
+            )))
+            .map_err(err)?;
     }
     // Other UAVs' paths.
     let n_others = traj.steps.first().map_or(0, |r| r.others.len());
     for j in 0..n_others {
-        let path: Vec<(f64, f64)> = traj.steps.iter().filter_map(|r| r.others.get(j)).map(|o| (o.position.x, o.position.y)).collect();
-        chart.draw_series(std::iter::once(PathElement::new(path.clone(), RED.mix(0.7).stroke_width(1)))).map_err(err)?;
-        chart.draw_series(path.iter().map(|&p| Circle::new(p, 1, RED.mix(0.7).filled()))).map_err(err)?;
+        let path: Vec<(f64, f64)> = traj
+            .steps
+            .iter()
+            .filter_map(|r| r.others.get(j))
+            .map(|o| (o.position.x, o.position.y))
+            .collect();
+        chart
+            .draw_series(std::iter::once(PathElement::new(
+                path.clone(),
+                RED.mix(0.7).stroke_width(1),
+            )))
+            .map_err(err)?;
+        chart
+            .draw_series(
+                path.iter()
+                    .map(|&p| Circle::new(p, 1, RED.mix(0.7).filled())),
+            )
+            .map_err(err)?;
     }
     // The typical UAV's path, a dot per step.
-    let path: Vec<(f64, f64)> = traj.steps.iter().map(|r| (r.position.x, r.position.y)).collect();
-    chart.draw_series(std::iter::once(PathElement::new(path.clone(), NAVY.stroke_width(2)))).map_err(err)?;
-    chart.draw_series(path.iter().map(|&p| Circle::new(p, 2, NAVY.filled()))).map_err(err)?;
+    let path: Vec<(f64, f64)> = traj
+        .steps
+        .iter()
+        .map(|r| (r.position.x, r.position.y))
+        .collect();
+    chart
+        .draw_series(std::iter::once(PathElement::new(
+            path.clone(),
+            NAVY.stroke_width(2),
+        )))
+        .map_err(err)?;
+    chart
+        .draw_series(path.iter().map(|&p| Circle::new(p, 2, NAVY.filled())))
+        .map_err(err)?;
     let d = s.uav.destination;
-    chart.draw_series(std::iter::once(Cross::new((d.x, d.y), 6, NAVY.stroke_width(2)))).map_err(err)?;
+    chart
+        .draw_series(std::iter::once(Cross::new(
+            (d.x, d.y),
+            6,
+            NAVY.stroke_width(2),
+        )))
+        .map_err(err)?;
     Ok(())
 }
 

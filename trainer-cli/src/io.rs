@@ -9,19 +9,23 @@ use uav_core::Scenario;
 
 /// Reads and validates one scenario file.
 pub fn read_scenario(path: &Path) -> Result<Scenario> {
-    let text = fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
-    Scenario::from_json(&text).with_context(|| format!("{} is not a valid scenario", path.display()))
+    let text =
+        fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
+    Scenario::from_json(&text)
+        .with_context(|| format!("{} is not a valid scenario", path.display()))
 }
 
 /// Reads a JSON-lines batch; blank lines are skipped, and an error names its line.
 pub fn read_batch(path: &Path) -> Result<Vec<Scenario>> {
-    let text = fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
+    let text =
+        fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
     let mut out = Vec::new();
     for (i, line) in text.lines().enumerate() {
         if line.trim().is_empty() {
             continue;
         }
-        let s = Scenario::from_json(line).with_context(|| format!("{} line {}", path.display(), i + 1))?;
+        let s = Scenario::from_json(line)
+            .with_context(|| format!("{} line {}", path.display(), i + 1))?;
         out.push(s);
     }
     anyhow::ensure!(!out.is_empty(), "{} holds no scenarios", path.display());
@@ -31,7 +35,9 @@ pub fn read_batch(path: &Path) -> Result<Vec<Scenario>> {
 /// A buffered writer to `path`, or to standard output.
 pub fn writer(path: Option<&Path>) -> Result<Box<dyn Write>> {
     Ok(match path {
-        Some(p) => Box::new(BufWriter::new(fs::File::create(p).with_context(|| format!("cannot create {}", p.display()))?)),
+        Some(p) => Box::new(BufWriter::new(
+            fs::File::create(p).with_context(|| format!("cannot create {}", p.display()))?,
+        )),
         None => Box::new(BufWriter::new(std::io::stdout().lock())),
     })
 }

@@ -4,12 +4,19 @@ use std::path::PathBuf;
 use std::process::{Command, Output};
 
 fn cli(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_trainer-cli")).args(args).output().expect("the binary runs")
+    Command::new(env!("CARGO_BIN_EXE_trainer-cli"))
+        .args(args)
+        .output()
+        .expect("the binary runs")
 }
 
 fn ok(args: &[&str]) -> String {
     let out = cli(args);
-    assert!(out.status.success(), "{args:?} failed: {}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{args:?} failed: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     String::from_utf8(out.stdout).unwrap()
 }
 
@@ -34,8 +41,17 @@ fn generate_check_simulate_and_evaluate() {
     assert!(checked.contains("ok (1 scenario)"), "{checked}");
 
     let traj_path = dir.join("traj.json");
-    ok(&["simulate", "--scenario", scenario.to_str().unwrap(), "--policy", "waypoints", "--out", traj_path.to_str().unwrap()]);
-    let traj: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&traj_path).unwrap()).unwrap();
+    ok(&[
+        "simulate",
+        "--scenario",
+        scenario.to_str().unwrap(),
+        "--policy",
+        "waypoints",
+        "--out",
+        traj_path.to_str().unwrap(),
+    ]);
+    let traj: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&traj_path).unwrap()).unwrap();
     assert_eq!(traj["policy"], "waypoints");
     assert_eq!(traj["scenario"], s);
     let steps = traj["steps"].as_array().unwrap();
@@ -45,17 +61,44 @@ fn generate_check_simulate_and_evaluate() {
 
     // A batch: one trajectory (or outcome) per line, in order.
     let batch = dir.join("b.jsonl");
-    std::fs::write(&batch, ok(&["scenario", "--random", "--seed", "3", "--count", "4"])).unwrap();
-    let lines = ok(&["simulate", "--batch", batch.to_str().unwrap(), "--policy", "straight"]);
+    std::fs::write(
+        &batch,
+        ok(&["scenario", "--random", "--seed", "3", "--count", "4"]),
+    )
+    .unwrap();
+    let lines = ok(&[
+        "simulate",
+        "--batch",
+        batch.to_str().unwrap(),
+        "--policy",
+        "straight",
+    ]);
     assert_eq!(lines.lines().count(), 4);
-    let outcomes = ok(&["simulate", "--batch", batch.to_str().unwrap(), "--policy", "straight", "--outcomes"]);
+    let outcomes = ok(&[
+        "simulate",
+        "--batch",
+        batch.to_str().unwrap(),
+        "--policy",
+        "straight",
+        "--outcomes",
+    ]);
     let first: serde_json::Value = serde_json::from_str(outcomes.lines().next().unwrap()).unwrap();
     assert!(first["arrived"].is_boolean());
-    let batch_eval: serde_json::Value = serde_json::from_str(&ok(&["eval", "--policy", "straight", "--batch", batch.to_str().unwrap(), "--json"])).unwrap();
+    let batch_eval: serde_json::Value = serde_json::from_str(&ok(&[
+        "eval",
+        "--policy",
+        "straight",
+        "--batch",
+        batch.to_str().unwrap(),
+        "--json",
+    ]))
+    .unwrap();
     assert_eq!(batch_eval["episodes"], 4);
 
-    let report: serde_json::Value =
-        serde_json::from_str(&ok(&["eval", "--policy", "straight", "--random", "200", "--seed", "1", "--json"])).unwrap();
+    let report: serde_json::Value = serde_json::from_str(&ok(&[
+        "eval", "--policy", "straight", "--random", "200", "--seed", "1", "--json",
+    ]))
+    .unwrap();
     assert_eq!(report["episodes"], 200);
     let sr = report["sr"].as_f64().unwrap();
     let cr = report["cr"].as_f64().unwrap();
@@ -64,18 +107,47 @@ fn generate_check_simulate_and_evaluate() {
     assert!(cr < 0.03, "CR {cr}");
     assert!(sr > 0.95, "SR {sr}");
     let worst: serde_json::Value = serde_json::from_str(&ok(&[
-        "eval", "--policy", "straight", "--random", "200", "--seed", "1", "--json", "--others-preset", "non-cooperative",
+        "eval",
+        "--policy",
+        "straight",
+        "--random",
+        "200",
+        "--seed",
+        "1",
+        "--json",
+        "--others-preset",
+        "non-cooperative",
     ]))
     .unwrap();
     let cr_worst = worst["cr"].as_f64().unwrap();
-    assert!(cr_worst > 0.2 && cr_worst < 0.5, "non-cooperative CR {cr_worst}");
+    assert!(
+        cr_worst > 0.2 && cr_worst < 0.5,
+        "non-cooperative CR {cr_worst}"
+    );
     // The planner (beyond the paper) flies every mission of the paper's randomisation.
-    let planner: serde_json::Value = serde_json::from_str(&ok(&["eval", "--policy", "planner", "--random", "100", "--seed", "1", "--json"])).unwrap();
-    assert!(planner["sr"].as_f64().unwrap() > 0.95 && planner["dr"].as_f64().unwrap() > 0.98, "{planner}");
+    let planner: serde_json::Value = serde_json::from_str(&ok(&[
+        "eval", "--policy", "planner", "--random", "100", "--seed", "1", "--json",
+    ]))
+    .unwrap();
+    assert!(
+        planner["sr"].as_f64().unwrap() > 0.95 && planner["dr"].as_f64().unwrap() > 0.98,
+        "{planner}"
+    );
     assert_eq!(planner["policy"], "planner");
     // Thread count does not change the result.
-    let one: serde_json::Value =
-        serde_json::from_str(&ok(&["eval", "--policy", "straight", "--random", "200", "--seed", "1", "--json", "--threads", "1"])).unwrap();
+    let one: serde_json::Value = serde_json::from_str(&ok(&[
+        "eval",
+        "--policy",
+        "straight",
+        "--random",
+        "200",
+        "--seed",
+        "1",
+        "--json",
+        "--threads",
+        "1",
+    ]))
+    .unwrap();
     assert_eq!(one["sr"], report["sr"]);
     assert_eq!(one["mission_time_s"], report["mission_time_s"]);
 }
@@ -85,19 +157,36 @@ fn bad_input_gets_a_clear_error_naming_the_field() {
     let dir = temp_dir("bad");
     let bad = dir.join("bad.json");
     std::fs::write(&bad, r#"{"version": 1, "uav": {"start": [5, 5], "destination": [95, 95]}, "nodes": [{"position": [1, 1], "data": -2}]}"#).unwrap();
-    let out = cli(&["simulate", "--scenario", bad.to_str().unwrap(), "--policy", "straight"]);
+    let out = cli(&[
+        "simulate",
+        "--scenario",
+        bad.to_str().unwrap(),
+        "--policy",
+        "straight",
+    ]);
     assert!(!out.status.success());
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(err.contains("nodes[0].data: must be > 0, got -2"), "{err}");
 
     let batch = dir.join("bad.jsonl");
     std::fs::write(&batch, "{\"version\": 1, \"uav\": {\"start\": [5, 5], \"destination\": [95, 95]}, \"nodes\": []}\n{\"version\": 1}\n").unwrap();
-    let out = cli(&["eval", "--policy", "straight", "--batch", batch.to_str().unwrap()]);
+    let out = cli(&[
+        "eval",
+        "--policy",
+        "straight",
+        "--batch",
+        batch.to_str().unwrap(),
+    ]);
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(!out.status.success());
-    assert!(err.contains("line 2") && err.contains("missing field `uav`"), "{err}");
+    assert!(
+        err.contains("line 2") && err.contains("missing field `uav`"),
+        "{err}"
+    );
 
-    let out = cli(&["eval", "--policy", "straight", "--random", "10", "--nodes", "9", "3"]);
+    let out = cli(&[
+        "eval", "--policy", "straight", "--random", "10", "--nodes", "9", "3",
+    ]);
     assert!(!out.status.success());
     assert!(String::from_utf8_lossy(&out.stderr).contains("--nodes: MIN 9 is above MAX 3"));
 
@@ -105,12 +194,30 @@ fn bad_input_gets_a_clear_error_naming_the_field() {
     assert!(!out.status.success());
     assert!(String::from_utf8_lossy(&out.stdout).contains("nodes[0].data"));
 
-    let out = cli(&["eval", "--policy", "straight", "--random", "10", "--others-preset", "polite"]);
+    let out = cli(&[
+        "eval",
+        "--policy",
+        "straight",
+        "--random",
+        "10",
+        "--others-preset",
+        "polite",
+    ]);
     assert!(!out.status.success());
     let err = String::from_utf8_lossy(&out.stderr);
-    assert!(err.contains("--others-preset") && err.contains("calibrated or non-cooperative"), "{err}");
+    assert!(
+        err.contains("--others-preset") && err.contains("calibrated or non-cooperative"),
+        "{err}"
+    );
 
-    let out = cli(&["eval", "--policy", "waypoints", "--shield", "--random", "10"]);
+    let out = cli(&[
+        "eval",
+        "--policy",
+        "waypoints",
+        "--shield",
+        "--random",
+        "10",
+    ]);
     assert!(!out.status.success());
     assert!(String::from_utf8_lossy(&out.stderr).contains("cannot fly behind the shield"));
 }
@@ -121,10 +228,28 @@ fn an_env_config_overrides_defaults() {
     let cfg = dir.join("env.json");
     // Blind other UAVs and no perturbation: only those two fields change.
     std::fs::write(&cfg, r#"{"others": {"sense_typical": false}}"#).unwrap();
-    let out: serde_json::Value = serde_json::from_str(&ok(&["eval", "--policy", "straight", "--random", "100", "--config", cfg.to_str().unwrap(), "--json"])).unwrap();
+    let out: serde_json::Value = serde_json::from_str(&ok(&[
+        "eval",
+        "--policy",
+        "straight",
+        "--random",
+        "100",
+        "--config",
+        cfg.to_str().unwrap(),
+        "--json",
+    ]))
+    .unwrap();
     assert_eq!(out["episodes"], 100);
     std::fs::write(&cfg, r#"{"others": {"sense_typicl": false}}"#).unwrap();
-    let bad = cli(&["eval", "--policy", "straight", "--random", "10", "--config", cfg.to_str().unwrap()]);
+    let bad = cli(&[
+        "eval",
+        "--policy",
+        "straight",
+        "--random",
+        "10",
+        "--config",
+        cfg.to_str().unwrap(),
+    ]);
     assert!(!bad.status.success());
     assert!(String::from_utf8_lossy(&bad.stderr).contains("sense_typicl"));
 }

@@ -62,21 +62,30 @@ enum Drag {
 }
 
 fn now() -> f64 {
-    web_sys::window().and_then(|w| w.performance()).map_or(0.0, |p| p.now())
+    web_sys::window()
+        .and_then(|w| w.performance())
+        .map_or(0.0, |p| p.now())
 }
 
 fn baseline_entries() -> Vec<(String, String)> {
     vec![
-        ("planner".into(), "Planner + safety shield (beyond the paper, no learning)".into()),
+        (
+            "planner".into(),
+            "Planner + safety shield (beyond the paper, no learning)".into(),
+        ),
         ("waypoints".into(), "Nodes as waypoints (baseline)".into()),
         ("straight".into(), "Straight line (baseline)".into()),
-        (format!("straight{SHIELD_SUFFIX}"), "Straight line + safety shield (baseline)".into()),
+        (
+            format!("straight{SHIELD_SUFFIX}"),
+            "Straight line + safety shield (baseline)".into(),
+        ),
     ]
 }
 
 /// The default scenario: the paper's randomisation with seed 7.
 fn default_scenario() -> Scenario {
-    generate(&GeneratorConfig::default(), &mut stream(7, 0)).expect("the default scenario generates")
+    generate(&GeneratorConfig::default(), &mut stream(7, 0))
+        .expect("the default scenario generates")
 }
 
 /// Handles shared by the components (all `Copy`).
@@ -111,7 +120,8 @@ struct Ctx {
 impl Ctx {
     /// The policy choice for an id, if it is ready (baselines always are).
     fn choice(&self, id: &str) -> Option<PolicyChoice> {
-        self.loaded.with_untracked(|l| PolicyChoice::parse(id, |base| l.get(base).cloned(), &[]).ok())
+        self.loaded
+            .with_untracked(|l| PolicyChoice::parse(id, |base| l.get(base).cloned(), &[]).ok())
     }
 
     fn choices(&self) -> Vec<PolicyChoice> {
@@ -160,7 +170,10 @@ impl Ctx {
             return;
         }
         let base = id.strip_suffix(SHIELD_SUFFIX).unwrap_or(&id);
-        let Some(entry) = self.manifest.with_untracked(|m| m.iter().find(|e| e.id == base).cloned()) else {
+        let Some(entry) = self
+            .manifest
+            .with_untracked(|m| m.iter().find(|e| e.id == base).cloned())
+        else {
             self.error.set(Some(format!("unknown policy `{id}`")));
             return;
         };
@@ -173,9 +186,11 @@ impl Ctx {
                         ctx.loaded.update(|l| {
                             l.insert(entry.id.clone(), choice);
                         });
-                    // Clear an earlier failure to load a policy, never another message (a broken
-                    // share link's report must survive the default policy's loading).
-                        if ctx.error.with_untracked(|e| e.as_deref().is_some_and(|e| e.starts_with("policies/"))) {
+                        // Clear an earlier failure to load a policy, never another message (a broken
+                        // share link's report must survive the default policy's loading).
+                        if ctx.error.with_untracked(|e| {
+                            e.as_deref().is_some_and(|e| e.starts_with("policies/"))
+                        }) {
                             ctx.error.set(None);
                         }
                     }
@@ -194,7 +209,9 @@ impl Ctx {
 pub fn App() -> impl IntoView {
     // A share link in the URL wins over the default scenario; a broken one is reported and the
     // default kept.
-    let hash = web_sys::window().and_then(|w| w.location().hash().ok()).unwrap_or_default();
+    let hash = web_sys::window()
+        .and_then(|w| w.location().hash().ok())
+        .unwrap_or_default();
     let (initial, initial_error) = match crate::share::decode(&hash) {
         Ok(Some(s)) => (s, None),
         Ok(None) => (default_scenario(), None),
@@ -222,13 +239,26 @@ pub fn App() -> impl IntoView {
         batch_progress: RwSignal::new(None),
         batch_result: RwSignal::new(None),
         share_link: RwSignal::new(String::new()),
-        sim: StoredValue::new_local(Sim { mission: None, batch: None, pending: 0.0, last_frame: None, drag: None, views: [None, None], frames: 0, fps_since: 0.0, work_ms: 0.0 }),
+        sim: StoredValue::new_local(Sim {
+            mission: None,
+            batch: None,
+            pending: 0.0,
+            last_frame: None,
+            drag: None,
+            views: [None, None],
+            frames: 0,
+            fps_since: 0.0,
+            work_ms: 0.0,
+        }),
     };
     ctx.reset();
 
     // The manifest of shipped policies; the first learned one becomes the default policy.
     leptos::task::spawn_local(async move {
-        match policies::fetch_text("policies/index.json").await.and_then(|t| policies::parse_manifest(&t)) {
+        match policies::fetch_text("policies/index.json")
+            .await
+            .and_then(|t| policies::parse_manifest(&t))
+        {
             Ok(m) => {
                 let first = m.policies.first().map(|e| e.id.clone());
                 ctx.manifest.set(m.policies);
@@ -237,7 +267,9 @@ pub fn App() -> impl IntoView {
                     ctx.ensure_loaded(id);
                 }
             }
-            Err(e) => ctx.notice.set(Some(format!("No trained policies: {e}. The baselines still fly."))),
+            Err(e) => ctx.notice.set(Some(format!(
+                "No trained policies: {e}. The baselines still fly."
+            ))),
         }
     });
 
@@ -292,12 +324,18 @@ fn frame(ctx: Ctx, canvases: &[NodeRef<html::Canvas>; 2], t: f64) {
     let mut refresh = false;
     let mut finished = false;
     ctx.sim.update_value(|s| {
-        let dt = s.last_frame.map_or(0.0, |last| ((t - last) / 1000.0).clamp(0.0, 0.25));
+        let dt = s
+            .last_frame
+            .map_or(0.0, |last| ((t - last) / 1000.0).clamp(0.0, 0.25));
         s.last_frame = Some(t);
         s.frames += 1;
         if t - s.fps_since >= 1000.0 {
             ctx.fps.set(s.frames as f64 * 1000.0 / (t - s.fps_since));
-            ctx.frame_ms.set(if s.frames > 0 { s.work_ms / s.frames as f64 } else { 0.0 });
+            ctx.frame_ms.set(if s.frames > 0 {
+                s.work_ms / s.frames as f64
+            } else {
+                0.0
+            });
             s.frames = 0;
             s.work_ms = 0.0;
             s.fps_since = t;
@@ -346,7 +384,9 @@ fn frame(ctx: Ctx, canvases: &[NodeRef<html::Canvas>; 2], t: f64) {
 }
 
 fn draw_canvas(ctx: Ctx, node: &NodeRef<html::Canvas>, index: usize) {
-    let Some(canvas) = node.get_untracked() else { return };
+    let Some(canvas) = node.get_untracked() else {
+        return;
+    };
     let dpr = web_sys::window().map_or(1.0, |w| w.device_pixel_ratio());
     // Follow the element's size, crisp on high-DPI screens.
     let (cw, ch) = (canvas.client_width() as f64, canvas.client_height() as f64);
@@ -358,8 +398,12 @@ fn draw_canvas(ctx: Ctx, node: &NodeRef<html::Canvas>, index: usize) {
         canvas.set_width(w);
         canvas.set_height(h);
     }
-    let Ok(Some(ctx2d)) = canvas.get_context("2d") else { return };
-    let Ok(ctx2d) = ctx2d.dyn_into::<web_sys::CanvasRenderingContext2d>() else { return };
+    let Ok(Some(ctx2d)) = canvas.get_context("2d") else {
+        return;
+    };
+    let Ok(ctx2d) = ctx2d.dyn_into::<web_sys::CanvasRenderingContext2d>() else {
+        return;
+    };
     let selected = ctx.selected.get_untracked();
     let title_a = ctx.policy_a.get_untracked();
     let title_b = ctx.policy_b.get_untracked();
@@ -372,17 +416,40 @@ fn draw_canvas(ctx: Ctx, node: &NodeRef<html::Canvas>, index: usize) {
             _ => None,
         };
         let title = if index == 0 { title_a } else { title_b };
-        let overlay = Overlay { selected, drawing_zone, alpha: s.pending.clamp(0.0, 1.0), dpr, title: &title };
-        render::draw(&ctx2d, w as f64, h as f64, &view, &m.scenario, run, &overlay);
+        let overlay = Overlay {
+            selected,
+            drawing_zone,
+            alpha: s.pending.clamp(0.0, 1.0),
+            dpr,
+            title: &title,
+        };
+        render::draw(
+            &ctx2d,
+            w as f64,
+            h as f64,
+            &view,
+            &m.scenario,
+            run,
+            &overlay,
+        );
         s.views[index] = Some(view);
     });
 }
 
-fn world_point(ctx: Ctx, index: usize, canvas: &web_sys::HtmlCanvasElement, ev: &web_sys::PointerEvent) -> Option<Vec2> {
+fn world_point(
+    ctx: Ctx,
+    index: usize,
+    canvas: &web_sys::HtmlCanvasElement,
+    ev: &web_sys::PointerEvent,
+) -> Option<Vec2> {
     let dpr = web_sys::window().map_or(1.0, |w| w.device_pixel_ratio());
     let rect = canvas.get_bounding_client_rect();
-    let c = Vec2::new((ev.client_x() as f64 - rect.left()) * dpr, (ev.client_y() as f64 - rect.top()) * dpr);
-    ctx.sim.with_value(|s| s.views[index].map(|v| v.to_world(c)))
+    let c = Vec2::new(
+        (ev.client_x() as f64 - rect.left()) * dpr,
+        (ev.client_y() as f64 - rect.top()) * dpr,
+    );
+    ctx.sim
+        .with_value(|s| s.views[index].map(|v| v.to_world(c)))
 }
 
 /// One map canvas with its pointer handling.
@@ -390,15 +457,21 @@ fn world_point(ctx: Ctx, index: usize, canvas: &web_sys::HtmlCanvasElement, ev: 
 fn MapCanvas(ctx: Ctx, node_ref: NodeRef<html::Canvas>, index: usize) -> impl IntoView {
     let visible = move || index == 0 || ctx.compare.get();
     let on_down = move |ev: web_sys::PointerEvent| {
-        let Some(canvas) = node_ref.get_untracked() else { return };
-        let Some(p) = world_point(ctx, index, &canvas, &ev) else { return };
+        let Some(canvas) = node_ref.get_untracked() else {
+            return;
+        };
+        let Some(p) = world_point(ctx, index, &canvas, &ev) else {
+            return;
+        };
         let _ = canvas.set_pointer_capture(ev.pointer_id());
         if ctx.playing.get_untracked() {
             ctx.notice.set(Some("Pause to edit the mission.".into()));
             return;
         }
         let scenario = ctx.scenario.get_untracked();
-        let scale = ctx.sim.with_value(|s| s.views[index].map_or(1.0, |v| v.scale));
+        let scale = ctx
+            .sim
+            .with_value(|s| s.views[index].map_or(1.0, |v| v.scale));
         let dpr = web_sys::window().map_or(1.0, |w| w.device_pixel_ratio());
         let tolerance = 10.0 * dpr / scale;
         match ctx.tool.get_untracked() {
@@ -407,17 +480,24 @@ fn MapCanvas(ctx: Ctx, node_ref: NodeRef<html::Canvas>, index: usize) -> impl In
                 ctx.selected.set(hit);
                 if let Some(e) = hit {
                     let grab = editor::anchor(&scenario, e).map_or(Vec2::ZERO, |a| p - a);
-                    ctx.sim.update_value(|s| s.drag = Some(Drag::Entity { entity: e, grab }));
+                    ctx.sim
+                        .update_value(|s| s.drag = Some(Drag::Entity { entity: e, grab }));
                 }
             }
             Tool::AddNode => ctx.apply(editor::add_node(&scenario, p, 2.0)),
             Tool::AddOther => ctx.apply(editor::add_other(&scenario, p)),
-            Tool::AddZone => ctx.sim.update_value(|s| s.drag = Some(Drag::Zone { from: p, to: p })),
+            Tool::AddZone => ctx
+                .sim
+                .update_value(|s| s.drag = Some(Drag::Zone { from: p, to: p })),
         }
     };
     let on_move = move |ev: web_sys::PointerEvent| {
-        let Some(canvas) = node_ref.get_untracked() else { return };
-        let Some(p) = world_point(ctx, index, &canvas, &ev) else { return };
+        let Some(canvas) = node_ref.get_untracked() else {
+            return;
+        };
+        let Some(p) = world_point(ctx, index, &canvas, &ev) else {
+            return;
+        };
         let drag = ctx.sim.with_value(|s| s.drag);
         match drag {
             Some(Drag::Entity { entity, grab }) => {
@@ -427,7 +507,9 @@ fn MapCanvas(ctx: Ctx, node_ref: NodeRef<html::Canvas>, index: usize) -> impl In
                     ctx.reset();
                 }
             }
-            Some(Drag::Zone { from, .. }) => ctx.sim.update_value(|s| s.drag = Some(Drag::Zone { from, to: p })),
+            Some(Drag::Zone { from, .. }) => ctx
+                .sim
+                .update_value(|s| s.drag = Some(Drag::Zone { from, to: p })),
             None => {}
         }
     };
@@ -478,7 +560,10 @@ fn policy_options(ctx: Ctx, selected: RwSignal<String>) -> impl IntoView {
         let mut entries: Vec<(String, String)> = Vec::new();
         for e in ctx.manifest.get().iter() {
             entries.push((e.id.clone(), e.label.clone()));
-            entries.push((format!("{}{SHIELD_SUFFIX}", e.id), format!("{} + safety shield", e.label)));
+            entries.push((
+                format!("{}{SHIELD_SUFFIX}", e.id),
+                format!("{} + safety shield", e.label),
+            ));
         }
         entries.extend(baseline_entries());
         let current = selected.get();
@@ -506,7 +591,9 @@ fn PlayerControls(ctx: Ctx) -> impl IntoView {
         ctx.ensure_loaded(id);
     };
     let toggle_play = move |_| {
-        let done = ctx.sim.with_value(|s| s.mission.as_ref().is_none_or(|m| m.all_done()));
+        let done = ctx
+            .sim
+            .with_value(|s| s.mission.as_ref().is_none_or(|m| m.all_done()));
         if done {
             ctx.reset();
         }
@@ -618,7 +705,10 @@ fn RunStatus(ctx: Ctx) -> impl IntoView {
     }
 }
 
-fn number_input(value: impl Fn() -> f64 + Send + Sync + 'static, on: impl Fn(f64) + 'static) -> impl IntoView {
+fn number_input(
+    value: impl Fn() -> f64 + Send + Sync + 'static,
+    on: impl Fn(f64) + 'static,
+) -> impl IntoView {
     view! {
         <input type="number" step="0.1" prop:value=move || format!("{:.2}", value())
             on:change=move |ev| {
@@ -638,7 +728,10 @@ fn EditorControls(ctx: Ctx) -> impl IntoView {
         }
     };
     let random = move |_| {
-        let g = GeneratorConfig { deadline_s: ctx.scenario.get_untracked().deadline_s, ..GeneratorConfig::default() };
+        let g = GeneratorConfig {
+            deadline_s: ctx.scenario.get_untracked().deadline_s,
+            ..GeneratorConfig::default()
+        };
         match generate(&g, &mut stream(ctx.seed.get_untracked(), 0)) {
             Ok(s) => ctx.apply(Ok(s)),
             Err(e) => ctx.error.set(Some(e.to_string())),
@@ -647,7 +740,12 @@ fn EditorControls(ctx: Ctx) -> impl IntoView {
     };
     let set_others = move |n: usize| {
         let s = ctx.scenario.get_untracked();
-        let g = GeneratorConfig { no_fly_zones: s.no_fly_zones.clone(), area: s.area, others: Range::new(n as u32, n as u32), ..GeneratorConfig::default() };
+        let g = GeneratorConfig {
+            no_fly_zones: s.no_fly_zones.clone(),
+            area: s.area,
+            others: Range::new(n as u32, n as u32),
+            ..GeneratorConfig::default()
+        };
         match generate_others(&g, s.uav.start, n, &mut stream(ctx.seed.get_untracked(), 1)) {
             Ok(others) => ctx.apply(editor::try_edit(&s, |x| x.others = others)),
             Err(e) => ctx.error.set(Some(e.to_string())),
@@ -680,7 +778,9 @@ fn EditorControls(ctx: Ctx) -> impl IntoView {
                 }
                 .into_any()
             }
-            Entity::Zone(_) => view! { <div class="muted">"Drag to move the zone."</div> }.into_any(),
+            Entity::Zone(_) => {
+                view! { <div class="muted">"Drag to move the zone."</div> }.into_any()
+            }
         };
         Some(view! {
             <div class="selection">
@@ -735,11 +835,21 @@ fn FileControls(ctx: Ctx) -> impl IntoView {
         }
     };
     let import = move |ev: web_sys::Event| {
-        let Some(input) = ev.target().and_then(|t| t.dyn_into::<web_sys::HtmlInputElement>().ok()) else { return };
-        let Some(file) = input.files().and_then(|f| f.get(0)) else { return };
+        let Some(input) = ev
+            .target()
+            .and_then(|t| t.dyn_into::<web_sys::HtmlInputElement>().ok())
+        else {
+            return;
+        };
+        let Some(file) = input.files().and_then(|f| f.get(0)) else {
+            return;
+        };
         let name = file.name();
         leptos::task::spawn_local(async move {
-            let text = wasm_bindgen_futures::JsFuture::from(file.text()).await.ok().and_then(|v| v.as_string());
+            let text = wasm_bindgen_futures::JsFuture::from(file.text())
+                .await
+                .ok()
+                .and_then(|v| v.as_string());
             match text {
                 Some(t) => ctx.apply(Scenario::from_json(&t).map_err(|e| format!("{name}: {e}"))),
                 None => ctx.error.set(Some(format!("{name}: cannot read the file"))),
@@ -751,9 +861,17 @@ fn FileControls(ctx: Ctx) -> impl IntoView {
         let fragment = crate::share::encode(&ctx.scenario.get_untracked());
         let Some(w) = web_sys::window() else { return };
         let loc = w.location();
-        let link = format!("{}{}#{fragment}", loc.origin().unwrap_or_default(), loc.pathname().unwrap_or_default());
+        let link = format!(
+            "{}{}#{fragment}",
+            loc.origin().unwrap_or_default(),
+            loc.pathname().unwrap_or_default()
+        );
         if let Ok(h) = w.history() {
-            let _ = h.replace_state_with_url(&wasm_bindgen::JsValue::NULL, "", Some(&format!("#{fragment}")));
+            let _ = h.replace_state_with_url(
+                &wasm_bindgen::JsValue::NULL,
+                "",
+                Some(&format!("#{fragment}")),
+            );
         }
         let _ = w.navigator().clipboard().write_text(&link);
         ctx.share_link.set(link);
@@ -778,10 +896,18 @@ fn download(name: &str, text: &str) -> Result<(), String> {
     let parts = js_sys::Array::of1(&wasm_bindgen::JsValue::from_str(text));
     let opts = web_sys::BlobPropertyBag::new();
     opts.set_type("application/json");
-    let blob = web_sys::Blob::new_with_str_sequence_and_options(&parts, &opts).map_err(|_| "cannot create the file")?;
-    let url = web_sys::Url::create_object_url_with_blob(&blob).map_err(|_| "cannot create a download link")?;
-    let doc = web_sys::window().and_then(|w| w.document()).ok_or("no document")?;
-    let a: web_sys::HtmlAnchorElement = doc.create_element("a").map_err(|_| "cannot create a link")?.dyn_into().map_err(|_| "not a link")?;
+    let blob = web_sys::Blob::new_with_str_sequence_and_options(&parts, &opts)
+        .map_err(|_| "cannot create the file")?;
+    let url = web_sys::Url::create_object_url_with_blob(&blob)
+        .map_err(|_| "cannot create a download link")?;
+    let doc = web_sys::window()
+        .and_then(|w| w.document())
+        .ok_or("no document")?;
+    let a: web_sys::HtmlAnchorElement = doc
+        .create_element("a")
+        .map_err(|_| "cannot create a link")?
+        .dyn_into()
+        .map_err(|_| "not a link")?;
     a.set_href(&url);
     a.set_download(name);
     a.click();
@@ -798,9 +924,20 @@ fn BatchControls(ctx: Ctx) -> impl IntoView {
             return;
         };
         let deadline = ctx.scenario.get_untracked().deadline_s;
-        let g = GeneratorConfig { deadline_s: deadline, ..GeneratorConfig::default() };
+        let g = GeneratorConfig {
+            deadline_s: deadline,
+            ..GeneratorConfig::default()
+        };
         ctx.batch_result.set(None);
-        ctx.sim.update_value(|s| s.batch = Some(Batch::new(choice, ctx.world.get_untracked().config(), g, ctx.seed.get_untracked(), 100)));
+        ctx.sim.update_value(|s| {
+            s.batch = Some(Batch::new(
+                choice,
+                ctx.world.get_untracked().config(),
+                g,
+                ctx.seed.get_untracked(),
+                100,
+            ))
+        });
     };
     let pct = |x: f64| format!("{:.1} %", 100.0 * x);
     view! {

@@ -25,8 +25,23 @@ pub struct Batch {
 impl Batch {
     /// `total` random missions of `generator` seeded `seed`, flown by `choice` in the world of
     /// `others`.
-    pub fn new(choice: PolicyChoice, others: OthersConfig, generator: GeneratorConfig, seed: u64, total: u64) -> Self {
-        Self { choice, others, generator, seed, total, done: 0, tally: Tally::default(), error: None }
+    pub fn new(
+        choice: PolicyChoice,
+        others: OthersConfig,
+        generator: GeneratorConfig,
+        seed: u64,
+        total: u64,
+    ) -> Self {
+        Self {
+            choice,
+            others,
+            generator,
+            seed,
+            total,
+            done: 0,
+            tally: Tally::default(),
+            error: None,
+        }
     }
 
     /// Episodes finished.
@@ -64,8 +79,10 @@ impl Batch {
     }
 
     fn run_one(&mut self) -> Result<(), String> {
-        let s = generate(&self.generator, &mut stream(self.seed, self.done)).map_err(|e| e.to_string())?;
-        let mut world = World::new(&self.choice.env(None, &self.others), &s).map_err(|e| e.to_string())?;
+        let s = generate(&self.generator, &mut stream(self.seed, self.done))
+            .map_err(|e| e.to_string())?;
+        let mut world =
+            World::new(&self.choice.env(None, &self.others), &s).map_err(|e| e.to_string())?;
         let mut policy = self.choice.build();
         let o = uav_core::trajectory::run_with(&mut world, policy.as_mut(), |_| {});
         self.tally.add(&o);
@@ -81,7 +98,13 @@ mod tests {
 
     #[test]
     fn slices_add_up_to_the_whole_batch() {
-        let mut b = Batch::new(PolicyChoice::plain(PolicyKind::Straight), OthersConfig::default(), GeneratorConfig::default(), 1, 25);
+        let mut b = Batch::new(
+            PolicyChoice::plain(PolicyKind::Straight),
+            OthersConfig::default(),
+            GeneratorConfig::default(),
+            1,
+            25,
+        );
         // A fake clock that advances 1 ms per read: each slice runs a few episodes.
         let clock = std::cell::Cell::new(0.0);
         let tick = || {

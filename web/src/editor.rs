@@ -59,7 +59,10 @@ pub fn hit_test(s: &Scenario, p: Vec2, tolerance: f64) -> Option<Entity> {
     if let Some((_, e)) = best {
         return Some(e);
     }
-    s.no_fly_zones.iter().rposition(|z| z.contains(p)).map(Entity::Zone)
+    s.no_fly_zones
+        .iter()
+        .rposition(|z| z.contains(p))
+        .map(Entity::Zone)
 }
 
 /// The anchor point of an entity (a zone's lower-left bound).
@@ -131,7 +134,14 @@ pub fn add_other(s: &Scenario, p: Vec2) -> Result<Scenario, String> {
     if s.no_fly_zones.iter().any(|z| z.contains(dest)) {
         dest = s.uav.start;
     }
-    try_edit(s, |n| n.others.push(OtherSpec { start: p, destination: dest, radius: 1.0, preferred_speed: 3.0 }))
+    try_edit(s, |n| {
+        n.others.push(OtherSpec {
+            start: p,
+            destination: dest,
+            radius: 1.0,
+            preferred_speed: 3.0,
+        })
+    })
 }
 
 /// Adds a rectangular no-fly zone spanning the corners `a` and `b`.
@@ -147,7 +157,9 @@ pub fn add_zone(s: &Scenario, a: Vec2, b: Vec2) -> Result<Scenario, String> {
 /// Deletes `e` (the start and destination cannot be deleted).
 pub fn delete(s: &Scenario, e: Entity) -> Result<Scenario, String> {
     match e {
-        Entity::Start | Entity::Destination => Err("the UAV needs a start and a destination".into()),
+        Entity::Start | Entity::Destination => {
+            Err("the UAV needs a start and a destination".into())
+        }
         Entity::Node(i) => try_edit(s, |n| {
             if i < n.nodes.len() {
                 n.nodes.remove(i);
@@ -180,9 +192,18 @@ mod tests {
     #[test]
     fn hit_test_prefers_the_nearest_point_then_zones() {
         let s = scenario();
-        assert_eq!(hit_test(&s, s.uav.start + Vec2::new(0.5, 0.0), 2.0), Some(Entity::Start));
-        assert_eq!(hit_test(&s, s.nodes[2].position, 2.0), Some(Entity::Node(2)));
-        assert_eq!(hit_test(&s, Vec2::new(37.0, 65.0), 0.1), Some(Entity::Zone(0)));
+        assert_eq!(
+            hit_test(&s, s.uav.start + Vec2::new(0.5, 0.0), 2.0),
+            Some(Entity::Start)
+        );
+        assert_eq!(
+            hit_test(&s, s.nodes[2].position, 2.0),
+            Some(Entity::Node(2))
+        );
+        assert_eq!(
+            hit_test(&s, Vec2::new(37.0, 65.0), 0.1),
+            Some(Entity::Zone(0))
+        );
         assert_eq!(hit_test(&s, Vec2::new(50.0, -20.0), 2.0), None);
     }
 
@@ -193,7 +214,10 @@ mod tests {
         assert_eq!(moved.nodes[0].position, Vec2::new(100.0, 50.0));
         // Into a zone: refused with the reason, the scenario untouched.
         let err = move_to(&s, Entity::Start, Vec2::new(40.0, 60.0)).unwrap_err();
-        assert!(err.starts_with("uav.start:") && err.contains("no_fly_zones[0]"), "{err}");
+        assert!(
+            err.starts_with("uav.start:") && err.contains("no_fly_zones[0]"),
+            "{err}"
+        );
         // A zone moved onto the start is refused too.
         let zone_err = move_to(&s, Entity::Zone(0), s.uav.start - Vec2::splat(1.0)).unwrap_err();
         assert!(zone_err.contains("inside no_fly_zones"), "{zone_err}");

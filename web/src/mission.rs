@@ -4,8 +4,8 @@
 
 use uav_core::config::OthersConfig;
 use uav_core::geometry::Vec2;
-pub use uav_core::policy::PolicyChoice;
 use uav_core::policy::Policy;
+pub use uav_core::policy::PolicyChoice;
 use uav_core::scenario::Scenario;
 use uav_core::trajectory::Outcome;
 use uav_core::world::{World, WorldError};
@@ -36,8 +36,13 @@ pub struct Run {
 
 impl Run {
     /// A fresh run of `scenario` in the world of `others`.
-    pub fn new(choice: PolicyChoice, scenario: &Scenario, others: &OthersConfig) -> Result<Self, String> {
-        let world = World::new(&choice.env(None, others), scenario).map_err(|e: WorldError| e.to_string())?;
+    pub fn new(
+        choice: PolicyChoice,
+        scenario: &Scenario,
+        others: &OthersConfig,
+    ) -> Result<Self, String> {
+        let world = World::new(&choice.env(None, others), scenario)
+            .map_err(|e: WorldError| e.to_string())?;
         let mut policy: Box<dyn Policy> = choice.build();
         policy.reset(&world);
         let prev_others: Vec<Vec2> = world.others().iter().map(|o| o.position).collect();
@@ -64,7 +69,8 @@ impl Run {
         }
         self.prev_uav = self.world.uav().position;
         self.prev_others.clear();
-        self.prev_others.extend(self.world.others().iter().map(|o| o.position));
+        self.prev_others
+            .extend(self.world.others().iter().map(|o| o.position));
         let t0 = now();
         let a = self.policy.act(&self.world);
         let dt = now() - t0;
@@ -90,13 +96,22 @@ impl Run {
         let o = self.outcome()?;
         let data = format!("{:.1} of {:.1} data units", o.collected, o.total);
         Some(if o.success {
-            ("success", format!("Success: landed at {:.1} s with {data}", o.mission_time_s))
+            (
+                "success",
+                format!("Success: landed at {:.1} s with {data}", o.mission_time_s),
+            )
         } else if o.collided_uav {
             ("collision", format!("Collision with another UAV ({data})"))
         } else if o.collided_zone {
-            ("zone", format!("Entered a no-fly zone or left the area ({data})"))
+            (
+                "zone",
+                format!("Entered a no-fly zone or left the area ({data})"),
+            )
         } else {
-            ("deadline", format!("Deadline missed at {:.0} s ({data})", o.mission_time_s))
+            (
+                "deadline",
+                format!("Deadline missed at {:.0} s ({data})", o.mission_time_s),
+            )
         })
     }
 }
@@ -111,8 +126,15 @@ pub struct Mission {
 
 impl Mission {
     /// Runs of `scenario` for each policy, in the world of `others`.
-    pub fn new(scenario: Scenario, choices: &[PolicyChoice], others: &OthersConfig) -> Result<Self, String> {
-        let runs = choices.iter().map(|c| Run::new(c.clone(), &scenario, others)).collect::<Result<_, _>>()?;
+    pub fn new(
+        scenario: Scenario,
+        choices: &[PolicyChoice],
+        others: &OthersConfig,
+    ) -> Result<Self, String> {
+        let runs = choices
+            .iter()
+            .map(|c| Run::new(c.clone(), &scenario, others))
+            .collect::<Result<_, _>>()?;
         Ok(Self { scenario, runs })
     }
 
@@ -142,7 +164,11 @@ mod tests {
     #[test]
     fn runs_fly_to_the_end_and_report() {
         let s = generate(&GeneratorConfig::default(), &mut stream(1, 0)).unwrap();
-        let choices = [PolicyChoice::plain(PolicyKind::Straight), PolicyChoice::plain(PolicyKind::Waypoints), PolicyChoice::planner()];
+        let choices = [
+            PolicyChoice::plain(PolicyKind::Straight),
+            PolicyChoice::plain(PolicyKind::Waypoints),
+            PolicyChoice::planner(),
+        ];
         let mut m = Mission::new(s, &choices, &OthersConfig::default()).unwrap();
         let clock = || 0.0;
         let mut steps = 0;

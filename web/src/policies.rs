@@ -32,12 +32,18 @@ pub fn parse_manifest(text: &str) -> Result<Manifest, String> {
 /// Fetches `url` as text.
 pub async fn fetch_text(url: &str) -> Result<String, String> {
     let window = web_sys::window().ok_or("no window")?;
-    let resp = JsFuture::from(window.fetch_with_str(url)).await.map_err(|_| format!("{url}: the request failed"))?;
-    let resp: web_sys::Response = resp.dyn_into().map_err(|_| format!("{url}: not a response"))?;
+    let resp = JsFuture::from(window.fetch_with_str(url))
+        .await
+        .map_err(|_| format!("{url}: the request failed"))?;
+    let resp: web_sys::Response = resp
+        .dyn_into()
+        .map_err(|_| format!("{url}: not a response"))?;
     if !resp.ok() {
         return Err(format!("{url}: HTTP {}", resp.status()));
     }
-    let text = JsFuture::from(resp.text().map_err(|_| format!("{url}: no body"))?).await.map_err(|_| format!("{url}: reading failed"))?;
+    let text = JsFuture::from(resp.text().map_err(|_| format!("{url}: no body"))?)
+        .await
+        .map_err(|_| format!("{url}: reading failed"))?;
     text.as_string().ok_or_else(|| format!("{url}: not text"))
 }
 

@@ -72,27 +72,42 @@ fn zone_path(ctx: &CanvasRenderingContext2d, view: &View, z: &Zone) {
 }
 
 /// Draws `run` (flying `scenario`) on `ctx`, which is `width × height` device pixels.
-pub fn draw(ctx: &CanvasRenderingContext2d, width: f64, height: f64, view: &View, scenario: &Scenario, run: &Run, o: &Overlay) {
+pub fn draw(
+    ctx: &CanvasRenderingContext2d,
+    width: f64,
+    height: f64,
+    view: &View,
+    scenario: &Scenario,
+    run: &Run,
+    o: &Overlay,
+) {
     let d = o.dpr;
     ctx.set_fill_style_str("#ffffff");
     ctx.fill_rect(0.0, 0.0, width, height);
 
     // Area, grid every 10 units.
-    let (lo, hi) = (view.to_canvas(scenario.area.min), view.to_canvas(scenario.area.max));
+    let (lo, hi) = (
+        view.to_canvas(scenario.area.min),
+        view.to_canvas(scenario.area.max),
+    );
     ctx.set_fill_style_str("#fbfbf8");
     ctx.fill_rect(lo.x, hi.y, hi.x - lo.x, lo.y - hi.y);
     ctx.set_stroke_style_str("#ececec");
     ctx.set_line_width(1.0 * d);
     let size = scenario.area.size();
     for k in 0..=((size.x / 10.0) as i32) {
-        let x = view.to_canvas(Vec2::new(scenario.area.min.x + 10.0 * k as f64, 0.0)).x;
+        let x = view
+            .to_canvas(Vec2::new(scenario.area.min.x + 10.0 * k as f64, 0.0))
+            .x;
         ctx.begin_path();
         ctx.move_to(x, hi.y);
         ctx.line_to(x, lo.y);
         ctx.stroke();
     }
     for k in 0..=((size.y / 10.0) as i32) {
-        let y = view.to_canvas(Vec2::new(0.0, scenario.area.min.y + 10.0 * k as f64)).y;
+        let y = view
+            .to_canvas(Vec2::new(0.0, scenario.area.min.y + 10.0 * k as f64))
+            .y;
         ctx.begin_path();
         ctx.move_to(lo.x, y);
         ctx.line_to(hi.x, y);
@@ -103,7 +118,10 @@ pub fn draw(ctx: &CanvasRenderingContext2d, width: f64, height: f64, view: &View
 
     // Departure and landing areas.
     let g = GeneratorConfig::default();
-    for (r, colour) in [(g.departure, "rgba(52, 120, 246, 0.22)"), (g.landing, "rgba(46, 160, 67, 0.22)")] {
+    for (r, colour) in [
+        (g.departure, "rgba(52, 120, 246, 0.22)"),
+        (g.landing, "rgba(46, 160, 67, 0.22)"),
+    ] {
         let (a, b) = (view.to_canvas(r.min), view.to_canvas(r.max));
         ctx.set_fill_style_str(colour);
         ctx.fill_rect(a.x, b.y, b.x - a.x, a.y - b.y);
@@ -123,7 +141,12 @@ pub fn draw(ctx: &CanvasRenderingContext2d, width: f64, height: f64, view: &View
     if let Some((a, b)) = o.drawing_zone {
         let (a, b) = (view.to_canvas(a), view.to_canvas(b));
         ctx.set_fill_style_str("rgba(154, 154, 154, 0.5)");
-        ctx.fill_rect(a.x.min(b.x), a.y.min(b.y), (a.x - b.x).abs(), (a.y - b.y).abs());
+        ctx.fill_rect(
+            a.x.min(b.x),
+            a.y.min(b.y),
+            (a.x - b.x).abs(),
+            (a.y - b.y).abs(),
+        );
     }
 
     let w = &run.world;
@@ -139,8 +162,15 @@ pub fn draw(ctx: &CanvasRenderingContext2d, width: f64, height: f64, view: &View
     for n in w.nodes() {
         let c = view.to_canvas(n.position);
         let active = n.is_active();
-        let _ = ctx.set_line_dash(&JsValue::from(js_sys::Array::of2(&(5.0 * d).into(), &(5.0 * d).into())));
-        ctx.set_stroke_style_str(if active { "rgba(30, 132, 73, 0.55)" } else { "rgba(30, 132, 73, 0.15)" });
+        let _ = ctx.set_line_dash(&JsValue::from(js_sys::Array::of2(
+            &(5.0 * d).into(),
+            &(5.0 * d).into(),
+        )));
+        ctx.set_stroke_style_str(if active {
+            "rgba(30, 132, 73, 0.55)"
+        } else {
+            "rgba(30, 132, 73, 0.15)"
+        });
         ctx.set_line_width(1.0 * d);
         circle(ctx, c, coverage);
         ctx.stroke();
@@ -159,7 +189,11 @@ pub fn draw(ctx: &CanvasRenderingContext2d, width: f64, height: f64, view: &View
         ctx.set_fill_style_str(if active { GREEN } else { "#a9cfb6" });
         ctx.fill();
         // Remaining data as a bar.
-        let frac = if n.initial > 0.0 { n.remaining / n.initial } else { 0.0 };
+        let frac = if n.initial > 0.0 {
+            n.remaining / n.initial
+        } else {
+            0.0
+        };
         let (bw, bh) = (18.0 * d, 4.0 * d);
         ctx.set_fill_style_str("#dfe6e0");
         ctx.fill_rect(c.x + 9.0 * d, c.y - 2.0 * d, bw, bh);
@@ -200,7 +234,8 @@ pub fn draw(ctx: &CanvasRenderingContext2d, width: f64, height: f64, view: &View
             cross(ctx, t, 4.0 * d);
             ctx.stroke();
         }
-        if matches!(o.selected, Some(Entity::Other(j)) | Some(Entity::OtherDestination(j)) if j == i) {
+        if matches!(o.selected, Some(Entity::Other(j)) | Some(Entity::OtherDestination(j)) if j == i)
+        {
             ctx.set_stroke_style_str("#f39c12");
             ctx.set_line_width(2.0 * d);
             circle(ctx, c, view.px(o_uav.radius).max(3.0 * d) + 4.0 * d);
@@ -225,9 +260,16 @@ pub fn draw(ctx: &CanvasRenderingContext2d, width: f64, height: f64, view: &View
     ctx.set_line_width(1.0 * d);
     circle(ctx, c, view.px(w.config().sensing.radius));
     ctx.stroke();
-    if let Some(n) = w.last_step().and_then(|s| s.scheduled).and_then(|i| w.nodes().get(i)) {
+    if let Some(n) = w
+        .last_step()
+        .and_then(|s| s.scheduled)
+        .and_then(|i| w.nodes().get(i))
+    {
         let t = view.to_canvas(n.position);
-        let _ = ctx.set_line_dash(&JsValue::from(js_sys::Array::of2(&(3.0 * d).into(), &(3.0 * d).into())));
+        let _ = ctx.set_line_dash(&JsValue::from(js_sys::Array::of2(
+            &(3.0 * d).into(),
+            &(3.0 * d).into(),
+        )));
         ctx.set_stroke_style_str(GREEN);
         ctx.set_line_width(1.5 * d);
         ctx.begin_path();
@@ -247,7 +289,11 @@ pub fn draw(ctx: &CanvasRenderingContext2d, width: f64, height: f64, view: &View
     ctx.line_to(c.x + h.x * 12.0 * d, c.y - h.y * 12.0 * d);
     ctx.stroke();
     if matches!(o.selected, Some(Entity::Start) | Some(Entity::Destination)) {
-        let at = if o.selected == Some(Entity::Start) { view.to_canvas(scenario.uav.start) } else { dest };
+        let at = if o.selected == Some(Entity::Start) {
+            view.to_canvas(scenario.uav.start)
+        } else {
+            dest
+        };
         ctx.set_stroke_style_str("#f39c12");
         ctx.set_line_width(2.0 * d);
         circle(ctx, at, 10.0 * d);

@@ -20,13 +20,23 @@ pub fn encode(s: &Scenario) -> String {
 /// scenario at all.
 pub fn decode(fragment: &str) -> Result<Option<Scenario>, String> {
     let f = fragment.strip_prefix('#').unwrap_or(fragment);
-    let Some(data) = f.split('&').find_map(|part| part.strip_prefix(KEY)) else { return Ok(None) };
+    let Some(data) = f.split('&').find_map(|part| part.strip_prefix(KEY)) else {
+        return Ok(None);
+    };
     if data.len() > MAX_LEN {
-        return Err(format!("share link: the scenario is {} characters long, more than the {MAX_LEN} accepted", data.len()));
+        return Err(format!(
+            "share link: the scenario is {} characters long, more than the {MAX_LEN} accepted",
+            data.len()
+        ));
     }
-    let bytes = URL_SAFE_NO_PAD.decode(data.trim_end_matches('=')).map_err(|e| format!("share link: not a valid encoding ({e})"))?;
-    let text = String::from_utf8(bytes).map_err(|_| "share link: the scenario is not UTF-8 text".to_string())?;
-    Scenario::from_json(&text).map(Some).map_err(|e| format!("share link: {e}"))
+    let bytes = URL_SAFE_NO_PAD
+        .decode(data.trim_end_matches('='))
+        .map_err(|e| format!("share link: not a valid encoding ({e})"))?;
+    let text = String::from_utf8(bytes)
+        .map_err(|_| "share link: the scenario is not UTF-8 text".to_string())?;
+    Scenario::from_json(&text)
+        .map(Some)
+        .map_err(|e| format!("share link: {e}"))
 }
 
 #[cfg(test)]
@@ -51,14 +61,32 @@ mod tests {
 
     #[test]
     fn hostile_links_name_the_problem() {
-        assert!(decode("#s=%%%").unwrap_err().starts_with("share link: not a valid encoding"));
+        assert!(
+            decode("#s=%%%")
+                .unwrap_err()
+                .starts_with("share link: not a valid encoding")
+        );
         let not_utf8 = URL_SAFE_NO_PAD.encode([0xff, 0xfe, 0x00]);
-        assert_eq!(decode(&format!("#s={not_utf8}")).unwrap_err(), "share link: the scenario is not UTF-8 text");
+        assert_eq!(
+            decode(&format!("#s={not_utf8}")).unwrap_err(),
+            "share link: the scenario is not UTF-8 text"
+        );
         let bad = URL_SAFE_NO_PAD.encode(r#"{"version": 1, "uav": {"start": [5, 5], "destination": [95, 95]}, "nodes": [{"position": [1, 1], "data": -3}]}"#);
-        assert_eq!(decode(&format!("#s={bad}")).unwrap_err(), "share link: nodes[0].data: must be > 0, got -3");
+        assert_eq!(
+            decode(&format!("#s={bad}")).unwrap_err(),
+            "share link: nodes[0].data: must be > 0, got -3"
+        );
         let huge = "A".repeat(MAX_LEN + 1);
-        assert!(decode(&format!("#s={huge}")).unwrap_err().contains("more than"));
+        assert!(
+            decode(&format!("#s={huge}"))
+                .unwrap_err()
+                .contains("more than")
+        );
         let json = URL_SAFE_NO_PAD.encode("{\"version\": 1");
-        assert!(decode(&format!("#s={json}")).unwrap_err().starts_with("share link: scenario is not valid JSON"));
+        assert!(
+            decode(&format!("#s={json}"))
+                .unwrap_err()
+                .starts_with("share link: scenario is not valid JSON")
+        );
     }
 }

@@ -18,20 +18,32 @@ impl View {
     /// Fits `area` into a `width × height` canvas, keeping `margin` pixels free on each side.
     pub fn fit(area: Rect, width: f64, height: f64, margin: f64) -> Self {
         let size = area.size();
-        let scale = ((width - 2.0 * margin) / size.x).min((height - 2.0 * margin) / size.y).max(1e-6);
+        let scale = ((width - 2.0 * margin) / size.x)
+            .min((height - 2.0 * margin) / size.y)
+            .max(1e-6);
         let used = size * scale;
         let origin = Vec2::new((width - used.x) / 2.0, (height - used.y) / 2.0);
-        Self { scale, origin, area }
+        Self {
+            scale,
+            origin,
+            area,
+        }
     }
 
     /// Canvas pixel of world point `p`.
     pub fn to_canvas(&self, p: Vec2) -> Vec2 {
-        Vec2::new(self.origin.x + (p.x - self.area.min.x) * self.scale, self.origin.y + (self.area.max.y - p.y) * self.scale)
+        Vec2::new(
+            self.origin.x + (p.x - self.area.min.x) * self.scale,
+            self.origin.y + (self.area.max.y - p.y) * self.scale,
+        )
     }
 
     /// World point of canvas pixel `c`.
     pub fn to_world(&self, c: Vec2) -> Vec2 {
-        Vec2::new(self.area.min.x + (c.x - self.origin.x) / self.scale, self.area.max.y - (c.y - self.origin.y) / self.scale)
+        Vec2::new(
+            self.area.min.x + (c.x - self.origin.x) / self.scale,
+            self.area.max.y - (c.y - self.origin.y) / self.scale,
+        )
     }
 
     /// A length in world units as pixels.

@@ -13,7 +13,12 @@ fn scenario(start: Vec2, destination: Vec2) -> Scenario {
         deadline_s: 100.0,
         snr_threshold_db: -5.0,
         no_fly_zones: vec![],
-        uav: UavSpec { start, heading: None, destination, radius: 1.0 },
+        uav: UavSpec {
+            start,
+            heading: None,
+            destination,
+            radius: 1.0,
+        },
         nodes: vec![],
         others: vec![],
     }
@@ -59,24 +64,55 @@ fn own_block_is_destination_aligned() {
 fn neighbours_are_the_nearest_sensed_ones_rotated_into_the_frame() {
     let mut s = scenario(Vec2::new(10.0, 10.0), Vec2::new(10.0, 90.0)); // frame x = world +y
     s.others = vec![
-        OtherSpec { start: Vec2::new(19.0, 10.0), destination: Vec2::new(90.0, 10.0), radius: 0.5, preferred_speed: 2.0 }, // 9 away, to the right
-        OtherSpec { start: Vec2::new(10.0, 13.0), destination: Vec2::new(10.0, 50.0), radius: 1.5, preferred_speed: 2.0 }, // 3 ahead
-        OtherSpec { start: Vec2::new(10.0, 5.0), destination: Vec2::new(10.0, 0.5), radius: 1.0, preferred_speed: 2.0 },  // 5 behind
-        OtherSpec { start: Vec2::new(30.0, 30.0), destination: Vec2::new(50.0, 50.0), radius: 1.0, preferred_speed: 2.0 }, // not sensed
+        OtherSpec {
+            start: Vec2::new(19.0, 10.0),
+            destination: Vec2::new(90.0, 10.0),
+            radius: 0.5,
+            preferred_speed: 2.0,
+        }, // 9 away, to the right
+        OtherSpec {
+            start: Vec2::new(10.0, 13.0),
+            destination: Vec2::new(10.0, 50.0),
+            radius: 1.5,
+            preferred_speed: 2.0,
+        }, // 3 ahead
+        OtherSpec {
+            start: Vec2::new(10.0, 5.0),
+            destination: Vec2::new(10.0, 0.5),
+            radius: 1.0,
+            preferred_speed: 2.0,
+        }, // 5 behind
+        OtherSpec {
+            start: Vec2::new(30.0, 30.0),
+            destination: Vec2::new(50.0, 50.0),
+            radius: 1.0,
+            preferred_speed: 2.0,
+        }, // not sensed
     ];
     let o = observe(&EnvConfig::default(), &s);
     let n0 = &o[9..16];
     let n1 = &o[16..23];
     // Nearest: 3 ahead → (3, 0), distance 3, angle 0, radius 1.5.
-    assert!(close(n0[0], 3.0) && n0[1].abs() < 1e-5 && close(n0[4], 3.0) && n0[5].abs() < 1e-5 && n0[6] == 1.5);
+    assert!(
+        close(n0[0], 3.0)
+            && n0[1].abs() < 1e-5
+            && close(n0[4], 3.0)
+            && n0[5].abs() < 1e-5
+            && n0[6] == 1.5
+    );
     // Second: 5 behind → (−5, 0), angle π.
-    assert!(close(n1[0], -5.0) && n1[1].abs() < 1e-5 && close(n1[4], 5.0) && close(n1[5].abs(), PI));
+    assert!(
+        close(n1[0], -5.0) && n1[1].abs() < 1e-5 && close(n1[4], 5.0) && close(n1[5].abs(), PI)
+    );
 }
 
 #[test]
 fn missing_neighbours_and_nodes_are_zero_padded() {
     let mut s = scenario(Vec2::new(10.0, 10.0), Vec2::new(90.0, 10.0));
-    s.nodes = vec![NodeSpec { position: Vec2::new(10.0, 30.0), data: 2.0 }];
+    s.nodes = vec![NodeSpec {
+        position: Vec2::new(10.0, 30.0),
+        data: 2.0,
+    }];
     let o = observe(&EnvConfig::default(), &s);
     assert!(o[9..23].iter().all(|&x| x == 0.0));
     assert!(o[30..58].iter().all(|&x| x == 0.0));
@@ -86,15 +122,26 @@ fn missing_neighbours_and_nodes_are_zero_padded() {
 fn node_block_has_power_and_link() {
     let mut s = scenario(Vec2::new(10.0, 10.0), Vec2::new(90.0, 10.0)); // frame = world
     s.nodes = vec![
-        NodeSpec { position: Vec2::new(50.0, 10.0), data: 1.0 }, // 40 ahead: out of coverage
-        NodeSpec { position: Vec2::new(10.0, 30.0), data: 2.0 }, // 20 to the left: covered
+        NodeSpec {
+            position: Vec2::new(50.0, 10.0),
+            data: 1.0,
+        }, // 40 ahead: out of coverage
+        NodeSpec {
+            position: Vec2::new(10.0, 30.0),
+            data: 2.0,
+        }, // 20 to the left: covered
     ];
     let cfg = EnvConfig::default();
     let o = observe(&cfg, &s);
     let first = &o[23..30];
     let radio = crate::radio::Radio::new(&cfg.radio, 50.0, -5.0);
     // Nearest first: the node 20 away on the left, at angle π/2.
-    assert!(first[0].abs() < 1e-5 && close(first[1], 20.0) && close(first[2], 20.0) && close(first[3], PI / 2.0));
+    assert!(
+        first[0].abs() < 1e-5
+            && close(first[1], 20.0)
+            && close(first[2], 20.0)
+            && close(first[3], PI / 2.0)
+    );
     assert_eq!(first[4], 2.0);
     assert!(close(first[5], radio.received_power(400.0)));
     assert_eq!(first[6], 1.0);
@@ -104,19 +151,31 @@ fn node_block_has_power_and_link() {
     let mut cfg = EnvConfig::default();
     cfg.sensing.power_scale = PowerScale::Dbm;
     let o = observe(&cfg, &s);
-    assert!(close(o[28], 10.0 * (radio.received_power(400.0) / 1e-3).log10()));
+    assert!(close(
+        o[28],
+        10.0 * (radio.received_power(400.0) / 1e-3).log10()
+    ));
 }
 
 #[test]
 fn mapped_layout_reads_ranges_and_position() {
     let mut s = scenario(Vec2::new(25.0, 60.0), Vec2::new(95.0, 60.0)); // frame = world
-    s.no_fly_zones = vec![Zone::Rect(Rect::new(Vec2::new(30.0, 55.0), Vec2::new(45.0, 75.0)))];
+    s.no_fly_zones = vec![Zone::Rect(Rect::new(
+        Vec2::new(30.0, 55.0),
+        Vec2::new(45.0, 75.0),
+    ))];
     let mut cfg = EnvConfig::default();
     cfg.sensing.layout = ObservationLayout::Mapped;
     let o = observe(&cfg, &s);
     let rays = &o[59..67];
-    assert!(close(rays[0], 5.0), "east hits the zone at x = 30: {rays:?}");
-    assert!(close(rays[2], 20.0), "north: the edge is 40 away, capped at 20");
+    assert!(
+        close(rays[0], 5.0),
+        "east hits the zone at x = 30: {rays:?}"
+    );
+    assert!(
+        close(rays[2], 20.0),
+        "north: the edge is 40 away, capped at 20"
+    );
     assert!(close(rays[4], 20.0), "west: 25 to the edge, capped");
     // North-east at 45°: the zone's left edge x = 30 is 5 away in x → 5·√2.
     assert!(close(rays[1], 5.0 * 2f64.sqrt()));
@@ -126,14 +185,30 @@ fn mapped_layout_reads_ranges_and_position() {
 #[test]
 fn sensing_noise_perturbs_only_neighbours() {
     let mut s = scenario(Vec2::new(10.0, 10.0), Vec2::new(90.0, 10.0));
-    s.others = vec![OtherSpec { start: Vec2::new(15.0, 10.0), destination: Vec2::new(50.0, 50.0), radius: 1.0, preferred_speed: 2.0 }];
-    s.nodes = vec![NodeSpec { position: Vec2::new(10.0, 30.0), data: 2.0 }];
+    s.others = vec![OtherSpec {
+        start: Vec2::new(15.0, 10.0),
+        destination: Vec2::new(50.0, 50.0),
+        radius: 1.0,
+        preferred_speed: 2.0,
+    }];
+    s.nodes = vec![NodeSpec {
+        position: Vec2::new(10.0, 30.0),
+        data: 2.0,
+    }];
     let w = World::new(&EnvConfig::default(), &s).unwrap();
     let (mut clean, mut noisy) = (Vec::new(), Vec::new());
     let mut obs = Observer::new();
     obs.observe(&w, &mut clean);
     let mut rng = <WorldRng as crate::rng::SeedableRng>::seed_from_u64(1);
-    obs.observe_with_noise(&w, SensingNoise { position: 3.0, velocity: 0.0 }, Some(&mut rng), &mut noisy);
+    obs.observe_with_noise(
+        &w,
+        SensingNoise {
+            position: 3.0,
+            velocity: 0.0,
+        },
+        Some(&mut rng),
+        &mut noisy,
+    );
     assert_ne!(clean[9], noisy[9]);
     assert!((clean[9] - noisy[9]).abs() <= 3.0 + 1e-4);
     assert_eq!(clean[11..13], noisy[11..13], "velocity is clean");
@@ -144,7 +219,12 @@ fn sensing_noise_perturbs_only_neighbours() {
 #[test]
 fn blind_sensing_zero_fills_the_neighbour_slots() {
     let mut s = scenario(Vec2::new(10.0, 10.0), Vec2::new(90.0, 10.0));
-    s.others = vec![OtherSpec { start: Vec2::new(15.0, 10.0), destination: Vec2::new(50.0, 50.0), radius: 1.0, preferred_speed: 2.0 }];
+    s.others = vec![OtherSpec {
+        start: Vec2::new(15.0, 10.0),
+        destination: Vec2::new(50.0, 50.0),
+        radius: 1.0,
+        preferred_speed: 2.0,
+    }];
     let seen = observe(&EnvConfig::default(), &s);
     assert!(seen[9..16].iter().any(|&x| x != 0.0));
     let mut cfg = EnvConfig::default();

@@ -18,7 +18,14 @@ pub struct Line {
 
 /// Solves the 1-D program on line `line_no` subject to lines `0..line_no` and the disc of
 /// `radius`. Returns false when infeasible (and leaves `result` untouched).
-fn linear_program1(lines: &[Line], line_no: usize, radius: f64, opt_velocity: Vec2, direction_opt: bool, result: &mut Vec2) -> bool {
+fn linear_program1(
+    lines: &[Line],
+    line_no: usize,
+    radius: f64,
+    opt_velocity: Vec2,
+    direction_opt: bool,
+    result: &mut Vec2,
+) -> bool {
     let line = lines[line_no];
     let dot_product = line.point.dot(line.direction);
     let discriminant = dot_product * dot_product + radius * radius - line.point.length_squared();
@@ -77,7 +84,13 @@ fn linear_program1(lines: &[Line], line_no: usize, radius: f64, opt_velocity: Ve
 /// Solves the 2-D program. Returns the number of lines satisfied in order: `lines.len()` on
 /// success, otherwise the index of the first line that failed (with `result` the optimum of
 /// the lines before it).
-pub fn linear_program2(lines: &[Line], radius: f64, opt_velocity: Vec2, direction_opt: bool, result: &mut Vec2) -> usize {
+pub fn linear_program2(
+    lines: &[Line],
+    radius: f64,
+    opt_velocity: Vec2,
+    direction_opt: bool,
+    result: &mut Vec2,
+) -> usize {
     *result = if direction_opt {
         // Optimise direction; the optimisation velocity is of unit length in this case.
         opt_velocity * radius
@@ -104,7 +117,14 @@ pub fn linear_program2(lines: &[Line], radius: f64, opt_velocity: Vec2, directio
 
 /// Solves the 3-D program used when the 2-D one is infeasible: minimises the largest
 /// violation of the agent lines (`lines[num_obst_lines..]`) while obstacle lines stay hard.
-pub fn linear_program3(lines: &[Line], num_obst_lines: usize, begin_line: usize, radius: f64, result: &mut Vec2, proj_lines: &mut Vec<Line>) {
+pub fn linear_program3(
+    lines: &[Line],
+    num_obst_lines: usize,
+    begin_line: usize,
+    radius: f64,
+    result: &mut Vec2,
+    proj_lines: &mut Vec<Line>,
+) {
     let mut distance = 0.0;
     for i in begin_line..lines.len() {
         if det(lines[i].direction, lines[i].point - *result) > distance {
@@ -122,9 +142,14 @@ pub fn linear_program3(lines: &[Line], num_obst_lines: usize, begin_line: usize,
                     // They point in opposite directions.
                     0.5 * (lines[i].point + lines[j].point)
                 } else {
-                    lines[i].point + (det(lines[j].direction, lines[i].point - lines[j].point) / determinant) * lines[i].direction
+                    lines[i].point
+                        + (det(lines[j].direction, lines[i].point - lines[j].point) / determinant)
+                            * lines[i].direction
                 };
-                proj_lines.push(Line { point, direction: (lines[j].direction - lines[i].direction).normalize() });
+                proj_lines.push(Line {
+                    point,
+                    direction: (lines[j].direction - lines[i].direction).normalize(),
+                });
             }
             let temp = *result;
             let opt = Vec2::new(-lines[i].direction.y, lines[i].direction.x);
@@ -146,7 +171,10 @@ mod tests {
     #[test]
     fn unconstrained_program_returns_the_clamped_preference() {
         let mut r = Vec2::ZERO;
-        assert_eq!(linear_program2(&[], 2.0, Vec2::new(3.0, 4.0), false, &mut r), 0);
+        assert_eq!(
+            linear_program2(&[], 2.0, Vec2::new(3.0, 4.0), false, &mut r),
+            0
+        );
         assert!((r - Vec2::new(1.2, 1.6)).length() < 1e-12);
         linear_program2(&[], 2.0, Vec2::new(0.5, 0.5), false, &mut r);
         assert_eq!(r, Vec2::new(0.5, 0.5));
@@ -155,17 +183,29 @@ mod tests {
     #[test]
     fn a_single_half_plane_projects_the_preference() {
         // Permitted: y ≤ 0.5 (left of a line pointing in -x through (0, 0.5)).
-        let line = Line { point: Vec2::new(0.0, 0.5), direction: Vec2::new(-1.0, 0.0) };
+        let line = Line {
+            point: Vec2::new(0.0, 0.5),
+            direction: Vec2::new(-1.0, 0.0),
+        };
         let mut r = Vec2::ZERO;
-        assert_eq!(linear_program2(&[line], 5.0, Vec2::new(1.0, 2.0), false, &mut r), 1);
+        assert_eq!(
+            linear_program2(&[line], 5.0, Vec2::new(1.0, 2.0), false, &mut r),
+            1
+        );
         assert!((r - Vec2::new(1.0, 0.5)).length() < 1e-12);
     }
 
     #[test]
     fn infeasible_program_falls_back_to_least_violation() {
         // y ≥ 1 and y ≤ -1 cannot both hold; the 3-D program settles in the middle.
-        let up = Line { point: Vec2::new(0.0, 1.0), direction: Vec2::new(1.0, 0.0) };
-        let down = Line { point: Vec2::new(0.0, -1.0), direction: Vec2::new(-1.0, 0.0) };
+        let up = Line {
+            point: Vec2::new(0.0, 1.0),
+            direction: Vec2::new(1.0, 0.0),
+        };
+        let down = Line {
+            point: Vec2::new(0.0, -1.0),
+            direction: Vec2::new(-1.0, 0.0),
+        };
         let lines = [up, down];
         let mut r = Vec2::ZERO;
         let fail = linear_program2(&lines, 5.0, Vec2::new(0.0, 0.0), false, &mut r);

@@ -72,7 +72,14 @@ impl Orca {
 
     /// New velocities for `agents[..moving]`, every agent in `agents` being a potential
     /// neighbour. Writes `out[i]` for `i < moving`.
-    pub fn new_velocities(&mut self, agents: &[AgentState], moving: usize, obstacles: &Obstacles, params: &OrcaParams, out: &mut Vec<Vec2>) {
+    pub fn new_velocities(
+        &mut self,
+        agents: &[AgentState],
+        moving: usize,
+        obstacles: &Obstacles,
+        params: &OrcaParams,
+        out: &mut Vec<Vec2>,
+    ) {
         out.clear();
         for i in 0..moving {
             let v = self.new_velocity(i, agents, obstacles, params);
@@ -81,7 +88,13 @@ impl Orca {
     }
 
     /// RVO2's `computeNeighbors` + `computeNewVelocity` for `agents[me]`.
-    pub fn new_velocity(&mut self, me: usize, agents: &[AgentState], obstacles: &Obstacles, params: &OrcaParams) -> Vec2 {
+    pub fn new_velocity(
+        &mut self,
+        me: usize,
+        agents: &[AgentState],
+        obstacles: &Obstacles,
+        params: &OrcaParams,
+    ) -> Vec2 {
         let agent = agents[me];
         self.find_neighbors(me, agents, obstacles, params);
         self.lines.clear();
@@ -91,17 +104,40 @@ impl Orca {
         self.add_agent_lines(&agent, agents, params);
 
         let mut result = Vec2::ZERO;
-        let line_fail = linear_program2(&self.lines, agent.max_speed, agent.pref_velocity, false, &mut result);
+        let line_fail = linear_program2(
+            &self.lines,
+            agent.max_speed,
+            agent.pref_velocity,
+            false,
+            &mut result,
+        );
         if line_fail < self.lines.len() {
-            linear_program3(&self.lines, num_obst_lines, line_fail, agent.max_speed, &mut result, &mut self.proj_lines);
+            linear_program3(
+                &self.lines,
+                num_obst_lines,
+                line_fail,
+                agent.max_speed,
+                &mut result,
+                &mut self.proj_lines,
+            );
         }
         result
     }
 
-    fn find_neighbors(&mut self, me: usize, agents: &[AgentState], obstacles: &Obstacles, params: &OrcaParams) {
+    fn find_neighbors(
+        &mut self,
+        me: usize,
+        agents: &[AgentState],
+        obstacles: &Obstacles,
+        params: &OrcaParams,
+    ) {
         let agent = &agents[me];
         let obst_range = params.time_horizon_obst * agent.max_speed + agent.radius;
-        obstacles.neighbors(agent.position, obst_range * obst_range, &mut self.obstacle_neighbors);
+        obstacles.neighbors(
+            agent.position,
+            obst_range * obst_range,
+            &mut self.obstacle_neighbors,
+        );
 
         self.agent_neighbors.clear();
         if params.max_neighbors == 0 {
@@ -133,7 +169,12 @@ impl Orca {
         }
     }
 
-    fn add_obstacle_lines(&mut self, agent: &AgentState, obstacles: &Obstacles, params: &OrcaParams) {
+    fn add_obstacle_lines(
+        &mut self,
+        agent: &AgentState,
+        obstacles: &Obstacles,
+        params: &OrcaParams,
+    ) {
         let inv_time_horizon_obst = 1.0 / params.time_horizon_obst;
         let radius = agent.radius;
         let radius_sq = radius * radius;
@@ -148,8 +189,16 @@ impl Orca {
 
             // Is the velocity obstacle of this edge already covered by earlier lines?
             let already_covered = self.lines.iter().any(|line| {
-                det(inv_time_horizon_obst * relative_position1 - line.point, line.direction) - inv_time_horizon_obst * radius >= -RVO_EPSILON
-                    && det(inv_time_horizon_obst * relative_position2 - line.point, line.direction) - inv_time_horizon_obst * radius >= -RVO_EPSILON
+                det(
+                    inv_time_horizon_obst * relative_position1 - line.point,
+                    line.direction,
+                ) - inv_time_horizon_obst * radius
+                    >= -RVO_EPSILON
+                    && det(
+                        inv_time_horizon_obst * relative_position2 - line.point,
+                        line.direction,
+                    ) - inv_time_horizon_obst * radius
+                        >= -RVO_EPSILON
             });
             if already_covered {
                 continue;
@@ -167,7 +216,8 @@ impl Orca {
                 if obstacle1.is_convex {
                     self.lines.push(Line {
                         point: Vec2::ZERO,
-                        direction: Vec2::new(-relative_position1.y, relative_position1.x).normalize(),
+                        direction: Vec2::new(-relative_position1.y, relative_position1.x)
+                            .normalize(),
                     });
                 }
                 continue;
@@ -177,13 +227,17 @@ impl Orca {
                 if obstacle2.is_convex && det(relative_position2, obstacle2.unit_dir) >= 0.0 {
                     self.lines.push(Line {
                         point: Vec2::ZERO,
-                        direction: Vec2::new(-relative_position2.y, relative_position2.x).normalize(),
+                        direction: Vec2::new(-relative_position2.y, relative_position2.x)
+                            .normalize(),
                     });
                 }
                 continue;
             } else if (0.0..=1.0).contains(&s) && dist_sq_line <= radius_sq {
                 // Collision with the edge.
-                self.lines.push(Line { point: Vec2::ZERO, direction: -obstacle1.unit_dir });
+                self.lines.push(Line {
+                    point: Vec2::ZERO,
+                    direction: -obstacle1.unit_dir,
+                });
                 continue;
             }
 
@@ -255,7 +309,11 @@ impl Orca {
             let cutoff_vec = right_cutoff - left_cutoff;
 
             // Project the current velocity on the velocity obstacle: on a cut-off circle?
-            let t = if same_vertex { 0.5 } else { (velocity - left_cutoff).dot(cutoff_vec) / cutoff_vec.length_squared() };
+            let t = if same_vertex {
+                0.5
+            } else {
+                (velocity - left_cutoff).dot(cutoff_vec) / cutoff_vec.length_squared()
+            };
             let t_left = (velocity - left_cutoff).dot(left_leg_direction);
             let t_right = (velocity - right_cutoff).dot(right_leg_direction);
 
@@ -284,17 +342,24 @@ impl Orca {
             } else {
                 (velocity - (left_cutoff + t * cutoff_vec)).length_squared()
             };
-            let dist_sq_left =
-                if t_left < 0.0 { f64::INFINITY } else { (velocity - (left_cutoff + t_left * left_leg_direction)).length_squared() };
-            let dist_sq_right =
-                if t_right < 0.0 { f64::INFINITY } else { (velocity - (right_cutoff + t_right * right_leg_direction)).length_squared() };
+            let dist_sq_left = if t_left < 0.0 {
+                f64::INFINITY
+            } else {
+                (velocity - (left_cutoff + t_left * left_leg_direction)).length_squared()
+            };
+            let dist_sq_right = if t_right < 0.0 {
+                f64::INFINITY
+            } else {
+                (velocity - (right_cutoff + t_right * right_leg_direction)).length_squared()
+            };
 
             if dist_sq_cutoff <= dist_sq_left && dist_sq_cutoff <= dist_sq_right {
                 // Project on the cut-off line.
                 let direction = -obstacle1.unit_dir;
                 self.lines.push(Line {
                     direction,
-                    point: left_cutoff + radius * inv_time_horizon_obst * Vec2::new(-direction.y, direction.x),
+                    point: left_cutoff
+                        + radius * inv_time_horizon_obst * Vec2::new(-direction.y, direction.x),
                 });
             } else if dist_sq_left <= dist_sq_right {
                 // Project on the left leg.
@@ -304,7 +369,8 @@ impl Orca {
                 let direction = left_leg_direction;
                 self.lines.push(Line {
                     direction,
-                    point: left_cutoff + radius * inv_time_horizon_obst * Vec2::new(-direction.y, direction.x),
+                    point: left_cutoff
+                        + radius * inv_time_horizon_obst * Vec2::new(-direction.y, direction.x),
                 });
             } else {
                 // Project on the right leg.
@@ -314,7 +380,8 @@ impl Orca {
                 let direction = -right_leg_direction;
                 self.lines.push(Line {
                     direction,
-                    point: right_cutoff + radius * inv_time_horizon_obst * Vec2::new(-direction.y, direction.x),
+                    point: right_cutoff
+                        + radius * inv_time_horizon_obst * Vec2::new(-direction.y, direction.x),
                 });
             }
         }
@@ -337,7 +404,9 @@ impl Orca {
                 let w = relative_velocity - inv_time_horizon * relative_position;
                 let w_length_sq = w.length_squared();
                 let dot_product1 = w.dot(relative_position);
-                if dot_product1 < 0.0 && dot_product1 * dot_product1 > combined_radius_sq * w_length_sq {
+                if dot_product1 < 0.0
+                    && dot_product1 * dot_product1 > combined_radius_sq * w_length_sq
+                {
                     // Project on the cut-off circle.
                     let w_length = w_length_sq.sqrt();
                     let unit_w = w / w_length;
@@ -363,11 +432,18 @@ impl Orca {
                 let w_length = w.length();
                 // Coincident centres with equal velocities leave w = 0: RVO2 divides by zero
                 // here; pick a fixed direction instead so the result stays finite.
-                let unit_w = if w_length > 0.0 { w / w_length } else { Vec2::X };
+                let unit_w = if w_length > 0.0 {
+                    w / w_length
+                } else {
+                    Vec2::X
+                };
                 direction = Vec2::new(unit_w.y, -unit_w.x);
                 u = (combined_radius * inv_time_step - w_length) * unit_w;
             }
-            self.lines.push(Line { point: agent.velocity + 0.5 * u, direction });
+            self.lines.push(Line {
+                point: agent.velocity + 0.5 * u,
+                direction,
+            });
         }
     }
 }

@@ -95,7 +95,8 @@ impl Obstacles {
                 // The agent is inside (or on) this edge's side: RVO2 skips it.
                 continue;
             }
-            let dist_sq_line = agent_left_of_line * agent_left_of_line / (next - v.point).length_squared();
+            let dist_sq_line =
+                agent_left_of_line * agent_left_of_line / (next - v.point).length_squared();
             if dist_sq_line >= range_sq {
                 continue;
             }
@@ -114,7 +115,12 @@ mod tests {
 
     #[test]
     fn square_vertices_are_convex_and_linked() {
-        let sq = [Vec2::new(0.0, 0.0), Vec2::new(1.0, 0.0), Vec2::new(1.0, 1.0), Vec2::new(0.0, 1.0)];
+        let sq = [
+            Vec2::new(0.0, 0.0),
+            Vec2::new(1.0, 0.0),
+            Vec2::new(1.0, 1.0),
+            Vec2::new(0.0, 1.0),
+        ];
         let obs = Obstacles::from_polygons([&sq[..]]);
         assert!(obs.vertices().iter().all(|v| v.is_convex));
         assert_eq!(obs.vertex(3).next, 0);
@@ -124,7 +130,12 @@ mod tests {
 
     #[test]
     fn neighbours_are_outer_edges_in_range_sorted_by_distance() {
-        let sq = [Vec2::new(0.0, 0.0), Vec2::new(1.0, 0.0), Vec2::new(1.0, 1.0), Vec2::new(0.0, 1.0)];
+        let sq = [
+            Vec2::new(0.0, 0.0),
+            Vec2::new(1.0, 0.0),
+            Vec2::new(1.0, 1.0),
+            Vec2::new(0.0, 1.0),
+        ];
         let obs = Obstacles::from_polygons([&sq[..]]);
         let mut out = Vec::new();
         // Below the square only the bottom edge (0) faces the agent; the agent lies on the

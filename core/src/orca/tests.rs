@@ -3,8 +3,13 @@ use crate::geometry::{Vec2, dist_sq_point_segment};
 use crate::rng::WorldRng;
 use rand::{RngExt, SeedableRng};
 
-const PARAMS: OrcaParams =
-    OrcaParams { neighbor_dist: 15.0, max_neighbors: 10, time_horizon: 10.0, time_horizon_obst: 10.0, time_step: 0.25 };
+const PARAMS: OrcaParams = OrcaParams {
+    neighbor_dist: 15.0,
+    max_neighbors: 10,
+    time_horizon: 10.0,
+    time_horizon_obst: 10.0,
+    time_step: 0.25,
+};
 
 /// A minimal RVO2-style simulator: preferred velocity towards the goal (clamped to 1 s of
 /// travel), a tiny seeded perturbation, ORCA, then Euler integration. Returns the minimum
@@ -20,10 +25,23 @@ struct Sim {
 }
 
 impl Sim {
-    fn new(starts: &[Vec2], goals: &[Vec2], radius: f64, max_speed: f64, obstacles: Obstacles) -> Self {
+    fn new(
+        starts: &[Vec2],
+        goals: &[Vec2],
+        radius: f64,
+        max_speed: f64,
+        obstacles: Obstacles,
+    ) -> Self {
         let agents = starts
             .iter()
-            .map(|&p| AgentState { position: p, velocity: Vec2::ZERO, radius, max_speed, pref_velocity: Vec2::ZERO, margin: 0.0 })
+            .map(|&p| AgentState {
+                position: p,
+                velocity: Vec2::ZERO,
+                radius,
+                max_speed,
+                pref_velocity: Vec2::ZERO,
+                margin: 0.0,
+            })
             .collect();
         Self {
             agents,
@@ -47,29 +65,44 @@ impl Sim {
                 g = route[0];
             }
             let to_goal = g - a.position;
-            let pref = if to_goal.length_squared() > 1.0 { to_goal.normalize() } else { to_goal };
+            let pref = if to_goal.length_squared() > 1.0 {
+                to_goal.normalize()
+            } else {
+                to_goal
+            };
             let angle: f64 = self.rng.random::<f64>() * std::f64::consts::TAU;
             let dist: f64 = self.rng.random::<f64>() * 0.0001;
             a.pref_velocity = pref * a.max_speed.min(1.0) + dist * crate::geometry::unit(angle);
         }
         let mut out = Vec::new();
         let n = self.agents.len();
-        self.orca.new_velocities(&self.agents, n, &self.obstacles, &PARAMS, &mut out);
+        self.orca
+            .new_velocities(&self.agents, n, &self.obstacles, &PARAMS, &mut out);
         for (a, v) in self.agents.iter_mut().zip(out) {
-            assert!(v.length() <= a.max_speed * (1.0 + 1e-9), "speed {} above max {}", v.length(), a.max_speed);
+            assert!(
+                v.length() <= a.max_speed * (1.0 + 1e-9),
+                "speed {} above max {}",
+                v.length(),
+                a.max_speed
+            );
             a.velocity = v;
             a.position += v * PARAMS.time_step;
         }
         for i in 0..n {
             for j in (i + 1)..n {
-                let c = (self.agents[i].position - self.agents[j].position).length() - self.agents[i].radius - self.agents[j].radius;
+                let c = (self.agents[i].position - self.agents[j].position).length()
+                    - self.agents[i].radius
+                    - self.agents[j].radius;
                 self.min_clearance = self.min_clearance.min(c);
             }
         }
     }
 
     fn reached(&self, tol: f64) -> bool {
-        self.agents.iter().zip(&self.goals).all(|(a, g)| (a.position - *g).length() < tol)
+        self.agents
+            .iter()
+            .zip(&self.goals)
+            .all(|(a, g)| (a.position - *g).length() < tol)
     }
 }
 
@@ -81,7 +114,8 @@ fn agents_swapping_across_a_circle_reach_their_goals_without_touching() {
     let mut jitter = WorldRng::seed_from_u64(5);
     let starts: Vec<Vec2> = (0..n)
         .map(|i| {
-            let angle = i as f64 * std::f64::consts::TAU / n as f64 + jitter.random_range(-0.05..0.05);
+            let angle =
+                i as f64 * std::f64::consts::TAU / n as f64 + jitter.random_range(-0.05..0.05);
             (30.0 + jitter.random_range(-1.0..1.0)) * crate::geometry::unit(angle)
         })
         .collect();
@@ -94,7 +128,11 @@ fn agents_swapping_across_a_circle_reach_their_goals_without_touching() {
         assert!(steps < 2000, "agents did not reach their goals");
     }
     // RVO2 guarantees collision-free motion up to a small numerical tolerance.
-    assert!(sim.min_clearance > -0.05, "agents overlapped by {}", -sim.min_clearance);
+    assert!(
+        sim.min_clearance > -0.05,
+        "agents overlapped by {}",
+        -sim.min_clearance
+    );
 }
 
 #[test]
@@ -113,9 +151,20 @@ fn two_agents_head_on_pass_each_other() {
 fn agents_stop_at_an_obstacle_face_without_a_roadmap() {
     // ORCA is local: heading straight into a block, agents halt at its face (RVO2 does the
     // same, checked against the C++ library), and never enter it.
-    let block = [Vec2::new(-5.0, -5.0), Vec2::new(5.0, -5.0), Vec2::new(5.0, 5.0), Vec2::new(-5.0, 5.0)];
+    let block = [
+        Vec2::new(-5.0, -5.0),
+        Vec2::new(5.0, -5.0),
+        Vec2::new(5.0, 5.0),
+        Vec2::new(-5.0, 5.0),
+    ];
     let obstacles = Obstacles::from_polygons([&block[..]]);
-    let mut sim = Sim::new(&[Vec2::new(-20.0, 0.3)], &[Vec2::new(20.0, 0.3)], 1.0, 2.0, obstacles);
+    let mut sim = Sim::new(
+        &[Vec2::new(-20.0, 0.3)],
+        &[Vec2::new(20.0, 0.3)],
+        1.0,
+        2.0,
+        obstacles,
+    );
     for _ in 0..600 {
         sim.step();
     }
@@ -126,24 +175,47 @@ fn agents_stop_at_an_obstacle_face_without_a_roadmap() {
 #[test]
 fn agents_route_around_an_obstacle() {
     // A 10 × 10 block between the agents and their goals; a roadmap gives the detour.
-    let block = [Vec2::new(-5.0, -5.0), Vec2::new(5.0, -5.0), Vec2::new(5.0, 5.0), Vec2::new(-5.0, 5.0)];
+    let block = [
+        Vec2::new(-5.0, -5.0),
+        Vec2::new(5.0, -5.0),
+        Vec2::new(5.0, 5.0),
+        Vec2::new(-5.0, 5.0),
+    ];
     let zone = crate::geometry::Zone::Rect(crate::geometry::Rect::new(block[0], block[2]));
     let obstacles = Obstacles::from_polygons([&block[..]]);
-    let starts = [Vec2::new(-20.0, 0.3), Vec2::new(-20.0, -3.0), Vec2::new(20.0, 2.0)];
-    let goals = [Vec2::new(20.0, 0.3), Vec2::new(20.0, -3.0), Vec2::new(-20.0, 2.0)];
+    let starts = [
+        Vec2::new(-20.0, 0.3),
+        Vec2::new(-20.0, -3.0),
+        Vec2::new(20.0, 2.0),
+    ];
+    let goals = [
+        Vec2::new(20.0, 0.3),
+        Vec2::new(20.0, -3.0),
+        Vec2::new(-20.0, 2.0),
+    ];
     let mut sim = Sim::new(&starts, &goals, 1.0, 2.0, obstacles);
     let area = crate::geometry::Rect::new(Vec2::splat(-50.0), Vec2::splat(50.0));
     let map = crate::roadmap::Roadmap::new(&[zone], &area, 2.0);
-    let routes = starts.iter().zip(&goals).map(|(s, g)| map.plan(*s, *g)).collect();
+    let routes = starts
+        .iter()
+        .zip(&goals)
+        .map(|(s, g)| map.plan(*s, *g))
+        .collect();
     sim.routes = Some((map, routes));
     let mut steps = 0;
     while !sim.reached(0.5) {
         sim.step();
         for a in &sim.agents {
             // The disc never enters the block (small numerical slack).
-            let d = (0..4).map(|k| dist_sq_point_segment(block[k], block[(k + 1) % 4], a.position).sqrt()).fold(f64::INFINITY, f64::min);
+            let d = (0..4)
+                .map(|k| dist_sq_point_segment(block[k], block[(k + 1) % 4], a.position).sqrt())
+                .fold(f64::INFINITY, f64::min);
             let inside = a.position.x.abs() < 5.0 && a.position.y.abs() < 5.0;
-            assert!(!inside && d > a.radius - 0.05, "agent at {} hit the obstacle (edge distance {d})", a.position);
+            assert!(
+                !inside && d > a.radius - 0.05,
+                "agent at {} hit the obstacle (edge distance {d})",
+                a.position
+            );
         }
         steps += 1;
         assert!(steps < 3000, "agents did not get around the obstacle");
@@ -153,8 +225,22 @@ fn agents_route_around_an_obstacle() {
 #[test]
 fn agent_lines_are_reciprocal_halves() {
     // Two agents approaching head-on: each takes half of the needed change, in mirror image.
-    let a = AgentState { position: Vec2::new(-2.0, 0.0), velocity: Vec2::new(1.0, 0.0), radius: 0.5, max_speed: 2.0, pref_velocity: Vec2::new(1.0, 0.0), margin: 0.0 };
-    let b = AgentState { position: Vec2::new(2.0, 0.0), velocity: Vec2::new(-1.0, 0.0), radius: 0.5, max_speed: 2.0, pref_velocity: Vec2::new(-1.0, 0.0), margin: 0.0 };
+    let a = AgentState {
+        position: Vec2::new(-2.0, 0.0),
+        velocity: Vec2::new(1.0, 0.0),
+        radius: 0.5,
+        max_speed: 2.0,
+        pref_velocity: Vec2::new(1.0, 0.0),
+        margin: 0.0,
+    };
+    let b = AgentState {
+        position: Vec2::new(2.0, 0.0),
+        velocity: Vec2::new(-1.0, 0.0),
+        radius: 0.5,
+        max_speed: 2.0,
+        pref_velocity: Vec2::new(-1.0, 0.0),
+        margin: 0.0,
+    };
     let agents = [a, b];
     let mut orca = Orca::new();
     let va = orca.new_velocity(0, &agents, &Obstacles::new(), &PARAMS);
@@ -170,26 +256,59 @@ fn agent_lines_are_reciprocal_halves() {
 
 #[test]
 fn no_neighbours_means_the_clamped_preferred_velocity() {
-    let a = AgentState { position: Vec2::ZERO, velocity: Vec2::ZERO, radius: 1.0, max_speed: 2.0, pref_velocity: Vec2::new(3.0, 4.0), margin: 0.0 };
-    let far = AgentState { position: Vec2::new(100.0, 0.0), ..a };
+    let a = AgentState {
+        position: Vec2::ZERO,
+        velocity: Vec2::ZERO,
+        radius: 1.0,
+        max_speed: 2.0,
+        pref_velocity: Vec2::new(3.0, 4.0),
+        margin: 0.0,
+    };
+    let far = AgentState {
+        position: Vec2::new(100.0, 0.0),
+        ..a
+    };
     let v = Orca::new().new_velocity(0, &[a, far], &Obstacles::new(), &PARAMS);
     assert!((v - Vec2::new(1.2, 1.6)).length() < 1e-12);
 }
 
 #[test]
 fn max_neighbours_keeps_the_nearest() {
-    let params = OrcaParams { max_neighbors: 2, ..PARAMS };
-    let me = AgentState { position: Vec2::ZERO, velocity: Vec2::ZERO, radius: 0.5, max_speed: 1.0, pref_velocity: Vec2::ZERO, margin: 0.0 };
-    let at = |x: f64| AgentState { position: Vec2::new(x, 0.0), ..me };
+    let params = OrcaParams {
+        max_neighbors: 2,
+        ..PARAMS
+    };
+    let me = AgentState {
+        position: Vec2::ZERO,
+        velocity: Vec2::ZERO,
+        radius: 0.5,
+        max_speed: 1.0,
+        pref_velocity: Vec2::ZERO,
+        margin: 0.0,
+    };
+    let at = |x: f64| AgentState {
+        position: Vec2::new(x, 0.0),
+        ..me
+    };
     let agents = [me, at(5.0), at(2.0), at(4.0), at(3.0)];
     let mut orca = Orca::new();
     orca.find_neighbors(0, &agents, &Obstacles::new(), &params);
-    assert_eq!(orca.agent_neighbors.iter().map(|n| n.1).collect::<Vec<_>>(), vec![2, 4]);
+    assert_eq!(
+        orca.agent_neighbors.iter().map(|n| n.1).collect::<Vec<_>>(),
+        vec![2, 4]
+    );
 }
 
 #[test]
 fn coincident_agents_get_a_finite_velocity() {
-    let a = AgentState { position: Vec2::ZERO, velocity: Vec2::ZERO, radius: 1.0, max_speed: 2.0, pref_velocity: Vec2::X, margin: 0.0 };
+    let a = AgentState {
+        position: Vec2::ZERO,
+        velocity: Vec2::ZERO,
+        radius: 1.0,
+        max_speed: 2.0,
+        pref_velocity: Vec2::X,
+        margin: 0.0,
+    };
     let v = Orca::new().new_velocity(0, &[a, a], &Obstacles::new(), &PARAMS);
     assert!(v.is_finite() && v.length() <= 2.0 + 1e-9);
 }
@@ -197,7 +316,11 @@ fn coincident_agents_get_a_finite_velocity() {
 #[test]
 fn random_crowds_never_exceed_max_speed() {
     let mut rng = WorldRng::seed_from_u64(11);
-    let block = [Vec2::new(40.0, 40.0), Vec2::new(60.0, 40.0), Vec2::new(50.0, 60.0)];
+    let block = [
+        Vec2::new(40.0, 40.0),
+        Vec2::new(60.0, 40.0),
+        Vec2::new(50.0, 60.0),
+    ];
     let obstacles = Obstacles::from_polygons([&block[..]]);
     let mut orca = Orca::new();
     for _ in 0..200 {
@@ -216,8 +339,12 @@ fn random_crowds_never_exceed_max_speed() {
         orca.new_velocities(&agents, n, &obstacles, &PARAMS, &mut out);
         for (a, v) in agents.iter().zip(&out) {
             assert!(v.is_finite());
-            assert!(v.length() <= a.max_speed * (1.0 + 1e-9), "{} > {}", v.length(), a.max_speed);
+            assert!(
+                v.length() <= a.max_speed * (1.0 + 1e-9),
+                "{} > {}",
+                v.length(),
+                a.max_speed
+            );
         }
     }
 }
-

@@ -55,7 +55,9 @@ pub struct PolicyChoice {
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum ChoiceError {
     /// No such policy.
-    #[error("unknown policy `{id}`: expected straight, waypoints, planner or a trained policy's id ({known})")]
+    #[error(
+        "unknown policy `{id}`: expected straight, waypoints, planner or a trained policy's id ({known})"
+    )]
     Unknown {
         /// The id asked for.
         id: String,
@@ -63,7 +65,9 @@ pub enum ChoiceError {
         known: String,
     },
     /// The waypoint baseline does not score its actions, so the shield cannot pick among them.
-    #[error("`waypoints` cannot fly behind the shield (it does not score its actions): use straight, planner or a trained policy")]
+    #[error(
+        "`waypoints` cannot fly behind the shield (it does not score its actions): use straight, planner or a trained policy"
+    )]
     NotScored,
     /// A policy file that cannot be used.
     #[error(transparent)]
@@ -78,13 +82,20 @@ impl PolicyChoice {
 
     /// The planner as it is meant to fly: behind the shield.
     pub fn planner() -> Self {
-        Self { kind: PolicyKind::Planner, shield: Some(ShieldConfig::default()) }
+        Self {
+            kind: PolicyKind::Planner,
+            shield: Some(ShieldConfig::default()),
+        }
     }
 
     /// A learned policy from its file.
     pub fn learned(id: impl Into<String>, file: Arc<PolicyFile>) -> Result<Self, ChoiceError> {
         let policy = Arc::new(QPolicy::from_file(&file)?);
-        Ok(Self::plain(PolicyKind::Learned { id: id.into(), file, policy }))
+        Ok(Self::plain(PolicyKind::Learned {
+            id: id.into(),
+            file,
+            policy,
+        }))
     }
 
     /// This choice behind the shield with `cfg` (refused for the waypoint baseline).
@@ -92,17 +103,27 @@ impl PolicyChoice {
         if matches!(self.kind, PolicyKind::Waypoints) {
             return Err(ChoiceError::NotScored);
         }
-        Ok(Self { shield: Some(cfg), ..self })
+        Ok(Self {
+            shield: Some(cfg),
+            ..self
+        })
     }
 
     /// This choice without the shield.
     pub fn unshielded(self) -> Self {
-        Self { shield: None, ..self }
+        Self {
+            shield: None,
+            ..self
+        }
     }
 
     /// Parses an id; `learned(id)` returns the (plain) choice of a trained policy of that id, if
     /// there is one, and `known` lists the trained ids for the error message.
-    pub fn parse(id: &str, learned: impl Fn(&str) -> Option<PolicyChoice>, known: &[String]) -> Result<Self, ChoiceError> {
+    pub fn parse(
+        id: &str,
+        learned: impl Fn(&str) -> Option<PolicyChoice>,
+        known: &[String],
+    ) -> Result<Self, ChoiceError> {
         let (base, shield) = match id.strip_suffix(SHIELD_SUFFIX) {
             Some(base) => (base, true),
             None => (id, false),
@@ -114,10 +135,19 @@ impl PolicyChoice {
             PLANNER_UNSHIELDED if !shield => return Ok(Self::plain(PolicyKind::Planner)),
             other => match learned(other) {
                 Some(choice) => choice.unshielded(),
-                None => return Err(ChoiceError::Unknown { id: id.to_string(), known: known.join(", ") }),
+                None => {
+                    return Err(ChoiceError::Unknown {
+                        id: id.to_string(),
+                        known: known.join(", "),
+                    });
+                }
             },
         };
-        if shield { choice.shielded(ShieldConfig::default()) } else { Ok(choice) }
+        if shield {
+            choice.shielded(ShieldConfig::default())
+        } else {
+            Ok(choice)
+        }
     }
 
     /// The id: the base name, with [`SHIELD_SUFFIX`] when shielded (the planner's own id
@@ -126,15 +156,29 @@ impl PolicyChoice {
         let base = match &self.kind {
             PolicyKind::Straight => "straight",
             PolicyKind::Waypoints => "waypoints",
-            PolicyKind::Planner => return if self.shield.is_some() { "planner".into() } else { PLANNER_UNSHIELDED.into() },
+            PolicyKind::Planner => {
+                return if self.shield.is_some() {
+                    "planner".into()
+                } else {
+                    PLANNER_UNSHIELDED.into()
+                };
+            }
             PolicyKind::Learned { id, .. } => id,
         };
-        if self.shield.is_some() { format!("{base}{SHIELD_SUFFIX}") } else { base.to_string() }
+        if self.shield.is_some() {
+            format!("{base}{SHIELD_SUFFIX}")
+        } else {
+            base.to_string()
+        }
     }
 
     /// A label for people (the app's panel, the tables' rows).
     pub fn label(&self) -> String {
-        let shield = if self.shield.is_some() { " + shield" } else { "" };
+        let shield = if self.shield.is_some() {
+            " + shield"
+        } else {
+            ""
+        };
         match &self.kind {
             PolicyKind::Straight => format!("straight line{shield}"),
             PolicyKind::Waypoints => "nodes as waypoints".into(),
@@ -192,23 +236,33 @@ impl PolicyChoice {
     pub fn build_with_noise(&self, noise: SensingNoise, seed: u64) -> Box<dyn Policy + Send> {
         let learned = |p: &Arc<QPolicy>| {
             let p = (**p).clone();
-            if noise.is_active() { p.with_noise(noise, seed) } else { p }
+            if noise.is_active() {
+                p.with_noise(noise, seed)
+            } else {
+                p
+            }
         };
         match (&self.kind, self.shield) {
             (PolicyKind::Straight, None) => Box::new(Straight),
-            (PolicyKind::Straight, Some(cfg)) => Box::new(Shielded::new(GoalScores::default(), cfg)),
+            (PolicyKind::Straight, Some(cfg)) => {
+                Box::new(Shielded::new(GoalScores::default(), cfg))
+            }
             (PolicyKind::Waypoints, _) => Box::new(Waypoints::default()),
             (PolicyKind::Planner, None) => Box::new(Planner::default()),
             (PolicyKind::Planner, Some(cfg)) => Box::new(Shielded::new(Planner::default(), cfg)),
             (PolicyKind::Learned { policy, .. }, None) => Box::new(learned(policy)),
-            (PolicyKind::Learned { policy, .. }, Some(cfg)) => Box::new(Shielded::new(learned(policy), cfg)),
+            (PolicyKind::Learned { policy, .. }, Some(cfg)) => {
+                Box::new(Shielded::new(learned(policy), cfg))
+            }
         }
     }
 
     /// A warning when the scenario's no-fly zones are not the map a learned policy was trained
     /// on (the paper's state cannot see zones).
     pub fn map_warning(&self, scenario: &Scenario) -> Option<String> {
-        let PolicyKind::Learned { id, file, .. } = &self.kind else { return None };
+        let PolicyKind::Learned { id, file, .. } = &self.kind else {
+            return None;
+        };
         if file.trained_zones == scenario.no_fly_zones {
             return None;
         }
@@ -233,19 +287,42 @@ mod tests {
 
     #[test]
     fn ids_round_trip() {
-        for id in ["straight", "straight+shield", "waypoints", "planner", PLANNER_UNSHIELDED] {
+        for id in [
+            "straight",
+            "straight+shield",
+            "waypoints",
+            "planner",
+            PLANNER_UNSHIELDED,
+        ] {
             let c = PolicyChoice::parse(id, none, &[]).unwrap();
             assert_eq!(c.id(), id);
         }
-        assert!(PolicyChoice::parse("planner", none, &[]).unwrap().shield.is_some(), "the planner flies shielded");
-        assert_eq!(PolicyChoice::parse("planner+shield", none, &[]).unwrap().id(), "planner");
+        assert!(
+            PolicyChoice::parse("planner", none, &[])
+                .unwrap()
+                .shield
+                .is_some(),
+            "the planner flies shielded"
+        );
+        assert_eq!(
+            PolicyChoice::parse("planner+shield", none, &[])
+                .unwrap()
+                .id(),
+            "planner"
+        );
     }
 
     #[test]
     fn bad_ids_say_what_exists() {
         let err = PolicyChoice::parse("d3qn-s9", none, &["d3qn-s1".into()]).unwrap_err();
-        assert!(err.to_string().contains("d3qn-s9") && err.to_string().contains("d3qn-s1"), "{err}");
-        assert_eq!(PolicyChoice::parse("waypoints+shield", none, &[]).unwrap_err(), ChoiceError::NotScored);
+        assert!(
+            err.to_string().contains("d3qn-s9") && err.to_string().contains("d3qn-s1"),
+            "{err}"
+        );
+        assert_eq!(
+            PolicyChoice::parse("waypoints+shield", none, &[]).unwrap_err(),
+            ChoiceError::NotScored
+        );
     }
 
     #[test]

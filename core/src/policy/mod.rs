@@ -47,8 +47,13 @@ pub fn steer_towards(world: &World, target: Vec2) -> ActionIndex {
         let end = uav.position + a.speed * dt * unit(heading);
         let dist = (target - end).length();
         let bearing = angle_of(target - end);
-        let error = if dist > 1e-9 { wrap_angle(bearing - heading).abs() } else { 0.0 };
-        let better = dist < best.0 - 1e-9 || ((dist - best.0).abs() <= 1e-9 && error < best.1 - 1e-12);
+        let error = if dist > 1e-9 {
+            wrap_angle(bearing - heading).abs()
+        } else {
+            0.0
+        };
+        let better =
+            dist < best.0 - 1e-9 || ((dist - best.0).abs() <= 1e-9 && error < best.1 - 1e-12);
         if better {
             best = (dist, error, i);
         }
@@ -63,7 +68,12 @@ pub fn hold_tolerance(world: &World) -> Option<f64> {
     if !actions.iter().any(|a| a.rotation == 0.0) {
         return None;
     }
-    actions.iter().map(|a| a.rotation.abs()).filter(|r| *r > 0.0).reduce(f64::min).map(|r| 0.5 * r)
+    actions
+        .iter()
+        .map(|a| a.rotation.abs())
+        .filter(|r| *r > 0.0)
+        .reduce(f64::min)
+        .map(|r| 0.5 * r)
 }
 
 /// Like [`steer_towards`], but keeps the heading while the bearing error to `target` is within
@@ -80,7 +90,11 @@ pub fn steer_holding(world: &World, target: Vec2, last_turn: f64) -> ActionIndex
         && to.length() > 1e-9
     {
         let error = wrap_angle(angle_of(to) - uav.heading);
-        let limit = if error * last_turn < 0.0 { 2.0 * tol } else { tol };
+        let limit = if error * last_turn < 0.0 {
+            2.0 * tol
+        } else {
+            tol
+        };
         if error.abs() <= limit
             && let Some(i) = best_straight_on(world, target)
         {
@@ -141,7 +155,14 @@ pub struct Waypoints {
 
 impl Default for Waypoints {
     fn default() -> Self {
-        Self { order: Vec::new(), next: 0, last_turn: 0.0, leg: None, reach: 1.0, skip_drained: false }
+        Self {
+            order: Vec::new(),
+            next: 0,
+            last_turn: 0.0,
+            leg: None,
+            reach: 1.0,
+            skip_drained: false,
+        }
     }
 }
 
@@ -167,7 +188,10 @@ pub fn nearest_neighbour_order(start: Vec2, points: &[Vec2]) -> Vec<usize> {
             .iter()
             .enumerate()
             .map(|(k, &i)| (k, (points[i] - at).length_squared()))
-            .fold((0, f64::INFINITY), |best, c| if c.1 < best.1 { c } else { best });
+            .fold(
+                (0, f64::INFINITY),
+                |best, c| if c.1 < best.1 { c } else { best },
+            );
         let i = left.remove(k);
         order.push(i);
         at = points[i];
@@ -239,8 +263,19 @@ mod tests {
             deadline_s: 400.0,
             snr_threshold_db: -5.0,
             no_fly_zones: vec![],
-            uav: UavSpec { start: Vec2::new(5.0, 5.0), heading: Some(0.0), destination: Vec2::new(95.0, 95.0), radius: 1.0 },
-            nodes: nodes.iter().map(|&(x, y, d)| NodeSpec { position: Vec2::new(x, y), data: d }).collect(),
+            uav: UavSpec {
+                start: Vec2::new(5.0, 5.0),
+                heading: Some(0.0),
+                destination: Vec2::new(95.0, 95.0),
+                radius: 1.0,
+            },
+            nodes: nodes
+                .iter()
+                .map(|&(x, y, d)| NodeSpec {
+                    position: Vec2::new(x, y),
+                    data: d,
+                })
+                .collect(),
             others: vec![],
         }
     }
@@ -268,7 +303,11 @@ mod tests {
 
     #[test]
     fn nearest_neighbour_order_is_greedy() {
-        let pts = [Vec2::new(50.0, 0.0), Vec2::new(10.0, 0.0), Vec2::new(20.0, 0.0)];
+        let pts = [
+            Vec2::new(50.0, 0.0),
+            Vec2::new(10.0, 0.0),
+            Vec2::new(20.0, 0.0),
+        ];
         assert_eq!(nearest_neighbour_order(Vec2::ZERO, &pts), vec![1, 2, 0]);
     }
 
@@ -278,10 +317,21 @@ mod tests {
         let mut wp = Waypoints::default();
         let (w, path) = run(&mut wp, &s);
         assert!(w.status().success(), "{:?}", w.status());
-        assert!((w.collected() - 9.0).abs() < 1e-9, "collected {}", w.collected());
+        assert!(
+            (w.collected() - 9.0).abs() < 1e-9,
+            "collected {}",
+            w.collected()
+        );
         for n in &s.nodes {
-            let closest = path.iter().map(|p| (*p - n.position).length()).fold(f64::INFINITY, f64::min);
-            assert!(closest <= 1.0 + 1e-9, "node at {} missed by {closest}", n.position);
+            let closest = path
+                .iter()
+                .map(|p| (*p - n.position).length())
+                .fold(f64::INFINITY, f64::min);
+            assert!(
+                closest <= 1.0 + 1e-9,
+                "node at {} missed by {closest}",
+                n.position
+            );
         }
         // Order from (5, 5): (50, 50) is 63.6 away, (80, 10) 75.2, (20, 60) 57.0 → (20, 60) first.
         assert_eq!(wp.order(), &[1, 2, 0]);
@@ -305,7 +355,9 @@ mod tests {
                 target = wp.current();
                 legs.push(Vec::new());
             }
-            let goal = wp.current().map_or(s.uav.destination, |i| s.nodes[i].position);
+            let goal = wp
+                .current()
+                .map_or(s.uav.destination, |i| s.nodes[i].position);
             let rotation = w.actions().get(a).unwrap().rotation;
             let approaching = (goal - w.uav().position).length() <= 10.0;
             w.step(a);
@@ -320,9 +372,15 @@ mod tests {
             let first_straight = leg.iter().position(|r| *r == 0.0).unwrap_or(leg.len());
             let rest = &leg[first_straight..];
             let turns = rest.iter().filter(|r| **r != 0.0).count();
-            assert!(turns <= 3, "leg {k} turns {turns} times after settling: {leg:?}");
+            assert!(
+                turns <= 3,
+                "leg {k} turns {turns} times after settling: {leg:?}"
+            );
             for pair in rest.windows(2) {
-                assert!(pair[0] * pair[1] >= 0.0, "leg {k} alternates its heading: {leg:?}");
+                assert!(
+                    pair[0] * pair[1] >= 0.0,
+                    "leg {k} alternates its heading: {leg:?}"
+                );
             }
         }
     }
@@ -331,7 +389,13 @@ mod tests {
     fn skip_drained_takes_the_short_way() {
         let s = scenario(&[(80.0, 10.0, 0.5), (20.0, 60.0, 0.5), (50.0, 50.0, 0.5)]);
         let (visit, _) = run(&mut Waypoints::default(), &s);
-        let (skip, _) = run(&mut Waypoints { skip_drained: true, ..Waypoints::default() }, &s);
+        let (skip, _) = run(
+            &mut Waypoints {
+                skip_drained: true,
+                ..Waypoints::default()
+            },
+            &s,
+        );
         assert!(skip.status().success() && visit.status().success());
         assert!(skip.status().mission_time_s.unwrap() < visit.status().mission_time_s.unwrap());
         assert!((skip.collected() - 1.5).abs() < 1e-9);

@@ -52,7 +52,14 @@ pub struct PlannerConfig {
 
 impl Default for PlannerConfig {
     fn default() -> Self {
-        Self { zone_clearance: 3.0, edge_clearance: 1.0, reserve_factor: 1.1, reserve_s: 4.0, reach: 1.0, two_opt: true }
+        Self {
+            zone_clearance: 3.0,
+            edge_clearance: 1.0,
+            reserve_factor: 1.1,
+            reserve_s: 4.0,
+            reach: 1.0,
+            two_opt: true,
+        }
     }
 }
 
@@ -201,7 +208,16 @@ impl Planner {
         let mut left: Vec<usize> = (1..=n).collect();
         while !left.is_empty() {
             let at = *seq.last().expect("the sequence starts with the start");
-            let (k, _) = left.iter().enumerate().fold((0, f64::INFINITY), |best, (k, &j)| if d[at * m + j] < best.1 { (k, d[at * m + j]) } else { best });
+            let (k, _) = left
+                .iter()
+                .enumerate()
+                .fold((0, f64::INFINITY), |best, (k, &j)| {
+                    if d[at * m + j] < best.1 {
+                        (k, d[at * m + j])
+                    } else {
+                        best
+                    }
+                });
             seq.push(left.remove(k));
         }
         seq.push(n + 1);
@@ -248,8 +264,13 @@ impl Planner {
             }
             let c = self.points[i];
             let rate = world.radio().rate((c - node.position).length_squared());
-            let collect = if rate > 0.0 { node.remaining / rate } else { f64::INFINITY };
-            let need = self.with_reserve(self.distance_from(p, c) / v + collect + self.distance(c, dest) / v);
+            let collect = if rate > 0.0 {
+                node.remaining / rate
+            } else {
+                f64::INFINITY
+            };
+            let need = self
+                .with_reserve(self.distance_from(p, c) / v + collect + self.distance(c, dest) / v);
             if need <= time_left {
                 return Target::Node(i);
             }
@@ -261,7 +282,10 @@ impl Planner {
     /// The first node after `after` in the order that is still to be visited.
     fn next_after(&self, world: &World, after: usize) -> Option<usize> {
         let k = self.order.iter().position(|&i| i == after)?;
-        self.order[k + 1..].iter().copied().find(|&i| !self.skipped[i] && world.nodes()[i].is_active())
+        self.order[k + 1..]
+            .iter()
+            .copied()
+            .find(|&i| !self.skipped[i] && world.nodes()[i].is_active())
     }
 
     fn target_point(&self, world: &World, t: Target) -> Vec2 {
@@ -293,14 +317,23 @@ impl Planner {
         let actions = world.actions().actions();
         self.scores.clear();
 
-        let hovering = matches!(self.target, Target::Node(_)) && (goal - p).length() <= self.cfg.reach;
+        let hovering =
+            matches!(self.target, Target::Node(_)) && (goal - p).length() <= self.cfg.reach;
         if hovering {
             // Collect directly above the node; turn towards the next leg meanwhile.
-            let Target::Node(i) = self.target else { unreachable!() };
-            let next = self.next_after(world, i).map_or(Target::Destination, Target::Node);
+            let Target::Node(i) = self.target else {
+                unreachable!()
+            };
+            let next = self
+                .next_after(world, i)
+                .map_or(Target::Destination, Target::Node);
             let next_point = self.target_point(world, next);
             let first = self.path_from(p, next_point)[0];
-            let bearing = if (first - p).length() > 1e-9 { angle_of(first - p) } else { uav.heading };
+            let bearing = if (first - p).length() > 1e-9 {
+                angle_of(first - p)
+            } else {
+                uav.heading
+            };
             for a in actions {
                 let score = if a.speed == 0.0 {
                     10.0 - wrap_angle(bearing - (uav.heading + a.rotation)).abs()
@@ -314,7 +347,9 @@ impl Planner {
 
         // The path's next point; a corner of the roadmap is passed at full speed.
         let mut carrot_k = 0;
-        while carrot_k + 1 < self.path.len() && (self.path[carrot_k] - p).length() <= uav.max_speed * dt {
+        while carrot_k + 1 < self.path.len()
+            && (self.path[carrot_k] - p).length() <= uav.max_speed * dt
+        {
             carrot_k += 1;
         }
         let carrot = self.path[carrot_k];
@@ -323,7 +358,11 @@ impl Planner {
         // when the last turn on this leg went the other way: hysteresis against swinging).
         let hold = hold_tolerance(world).is_some_and(|tol| {
             let error = wrap_angle(angle_of(to) - uav.heading);
-            let limit = if error * self.last_turn < 0.0 { 2.0 * tol } else { tol };
+            let limit = if error * self.last_turn < 0.0 {
+                2.0 * tol
+            } else {
+                tol
+            };
             to.length() > 1e-9 && error.abs() <= limit
         });
         // Score = minus the time to go after the action: the distance left beyond the reach of
@@ -343,9 +382,16 @@ impl Planner {
             let end = p + v * dt;
             let rest = carrot - end;
             let beyond = (rest.length() - reach).max(0.0);
-            let turn = if beyond > 0.0 { wrap_angle(angle_of(rest) - heading).abs() } else { 0.0 };
-            let mut score = -(beyond / uav.max_speed + turn / turn_rate) - 1e-2 * rest.length() - 1e-3 * a.rotation.abs();
-            if last && self.target == Target::Destination
+            let turn = if beyond > 0.0 {
+                wrap_angle(angle_of(rest) - heading).abs()
+            } else {
+                0.0
+            };
+            let mut score = -(beyond / uav.max_speed + turn / turn_rate)
+                - 1e-2 * rest.length()
+                - 1e-3 * a.rotation.abs();
+            if last
+                && self.target == Target::Destination
                 && let Some(t) = crate::geometry::first_time_within(p, v, carrot, reach, dt)
             {
                 score = 1000.0 - t;
@@ -355,7 +401,9 @@ impl Planner {
         // Hold the heading: the best action that keeps it comes first (only that one, so that
         // when the shield vetoes it the others keep their order).
         if hold
-            && let Some(k) = (0..actions.len()).filter(|&k| actions[k].rotation == 0.0 && actions[k].speed > 0.0).max_by(|&a, &b| self.scores[a].total_cmp(&self.scores[b]))
+            && let Some(k) = (0..actions.len())
+                .filter(|&k| actions[k].rotation == 0.0 && actions[k].speed > 0.0)
+                .max_by(|&a, &b| self.scores[a].total_cmp(&self.scores[b]))
         {
             self.scores[k] += 100.0;
         }
@@ -369,7 +417,11 @@ impl Scored for Planner {
 
     fn reset(&mut self, world: &World) {
         self.roadmap = Roadmap::new(world.zones(), world.area(), self.cfg.zone_clearance);
-        self.points = world.nodes().iter().map(|n| self.collection_point(world, n.position)).collect();
+        self.points = world
+            .nodes()
+            .iter()
+            .map(|n| self.collection_point(world, n.position))
+            .collect();
         self.skipped = vec![false; self.points.len()];
         self.plan_order(world.uav().position, world.uav().destination);
         self.target = Target::Destination;
@@ -415,8 +467,19 @@ mod tests {
             deadline_s: deadline,
             snr_threshold_db: -5.0,
             no_fly_zones: zones,
-            uav: UavSpec { start: Vec2::new(5.0, 5.0), heading: Some(0.0), destination: Vec2::new(95.0, 95.0), radius: 1.0 },
-            nodes: nodes.iter().map(|&(x, y, d)| NodeSpec { position: Vec2::new(x, y), data: d }).collect(),
+            uav: UavSpec {
+                start: Vec2::new(5.0, 5.0),
+                heading: Some(0.0),
+                destination: Vec2::new(95.0, 95.0),
+                radius: 1.0,
+            },
+            nodes: nodes
+                .iter()
+                .map(|&(x, y, d)| NodeSpec {
+                    position: Vec2::new(x, y),
+                    data: d,
+                })
+                .collect(),
             others: vec![],
         }
     }
@@ -437,7 +500,16 @@ mod tests {
         // Nearest neighbour from (5, 5): (20, 20), then (80, 20) (a tie with (20, 80) broken by
         // index), (80, 80), (20, 80), and a long last leg to (95, 95): 277.7. 2-opt reverses the
         // last two: (20, 20) (80, 20) (20, 80) (80, 80), 247.3, the optimum.
-        let s = scenario(&[(20.0, 20.0, 1.0), (80.0, 20.0, 1.0), (20.0, 80.0, 1.0), (80.0, 80.0, 1.0)], vec![], 400.0);
+        let s = scenario(
+            &[
+                (20.0, 20.0, 1.0),
+                (80.0, 20.0, 1.0),
+                (20.0, 80.0, 1.0),
+                (80.0, 80.0, 1.0),
+            ],
+            vec![],
+            400.0,
+        );
         let w = World::new(&EnvConfig::default(), &s).unwrap();
         let mut p = Planner::default();
         Policy::reset(&mut p, &w);
@@ -450,7 +522,10 @@ mod tests {
             }
             l + (s.uav.destination - at).length()
         };
-        let mut nn = Planner::new(PlannerConfig { two_opt: false, ..PlannerConfig::default() });
+        let mut nn = Planner::new(PlannerConfig {
+            two_opt: false,
+            ..PlannerConfig::default()
+        });
         Policy::reset(&mut nn, &w);
         assert_eq!(nn.order(), &[0, 1, 3, 2]);
         assert_eq!(p.order(), &[0, 1, 2, 3]);
@@ -459,14 +534,25 @@ mod tests {
         sorted.sort();
         assert_eq!(sorted, vec![0, 1, 2, 3]);
         let best = 2.0 * 15.0f64.hypot(15.0) + 60.0 + 60.0f64.hypot(60.0) + 60.0;
-        assert!((len(p.order()) - best).abs() < 1e-6, "{} vs {best}", len(p.order()));
+        assert!(
+            (len(p.order()) - best).abs() < 1e-6,
+            "{} vs {best}",
+            len(p.order())
+        );
     }
 
     #[test]
     fn collects_everything_and_keeps_out_of_zones() {
-        let zones = vec![Zone::Rect(Rect::new(Vec2::new(30.0, 30.0), Vec2::new(60.0, 60.0)))];
+        let zones = vec![Zone::Rect(Rect::new(
+            Vec2::new(30.0, 30.0),
+            Vec2::new(60.0, 60.0),
+        ))];
         // One node inside the zone, one behind it.
-        let s = scenario(&[(45.0, 45.0, 2.0), (70.0, 70.0, 2.0), (20.0, 80.0, 2.0)], zones.clone(), 200.0);
+        let s = scenario(
+            &[(45.0, 45.0, 2.0), (70.0, 70.0, 2.0), (20.0, 80.0, 2.0)],
+            zones.clone(),
+            200.0,
+        );
         let mut w = World::new(&EnvConfig::default(), &s).unwrap();
         let mut p = Planner::default();
         Policy::reset(&mut p, &w);
@@ -475,18 +561,34 @@ mod tests {
         while !w.is_done() {
             let a = p.act(&w);
             w.step(a);
-            assert!(!w.in_zone(w.uav().position), "entered a zone at {}", w.uav().position);
+            assert!(
+                !w.in_zone(w.uav().position),
+                "entered a zone at {}",
+                w.uav().position
+            );
         }
         assert!(w.status().success(), "{:?}", w.status());
-        assert!((w.collected() - 6.0).abs() < 1e-9, "collected {}", w.collected());
+        assert!(
+            (w.collected() - 6.0).abs() < 1e-9,
+            "collected {}",
+            w.collected()
+        );
     }
 
     #[test]
     fn skips_nodes_rather_than_miss_the_deadline() {
         // Far corners with much data and a tight deadline: the planner must give some up.
-        let s = scenario(&[(95.0, 5.0, 3.0), (5.0, 95.0, 3.0), (50.0, 50.0, 3.0)], vec![], 45.0);
+        let s = scenario(
+            &[(95.0, 5.0, 3.0), (5.0, 95.0, 3.0), (50.0, 50.0, 3.0)],
+            vec![],
+            45.0,
+        );
         let (w, p) = fly(&s);
-        assert!(w.status().arrived && !w.status().timed_out, "{:?}", w.status());
+        assert!(
+            w.status().arrived && !w.status().timed_out,
+            "{:?}",
+            w.status()
+        );
         assert!((0..3).any(|i| p.skipped(i)));
         assert!(w.collected() > 0.0);
     }

@@ -23,12 +23,20 @@ impl BurnQNet {
             .layers()
             .iter()
             .map(|l| {
-                let w = Tensor::<2>::from_data(TensorData::new(l.weights.clone(), [l.inputs, l.outputs]), device);
-                let b = Tensor::<1>::from_data(TensorData::new(l.bias.clone(), [l.outputs]), device);
+                let w = Tensor::<2>::from_data(
+                    TensorData::new(l.weights.clone(), [l.inputs, l.outputs]),
+                    device,
+                );
+                let b =
+                    Tensor::<1>::from_data(TensorData::new(l.bias.clone(), [l.outputs]), device);
                 (w, b)
             })
             .collect();
-        Self { layers, inputs: net.inputs(), outputs: net.outputs() }
+        Self {
+            layers,
+            inputs: net.inputs(),
+            outputs: net.outputs(),
+        }
     }
 
     /// Q values `[batch, actions]` of `[batch, inputs]` standardised observations.
@@ -48,7 +56,11 @@ impl BurnQNet {
     pub fn forward_batch(&self, xs: &[f32], batch: usize, device: &Device) -> Vec<f32> {
         assert_eq!(xs.len(), batch * self.inputs, "input of the wrong size");
         let x = Tensor::<2>::from_data(TensorData::new(xs.to_vec(), [batch, self.inputs]), device);
-        let q = self.forward(x).into_data().try_to_vec::<f32>().expect("f32 output");
+        let q = self
+            .forward(x)
+            .into_data()
+            .try_to_vec::<f32>()
+            .expect("f32 output");
         debug_assert_eq!(q.len(), batch * self.outputs);
         q
     }

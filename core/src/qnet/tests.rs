@@ -15,7 +15,9 @@ fn random_file(env: &EnvConfig, seed: u64) -> PolicyFile {
             let dense = Dense {
                 inputs: w[0],
                 outputs: w[1],
-                weights: (0..w[0] * w[1]).map(|_| rng.random_range(-bound..bound)).collect(),
+                weights: (0..w[0] * w[1])
+                    .map(|_| rng.random_range(-bound..bound))
+                    .collect(),
                 bias: (0..w[1]).map(|_| rng.random_range(-bound..bound)).collect(),
             };
             LayerFile::from_dense(&dense)
@@ -31,7 +33,10 @@ fn random_file(env: &EnvConfig, seed: u64) -> PolicyFile {
         env: env.clone(),
         trained_zones: crate::config::default_no_fly_zones(),
         actions: actions.actions().to_vec(),
-        standardizer: Standardizer { mean: vec![0.0; obs], std: vec![1.0; obs] },
+        standardizer: Standardizer {
+            mean: vec![0.0; obs],
+            std: vec![1.0; obs],
+        },
         layers,
         meta: BTreeMap::new(),
     }
@@ -39,7 +44,12 @@ fn random_file(env: &EnvConfig, seed: u64) -> PolicyFile {
 
 #[test]
 fn dense_forward_matches_the_naive_sum() {
-    let d = Dense { inputs: 3, outputs: 2, weights: vec![1.0, 2.0, 3.0, 4.0, 5.0, 6.0], bias: vec![0.5, -0.5] };
+    let d = Dense {
+        inputs: 3,
+        outputs: 2,
+        weights: vec![1.0, 2.0, 3.0, 4.0, 5.0, 6.0],
+        bias: vec![0.5, -0.5],
+    };
     let mut out = [0.0; 2];
     d.forward(&[1.0, 0.0, -2.0], &mut out);
     // out_o = b_o + Σ_i x_i W[i][o]: [0.5 + 1 − 10, −0.5 + 2 − 12].
@@ -48,8 +58,18 @@ fn dense_forward_matches_the_naive_sum() {
 
 #[test]
 fn forward_applies_relu_between_layers_only() {
-    let l1 = Dense { inputs: 1, outputs: 2, weights: vec![1.0, -1.0], bias: vec![0.0, 0.0] };
-    let l2 = Dense { inputs: 2, outputs: 1, weights: vec![1.0, 1.0], bias: vec![-5.0] };
+    let l1 = Dense {
+        inputs: 1,
+        outputs: 2,
+        weights: vec![1.0, -1.0],
+        bias: vec![0.0, 0.0],
+    };
+    let l2 = Dense {
+        inputs: 2,
+        outputs: 1,
+        weights: vec![1.0, 1.0],
+        bias: vec![-5.0],
+    };
     let net = QNet::new(vec![l1, l2]);
     let mut q = [0.0];
     net.forward(&[3.0], &mut Scratch::default(), &mut q);
@@ -73,7 +93,11 @@ fn a_policy_file_round_trips_and_flies() {
     let net = back.network().unwrap();
     assert_eq!((net.inputs(), net.outputs()), (59, 35));
 
-    let s = crate::scenario::generate(&crate::config::GeneratorConfig::default(), &mut crate::rng::stream(1, 0)).unwrap();
+    let s = crate::scenario::generate(
+        &crate::config::GeneratorConfig::default(),
+        &mut crate::rng::stream(1, 0),
+    )
+    .unwrap();
     let mut policy = QPolicy::from_file(&back).unwrap();
     let a = crate::trajectory::evaluate(&env, &s, &mut policy).unwrap();
     let b = crate::trajectory::evaluate(&env, &s, &mut QPolicy::from_file(&back).unwrap()).unwrap();
@@ -88,7 +112,11 @@ fn a_policy_observes_with_its_own_layout() {
     let file = random_file(&env, 4);
     let mut policy = QPolicy::from_file(&file).unwrap();
     // The world runs the default (paper) layout; the policy still sees 69 floats.
-    let s = crate::scenario::generate(&crate::config::GeneratorConfig::default(), &mut crate::rng::stream(1, 1)).unwrap();
+    let s = crate::scenario::generate(
+        &crate::config::GeneratorConfig::default(),
+        &mut crate::rng::stream(1, 1),
+    )
+    .unwrap();
     let w = World::new(&EnvConfig::default(), &s).unwrap();
     assert_eq!(policy.evaluate(&w).len(), 35);
 }
@@ -101,13 +129,31 @@ fn bad_files_get_errors_naming_the_problem() {
         let msg = PolicyFile::from_json(&f.to_json()).unwrap_err().to_string();
         assert!(msg.contains(expected), "got `{msg}`, expected `{expected}`");
     };
-    check(PolicyFile { version: 2, ..good.clone() }, "version: unsupported version 2");
-    check(PolicyFile { format: "onnx".into(), ..good.clone() }, "format: expected `skyharvest-policy`");
+    check(
+        PolicyFile {
+            version: 2,
+            ..good.clone()
+        },
+        "version: unsupported version 2",
+    );
+    check(
+        PolicyFile {
+            format: "onnx".into(),
+            ..good.clone()
+        },
+        "format: expected `skyharvest-policy`",
+    );
     let mut f = good.clone();
     f.layers[0].inputs = 58;
     check(f, "layers[0].inputs: is 58, expected 59");
     let mut f = good.clone();
-    f.layers[1].weights = LayerFile::from_dense(&Dense { inputs: 1, outputs: 1, weights: vec![1.0], bias: vec![0.0] }).weights;
+    f.layers[1].weights = LayerFile::from_dense(&Dense {
+        inputs: 1,
+        outputs: 1,
+        weights: vec![1.0],
+        bias: vec![0.0],
+    })
+    .weights;
     check(f, "layers[1].weights: has 1 values, expected 256 × 256");
     let mut f = good.clone();
     f.layers[2].bias = encode_f32(&[f32::NAN; 35]);
@@ -123,7 +169,15 @@ fn bad_files_get_errors_naming_the_problem() {
     check(f, "standardizer.std: value 3 is not positive");
     let mut f = good.clone();
     f.env.sensing.layout = ObservationLayout::Mapped;
-    check(f, "standardizer.mean: has 59 values, the observation has 69");
-    assert!(PolicyFile::from_json("{").unwrap_err().to_string().starts_with("policy file: "));
+    check(
+        f,
+        "standardizer.mean: has 59 values, the observation has 69",
+    );
+    assert!(
+        PolicyFile::from_json("{")
+            .unwrap_err()
+            .to_string()
+            .starts_with("policy file: ")
+    );
     assert!(PolicyFile::from_json(r#"{"format": "skyharvest-policy"}"#).is_err());
 }

@@ -15,12 +15,16 @@ const SPEC_EXAMPLE: &str = r#"{
 }"#;
 
 fn minimal(extra: &str) -> String {
-    format!(r#"{{"version": 1, "uav": {{"start": [5, 5], "destination": [95, 95]}}, "nodes": [{{"position": [20, 30], "data": 2}}]{extra}}}"#)
+    format!(
+        r#"{{"version": 1, "uav": {{"start": [5, 5], "destination": [95, 95]}}, "nodes": [{{"position": [20, 30], "data": 2}}]{extra}}}"#
+    )
 }
 
 /// Parses `text` and returns the error's message.
 fn error(text: &str) -> String {
-    Scenario::from_json(text).expect_err("the scenario should be rejected").to_string()
+    Scenario::from_json(text)
+        .expect_err("the scenario should be rejected")
+        .to_string()
 }
 
 #[test]
@@ -40,7 +44,10 @@ fn omitted_fields_take_the_spec_defaults() {
     let s = Scenario::from_json(&minimal("")).unwrap();
     assert_eq!(s.seed, 0);
     assert_eq!(s.area, Rect::new(Vec2::ZERO, Vec2::splat(100.0)));
-    assert_eq!((s.altitude, s.deadline_s, s.snr_threshold_db), (50.0, 100.0, -5.0));
+    assert_eq!(
+        (s.altitude, s.deadline_s, s.snr_threshold_db),
+        (50.0, 100.0, -5.0)
+    );
     assert_eq!(s.no_fly_zones, default_no_fly_zones());
     assert_eq!(s.uav.radius, 1.0);
     assert_eq!(s.uav.heading, None);
@@ -50,7 +57,10 @@ fn omitted_fields_take_the_spec_defaults() {
 #[test]
 fn malformed_json_reports_line_and_column() {
     let msg = error("{\"version\": 1,\n \"uav\": {\"start\": [5, 5}");
-    assert!(msg.starts_with("scenario is not valid JSON (line 2, column "), "{msg}");
+    assert!(
+        msg.starts_with("scenario is not valid JSON (line 2, column "),
+        "{msg}"
+    );
     let msg = error("");
     assert!(msg.contains("not valid JSON"), "{msg}");
 }
@@ -59,7 +69,9 @@ fn malformed_json_reports_line_and_column() {
 fn unknown_fields_are_named_with_their_place() {
     let msg = error(&minimal(r#", "wind": 3"#));
     assert!(msg.starts_with("scenario: unknown field `wind`"), "{msg}");
-    let msg = error(r#"{"version": 1, "uav": {"start": [5, 5], "destination": [95, 95], "colour": "red"}, "nodes": []}"#);
+    let msg = error(
+        r#"{"version": 1, "uav": {"start": [5, 5], "destination": [95, 95], "colour": "red"}, "nodes": []}"#,
+    );
     assert!(msg.starts_with("uav: unknown field `colour`"), "{msg}");
 }
 
@@ -74,59 +86,142 @@ fn negative_data_names_the_node() {
 #[test]
 fn nan_and_infinities_are_rejected() {
     // JSON has no NaN literal: the parser says so with its position.
-    let msg = error(r#"{"version": 1, "uav": {"start": [NaN, 5], "destination": [95, 95]}, "nodes": []}"#);
+    let msg = error(
+        r#"{"version": 1, "uav": {"start": [NaN, 5], "destination": [95, 95]}, "nodes": []}"#,
+    );
     assert!(msg.contains("not valid JSON"), "{msg}");
     // A number too large for f64 is refused by the parser too.
-    let msg = error(r#"{"version": 1, "uav": {"start": [1e999, 5], "destination": [95, 95]}, "nodes": []}"#);
-    assert!(msg.contains("uav.start") || msg.contains("not valid JSON"), "{msg}");
+    let msg = error(
+        r#"{"version": 1, "uav": {"start": [1e999, 5], "destination": [95, 95]}, "nodes": []}"#,
+    );
+    assert!(
+        msg.contains("uav.start") || msg.contains("not valid JSON"),
+        "{msg}"
+    );
     // A NaN that reaches validation in code (e.g. from the browser) is named.
     let mut s = Scenario::from_json(&minimal("")).unwrap();
     s.nodes[0].data = f64::NAN;
-    assert_eq!(s.validate().unwrap_err().to_string(), "nodes[0].data: must be a number, got NaN");
+    assert_eq!(
+        s.validate().unwrap_err().to_string(),
+        "nodes[0].data: must be a number, got NaN"
+    );
     s.nodes[0].data = 1.0;
     s.uav.start.x = f64::NAN;
-    assert_eq!(s.validate().unwrap_err().to_string(), "uav.start: must be finite, got [NaN, 5]");
+    assert_eq!(
+        s.validate().unwrap_err().to_string(),
+        "uav.start: must be finite, got [NaN, 5]"
+    );
 }
 
 #[test]
 fn a_start_inside_a_no_fly_zone_is_named() {
-    let text = r#"{"version": 1, "uav": {"start": [35, 60], "destination": [95, 95]}, "nodes": []}"#;
-    assert_eq!(error(text), "uav.start: [35.0, 60.0] lies inside no_fly_zones[0]");
+    let text =
+        r#"{"version": 1, "uav": {"start": [35, 60], "destination": [95, 95]}, "nodes": []}"#;
+    assert_eq!(
+        error(text),
+        "uav.start: [35.0, 60.0] lies inside no_fly_zones[0]"
+    );
     let text = minimal(r#", "others": [{"start": [50, 50], "destination": [70, 30]}]"#);
-    assert_eq!(error(&text), "others[0].destination: [70.0, 30.0] lies inside no_fly_zones[1]");
+    assert_eq!(
+        error(&text),
+        "others[0].destination: [70.0, 30.0] lies inside no_fly_zones[1]"
+    );
 }
 
 #[test]
 fn every_bad_value_has_its_own_message() {
     let cases = [
-        (r#"{"version": 2, "uav": {"start": [5, 5], "destination": [95, 95]}, "nodes": []}"#, "version: unsupported version 2, expected 1"),
-        (r#"{"uav": {"start": [5, 5], "destination": [95, 95]}, "nodes": []}"#, "scenario: missing field `version`"),
-        (r#"{"version": 1, "uav": {"start": [5, 5]}, "nodes": []}"#, "uav: missing field `destination`"),
-        (r#"{"version": 1, "uav": {"start": [5, 5, 5], "destination": [95, 95]}, "nodes": []}"#, "uav.start: "),
-        (r#"{"version": 1, "uav": {"start": "home", "destination": [95, 95]}, "nodes": []}"#, "uav.start: invalid type"),
-        (r#"{"version": 1, "uav": {"start": [-5, 5], "destination": [95, 95]}, "nodes": []}"#, "uav.start: [-5.0, 5.0] lies outside the area"),
-        (r#"{"version": 1, "uav": {"start": [5, 5], "destination": [95, 95], "radius": 0}, "nodes": []}"#, "uav.radius: must be > 0, got 0"),
-        (r#"{"version": 1, "deadline_s": -1, "uav": {"start": [5, 5], "destination": [95, 95]}, "nodes": []}"#, "deadline_s: must be > 0, got -1"),
-        (r#"{"version": 1, "deadline_s": 1e9, "uav": {"start": [5, 5], "destination": [95, 95]}, "nodes": []}"#, "deadline_s: must be at most 10000, got 1000000000"),
-        (r#"{"version": 1, "altitude": 0, "uav": {"start": [5, 5], "destination": [95, 95]}, "nodes": []}"#, "altitude: must be > 0, got 0"),
-        (r#"{"version": 1, "area": {"min": [0, 0], "max": [0, 10]}, "uav": {"start": [0, 5], "destination": [0, 5]}, "nodes": []}"#, "area: min [0.0, 0.0] must be below and left of max [0.0, 10.0]"),
-        (r#"{"version": 1, "no_fly_zones": [{"polygon": [[0, 0], [2, 2], [2, 0], [0, 2]]}], "uav": {"start": [5, 5], "destination": [95, 95]}, "nodes": []}"#, "no_fly_zones[0]: polygon: edges 0 and 2 cross"),
-        (r#"{"version": 1, "no_fly_zones": [{"min": [10, 10]}], "uav": {"start": [5, 5], "destination": [95, 95]}, "nodes": []}"#, "no_fly_zones[0]: a rectangle needs both `min` and `max`"),
-        (r#"{"version": 1, "uav": {"start": [5, 5], "destination": [95, 95]}, "nodes": [{"position": [120, 5], "data": 1}]}"#, "nodes[0].position: [120.0, 5.0] lies outside the area"),
-        (r#"{"version": 1, "uav": {"start": [5, 5], "destination": [95, 95]}, "nodes": [{"position": [20, 5]}]}"#, "nodes[0]: missing field `data`"),
-        (r#"{"version": 1, "uav": {"start": [5, 5], "destination": [95, 95]}, "nodes": [], "others": [{"start": [50, 50], "destination": [10, 10], "preferred_speed": -1}]}"#, "others[0].preferred_speed: must be in [0, 1000], got -1"),
+        (
+            r#"{"version": 2, "uav": {"start": [5, 5], "destination": [95, 95]}, "nodes": []}"#,
+            "version: unsupported version 2, expected 1",
+        ),
+        (
+            r#"{"uav": {"start": [5, 5], "destination": [95, 95]}, "nodes": []}"#,
+            "scenario: missing field `version`",
+        ),
+        (
+            r#"{"version": 1, "uav": {"start": [5, 5]}, "nodes": []}"#,
+            "uav: missing field `destination`",
+        ),
+        (
+            r#"{"version": 1, "uav": {"start": [5, 5, 5], "destination": [95, 95]}, "nodes": []}"#,
+            "uav.start: ",
+        ),
+        (
+            r#"{"version": 1, "uav": {"start": "home", "destination": [95, 95]}, "nodes": []}"#,
+            "uav.start: invalid type",
+        ),
+        (
+            r#"{"version": 1, "uav": {"start": [-5, 5], "destination": [95, 95]}, "nodes": []}"#,
+            "uav.start: [-5.0, 5.0] lies outside the area",
+        ),
+        (
+            r#"{"version": 1, "uav": {"start": [5, 5], "destination": [95, 95], "radius": 0}, "nodes": []}"#,
+            "uav.radius: must be > 0, got 0",
+        ),
+        (
+            r#"{"version": 1, "deadline_s": -1, "uav": {"start": [5, 5], "destination": [95, 95]}, "nodes": []}"#,
+            "deadline_s: must be > 0, got -1",
+        ),
+        (
+            r#"{"version": 1, "deadline_s": 1e9, "uav": {"start": [5, 5], "destination": [95, 95]}, "nodes": []}"#,
+            "deadline_s: must be at most 10000, got 1000000000",
+        ),
+        (
+            r#"{"version": 1, "altitude": 0, "uav": {"start": [5, 5], "destination": [95, 95]}, "nodes": []}"#,
+            "altitude: must be > 0, got 0",
+        ),
+        (
+            r#"{"version": 1, "area": {"min": [0, 0], "max": [0, 10]}, "uav": {"start": [0, 5], "destination": [0, 5]}, "nodes": []}"#,
+            "area: min [0.0, 0.0] must be below and left of max [0.0, 10.0]",
+        ),
+        (
+            r#"{"version": 1, "no_fly_zones": [{"polygon": [[0, 0], [2, 2], [2, 0], [0, 2]]}], "uav": {"start": [5, 5], "destination": [95, 95]}, "nodes": []}"#,
+            "no_fly_zones[0]: polygon: edges 0 and 2 cross",
+        ),
+        (
+            r#"{"version": 1, "no_fly_zones": [{"min": [10, 10]}], "uav": {"start": [5, 5], "destination": [95, 95]}, "nodes": []}"#,
+            "no_fly_zones[0]: a rectangle needs both `min` and `max`",
+        ),
+        (
+            r#"{"version": 1, "uav": {"start": [5, 5], "destination": [95, 95]}, "nodes": [{"position": [120, 5], "data": 1}]}"#,
+            "nodes[0].position: [120.0, 5.0] lies outside the area",
+        ),
+        (
+            r#"{"version": 1, "uav": {"start": [5, 5], "destination": [95, 95]}, "nodes": [{"position": [20, 5]}]}"#,
+            "nodes[0]: missing field `data`",
+        ),
+        (
+            r#"{"version": 1, "uav": {"start": [5, 5], "destination": [95, 95]}, "nodes": [], "others": [{"start": [50, 50], "destination": [10, 10], "preferred_speed": -1}]}"#,
+            "others[0].preferred_speed: must be in [0, 1000], got -1",
+        ),
     ];
     for (text, expected) in cases {
         let msg = error(text);
-        assert!(msg.starts_with(expected), "for {text}\n  got:      {msg}\n  expected: {expected}");
+        assert!(
+            msg.starts_with(expected),
+            "for {text}\n  got:      {msg}\n  expected: {expected}"
+        );
     }
 }
 
 #[test]
 fn hostile_sizes_are_refused() {
-    let nodes: Vec<String> = (0..=limits::NODES).map(|_| r#"{"position": [1, 1], "data": 1}"#.to_string()).collect();
-    let text = format!(r#"{{"version": 1, "uav": {{"start": [5, 5], "destination": [95, 95]}}, "nodes": [{}]}}"#, nodes.join(","));
-    assert_eq!(error(&text), format!("nodes: at most {} nodes, got {}", limits::NODES, limits::NODES + 1));
+    let nodes: Vec<String> = (0..=limits::NODES)
+        .map(|_| r#"{"position": [1, 1], "data": 1}"#.to_string())
+        .collect();
+    let text = format!(
+        r#"{{"version": 1, "uav": {{"start": [5, 5], "destination": [95, 95]}}, "nodes": [{}]}}"#,
+        nodes.join(",")
+    );
+    assert_eq!(
+        error(&text),
+        format!(
+            "nodes: at most {} nodes, got {}",
+            limits::NODES,
+            limits::NODES + 1
+        )
+    );
 }
 
 #[test]
@@ -166,10 +261,21 @@ fn generation_is_seeded() {
 
 #[test]
 fn impossible_generation_is_an_error() {
-    let mut cfg = GeneratorConfig { others: crate::config::Range::new(400, 400), ..GeneratorConfig::default() };
+    let mut cfg = GeneratorConfig {
+        others: crate::config::Range::new(400, 400),
+        ..GeneratorConfig::default()
+    };
     cfg.separation_margin = 10.0;
     let err = generate(&cfg, &mut WorldRng::seed_from_u64(1)).unwrap_err();
     assert!(matches!(err, GenerateError::Crowded { .. }), "{err}");
-    let cfg = GeneratorConfig { data: crate::config::Range::new(3.0, 1.0), ..GeneratorConfig::default() };
-    assert_eq!(generate(&cfg, &mut WorldRng::seed_from_u64(1)).unwrap_err().to_string(), "generator.data: min 3 is above max 1");
+    let cfg = GeneratorConfig {
+        data: crate::config::Range::new(3.0, 1.0),
+        ..GeneratorConfig::default()
+    };
+    assert_eq!(
+        generate(&cfg, &mut WorldRng::seed_from_u64(1))
+            .unwrap_err()
+            .to_string(),
+        "generator.data: min 3 is above max 1"
+    );
 }

@@ -12,7 +12,12 @@ fn open_scenario(start: Vec2, destination: Vec2) -> Scenario {
         deadline_s: 100.0,
         snr_threshold_db: -5.0,
         no_fly_zones: vec![],
-        uav: UavSpec { start, heading: None, destination, radius: 1.0 },
+        uav: UavSpec {
+            start,
+            heading: None,
+            destination,
+            radius: 1.0,
+        },
         nodes: vec![],
         others: vec![],
     }
@@ -64,7 +69,10 @@ fn a_step_never_breaks_the_kinematic_limits() {
         assert!(w2.uav().velocity.length() <= 5.0 + 1e-12);
     }
     // Explicit actions beyond the limits are clamped.
-    let out = w.step_action(Action { speed: 50.0, rotation: 3.0 });
+    let out = w.step_action(Action {
+        speed: 50.0,
+        rotation: 3.0,
+    });
     assert!(!out.done);
     assert!((w.uav().velocity.length() - 5.0).abs() < 1e-12);
     assert!((w.uav().heading - (PI / 4.0 + PI / 3.0)).abs() < 1e-12);
@@ -95,7 +103,10 @@ fn the_deadline_ends_the_episode() {
 #[test]
 fn entering_a_zone_or_leaving_the_area_is_marked_not_terminal() {
     let mut s = open_scenario(Vec2::new(10.0, 50.0), Vec2::new(90.0, 50.0));
-    s.no_fly_zones = vec![Zone::Rect(Rect::new(Vec2::new(18.0, 45.0), Vec2::new(22.0, 55.0)))];
+    s.no_fly_zones = vec![Zone::Rect(Rect::new(
+        Vec2::new(18.0, 45.0),
+        Vec2::new(22.0, 55.0),
+    ))];
     let mut w = world(&s);
     let full = act(&w, 4, 3);
     assert!(!w.step(full).entered_zone); // x = 15
@@ -121,13 +132,22 @@ fn entering_a_zone_or_leaving_the_area_is_marked_not_terminal() {
 fn a_blind_other_uav_on_the_path_collides() {
     let mut s = open_scenario(Vec2::new(10.0, 50.0), Vec2::new(90.0, 50.0));
     // Hovering other UAV (its destination is where it is) right on the path, 12 ahead.
-    s.others = vec![OtherSpec { start: Vec2::new(22.0, 50.0), destination: Vec2::new(22.0, 50.0), radius: 1.0, preferred_speed: 0.0 }];
+    s.others = vec![OtherSpec {
+        start: Vec2::new(22.0, 50.0),
+        destination: Vec2::new(22.0, 50.0),
+        radius: 1.0,
+        preferred_speed: 0.0,
+    }];
     let mut cfg = EnvConfig::default();
     cfg.others.sense_typical = false;
     let mut w = World::new(&cfg, &s).unwrap();
     let full = act(&w, 4, 3);
     let o1 = w.step(full); // 10 → 15: clearance to 22 is 7 − 2 = 5
-    assert!((o1.min_clearance - 5.0).abs() < 1e-3, "{}", o1.min_clearance);
+    assert!(
+        (o1.min_clearance - 5.0).abs() < 1e-3,
+        "{}",
+        o1.min_clearance
+    );
     assert!(!o1.collided_uav && o1.terms.collision == 0.0);
     let o2 = w.step(full); // 15 → 20: clearance 0 at x = 20
     let o3 = w.step(full); // 20 → 25 passes through x = 22
@@ -141,7 +161,12 @@ fn clearance_uses_the_closest_approach_within_the_step() {
     // Two UAVs cross: the typical UAV along +x, the other along -x on the same line; they
     // meet mid-step though both end points are far apart.
     let mut s = open_scenario(Vec2::new(10.0, 50.0), Vec2::new(90.0, 50.0));
-    s.others = vec![OtherSpec { start: Vec2::new(20.0, 50.0), destination: Vec2::new(0.5, 50.0), radius: 1.0, preferred_speed: 5.0 }];
+    s.others = vec![OtherSpec {
+        start: Vec2::new(20.0, 50.0),
+        destination: Vec2::new(0.5, 50.0),
+        radius: 1.0,
+        preferred_speed: 5.0,
+    }];
     let mut cfg = EnvConfig::default();
     cfg.others.sense_typical = false;
     cfg.others.perturbation = 0.0;
@@ -149,7 +174,11 @@ fn clearance_uses_the_closest_approach_within_the_step() {
     let out = w.step(act(&w, 4, 3));
     // After the step: typical at 15, other at 15 too: they met at the end. Check the
     // clearance is the centre distance at closest approach minus the radii: 0 − 2.
-    assert!((out.min_clearance - -2.0).abs() < 1e-9, "{}", out.min_clearance);
+    assert!(
+        (out.min_clearance - -2.0).abs() < 1e-9,
+        "{}",
+        out.min_clearance
+    );
     assert!(out.collided_uav);
 }
 
@@ -157,7 +186,12 @@ fn clearance_uses_the_closest_approach_within_the_step() {
 fn other_uavs_avoid_a_typical_uav_they_can_sense() {
     // A slow other UAV heading straight at a hovering typical UAV steers around it.
     let mut s = open_scenario(Vec2::new(50.0, 50.0), Vec2::new(95.0, 95.0));
-    s.others = vec![OtherSpec { start: Vec2::new(62.0, 50.0), destination: Vec2::new(30.0, 50.0), radius: 1.0, preferred_speed: 1.0 }];
+    s.others = vec![OtherSpec {
+        start: Vec2::new(62.0, 50.0),
+        destination: Vec2::new(30.0, 50.0),
+        radius: 1.0,
+        preferred_speed: 1.0,
+    }];
     let mut w = world(&s);
     let hover = act(&w, 0, 3);
     let mut min = f64::INFINITY;
@@ -166,7 +200,10 @@ fn other_uavs_avoid_a_typical_uav_they_can_sense() {
     }
     // ORCA leaves half the avoidance to the typical UAV, so against a hovering one it only
     // grazes (SPEC: avoidance is the typical UAV's job); it does steer around it.
-    assert!(min > -0.1, "the sensing UAV flew into the hovering one: {min}");
+    assert!(
+        min > -0.1,
+        "the sensing UAV flew into the hovering one: {min}"
+    );
     assert!(w.others()[0].position.x < 45.0, "it got past");
     // Blind, it flies straight through.
     let mut cfg = EnvConfig::default();
@@ -182,7 +219,16 @@ fn other_uavs_avoid_a_typical_uav_they_can_sense() {
 #[test]
 fn hovering_above_a_node_collects_its_data() {
     let mut s = open_scenario(Vec2::new(20.0, 20.0), Vec2::new(90.0, 90.0));
-    s.nodes = vec![NodeSpec { position: Vec2::new(20.0, 20.0), data: 1.0 }, NodeSpec { position: Vec2::new(80.0, 20.0), data: 1.0 }];
+    s.nodes = vec![
+        NodeSpec {
+            position: Vec2::new(20.0, 20.0),
+            data: 1.0,
+        },
+        NodeSpec {
+            position: Vec2::new(80.0, 20.0),
+            data: 1.0,
+        },
+    ];
     let mut w = world(&s);
     let hover = act(&w, 0, 3);
     let out = w.step(hover);
@@ -203,7 +249,12 @@ fn hovering_above_a_node_collects_its_data() {
 #[test]
 fn other_uavs_draw_new_destinations_on_arrival() {
     let mut s = open_scenario(Vec2::new(5.0, 5.0), Vec2::new(95.0, 95.0));
-    s.others = vec![OtherSpec { start: Vec2::new(50.0, 50.0), destination: Vec2::new(52.0, 50.0), radius: 1.0, preferred_speed: 5.0 }];
+    s.others = vec![OtherSpec {
+        start: Vec2::new(50.0, 50.0),
+        destination: Vec2::new(52.0, 50.0),
+        radius: 1.0,
+        preferred_speed: 5.0,
+    }];
     let mut w = world(&s);
     let hover = act(&w, 0, 3);
     w.step(hover);
@@ -214,14 +265,19 @@ fn other_uavs_draw_new_destinations_on_arrival() {
 #[test]
 fn the_same_seed_gives_the_same_episode() {
     let mut rng = crate::rng::stream(4, 0);
-    let s = crate::scenario::generate(&crate::config::GeneratorConfig::default(), &mut rng).unwrap();
+    let s =
+        crate::scenario::generate(&crate::config::GeneratorConfig::default(), &mut rng).unwrap();
     let run = || {
         let mut w = world(&s);
         let mut trace = Vec::new();
         let mut i = 0;
         while !w.is_done() {
             let out = w.step((i * 7 + 3) % 35);
-            trace.push((w.uav().position, out.reward, w.others().iter().map(|o| o.position).collect::<Vec<_>>()));
+            trace.push((
+                w.uav().position,
+                out.reward,
+                w.others().iter().map(|o| o.position).collect::<Vec<_>>(),
+            ));
             i += 1;
         }
         trace
@@ -234,18 +290,34 @@ fn bad_configs_are_named() {
     let s = open_scenario(Vec2::new(5.0, 5.0), Vec2::new(95.0, 95.0));
     let mut cfg = EnvConfig::default();
     cfg.world.dt = 0.0;
-    assert_eq!(World::new(&cfg, &s).unwrap_err().to_string(), "config.world.dt: must be > 0, got 0");
+    assert_eq!(
+        World::new(&cfg, &s).unwrap_err().to_string(),
+        "config.world.dt: must be > 0, got 0"
+    );
     let mut cfg = EnvConfig::default();
     cfg.motion.speeds.push(7.0);
-    assert!(World::new(&cfg, &s).unwrap_err().to_string().starts_with("motion.speeds[5]"));
+    assert!(
+        World::new(&cfg, &s)
+            .unwrap_err()
+            .to_string()
+            .starts_with("motion.speeds[5]")
+    );
 }
 
 /// One other UAV flying head-on at `speed` at the typical UAV, which flies straight at full
 /// speed: the smallest clearance of the encounter.
 fn head_on_clearance(others: crate::config::OthersConfig, speed: f64) -> f64 {
     let mut s = open_scenario(Vec2::new(10.0, 50.0), Vec2::new(90.0, 50.0));
-    s.others = vec![OtherSpec { start: Vec2::new(90.0, 50.0), destination: Vec2::new(10.0, 50.0), radius: 1.0, preferred_speed: speed }];
-    let cfg = EnvConfig { others, ..EnvConfig::default() };
+    s.others = vec![OtherSpec {
+        start: Vec2::new(90.0, 50.0),
+        destination: Vec2::new(10.0, 50.0),
+        radius: 1.0,
+        preferred_speed: speed,
+    }];
+    let cfg = EnvConfig {
+        others,
+        ..EnvConfig::default()
+    };
     let mut w = World::new(&cfg, &s).unwrap();
     let straight = act(&w, 4, 3);
     let mut min = f64::INFINITY;
@@ -263,21 +335,35 @@ fn head_on_the_calibrated_others_keep_clear_and_the_non_cooperative_ones_graze()
     // 10 per second, the calibrated pass overlaps by 0.025: docs/CALIBRATION.md.)
     for speed in [1.0, 2.0, 3.0, 4.0] {
         let calibrated = head_on_clearance(OthersPreset::Calibrated.config(), speed);
-        assert!(calibrated > 0.05, "calibrated, speed {speed}: the pass comes within {calibrated} of contact");
+        assert!(
+            calibrated > 0.05,
+            "calibrated, speed {speed}: the pass comes within {calibrated} of contact"
+        );
         // Without the margin and with a one-step-late sensor, ORCA takes half of the
         // avoidance, too late: a collision by the paper's rule (d <= r + r_j).
         let old = head_on_clearance(OthersPreset::NonCooperative.config(), speed);
-        assert!(old <= 0.0, "non-cooperative, speed {speed}: clearance {old}");
+        assert!(
+            old <= 0.0,
+            "non-cooperative, speed {speed}: clearance {old}"
+        );
     }
 }
 
 #[test]
 fn substeps_are_recorded_between_the_steps_end_points() {
     let mut s = open_scenario(Vec2::new(10.0, 50.0), Vec2::new(90.0, 50.0));
-    s.others = vec![OtherSpec { start: Vec2::new(90.0, 52.0), destination: Vec2::new(10.0, 52.0), radius: 1.0, preferred_speed: 4.0 }];
+    s.others = vec![OtherSpec {
+        start: Vec2::new(90.0, 52.0),
+        destination: Vec2::new(10.0, 52.0),
+        radius: 1.0,
+        preferred_speed: 4.0,
+    }];
     let mut w = world(&s);
     let k = w.config().others.orca_substeps as usize;
-    assert!(k > 1, "the calibrated world takes several ORCA sub-steps per step");
+    assert!(
+        k > 1,
+        "the calibrated world takes several ORCA sub-steps per step"
+    );
     let start = w.others()[0].position;
     let p0 = w.uav().position;
     w.step(act(&w, 4, 3));
@@ -286,7 +372,10 @@ fn substeps_are_recorded_between_the_steps_end_points() {
     for (i, (t, p, o)) in subs.iter().enumerate() {
         let frac = (i + 1) as f64 / k as f64;
         assert!((t - frac).abs() < 1e-12);
-        assert!((*p - (p0 + Vec2::new(5.0 * frac, 0.0))).length() < 1e-9, "{p}");
+        assert!(
+            (*p - (p0 + Vec2::new(5.0 * frac, 0.0))).length() < 1e-9,
+            "{p}"
+        );
         assert_eq!(o.len(), 1);
         // The other UAV is somewhere between its start and its end of step.
         assert!(o[0].x < start.x && o[0].x > w.others()[0].position.x);
@@ -297,4 +386,3 @@ fn substeps_are_recorded_between_the_steps_end_points() {
     w1.step(act(&w1, 4, 3));
     assert_eq!(w1.substeps().len(), 0);
 }
-

@@ -10,7 +10,10 @@ use crate::policies;
 
 pub fn run(args: EvalArgs) -> Result<()> {
     if let Some(t) = args.threads {
-        rayon::ThreadPoolBuilder::new().num_threads(t).build_global().context("cannot set the thread count")?;
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(t)
+            .build_global()
+            .context("cannot set the thread count")?;
     }
     let chosen = policies::choose(&args.policy)?;
     let (cfg, setting) = super::env_config(&args.world, &chosen)?;
@@ -21,9 +24,16 @@ pub fn run(args: EvalArgs) -> Result<()> {
     };
     let source = match &batch {
         Some(b) => Source::Batch(b),
-        None => Source::Random { generator: &generator, seed: args.seed, episodes: args.random.unwrap_or(0) },
+        None => Source::Random {
+            generator: &generator,
+            seed: args.seed,
+            episodes: args.random.unwrap_or(0),
+        },
     };
-    anyhow::ensure!(!source.is_empty(), "nothing to evaluate: --random needs at least 1 episode");
+    anyhow::ensure!(
+        !source.is_empty(),
+        "nothing to evaluate: --random needs at least 1 episode"
+    );
 
     let pb = super::progress(source.len(), "evaluating");
     let started = std::time::Instant::now();
@@ -62,13 +72,33 @@ fn print_table(args: &EvalArgs, policy: &str, deadline: f64, s: &Summary, elapse
     let ci = |(lo, hi): (f64, f64)| format!("[{:.2}, {:.2}]", 100.0 * lo, 100.0 * hi);
     let source = match (&args.batch, args.random) {
         (Some(p), _) => format!("batch {}", p.display()),
-        _ => format!("random, seed {}, N {}-{}, J {}-{}, D {}-{}", args.seed, args.generator.nodes[0], args.generator.nodes[1], args.generator.others[0], args.generator.others[1], args.generator.data[0], args.generator.data[1]),
+        _ => format!(
+            "random, seed {}, N {}-{}, J {}-{}, D {}-{}",
+            args.seed,
+            args.generator.nodes[0],
+            args.generator.nodes[1],
+            args.generator.others[0],
+            args.generator.others[1],
+            args.generator.data[0],
+            args.generator.data[1]
+        ),
     };
-    println!("policy {policy} · {} episodes · {source} · T_t {deadline} s · {elapsed:.1} s", s.episodes);
+    println!(
+        "policy {policy} · {} episodes · {source} · T_t {deadline} s · {elapsed:.1} s",
+        s.episodes
+    );
     println!("  SR  {}  95% CI {}", pct(s.sr), ci(s.sr_ci));
     println!("  DR  {}  (over successful episodes)", pct(s.dr));
     println!("  DSR {}", pct(s.dsr));
     println!("  CR  {}  95% CI {}", pct(s.cr), ci(s.cr_ci));
-    println!("  zone entries {}  timeouts {}  arrivals {}", pct(s.zone_rate), pct(s.timeout_rate), pct(s.arrival_rate));
-    println!("  mission time {:.2} s (arrived), {:.2} s (successful)", s.mission_time_s, s.mission_time_success_s);
+    println!(
+        "  zone entries {}  timeouts {}  arrivals {}",
+        pct(s.zone_rate),
+        pct(s.timeout_rate),
+        pct(s.arrival_rate)
+    );
+    println!(
+        "  mission time {:.2} s (arrived), {:.2} s (successful)",
+        s.mission_time_s, s.mission_time_success_s
+    );
 }

@@ -36,19 +36,27 @@ pub fn run(cli: Cli) -> Result<()> {
 /// set), else the setting's; the other UAVs of `--others-preset`; then `--config` overlaid.
 pub fn env_config(args: &WorldArgs, policy: &PolicyChoice) -> Result<(EnvConfig, Setting)> {
     let requested: Option<Setting> = args.setting.map(Into::into);
-    let setting = requested.or_else(|| policy.setting()).unwrap_or(Setting::S1);
+    let setting = requested
+        .or_else(|| policy.setting())
+        .unwrap_or(Setting::S1);
     let base = policy.env(requested, &args.others_preset.config());
     Ok((overlay(base, args.config.as_deref())?, setting))
 }
 
 /// Overlays the JSON file at `path` (if any) on `base`; omitted fields keep their values.
-pub fn overlay<T: serde::Serialize + serde::de::DeserializeOwned>(base: T, path: Option<&std::path::Path>) -> Result<T> {
+pub fn overlay<T: serde::Serialize + serde::de::DeserializeOwned>(
+    base: T,
+    path: Option<&std::path::Path>,
+) -> Result<T> {
     let Some(path) = path else { return Ok(base) };
-    let text = fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
-    let mut value: serde_json::Value = serde_json::from_str(&text).with_context(|| format!("{} is not JSON", path.display()))?;
+    let text =
+        fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
+    let mut value: serde_json::Value =
+        serde_json::from_str(&text).with_context(|| format!("{} is not JSON", path.display()))?;
     let mut base = serde_json::to_value(base)?;
     merge(&mut base, value.take());
-    serde_json::from_value(base).with_context(|| format!("{} does not fit the config's fields", path.display()))
+    serde_json::from_value(base)
+        .with_context(|| format!("{} does not fit the config's fields", path.display()))
 }
 
 fn merge(base: &mut serde_json::Value, patch: serde_json::Value) {
@@ -71,9 +79,11 @@ fn merge(base: &mut serde_json::Value, patch: serde_json::Value) {
 pub fn progress(len: u64, what: &str) -> ProgressBar {
     let pb = ProgressBar::new(len);
     pb.set_style(
-        ProgressStyle::with_template("{msg} {bar:40.cyan/blue} {pos}/{len} [{elapsed_precise} < {eta_precise}] {per_sec}")
-            .expect("a valid template")
-            .progress_chars("=> "),
+        ProgressStyle::with_template(
+            "{msg} {bar:40.cyan/blue} {pos}/{len} [{elapsed_precise} < {eta_precise}] {per_sec}",
+        )
+        .expect("a valid template")
+        .progress_chars("=> "),
     );
     pb.set_message(what.to_string());
     pb

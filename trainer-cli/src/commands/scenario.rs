@@ -16,7 +16,8 @@ pub fn run(args: ScenarioArgs) -> Result<()> {
     let generator = args.generator.to_config(args.setting.into())?;
     let mut out = io::writer(None)?;
     for i in 0..args.count {
-        let s = generate(&generator, &mut stream(args.seed, i)).context("cannot generate a scenario")?;
+        let s = generate(&generator, &mut stream(args.seed, i))
+            .context("cannot generate a scenario")?;
         if args.count == 1 {
             writeln!(out, "{}", s.to_json_pretty())?;
         } else {
@@ -30,14 +31,26 @@ pub fn run(args: ScenarioArgs) -> Result<()> {
 fn check(args: &ScenarioArgs) -> Result<()> {
     let mut bad = 0;
     for path in &args.check {
-        let text = std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
+        let text = std::fs::read_to_string(path)
+            .with_context(|| format!("cannot read {}", path.display()))?;
         // A file whose first non-blank character opens an object and that holds several lines
         // of objects is a batch; otherwise one scenario.
         let lines: Vec<&str> = text.lines().filter(|l| !l.trim().is_empty()).collect();
-        let is_batch = lines.len() > 1 && lines.iter().all(|l| l.trim_start().starts_with('{') && l.trim_end().ends_with('}'));
-        let result = if is_batch { io::read_batch(path).map(|b| b.len()) } else { io::read_scenario(path).map(|_| 1) };
+        let is_batch = lines.len() > 1
+            && lines
+                .iter()
+                .all(|l| l.trim_start().starts_with('{') && l.trim_end().ends_with('}'));
+        let result = if is_batch {
+            io::read_batch(path).map(|b| b.len())
+        } else {
+            io::read_scenario(path).map(|_| 1)
+        };
         match result {
-            Ok(n) => println!("{}: ok ({n} scenario{})", path.display(), if n == 1 { "" } else { "s" }),
+            Ok(n) => println!(
+                "{}: ok ({n} scenario{})",
+                path.display(),
+                if n == 1 { "" } else { "s" }
+            ),
             Err(e) => {
                 bad += 1;
                 println!("{}: {e:#}", path.display());

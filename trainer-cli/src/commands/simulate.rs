@@ -17,7 +17,8 @@ pub fn run(args: SimulateArgs) -> Result<()> {
     if let Some(path) = &args.scenario {
         let scenario = io::read_scenario(path)?;
         let mut policy = chosen.build();
-        let traj = simulate(&cfg, &scenario, &mut policy).context("cannot simulate the scenario")?;
+        let traj =
+            simulate(&cfg, &scenario, &mut policy).context("cannot simulate the scenario")?;
         serde_json::to_writer_pretty(&mut out, &traj)?;
         writeln!(out)?;
     } else if let Some(path) = &args.batch {
@@ -28,9 +29,14 @@ pub fn run(args: SimulateArgs) -> Result<()> {
             .enumerate()
             .map(|(i, s)| {
                 let mut policy = chosen.build();
-                let traj = simulate(&cfg, s, &mut policy).with_context(|| format!("scenario {} of the batch", i + 1))?;
+                let traj = simulate(&cfg, s, &mut policy)
+                    .with_context(|| format!("scenario {} of the batch", i + 1))?;
                 pb.inc(1);
-                Ok(if args.outcomes { serde_json::to_string(&traj.outcome)? } else { serde_json::to_string(&traj)? })
+                Ok(if args.outcomes {
+                    serde_json::to_string(&traj.outcome)?
+                } else {
+                    serde_json::to_string(&traj)?
+                })
             })
             .collect();
         pb.finish_and_clear();

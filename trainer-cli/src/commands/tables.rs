@@ -7,16 +7,33 @@ use crate::tables::{Options, TABLES, run as run_tables};
 
 pub fn run(args: TablesArgs) -> Result<()> {
     if let Some(t) = args.threads {
-        rayon::ThreadPoolBuilder::new().num_threads(t).build_global().context("cannot set the thread count")?;
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(t)
+            .build_global()
+            .context("cannot set the thread count")?;
     }
     for o in &args.only {
-        anyhow::ensure!(TABLES.contains(&o.as_str()), "--only: unknown table `{o}`, expected one of {}", TABLES.join(", "));
+        anyhow::ensure!(
+            TABLES.contains(&o.as_str()),
+            "--only: unknown table `{o}`, expected one of {}",
+            TABLES.join(", ")
+        );
     }
     let started = std::time::Instant::now();
-    let opts = Options { episodes: args.episodes, seed: args.seed, out: args.out.clone(), only: args.only.clone() };
+    let opts = Options {
+        episodes: args.episodes,
+        seed: args.seed,
+        out: args.out.clone(),
+        only: args.only.clone(),
+    };
     let bar = super::progress(0, "tables");
     bar.set_length(u64::MAX);
-    bar.set_style(indicatif::ProgressStyle::with_template("{msg} {pos} episodes [{elapsed_precise}] {per_sec}").expect("template"));
+    bar.set_style(
+        indicatif::ProgressStyle::with_template(
+            "{msg} {pos} episodes [{elapsed_precise}] {per_sec}",
+        )
+        .expect("template"),
+    );
     let md = run_tables(&opts, &args.policies, bar)?;
     let secs = started.elapsed().as_secs_f64();
     std::fs::write(args.out.join("tables.md"), &md)?;
@@ -29,10 +46,18 @@ pub fn run(args: TablesArgs) -> Result<()> {
             args.policies.display(),
             args.out.display()
         );
-        std::fs::write(&args.results, doc).with_context(|| format!("cannot write {}", args.results.display()))?;
-        println!("wrote {} and the tables in {} ({secs:.0} s)", args.results.display(), args.out.display());
+        std::fs::write(&args.results, doc)
+            .with_context(|| format!("cannot write {}", args.results.display()))?;
+        println!(
+            "wrote {} and the tables in {} ({secs:.0} s)",
+            args.results.display(),
+            args.out.display()
+        );
     } else {
-        println!("wrote {} ({secs:.0} s)", args.out.join("tables.md").display());
+        println!(
+            "wrote {} ({secs:.0} s)",
+            args.out.join("tables.md").display()
+        );
     }
     Ok(())
 }

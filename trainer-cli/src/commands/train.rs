@@ -13,8 +13,10 @@ pub fn run(args: TrainArgs) -> Result<()> {
     let command = std::env::args().collect::<Vec<_>>().join(" ");
     let cfg = if args.resume {
         let path = args.runs.join(&args.name).join("config.json");
-        let text = std::fs::read_to_string(&path).with_context(|| format!("cannot read {}", path.display()))?;
-        let mut cfg: TrainConfig = serde_json::from_str(&text).with_context(|| format!("{} is not a training config", path.display()))?;
+        let text = std::fs::read_to_string(&path)
+            .with_context(|| format!("cannot read {}", path.display()))?;
+        let mut cfg: TrainConfig = serde_json::from_str(&text)
+            .with_context(|| format!("{} is not a training config", path.display()))?;
         if let Some(e) = args.episodes {
             cfg.episodes = e;
         }
@@ -37,7 +39,11 @@ pub fn run(args: TrainArgs) -> Result<()> {
     }
 
     let out = train::train(&cfg, &args.runs, args.resume, stop, !args.quiet, &command)?;
-    let state = if out.interrupted { "interrupted; resume with --resume" } else { "done" };
+    let state = if out.interrupted {
+        "interrupted; resume with --resume"
+    } else {
+        "done"
+    };
     println!(
         "{}: {} of {} episodes, {state}. {:.0} gradient steps/s, {:.0} environment steps/s. Policy: {}",
         cfg.name,

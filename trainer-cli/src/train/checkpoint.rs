@@ -32,12 +32,17 @@ pub struct Version {
 impl Version {
     /// Encodes a network.
     pub fn new(version: u64, loss: f32, net: &QNet) -> Self {
-        Self { version, loss: loss.is_finite().then_some(loss), layers: net.to_layer_files() }
+        Self {
+            version,
+            loss: loss.is_finite().then_some(loss),
+            layers: net.to_layer_files(),
+        }
     }
 
     /// Decodes the network.
     pub fn net(&self) -> Result<QNet> {
-        QNet::from_layer_files(&self.layers).map_err(|e| anyhow::anyhow!("checkpointed network {}: {e}", self.version))
+        QNet::from_layer_files(&self.layers)
+            .map_err(|e| anyhow::anyhow!("checkpointed network {}: {e}", self.version))
     }
 }
 
@@ -53,19 +58,31 @@ impl RngState {
     /// Captures `rng`.
     pub fn of(rng: &WorldRng) -> Self {
         let seed = rng.get_seed().iter().map(|b| format!("{b:02x}")).collect();
-        Self { seed, stream: rng.get_stream(), word_pos: rng.get_word_pos().to_string() }
+        Self {
+            seed,
+            stream: rng.get_stream(),
+            word_pos: rng.get_word_pos().to_string(),
+        }
     }
 
     /// Restores the generator.
     pub fn restore(&self) -> Result<WorldRng> {
-        anyhow::ensure!(self.seed.len() == 64, "bad generator seed in the checkpoint");
+        anyhow::ensure!(
+            self.seed.len() == 64,
+            "bad generator seed in the checkpoint"
+        );
         let mut seed = [0u8; 32];
         for (i, b) in seed.iter_mut().enumerate() {
-            *b = u8::from_str_radix(&self.seed[2 * i..2 * i + 2], 16).context("bad generator seed in the checkpoint")?;
+            *b = u8::from_str_radix(&self.seed[2 * i..2 * i + 2], 16)
+                .context("bad generator seed in the checkpoint")?;
         }
         let mut rng = WorldRng::from_seed(seed);
         rng.set_stream(self.stream);
-        rng.set_word_pos(self.word_pos.parse::<u128>().context("bad generator position in the checkpoint")?);
+        rng.set_word_pos(
+            self.word_pos
+                .parse::<u128>()
+                .context("bad generator position in the checkpoint")?,
+        );
         Ok(rng)
     }
 }
@@ -105,7 +122,9 @@ pub struct RunDir {
 impl RunDir {
     /// The run `name` under `runs`.
     pub fn new(runs: &Path, name: &str) -> Self {
-        Self { root: runs.join(name) }
+        Self {
+            root: runs.join(name),
+        }
     }
     /// `config.json`.
     pub fn config(&self) -> PathBuf {
@@ -133,15 +152,21 @@ impl RunDir {
     }
     /// Whether a checkpoint exists (also a half-swapped one).
     pub fn has_checkpoint(&self) -> bool {
-        self.checkpoint().join("actor.json").exists() || self.root.join("checkpoint.old").join("actor.json").exists()
+        self.checkpoint().join("actor.json").exists()
+            || self.root.join("checkpoint.old").join("actor.json").exists()
     }
 }
 
 /// Writes the actor state and the replay into `dir` (the learner writes its files there too).
 pub fn write_actor(dir: &Path, actor: &ActorState, replay: &Replay) -> Result<()> {
-    fs::write(dir.join("actor.json"), serde_json::to_string(actor)?).context("cannot write actor.json")?;
-    let mut w = BufWriter::new(fs::File::create(dir.join("replay.bin")).context("cannot create replay.bin")?);
-    replay.write_to(&mut w).context("cannot write the replay memory")?;
+    fs::write(dir.join("actor.json"), serde_json::to_string(actor)?)
+        .context("cannot write actor.json")?;
+    let mut w = BufWriter::new(
+        fs::File::create(dir.join("replay.bin")).context("cannot create replay.bin")?,
+    );
+    replay
+        .write_to(&mut w)
+        .context("cannot write the replay memory")?;
     std::io::Write::flush(&mut w)?;
     Ok(())
 }
@@ -179,8 +204,12 @@ pub fn resume_dir(run: &RunDir) -> Result<PathBuf> {
 
 /// Reads the actor state and the replay memory.
 pub fn read_actor(dir: &Path) -> Result<(ActorState, Replay)> {
-    let actor: ActorState = serde_json::from_str(&fs::read_to_string(dir.join("actor.json")).context("cannot read actor.json")?).context("actor.json is corrupt")?;
-    let mut r = BufReader::new(fs::File::open(dir.join("replay.bin")).context("cannot open replay.bin")?);
+    let actor: ActorState = serde_json::from_str(
+        &fs::read_to_string(dir.join("actor.json")).context("cannot read actor.json")?,
+    )
+    .context("actor.json is corrupt")?;
+    let mut r =
+        BufReader::new(fs::File::open(dir.join("replay.bin")).context("cannot open replay.bin")?);
     let replay = Replay::read_from(&mut r).context("replay.bin is corrupt")?;
     Ok((actor, replay))
 }

@@ -123,7 +123,13 @@ pub struct DemoConfig {
 
 impl Default for DemoConfig {
     fn default() -> Self {
-        Self { episodes: 0, share: 0.25, pretrain_steps: 0, margin: 0.8, weight: 1.0 }
+        Self {
+            episodes: 0,
+            share: 0.25,
+            pretrain_steps: 0,
+            margin: 0.8,
+            weight: 1.0,
+        }
     }
 }
 
@@ -187,23 +193,66 @@ impl TrainConfig {
 
     /// Checks the values that would make a run fail later.
     pub fn validate(&self) -> anyhow::Result<()> {
-        anyhow::ensure!(!self.name.is_empty() && !self.name.contains(['/', '\\']) && self.name != "." && self.name != "..", "--name must be a plain folder name, got `{}`", self.name);
+        anyhow::ensure!(
+            !self.name.is_empty()
+                && !self.name.contains(['/', '\\'])
+                && self.name != "."
+                && self.name != "..",
+            "--name must be a plain folder name, got `{}`",
+            self.name
+        );
         anyhow::ensure!(self.episodes > 0, "--episodes must be at least 1");
-        anyhow::ensure!(self.batch > 0 && self.batch <= self.replay, "--batch must be in 1..=--replay");
-        anyhow::ensure!(self.learn_start >= self.batch, "--learn-start ({}) must be at least --batch ({})", self.learn_start, self.batch);
-        anyhow::ensure!((0.0..=1.0).contains(&self.gamma), "--gamma must be in [0, 1]");
+        anyhow::ensure!(
+            self.batch > 0 && self.batch <= self.replay,
+            "--batch must be in 1..=--replay"
+        );
+        anyhow::ensure!(
+            self.learn_start >= self.batch,
+            "--learn-start ({}) must be at least --batch ({})",
+            self.learn_start,
+            self.batch
+        );
+        anyhow::ensure!(
+            (0.0..=1.0).contains(&self.gamma),
+            "--gamma must be in [0, 1]"
+        );
         anyhow::ensure!(self.lr > 0.0, "--lr must be > 0");
-        anyhow::ensure!((0.0..=1.0).contains(&self.eps_start) && (0.0..=1.0).contains(&self.eps_end), "ε must be in [0, 1]");
+        anyhow::ensure!(
+            (0.0..=1.0).contains(&self.eps_start) && (0.0..=1.0).contains(&self.eps_end),
+            "ε must be in [0, 1]"
+        );
         anyhow::ensure!(self.target_update > 0, "--target-update must be at least 1");
-        anyhow::ensure!((1..=100).contains(&self.n_step), "--n-step must be in 1..=100");
-        anyhow::ensure!(!self.hidden.is_empty() && self.hidden.iter().all(|&h| h > 0), "hidden layers must be non-empty");
-        anyhow::ensure!(self.checkpoint_every > 0, "--checkpoint-every must be at least 1");
+        anyhow::ensure!(
+            (1..=100).contains(&self.n_step),
+            "--n-step must be in 1..=100"
+        );
+        anyhow::ensure!(
+            !self.hidden.is_empty() && self.hidden.iter().all(|&h| h > 0),
+            "hidden layers must be non-empty"
+        );
+        anyhow::ensure!(
+            self.checkpoint_every > 0,
+            "--checkpoint-every must be at least 1"
+        );
         let d = &self.demonstrations;
-        anyhow::ensure!((0.0..=1.0).contains(&d.share), "demonstrations.share must be in [0, 1], got {}", d.share);
-        anyhow::ensure!(d.margin.is_finite() && d.margin >= 0.0 && d.weight.is_finite() && d.weight >= 0.0, "demonstrations.margin and .weight must be finite and >= 0");
-        anyhow::ensure!(d.pretrain_steps == 0 || d.episodes > 0, "demonstrations.pretrain_steps needs demonstrations.episodes > 0");
+        anyhow::ensure!(
+            (0.0..=1.0).contains(&d.share),
+            "demonstrations.share must be in [0, 1], got {}",
+            d.share
+        );
+        anyhow::ensure!(
+            d.margin.is_finite() && d.margin >= 0.0 && d.weight.is_finite() && d.weight >= 0.0,
+            "demonstrations.margin and .weight must be finite and >= 0"
+        );
+        anyhow::ensure!(
+            d.pretrain_steps == 0 || d.episodes > 0,
+            "demonstrations.pretrain_steps needs demonstrations.episodes > 0"
+        );
         if let Some([lo, hi]) = self.deadline_range {
-            anyhow::ensure!(lo > 0.0 && lo <= hi && hi <= uav_core::scenario::limits::DEADLINE_S, "deadline_range must satisfy 0 < min <= max <= 10000, got [{lo}, {hi}]");
+            anyhow::ensure!(
+                lo > 0.0 && lo <= hi && hi <= uav_core::scenario::limits::DEADLINE_S,
+                "deadline_range must satisfy 0 < min <= max <= 10000, got [{lo}, {hi}]"
+            );
         }
         Ok(())
     }

@@ -10,7 +10,9 @@ use uav_core::qnet::QNet;
 use super::net::{QNetwork, RawNet, values};
 
 /// The loss between Q(s, a) and y.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize, clap::ValueEnum)]
+#[derive(
+    Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize, clap::ValueEnum,
+)]
 #[serde(rename_all = "lowercase")]
 pub enum Loss {
     /// Mean squared error, as the paper writes it.
@@ -55,9 +57,19 @@ impl Learner {
         let device = device.clone();
         let optim = AdamConfig::new()
             .with_epsilon(cfg.adam_epsilon)
-            .with_weight_decay(if cfg.l2 > 0.0 { Some(WeightDecayConfig::new(cfg.l2 as f32)) } else { None })
+            .with_weight_decay(if cfg.l2 > 0.0 {
+                Some(WeightDecayConfig::new(cfg.l2 as f32))
+            } else {
+                None
+            })
             .init();
-        Self { model: Some(model), optim, device, cfg, steps: 0 }
+        Self {
+            model: Some(model),
+            optim,
+            device,
+            cfg,
+            steps: 0,
+        }
     }
 
     /// Gradient steps taken.
@@ -73,12 +85,24 @@ impl Learner {
     /// One step where the rows with `expert[i] = 1` are demonstrations: besides the TD loss
     /// they get DQfD's large-margin loss, max_a [Q(s, a) + l(a_E, a)] − Q(s, a_E), averaged
     /// over the demonstrations and weighted by λ_E. An empty `expert` means none.
-    pub fn step_with_experts(&mut self, states: &[f32], actions: &[u32], targets: &[f32], expert: &[f32]) -> f32 {
+    pub fn step_with_experts(
+        &mut self,
+        states: &[f32],
+        actions: &[u32],
+        targets: &[f32],
+        expert: &[f32],
+    ) -> f32 {
         let n = actions.len();
         let inputs = states.len() / n;
         debug_assert_eq!(states.len(), n * inputs);
         let x = QNetwork::input(states, n, &self.device); // [inputs, n]
-        let a = Tensor::<2, Int>::from_data(TensorData::new(actions.iter().map(|&a| a as i64).collect::<Vec<_>>(), [1, n]), &self.device);
+        let a = Tensor::<2, Int>::from_data(
+            TensorData::new(
+                actions.iter().map(|&a| a as i64).collect::<Vec<_>>(),
+                [1, n],
+            ),
+            &self.device,
+        );
         let y = Tensor::<2>::from_data(TensorData::new(targets.to_vec(), [1, n]), &self.device);
         let model = self.model.take().expect("the model is present");
         let q = model.forward(x); // [actions, n]
@@ -102,8 +126,10 @@ impl Learner {
             for (i, &a) in actions.iter().enumerate() {
                 margins[a as usize * n + i] = 0.0;
             }
-            let margins = Tensor::<2>::from_data(TensorData::new(margins, [n_actions, n]), &self.device);
-            let mask = Tensor::<2>::from_data(TensorData::new(expert.to_vec(), [1, n]), &self.device);
+            let margins =
+                Tensor::<2>::from_data(TensorData::new(margins, [n_actions, n]), &self.device);
+            let mask =
+                Tensor::<2>::from_data(TensorData::new(expert.to_vec(), [1, n]), &self.device);
             let worst = (q + margins).max_dim(0); // [1, n]
             let large_margin = ((worst - q_sa) * mask).sum().div_scalar(demos as f32);
             loss + large_margin.mul_scalar(self.cfg.expert_weight)
@@ -133,21 +159,41 @@ impl Learner {
     }
 
     /// Saves the network and the optimiser state (burnpack files).
-    pub fn save(&self, model_path: &std::path::Path, optim_path: &std::path::Path) -> anyhow::Result<()> {
+    pub fn save(
+        &self,
+        model_path: &std::path::Path,
+        optim_path: &std::path::Path,
+    ) -> anyhow::Result<()> {
         self.model().sync_running_stats();
-        self.model().clone().save_file(model_path).map_err(|e| anyhow::anyhow!("cannot save the network: {e:?}"))?;
-        self.optim.save(optim_path).map_err(|e| anyhow::anyhow!("cannot save the optimiser: {e:?}"))?;
+        self.model()
+            .clone()
+            .save_file(model_path)
+            .map_err(|e| anyhow::anyhow!("cannot save the network: {e:?}"))?;
+        self.optim
+            .save(optim_path)
+            .map_err(|e| anyhow::anyhow!("cannot save the optimiser: {e:?}"))?;
         Ok(())
     }
 
     /// Loads the network and the optimiser state saved by [`Learner::save`] after `steps`
     /// gradient steps.
-    pub fn load(&mut self, model_path: &std::path::Path, optim_path: &std::path::Path, steps: u64) -> anyhow::Result<()> {
+    pub fn load(
+        &mut self,
+        model_path: &std::path::Path,
+        optim_path: &std::path::Path,
+        steps: u64,
+    ) -> anyhow::Result<()> {
         self.steps = steps;
         let model = self.model.take().expect("the model is present");
-        self.model = Some(model.try_load_file(model_path).map_err(|e| anyhow::anyhow!("cannot load the network: {e:?}"))?);
+        self.model = Some(
+            model
+                .try_load_file(model_path)
+                .map_err(|e| anyhow::anyhow!("cannot load the network: {e:?}"))?,
+        );
         let optim = std::mem::replace(&mut self.optim, AdamConfig::new().init());
-        self.optim = optim.load(optim_path).map_err(|e| anyhow::anyhow!("cannot load the optimiser: {e:?}"))?;
+        self.optim = optim
+            .load(optim_path)
+            .map_err(|e| anyhow::anyhow!("cannot load the optimiser: {e:?}"))?;
         Ok(())
     }
 }
@@ -160,8 +206,26 @@ mod tests {
 
     fn learner(seed: u64) -> Learner {
         let device = Device::flex().autodiff();
-        let net = QNetwork::new(6, &[16, 16], 4, true, &mut WorldRng::seed_from_u64(seed), &device);
-        Learner::new(net, &device, LearnerConfig { lr: 1e-3, l2: 1e-4, adam_epsilon: 1e-8, loss: Loss::Mse, expert_margin: 0.8, expert_weight: 1.0 })
+        let net = QNetwork::new(
+            6,
+            &[16, 16],
+            4,
+            true,
+            &mut WorldRng::seed_from_u64(seed),
+            &device,
+        );
+        Learner::new(
+            net,
+            &device,
+            LearnerConfig {
+                lr: 1e-3,
+                l2: 1e-4,
+                adam_epsilon: 1e-8,
+                loss: Loss::Mse,
+                expert_margin: 0.8,
+                expert_weight: 1.0,
+            },
+        )
     }
 
     #[test]
@@ -170,7 +234,9 @@ mod tests {
         // demonstrations of action 2 in every state, the network's argmax is 2.
         let mut rng = WorldRng::seed_from_u64(4);
         let mut l = learner(2);
-        let s: Vec<f32> = (0..32 * 6).map(|_| rng.random_range(-1.0f32..1.0)).collect();
+        let s: Vec<f32> = (0..32 * 6)
+            .map(|_| rng.random_range(-1.0f32..1.0))
+            .collect();
         let a = vec![2u32; 32];
         let y = vec![0.0f32; 32];
         let no_margin = l.step(&s, &a, &y);
@@ -192,7 +258,9 @@ mod tests {
         let mut rng = WorldRng::seed_from_u64(9);
         let batches: Vec<(Vec<f32>, Vec<u32>, Vec<f32>)> = (0..6)
             .map(|_| {
-                let s = (0..32 * 6).map(|_| rng.random_range(-1.0f32..1.0)).collect();
+                let s = (0..32 * 6)
+                    .map(|_| rng.random_range(-1.0f32..1.0))
+                    .collect();
                 let a = (0..32).map(|_| rng.random_range(0..4u32)).collect();
                 let y = (0..32).map(|_| rng.random_range(-5.0f32..5.0)).collect();
                 (s, a, y)
@@ -213,7 +281,10 @@ mod tests {
             let (la, lb) = (a.step(s, act, y), b.step(s, act, y));
             assert_eq!(la, lb, "step {k} after loading: loss {la} vs {lb}");
         }
-        assert!(a.model().named_values() == b.model().named_values(), "training diverged after loading");
+        assert!(
+            a.model().named_values() == b.model().named_values(),
+            "training diverged after loading"
+        );
         assert!(a.folded() == b.folded(), "training diverged after loading");
         let _ = std::fs::remove_dir_all(&dir);
     }

@@ -87,11 +87,24 @@ impl CsvLog {
             lines = all
                 .into_iter()
                 .enumerate()
-                .filter(|(i, l)| *i == 0 || l.split(',').next().and_then(|x| x.parse::<u64>().ok()).is_some_and(|ep| ep < keep_before))
+                .filter(|(i, l)| {
+                    *i == 0
+                        || l.split(',')
+                            .next()
+                            .and_then(|x| x.parse::<u64>().ok())
+                            .is_some_and(|ep| ep < keep_before)
+                })
                 .map(|(_, l)| l)
                 .collect();
         }
-        let mut out = BufWriter::new(OpenOptions::new().create(true).write(true).truncate(true).open(path).with_context(|| format!("cannot write {}", path.display()))?);
+        let mut out = BufWriter::new(
+            OpenOptions::new()
+                .create(true)
+                .write(true)
+                .truncate(true)
+                .open(path)
+                .with_context(|| format!("cannot write {}", path.display()))?,
+        );
         if lines.is_empty() {
             writeln!(out, "{header}")?;
         } else {
@@ -113,16 +126,32 @@ impl CsvLog {
 
 /// Reads `metrics.csv` back (for plots and tests): every column as f64.
 pub fn read(path: &Path) -> Result<(Vec<String>, Vec<Vec<f64>>)> {
-    let text = std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
+    let text =
+        std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
     let mut lines = text.lines();
-    let header: Vec<String> = lines.next().context("empty CSV")?.split(',').map(str::to_string).collect();
+    let header: Vec<String> = lines
+        .next()
+        .context("empty CSV")?
+        .split(',')
+        .map(str::to_string)
+        .collect();
     let mut rows = Vec::new();
     for (i, l) in lines.enumerate() {
         if l.trim().is_empty() {
             continue;
         }
-        let row: Vec<f64> = l.split(',').map(|x| x.parse::<f64>().unwrap_or(f64::NAN)).collect();
-        anyhow::ensure!(row.len() == header.len(), "{} line {}: {} columns, expected {}", path.display(), i + 2, row.len(), header.len());
+        let row: Vec<f64> = l
+            .split(',')
+            .map(|x| x.parse::<f64>().unwrap_or(f64::NAN))
+            .collect();
+        anyhow::ensure!(
+            row.len() == header.len(),
+            "{} line {}: {} columns, expected {}",
+            path.display(),
+            i + 2,
+            row.len(),
+            header.len()
+        );
         rows.push(row);
     }
     Ok((header, rows))

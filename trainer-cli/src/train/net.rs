@@ -30,10 +30,17 @@ impl FeatureLinear {
     /// PyTorch's default initialisation, U(±1/√inputs), drawn from `rng`.
     pub fn new(inputs: usize, outputs: usize, rng: &mut WorldRng, device: &Device) -> Self {
         let bound = 1.0 / (inputs as f32).sqrt();
-        let w: Vec<f32> = (0..inputs * outputs).map(|_| rng.random_range(-bound..bound)).collect();
-        let b: Vec<f32> = (0..outputs).map(|_| rng.random_range(-bound..bound)).collect();
+        let w: Vec<f32> = (0..inputs * outputs)
+            .map(|_| rng.random_range(-bound..bound))
+            .collect();
+        let b: Vec<f32> = (0..outputs)
+            .map(|_| rng.random_range(-bound..bound))
+            .collect();
         Self {
-            weight: Param::from_tensor(Tensor::from_data(TensorData::new(w, [outputs, inputs]), device)),
+            weight: Param::from_tensor(Tensor::from_data(
+                TensorData::new(w, [outputs, inputs]),
+                device,
+            )),
             bias: Param::from_tensor(Tensor::from_data(TensorData::new(b, [outputs]), device)),
         }
     }
@@ -46,7 +53,12 @@ impl FeatureLinear {
     /// (inputs, outputs, weights output-major as stored, bias).
     fn raw(&self) -> RawLinear {
         let [outputs, inputs] = self.weight.val().dims();
-        (inputs, outputs, values(self.weight.val()), values(self.bias.val()))
+        (
+            inputs,
+            outputs,
+            values(self.weight.val()),
+            values(self.bias.val()),
+        )
     }
 }
 
@@ -94,9 +106,14 @@ impl FeatureBatchNorm {
             let var = centered.clone().square().mean_dim(1); // biased, [features, 1]
             let scale = (var.clone() + self.epsilon).sqrt().recip() * gamma;
             let m = self.momentum;
-            let unbiased = var.detach().squeeze_dim::<1>(1).mul_scalar(n as f64 / (n.max(2) - 1) as f64);
-            let running_mean = self.running_mean.value_sync().mul_scalar(1.0 - m) + mean.detach().squeeze_dim::<1>(1).mul_scalar(m);
-            let running_var = self.running_var.value_sync().mul_scalar(1.0 - m) + unbiased.mul_scalar(m);
+            let unbiased = var
+                .detach()
+                .squeeze_dim::<1>(1)
+                .mul_scalar(n as f64 / (n.max(2) - 1) as f64);
+            let running_mean = self.running_mean.value_sync().mul_scalar(1.0 - m)
+                + mean.detach().squeeze_dim::<1>(1).mul_scalar(m);
+            let running_var =
+                self.running_var.value_sync().mul_scalar(1.0 - m) + unbiased.mul_scalar(m);
             self.running_mean.update(running_mean.detach());
             self.running_var.update(running_var.detach());
             centered * scale + beta
@@ -124,7 +141,14 @@ pub fn values<const D: usize>(t: Tensor<D>) -> Vec<f32> {
 
 impl QNetwork {
     /// A freshly initialised network: `inputs` → `hidden` widths → `actions`.
-    pub fn new(inputs: usize, hidden: &[usize], actions: usize, dueling: bool, rng: &mut WorldRng, device: &Device) -> Self {
+    pub fn new(
+        inputs: usize,
+        hidden: &[usize],
+        actions: usize,
+        dueling: bool,
+        rng: &mut WorldRng,
+        device: &Device,
+    ) -> Self {
         let mut layers = Vec::new();
         let mut norms = Vec::new();
         let mut width = inputs;
@@ -135,7 +159,12 @@ impl QNetwork {
         }
         let value = dueling.then(|| FeatureLinear::new(width, 1, rng, device));
         let advantage = FeatureLinear::new(width, actions, rng, device);
-        Self { hidden: layers, norms, value, advantage }
+        Self {
+            hidden: layers,
+            norms,
+            value,
+            advantage,
+        }
     }
 
     /// Q values `[actions, batch]` of standardised observations `[inputs, batch]` (see
@@ -273,15 +302,27 @@ impl RawNet {
         for h in &self.hidden {
             let (inputs, outputs, w, b) = &h.linear;
             // y = γ (Wx + b − μ) / √(σ² + ε) + β = (γ/s) W x + (γ/s)(b − μ) + β.
-            let scale: Vec<f32> = h.gamma.iter().zip(&h.var).map(|(g, v)| g / (v + h.epsilon).sqrt()).collect();
+            let scale: Vec<f32> = h
+                .gamma
+                .iter()
+                .zip(&h.var)
+                .map(|(g, v)| g / (v + h.epsilon).sqrt())
+                .collect();
             let mut weights = input_major(*inputs, *outputs, w);
             for row in weights.chunks_exact_mut(*outputs) {
                 for (x, s) in row.iter_mut().zip(&scale) {
                     *x *= s;
                 }
             }
-            let bias = (0..*outputs).map(|o| (b[o] - h.mean[o]) * scale[o] + h.beta[o]).collect();
-            layers.push(Dense { inputs: *inputs, outputs: *outputs, weights, bias });
+            let bias = (0..*outputs)
+                .map(|o| (b[o] - h.mean[o]) * scale[o] + h.beta[o])
+                .collect();
+            layers.push(Dense {
+                inputs: *inputs,
+                outputs: *outputs,
+                weights,
+                bias,
+            });
         }
         let (width, actions, wa, ba) = &self.advantage;
         let (weights, bias) = match &self.value {
@@ -297,7 +338,12 @@ impl RawNet {
             }
             None => (input_major(*width, *actions, wa), ba.clone()),
         };
-        layers.push(Dense { inputs: *width, outputs: *actions, weights, bias });
+        layers.push(Dense {
+            inputs: *width,
+            outputs: *actions,
+            weights,
+            bias,
+        });
         QNet::new(layers)
     }
 }
@@ -314,9 +360,33 @@ mod tests {
     #[test]
     fn the_same_seed_gives_the_same_network() {
         let device = Device::flex();
-        let a = QNetwork::new(5, &[8, 8], 3, true, &mut WorldRng::seed_from_u64(1), &device).fold();
-        let b = QNetwork::new(5, &[8, 8], 3, true, &mut WorldRng::seed_from_u64(1), &device).fold();
-        let c = QNetwork::new(5, &[8, 8], 3, true, &mut WorldRng::seed_from_u64(2), &device).fold();
+        let a = QNetwork::new(
+            5,
+            &[8, 8],
+            3,
+            true,
+            &mut WorldRng::seed_from_u64(1),
+            &device,
+        )
+        .fold();
+        let b = QNetwork::new(
+            5,
+            &[8, 8],
+            3,
+            true,
+            &mut WorldRng::seed_from_u64(1),
+            &device,
+        )
+        .fold();
+        let c = QNetwork::new(
+            5,
+            &[8, 8],
+            3,
+            true,
+            &mut WorldRng::seed_from_u64(2),
+            &device,
+        )
+        .fold();
         assert_eq!(a, b);
         assert_ne!(a, c);
     }
@@ -331,7 +401,8 @@ mod tests {
             let train_device = device.clone().autodiff();
             let trained = QNetwork::new(6, &[16, 16], 4, dueling, &mut rng, &train_device);
             for _ in 0..5 {
-                let _ = trained.forward(QNetwork::input(&batch(&mut rng, 32, 6), 32, &train_device));
+                let _ =
+                    trained.forward(QNetwork::input(&batch(&mut rng, 32, 6), 32, &train_device));
             }
             // The validation snapshot: plain device, BatchNorm on running statistics.
             let net = trained.valid();
@@ -344,7 +415,10 @@ mod tests {
                 folded.forward(&xs[i * 6..(i + 1) * 6], &mut scratch, &mut q);
                 for o in 0..4 {
                     let (a, b) = (q[o], burn_q[o * 10 + i]);
-                    assert!((a - b).abs() <= 1e-5 * (1.0 + b.abs()), "dueling {dueling}: sample {i} action {o}: folded {a} burn {b}");
+                    assert!(
+                        (a - b).abs() <= 1e-5 * (1.0 + b.abs()),
+                        "dueling {dueling}: sample {i} action {o}: folded {a} burn {b}"
+                    );
                 }
             }
         }

@@ -94,7 +94,16 @@ impl Replay {
     /// Stores a transition whose bootstrap from `s_next` is discounted by `discount` (γ^n),
     /// overwriting the oldest when full.
     #[allow(clippy::too_many_arguments)]
-    pub fn push(&mut self, s: &[f32], a: usize, r: f32, s_next: &[f32], terminal: bool, truncated: bool, discount: f32) {
+    pub fn push(
+        &mut self,
+        s: &[f32],
+        a: usize,
+        r: f32,
+        s_next: &[f32],
+        terminal: bool,
+        truncated: bool,
+        discount: f32,
+    ) {
         debug_assert_eq!(s.len(), self.obs);
         let i = self.next;
         self.states[i * self.obs..(i + 1) * self.obs].copy_from_slice(s);
@@ -121,8 +130,12 @@ impl Replay {
         let o = self.obs;
         for _ in 0..n {
             let i = rng.random_range(0..self.len);
-            batch.states.extend_from_slice(&self.states[i * o..(i + 1) * o]);
-            batch.next_states.extend_from_slice(&self.next_states[i * o..(i + 1) * o]);
+            batch
+                .states
+                .extend_from_slice(&self.states[i * o..(i + 1) * o]);
+            batch
+                .next_states
+                .extend_from_slice(&self.next_states[i * o..(i + 1) * o]);
             batch.actions.push(self.actions[i]);
             batch.rewards.push(self.rewards[i]);
             batch.terminal.push(self.terminal[i] as f32);
@@ -161,7 +174,13 @@ impl Replay {
         }
         let [obs, capacity, len, next] = u.map(|x| x as usize);
         let bad = |m: &str| std::io::Error::new(std::io::ErrorKind::InvalidData, m.to_string());
-        if obs == 0 || capacity == 0 || len > capacity || next >= capacity || obs > 4096 || capacity > 1 << 28 {
+        if obs == 0
+            || capacity == 0
+            || len > capacity
+            || next >= capacity
+            || obs > 4096
+            || capacity > 1 << 28
+        {
             return Err(bad("replay header is corrupt"));
         }
         let mut replay = Replay::new(capacity, obs);
@@ -223,7 +242,15 @@ mod tests {
         for k in 0..50 {
             let s = [k as f32, k as f32 + 0.5, -(k as f32)];
             let s2 = [k as f32 + 1.0, 0.0, 0.0];
-            r.push(&s, k % 7, k as f32 * 10.0, &s2, k % 5 == 0, k % 3 == 0, k as f32);
+            r.push(
+                &s,
+                k % 7,
+                k as f32 * 10.0,
+                &s2,
+                k % 5 == 0,
+                k % 3 == 0,
+                k as f32,
+            );
         }
         let mut b = Batch::default();
         r.sample(64, &mut WorldRng::seed_from_u64(1), &mut b);
@@ -244,7 +271,15 @@ mod tests {
     fn round_trips_through_bytes() {
         let mut r = Replay::new(10, 2);
         for k in 0..13 {
-            r.push(&[k as f32, 1.0], k % 3, 0.5, &[2.0, k as f32], false, k % 2 == 0, 0.9);
+            r.push(
+                &[k as f32, 1.0],
+                k % 3,
+                0.5,
+                &[2.0, k as f32],
+                false,
+                k % 2 == 0,
+                0.9,
+            );
         }
         let mut bytes = Vec::new();
         r.write_to(&mut bytes).unwrap();

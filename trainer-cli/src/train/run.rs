@@ -13,7 +13,9 @@ use rand::RngExt;
 use uav_core::actions::ActionSet;
 use uav_core::metrics::Tally;
 use uav_core::observation::{Observer, observation_len};
-use uav_core::qnet::{BurnQNet, FORMAT, FORMAT_VERSION, PolicyFile, QNet, QPolicy, Scratch, Standardizer, argmax};
+use uav_core::qnet::{
+    BurnQNet, FORMAT, FORMAT_VERSION, PolicyFile, QNet, QPolicy, Scratch, Standardizer, argmax,
+};
 use uav_core::rng::{WorldRng, derive_seed, stream};
 use uav_core::scenario::generate;
 use uav_core::trajectory::{Outcome, evaluate};
@@ -53,8 +55,16 @@ pub struct TrainOutcome {
 }
 
 enum Work {
-    Update { states: Vec<f32>, actions: Vec<u32>, targets: Vec<f32>, expert: Vec<f32> },
-    Save { dir: PathBuf, reply: mpsc::Sender<Result<()>> },
+    Update {
+        states: Vec<f32>,
+        actions: Vec<u32>,
+        targets: Vec<f32>,
+        expert: Vec<f32>,
+    },
+    Save {
+        dir: PathBuf,
+        reply: mpsc::Sender<Result<()>>,
+    },
     Stop,
 }
 
@@ -74,36 +84,79 @@ struct RawPublished {
 
 impl RawPublished {
     fn fold(self) -> Published {
-        Published { version: self.version, loss: self.loss, net: self.raw.fold() }
+        Published {
+            version: self.version,
+            loss: self.loss,
+            net: self.raw.fold(),
+        }
     }
 }
 
 /// Trains `cfg` under `runs/NAME`, resuming from its checkpoint when `resume` is set.
-pub fn train(cfg: &TrainConfig, runs: &Path, resume: bool, stop: Arc<AtomicBool>, progress: bool, command: &str) -> Result<TrainOutcome> {
+pub fn train(
+    cfg: &TrainConfig,
+    runs: &Path,
+    resume: bool,
+    stop: Arc<AtomicBool>,
+    progress: bool,
+    command: &str,
+) -> Result<TrainOutcome> {
     cfg.validate()?;
     // μ and σ use every core (rayon's global pool); the run itself is two threads, each on a
     // pool of its own (see `on_own_pool`).
-    stats::cached(&cfg.env, &cfg.generator, cfg.stats_samples, derive_seed(cfg.seed, SEED_STATS), &runs.join("cache"))?;
+    stats::cached(
+        &cfg.env,
+        &cfg.generator,
+        cfg.stats_samples,
+        derive_seed(cfg.seed, SEED_STATS),
+        &runs.join("cache"),
+    )?;
     super::on_own_pool(|| run(cfg, runs, resume, stop, progress, command))
 }
 
-fn run(cfg: &TrainConfig, runs: &Path, resume: bool, stop: Arc<AtomicBool>, progress: bool, command: &str) -> Result<TrainOutcome> {
+fn run(
+    cfg: &TrainConfig,
+    runs: &Path,
+    resume: bool,
+    stop: Arc<AtomicBool>,
+    progress: bool,
+    command: &str,
+) -> Result<TrainOutcome> {
     let run = RunDir::new(runs, &cfg.name);
     if resume {
-        anyhow::ensure!(run.has_checkpoint(), "{} has no checkpoint to resume from", run.root.display());
+        anyhow::ensure!(
+            run.has_checkpoint(),
+            "{} has no checkpoint to resume from",
+            run.root.display()
+        );
     } else {
-        anyhow::ensure!(!run.config().exists(), "{} already exists: pass --resume to continue it, or choose another --name", run.root.display());
-        std::fs::create_dir_all(&run.root).with_context(|| format!("cannot create {}", run.root.display()))?;
+        anyhow::ensure!(
+            !run.config().exists(),
+            "{} already exists: pass --resume to continue it, or choose another --name",
+            run.root.display()
+        );
+        std::fs::create_dir_all(&run.root)
+            .with_context(|| format!("cannot create {}", run.root.display()))?;
     }
     std::fs::write(run.config(), serde_json::to_string_pretty(cfg)?)?;
 
-    let std_ = stats::cached(&cfg.env, &cfg.generator, cfg.stats_samples, derive_seed(cfg.seed, SEED_STATS), &runs.join("cache"))?;
+    let std_ = stats::cached(
+        &cfg.env,
+        &cfg.generator,
+        cfg.stats_samples,
+        derive_seed(cfg.seed, SEED_STATS),
+        &runs.join("cache"),
+    )?;
     let obs_len = observation_len(&cfg.env.sensing);
     let actions = ActionSet::new(&cfg.env.motion, cfg.env.world.dt)?;
     let n_actions = actions.len();
 
     // A resumed run starts from its checkpoint; a fresh one from the seeded initialisation.
-    let resume_from = if resume { Some(checkpoint::resume_dir(&run)?) } else { None };
+    let resume_from = if resume {
+        Some(checkpoint::resume_dir(&run)?)
+    } else {
+        None
+    };
     let restored = match &resume_from {
         Some(dir) => Some(checkpoint::read_actor(dir)?),
         None => None,
@@ -121,24 +174,50 @@ fn run(cfg: &TrainConfig, runs: &Path, resume: bool, stop: Arc<AtomicBool>, prog
         expert_margin: cfg.demonstrations.margin,
         expert_weight: cfg.demonstrations.weight,
     };
-    let (backend, hidden, dueling, seed) = (cfg.backend, cfg.hidden.clone(), cfg.algo.dueling(), cfg.seed);
+    let (backend, hidden, dueling, seed) = (
+        cfg.backend,
+        cfg.hidden.clone(),
+        cfg.algo.dueling(),
+        cfg.seed,
+    );
     let load_from = resume_from.clone();
-    let learner_thread = std::thread::Builder::new().name("learner".into()).spawn(move || -> Result<Learner> {
-        super::on_own_pool(move || -> Result<Learner> {
-        let device = backend.device().autodiff();
-        let net = QNetwork::new(obs_len, &hidden, n_actions, dueling, &mut stream(seed, SEED_INIT), &device);
-        let mut learner = Learner::new(net, &device, learner_cfg);
-        if let Some(dir) = &load_from {
-            learner.load(&dir.join("model.bpk"), &dir.join("optim.bpk"), initial_steps)?;
-        }
-        let _ = pub_tx.send(RawPublished { version: learner.steps(), loss: f32::NAN, raw: learner.raw() });
-        learner_loop(&mut learner, work_rx, pub_tx);
-        Ok(learner)
-        })
-    })?;
+    let learner_thread =
+        std::thread::Builder::new()
+            .name("learner".into())
+            .spawn(move || -> Result<Learner> {
+                super::on_own_pool(move || -> Result<Learner> {
+                    let device = backend.device().autodiff();
+                    let net = QNetwork::new(
+                        obs_len,
+                        &hidden,
+                        n_actions,
+                        dueling,
+                        &mut stream(seed, SEED_INIT),
+                        &device,
+                    );
+                    let mut learner = Learner::new(net, &device, learner_cfg);
+                    if let Some(dir) = &load_from {
+                        learner.load(
+                            &dir.join("model.bpk"),
+                            &dir.join("optim.bpk"),
+                            initial_steps,
+                        )?;
+                    }
+                    let _ = pub_tx.send(RawPublished {
+                        version: learner.steps(),
+                        loss: f32::NAN,
+                        raw: learner.raw(),
+                    });
+                    learner_loop(&mut learner, work_rx, pub_tx);
+                    Ok(learner)
+                })
+            })?;
 
     // The first publication is the initial (or loaded) network.
-    let first = pub_rx.recv().context("the learner thread failed to start")?.fold();
+    let first = pub_rx
+        .recv()
+        .context("the learner thread failed to start")?
+        .fold();
     let (mut actor, mut replay) = match restored {
         Some(r) => r,
         None => {
@@ -160,7 +239,10 @@ fn run(cfg: &TrainConfig, runs: &Path, resume: bool, stop: Arc<AtomicBool>, prog
             )
         }
     };
-    anyhow::ensure!(replay.capacity() == cfg.replay, "the checkpoint's replay memory does not match --replay");
+    anyhow::ensure!(
+        replay.capacity() == cfg.replay,
+        "the checkpoint's replay memory does not match --replay"
+    );
 
     let mut ctx = Actor {
         cfg,
@@ -169,7 +251,17 @@ fn run(cfg: &TrainConfig, runs: &Path, resume: bool, stop: Arc<AtomicBool>, prog
         current_version: actor.current.version,
         target: actor.target.net()?,
         target_burn: None,
-        inbox: actor.inbox.iter().map(|v| Ok(Published { version: v.version, loss: v.loss.unwrap_or(f32::NAN), net: v.net()? })).collect::<Result<VecDeque<_>>>()?,
+        inbox: actor
+            .inbox
+            .iter()
+            .map(|v| {
+                Ok(Published {
+                    version: v.version,
+                    loss: v.loss.unwrap_or(f32::NAN),
+                    net: v.net()?,
+                })
+            })
+            .collect::<Result<VecDeque<_>>>()?,
         pub_rx,
         work_tx,
         sample_rng: actor.sample_rng.restore()?,
@@ -185,7 +277,11 @@ fn run(cfg: &TrainConfig, runs: &Path, resume: bool, stop: Arc<AtomicBool>, prog
     };
     // The planner's demonstrations (DQfD): rebuilt from their seeds on every start, so they
     // need no checkpoint; the network is pre-trained on them once, before the first episode.
-    let demo = if cfg.demonstrations.episodes > 0 { Some(demonstrations(cfg, &mut ctx)?) } else { None };
+    let demo = if cfg.demonstrations.episodes > 0 {
+        Some(demonstrations(cfg, &mut ctx)?)
+    } else {
+        None
+    };
     if let Some(d) = &demo
         && actor.next_episode == 0
         && ctx.requests_sent == 0
@@ -198,8 +294,17 @@ fn run(cfg: &TrainConfig, runs: &Path, resume: bool, stop: Arc<AtomicBool>, prog
     let mut metrics = CsvLog::open(&run.metrics(), HEADER, actor.next_episode)?;
     let mut evals = CsvLog::open(&run.eval(), EVAL_HEADER, actor.next_episode)?;
 
-    let bar = if progress { ProgressBar::new(cfg.episodes) } else { ProgressBar::hidden() };
-    bar.set_style(ProgressStyle::with_template("{prefix} {bar:30.cyan/blue} {pos}/{len} {msg} [{elapsed_precise} < {eta_precise}]").expect("template"));
+    let bar = if progress {
+        ProgressBar::new(cfg.episodes)
+    } else {
+        ProgressBar::hidden()
+    };
+    bar.set_style(
+        ProgressStyle::with_template(
+            "{prefix} {bar:30.cyan/blue} {pos}/{len} {msg} [{elapsed_precise} < {eta_precise}]",
+        )
+        .expect("template"),
+    );
     bar.set_prefix(cfg.name.clone());
     bar.set_position(actor.next_episode);
 
@@ -212,7 +317,12 @@ fn run(cfg: &TrainConfig, runs: &Path, resume: bool, stop: Arc<AtomicBool>, prog
     let policy_meta = |episodes: u64, updates: u64| {
         let mut m = std::collections::BTreeMap::new();
         m.insert("command".to_string(), command.to_string());
-        m.insert("commit".to_string(), option_env!("SKYHARVEST_COMMIT").unwrap_or("unknown").to_string());
+        m.insert(
+            "commit".to_string(),
+            option_env!("SKYHARVEST_COMMIT")
+                .unwrap_or("unknown")
+                .to_string(),
+        );
         m.insert("episodes".to_string(), episodes.to_string());
         m.insert("updates".to_string(), updates.to_string());
         m
@@ -226,9 +336,19 @@ fn run(cfg: &TrainConfig, runs: &Path, resume: bool, stop: Arc<AtomicBool>, prog
             let summary = validate(cfg, &file)?;
             evals.row(&format!(
                 "{e},{},{:.4},{:.4},{:.4},{:.4},{:.4},{:.2}",
-                summary.episodes, summary.sr, summary.dr, summary.cr, summary.zone_rate, summary.timeout_rate, summary.mission_time_s
+                summary.episodes,
+                summary.sr,
+                summary.dr,
+                summary.cr,
+                summary.zone_rate,
+                summary.timeout_rate,
+                summary.mission_time_s
             ))?;
-            let key = (summary.sr, if summary.dr.is_nan() { 0.0 } else { summary.dr }, -summary.mission_time_s.min(1e9));
+            let key = (
+                summary.sr,
+                if summary.dr.is_nan() { 0.0 } else { summary.dr },
+                -summary.mission_time_s.min(1e9),
+            );
             if actor.best_eval.is_none_or(|b| key > b) {
                 actor.best_eval = Some(key);
                 std::fs::write(run.best_policy(), file.to_json())?;
@@ -240,7 +360,11 @@ fn run(cfg: &TrainConfig, runs: &Path, resume: bool, stop: Arc<AtomicBool>, prog
         }
         let mut scenario = generate(&cfg.generator, &mut stream(cfg.seed, e))?;
         if let Some([lo, hi]) = cfg.deadline_range {
-            scenario.deadline_s = uav_core::scenario::uniform(&mut stream(derive_seed(cfg.seed, SEED_DEADLINE), e), lo, hi);
+            scenario.deadline_s = uav_core::scenario::uniform(
+                &mut stream(derive_seed(cfg.seed, SEED_DEADLINE), e),
+                lo,
+                hi,
+            );
         }
         match &mut world {
             Some(w) => w.reset(&scenario)?,
@@ -257,7 +381,11 @@ fn run(cfg: &TrainConfig, runs: &Path, resume: bool, stop: Arc<AtomicBool>, prog
         // The last n (s, a, r) of the episode, waiting to become n-step transitions.
         let mut window: VecDeque<(Vec<f32>, usize, f64)> = VecDeque::with_capacity(cfg.n_step);
         while !w.is_done() {
-            let a = if explore.random::<f64>() < eps { explore.random_range(0..n_actions) } else { ctx.greedy(&s) };
+            let a = if explore.random::<f64>() < eps {
+                explore.random_range(0..n_actions)
+            } else {
+                ctx.greedy(&s)
+            };
             let out = w.step(a);
             reward += out.reward;
             ctx.observe(w, &mut s_next);
@@ -274,7 +402,11 @@ fn run(cfg: &TrainConfig, runs: &Path, resume: bool, stop: Arc<AtomicBool>, prog
         if recent.len() > 100 {
             recent.pop_front();
         }
-        let loss = if ctx.losses.is_empty() { f64::NAN } else { ctx.losses.iter().map(|&l| l as f64).sum::<f64>() / ctx.losses.len() as f64 };
+        let loss = if ctx.losses.is_empty() {
+            f64::NAN
+        } else {
+            ctx.losses.iter().map(|&l| l as f64).sum::<f64>() / ctx.losses.len() as f64
+        };
         let elapsed = base_elapsed + started.elapsed().as_secs_f64();
         metrics.row(
             &EpisodeRow {
@@ -312,7 +444,16 @@ fn run(cfg: &TrainConfig, runs: &Path, resume: bool, stop: Arc<AtomicBool>, prog
             actor.elapsed_s = elapsed;
             actor.recent_success = recent.iter().copied().collect();
             save_checkpoint(&run, &mut ctx, &mut actor, &replay)?;
-            std::fs::write(run.policy(), export(cfg, &std_, &ctx.latest_net()?, policy_meta(e, ctx.requests_sent)).to_json())?;
+            std::fs::write(
+                run.policy(),
+                export(
+                    cfg,
+                    &std_,
+                    &ctx.latest_net()?,
+                    policy_meta(e, ctx.requests_sent),
+                )
+                .to_json(),
+            )?;
         }
         if stopping {
             interrupted = e < cfg.episodes;
@@ -322,12 +463,24 @@ fn run(cfg: &TrainConfig, runs: &Path, resume: bool, stop: Arc<AtomicBool>, prog
     bar.finish_and_clear();
 
     if std::env::var_os("SKYHARVEST_PROFILE").is_some() {
-        eprintln!("actor: waiting {:.2} s, targets {:.2} s, total {:.2} s", ctx.waited_s, ctx.targets_s, started.elapsed().as_secs_f64());
+        eprintln!(
+            "actor: waiting {:.2} s, targets {:.2} s, total {:.2} s",
+            ctx.waited_s,
+            ctx.targets_s,
+            started.elapsed().as_secs_f64()
+        );
     }
     let _ = ctx.work_tx.send(Work::Stop);
-    let learner = learner_thread.join().map_err(|_| anyhow::anyhow!("the learner thread panicked"))??;
+    let learner = learner_thread
+        .join()
+        .map_err(|_| anyhow::anyhow!("the learner thread panicked"))??;
     if !interrupted {
-        let file = export(cfg, &std_, &learner.folded(), policy_meta(e, learner.steps()));
+        let file = export(
+            cfg,
+            &std_,
+            &learner.folded(),
+            policy_meta(e, learner.steps()),
+        );
         std::fs::write(run.policy(), file.to_json())?;
     }
     let secs = started.elapsed().as_secs_f64().max(1e-9);
@@ -342,15 +495,38 @@ fn run(cfg: &TrainConfig, runs: &Path, resume: bool, stop: Arc<AtomicBool>, prog
 
 /// Records step (s, a, out, s') of an episode: into `window`, and into `replay` each n-step
 /// transition the step completes (with `td_both`, each 1-step one too).
-fn record(replay: &mut Replay, window: &mut VecDeque<(Vec<f32>, usize, f64)>, s: &[f32], a: usize, out: &StepOutcome, s_next: &[f32], cfg: &TrainConfig) {
+fn record(
+    replay: &mut Replay,
+    window: &mut VecDeque<(Vec<f32>, usize, f64)>,
+    s: &[f32],
+    a: usize,
+    out: &StepOutcome,
+    s_next: &[f32],
+    cfg: &TrainConfig,
+) {
     window.push_back((s.to_vec(), a, out.reward));
     if cfg.td_both && cfg.n_step > 1 {
-        replay.push(s, a, out.reward as f32, s_next, out.terminal, out.truncated, cfg.gamma as f32);
+        replay.push(
+            s,
+            a,
+            out.reward as f32,
+            s_next,
+            out.terminal,
+            out.truncated,
+            cfg.gamma as f32,
+        );
     }
     if out.done {
         // Flush: every window start gets the rest of the episode.
         while !window.is_empty() {
-            push_window(replay, window, s_next, out.terminal, out.truncated, cfg.gamma);
+            push_window(
+                replay,
+                window,
+                s_next,
+                out.terminal,
+                out.truncated,
+                cfg.gamma,
+            );
             window.pop_front();
         }
     } else if window.len() == cfg.n_step {
@@ -372,9 +548,16 @@ fn demonstrations(cfg: &TrainConfig, ctx: &mut Actor) -> Result<Replay> {
     let mut s = Vec::with_capacity(obs_len);
     let mut s_next = Vec::with_capacity(obs_len);
     for i in 0..d.episodes {
-        let mut scenario = generate(&cfg.generator, &mut stream(derive_seed(cfg.seed, SEED_DEMO), i))?;
+        let mut scenario = generate(
+            &cfg.generator,
+            &mut stream(derive_seed(cfg.seed, SEED_DEMO), i),
+        )?;
         if let Some([lo, hi]) = cfg.deadline_range {
-            scenario.deadline_s = uav_core::scenario::uniform(&mut stream(derive_seed(cfg.seed, SEED_DEMO ^ SEED_DEADLINE), i), lo, hi);
+            scenario.deadline_s = uav_core::scenario::uniform(
+                &mut stream(derive_seed(cfg.seed, SEED_DEMO ^ SEED_DEADLINE), i),
+                lo,
+                hi,
+            );
         }
         let mut w = World::new(&cfg.env, &scenario)?;
         let mut policy = planner.build();
@@ -394,7 +577,14 @@ fn demonstrations(cfg: &TrainConfig, ctx: &mut Actor) -> Result<Replay> {
 
 /// Stores the n-step transition that starts at the window's front: the discounted rewards of
 /// the window, then a bootstrap from `s_next` discounted by γ^len.
-fn push_window(replay: &mut Replay, window: &VecDeque<(Vec<f32>, usize, f64)>, s_next: &[f32], terminal: bool, truncated: bool, gamma: f64) {
+fn push_window(
+    replay: &mut Replay,
+    window: &VecDeque<(Vec<f32>, usize, f64)>,
+    s_next: &[f32],
+    terminal: bool,
+    truncated: bool,
+    gamma: f64,
+) {
     let (s0, a0, _) = &window[0];
     let mut ret = 0.0;
     let mut g = 1.0;
@@ -413,14 +603,26 @@ fn learner_loop(learner: &mut Learner, work: Receiver<Work>, publish: mpsc::Send
         let Ok(job) = work.recv() else { break };
         wait += t0.elapsed().as_secs_f64();
         match job {
-            Work::Update { states, actions, targets, expert } => {
+            Work::Update {
+                states,
+                actions,
+                targets,
+                expert,
+            } => {
                 let t1 = Instant::now();
                 let loss = learner.step_with_experts(&states, &actions, &targets, &expert);
                 let t2 = Instant::now();
                 let raw = learner.raw();
                 step += (t2 - t1).as_secs_f64();
                 fold += t2.elapsed().as_secs_f64();
-                if publish.send(RawPublished { version: learner.steps(), loss, raw }).is_err() {
+                if publish
+                    .send(RawPublished {
+                        version: learner.steps(),
+                        loss,
+                        raw,
+                    })
+                    .is_err()
+                {
                     break;
                 }
             }
@@ -431,7 +633,9 @@ fn learner_loop(learner: &mut Learner, work: Receiver<Work>, publish: mpsc::Send
         }
     }
     if profile {
-        eprintln!("learner: waiting {wait:.2} s, stepping {step:.2} s, reading the network {fold:.2} s");
+        eprintln!(
+            "learner: waiting {wait:.2} s, stepping {step:.2} s, reading the network {fold:.2} s"
+        );
     }
 }
 
@@ -516,10 +720,16 @@ impl Actor<'_> {
         let a_count = self.q.len();
         let t_targets = Instant::now();
         // The target network changes every N_r updates: keep it uploaded.
-        let target_burn = self.target_burn.get_or_insert_with(|| BurnQNet::new(&self.target, &self.device));
+        let target_burn = self
+            .target_burn
+            .get_or_insert_with(|| BurnQNet::new(&self.target, &self.device));
         let q_target = target_burn.forward_batch(&self.batch.next_states, n, &self.device);
         let q_online = if self.cfg.algo.double() {
-            Some(BurnQNet::new(&self.current, &self.device).forward_batch(&self.batch.next_states, n, &self.device))
+            Some(BurnQNet::new(&self.current, &self.device).forward_batch(
+                &self.batch.next_states,
+                n,
+                &self.device,
+            ))
         } else {
             None
         };
@@ -531,12 +741,25 @@ impl Actor<'_> {
                 Some(q) => row_t[argmax(&q[i * a_count..(i + 1) * a_count])],
                 None => row_t[argmax(row_t)],
             };
-            let cut = self.batch.terminal[i] > 0.0 || (!self.cfg.bootstrap_truncated && self.batch.truncated[i] > 0.0);
-            targets.push(self.batch.rewards[i] + if cut { 0.0 } else { self.batch.discount[i] * next });
+            let cut = self.batch.terminal[i] > 0.0
+                || (!self.cfg.bootstrap_truncated && self.batch.truncated[i] > 0.0);
+            targets.push(
+                self.batch.rewards[i]
+                    + if cut {
+                        0.0
+                    } else {
+                        self.batch.discount[i] * next
+                    },
+            );
         }
         self.targets_s += t_targets.elapsed().as_secs_f64();
         self.work_tx
-            .send(Work::Update { states: self.batch.states.clone(), actions: self.batch.actions.clone(), targets, expert: self.batch.expert.clone() })
+            .send(Work::Update {
+                states: self.batch.states.clone(),
+                actions: self.batch.actions.clone(),
+                targets,
+                expert: self.batch.expert.clone(),
+            })
             .map_err(|_| anyhow::anyhow!("the learner thread stopped"))?;
         self.requests_sent += 1;
         Ok(())
@@ -544,9 +767,16 @@ impl Actor<'_> {
 
     /// Waits for every update in flight; returns the networks received, in order.
     fn drain(&mut self) -> Result<()> {
-        let mut last = self.inbox.back().map_or(self.current_version, |p| p.version);
+        let mut last = self
+            .inbox
+            .back()
+            .map_or(self.current_version, |p| p.version);
         while last < self.requests_sent {
-            let p = self.pub_rx.recv().context("the learner thread stopped")?.fold();
+            let p = self
+                .pub_rx
+                .recv()
+                .context("the learner thread stopped")?
+                .fold();
             last = p.version;
             self.inbox.push_back(p);
         }
@@ -556,11 +786,19 @@ impl Actor<'_> {
     /// The newest network (after draining).
     fn latest_net(&mut self) -> Result<QNet> {
         self.drain()?;
-        Ok(self.inbox.back().map_or_else(|| self.current.clone(), |p| p.net.clone()))
+        Ok(self
+            .inbox
+            .back()
+            .map_or_else(|| self.current.clone(), |p| p.net.clone()))
     }
 }
 
-fn save_checkpoint(run: &RunDir, ctx: &mut Actor, actor: &mut ActorState, replay: &Replay) -> Result<()> {
+fn save_checkpoint(
+    run: &RunDir,
+    ctx: &mut Actor,
+    actor: &mut ActorState,
+    replay: &Replay,
+) -> Result<()> {
     ctx.drain()?;
     let dir = run.root.join("checkpoint.new");
     if dir.exists() {
@@ -568,19 +806,33 @@ fn save_checkpoint(run: &RunDir, ctx: &mut Actor, actor: &mut ActorState, replay
     }
     std::fs::create_dir_all(&dir)?;
     let (tx, rx) = mpsc::channel();
-    ctx.work_tx.send(Work::Save { dir: dir.clone(), reply: tx }).map_err(|_| anyhow::anyhow!("the learner thread stopped"))?;
+    ctx.work_tx
+        .send(Work::Save {
+            dir: dir.clone(),
+            reply: tx,
+        })
+        .map_err(|_| anyhow::anyhow!("the learner thread stopped"))?;
     rx.recv().context("the learner thread stopped")??;
     actor.requests_sent = ctx.requests_sent;
     actor.sample_rng = RngState::of(&ctx.sample_rng);
     actor.current = Version::new(ctx.current_version, f32::NAN, &ctx.current);
     actor.target = Version::new(0, f32::NAN, &ctx.target);
-    actor.inbox = ctx.inbox.iter().map(|p| Version::new(p.version, p.loss, &p.net)).collect();
+    actor.inbox = ctx
+        .inbox
+        .iter()
+        .map(|p| Version::new(p.version, p.loss, &p.net))
+        .collect();
     checkpoint::write_actor(&dir, actor, replay)?;
     checkpoint::commit(run)
 }
 
 /// A policy file of `net` for `cfg`.
-pub fn export(cfg: &TrainConfig, std_: &Standardizer, net: &QNet, meta: std::collections::BTreeMap<String, String>) -> PolicyFile {
+pub fn export(
+    cfg: &TrainConfig,
+    std_: &Standardizer,
+    net: &QNet,
+    meta: std::collections::BTreeMap<String, String>,
+) -> PolicyFile {
     let actions = ActionSet::new(&cfg.env.motion, cfg.env.world.dt).expect("validated");
     PolicyFile {
         format: FORMAT.into(),
@@ -625,6 +877,15 @@ mod tests {
         let mut b = Batch::default();
         let mut rng = <uav_core::rng::WorldRng as uav_core::rng::SeedableRng>::seed_from_u64(1);
         replay.sample(1, &mut rng, &mut b);
-        assert_eq!((b.states[0], b.actions[0], b.rewards[0], b.next_states[0], b.discount[0]), (0.0, 0, 3.0, 9.0, 0.125));
+        assert_eq!(
+            (
+                b.states[0],
+                b.actions[0],
+                b.rewards[0],
+                b.next_states[0],
+                b.discount[0]
+            ),
+            (0.0, 0, 3.0, 9.0, 0.125)
+        );
     }
 }

@@ -19,7 +19,12 @@ const MIN_STD: f64 = 1e-6;
 /// UAV placed uniformly in the free area and the flight state randomised
 /// ([`World::randomize_for_statistics`]). Deterministic for a given seed, whatever the thread
 /// count (chunk sums are combined in order).
-pub fn compute(env: &EnvConfig, generator: &GeneratorConfig, samples: u64, seed: u64) -> Result<Standardizer> {
+pub fn compute(
+    env: &EnvConfig,
+    generator: &GeneratorConfig,
+    samples: u64,
+    seed: u64,
+) -> Result<Standardizer> {
     let n = observation_len(&env.sensing);
     const CHUNK: u64 = 10_000;
     let chunks = samples.div_ceil(CHUNK);
@@ -35,7 +40,9 @@ pub fn compute(env: &EnvConfig, generator: &GeneratorConfig, samples: u64, seed:
                 let mut rng = stream(seed, i);
                 let mut s = generate(generator, &mut rng).context("generating a sample")?;
                 let zones = &s.no_fly_zones;
-                s.uav.start = sample_where(&mut rng, &s.area, "a sample position", |p| !zones.iter().any(|z| z.contains(p)))?;
+                s.uav.start = sample_where(&mut rng, &s.area, "a sample position", |p| {
+                    !zones.iter().any(|z| z.contains(p))
+                })?;
                 // Keep the destination where the generator put it, unless the UAV landed on it.
                 if (s.uav.start - s.uav.destination).length() < 1e-9 {
                     continue;
@@ -66,15 +73,28 @@ pub fn compute(env: &EnvConfig, generator: &GeneratorConfig, samples: u64, seed:
     }
     anyhow::ensure!(count > 1, "too few samples for the statistics");
     let mean: Vec<f64> = sum.iter().map(|s| s / count as f64).collect();
-    let std: Vec<f64> = sq.iter().zip(&mean).map(|(q, m)| (q / count as f64 - m * m).max(0.0).sqrt()).collect();
+    let std: Vec<f64> = sq
+        .iter()
+        .zip(&mean)
+        .map(|(q, m)| (q / count as f64 - m * m).max(0.0).sqrt())
+        .collect();
     Ok(Standardizer {
         mean: mean.iter().map(|&m| m as f32).collect(),
-        std: std.iter().map(|&s| if s < MIN_STD { 1.0 } else { s as f32 }).collect(),
+        std: std
+            .iter()
+            .map(|&s| if s < MIN_STD { 1.0 } else { s as f32 })
+            .collect(),
     })
 }
 
 /// [`compute`], cached as JSON under `cache_dir` by a digest of everything it depends on.
-pub fn cached(env: &EnvConfig, generator: &GeneratorConfig, samples: u64, seed: u64, cache_dir: &Path) -> Result<Standardizer> {
+pub fn cached(
+    env: &EnvConfig,
+    generator: &GeneratorConfig,
+    samples: u64,
+    seed: u64,
+    cache_dir: &Path,
+) -> Result<Standardizer> {
     let key = serde_json::json!({"sensing": env.sensing, "radio": env.radio, "motion": env.motion, "generator": generator, "samples": samples, "seed": seed, "v": 1});
     let mut d = uav_core::digest::Digest::default();
     d.bytes(key.to_string().as_bytes());
@@ -86,8 +106,10 @@ pub fn cached(env: &EnvConfig, generator: &GeneratorConfig, samples: u64, seed: 
         return Ok(s);
     }
     let s = compute(env, generator, samples, seed)?;
-    std::fs::create_dir_all(cache_dir).with_context(|| format!("cannot create {}", cache_dir.display()))?;
-    std::fs::write(&path, serde_json::to_string(&s)?).with_context(|| format!("cannot write {}", path.display()))?;
+    std::fs::create_dir_all(cache_dir)
+        .with_context(|| format!("cannot create {}", cache_dir.display()))?;
+    std::fs::write(&path, serde_json::to_string(&s)?)
+        .with_context(|| format!("cannot write {}", path.display()))?;
     Ok(s)
 }
 

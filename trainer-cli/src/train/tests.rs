@@ -55,7 +55,10 @@ fn a_run_is_deterministic_and_resumes_exactly() {
     train(&tiny("again", 6), &runs, false, no_stop(), false, "test").unwrap();
     let a = read_policy(&runs.join("full/policy.json"));
     let b = read_policy(&runs.join("again/policy.json"));
-    assert!(a.layers == b.layers, "the same seed and config gave different weights");
+    assert!(
+        a.layers == b.layers,
+        "the same seed and config gave different weights"
+    );
     // Interrupted after 3 episodes (a stop request is honoured at the episode's end), then
     // resumed to 6: the same weights as the uninterrupted run.
     let stop = Arc::new(AtomicBool::new(true));
@@ -69,7 +72,10 @@ fn a_run_is_deterministic_and_resumes_exactly() {
     assert!(a.layers == c.layers, "resuming changed the result");
     // The metrics hold each episode once.
     let (_, rows) = metrics::read(&runs.join("split/metrics.csv")).unwrap();
-    assert_eq!(rows.iter().map(|r| r[0] as u64).collect::<Vec<_>>(), (0..6).collect::<Vec<_>>());
+    assert_eq!(
+        rows.iter().map(|r| r[0] as u64).collect::<Vec<_>>(),
+        (0..6).collect::<Vec<_>>()
+    );
     // A second fresh run under the same name is refused.
     assert!(train(&tiny("full", 6), &runs, false, no_stop(), false, "test").is_err());
     let _ = std::fs::remove_dir_all(&runs);
@@ -103,18 +109,39 @@ fn a_short_run_learns_a_small_task() {
     cfg.env.reward.progress = 0.5;
     cfg.eps_start = 0.3;
     cfg.eps_end = 0.05;
-    train(&cfg, &runs, false, Arc::new(AtomicBool::new(false)), false, "test").unwrap();
+    train(
+        &cfg,
+        &runs,
+        false,
+        Arc::new(AtomicBool::new(false)),
+        false,
+        "test",
+    )
+    .unwrap();
     let trained = read_policy(&runs.join("learn/policy.json"));
     // The untrained network: the same initialisation, no updates.
     let mut untrained_cfg = cfg.clone();
     untrained_cfg.name = "untrained".into();
     untrained_cfg.episodes = 1;
     untrained_cfg.learn_start = cfg.replay;
-    train(&untrained_cfg, &runs, false, Arc::new(AtomicBool::new(false)), false, "test").unwrap();
+    train(
+        &untrained_cfg,
+        &runs,
+        false,
+        Arc::new(AtomicBool::new(false)),
+        false,
+        "test",
+    )
+    .unwrap();
     let untrained = read_policy(&runs.join("untrained/policy.json"));
-    let (before, after) = (success_rate(&cfg, &untrained, 100), success_rate(&cfg, &trained, 100));
+    let (before, after) = (
+        success_rate(&cfg, &untrained, 100),
+        success_rate(&cfg, &trained, 100),
+    );
     eprintln!("learning test: untrained SR {before:.2}, trained SR {after:.2}");
-    assert!(after >= before + 0.4 && after >= 0.6, "training did not learn: SR {before:.2} → {after:.2}");
+    assert!(
+        after >= before + 0.4 && after >= 0.6,
+        "training did not learn: SR {before:.2} → {after:.2}"
+    );
     let _ = std::fs::remove_dir_all(&runs);
 }
-
