@@ -530,10 +530,5 @@ impl Policy for QPolicy {
     }
 }
 
-#[cfg(feature = "burn")]
-mod burn_net;
-#[cfg(feature = "burn")]
-pub use burn_net::BurnQNet;
-
 #[cfg(test)]
 mod tests;

@@ -13,10 +13,11 @@
 use divan::{Bencher, black_box};
 use rand::RngExt;
 use trainer_cli::train::Backend;
+use trainer_cli::train::burn_qnet::BurnQNet;
 use trainer_cli::train::learner::{Learner, LearnerConfig, Loss};
 use trainer_cli::train::net::QNetwork;
 use trainer_cli::train::replay::{Batch, Replay};
-use uav_core::qnet::{BurnQNet, QNet, Scratch, argmax};
+use uav_core::qnet::{QNet, Scratch, argmax};
 use uav_core::rng::{SeedableRng, WorldRng};
 
 const OBS: usize = 59;

@@ -1,4 +1,5 @@
 use super::*;
+use crate::actions::{Action, ActionIndex};
 use crate::scenario::{NodeSpec, OtherSpec, UavSpec, VERSION};
 use std::f64::consts::PI;
 

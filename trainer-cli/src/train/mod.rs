@@ -9,14 +9,19 @@
 //! both cores stay busy, and because that lag is fixed the run is deterministic: the same seed
 //! and config give the same weights.
 
+mod actor;
+pub mod burn_qnet;
 pub mod checkpoint;
 pub mod config;
+mod export;
 pub mod learner;
 pub mod metrics;
 pub mod net;
+mod pipeline;
 pub mod replay;
 pub mod run;
 pub mod stats;
+mod transitions;
 
 pub use config::{Backend, DemoConfig, TrainConfig};
 pub use learner::Loss;

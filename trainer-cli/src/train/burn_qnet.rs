@@ -1,12 +1,12 @@
-//! The same folded network run through burn (feature `burn`): batched inference for the
-//! trainer's double-DQN targets and a cross-check of [`QNet::forward`]. Compiles for wasm32
-//! with the flex backend; the browser serves the plain forward pass, which measures faster
-//! at batch 1 (see `cargo bench -p uav-core --features burn --bench qnet`).
+//! The folded network of a policy file run through burn: batched inference for the trainer's
+//! double-DQN targets. The browser and the CLI use `uav_core`'s plain forward pass, which
+//! measures faster at batch 1 (`cargo bench -p trainer-cli --bench train_step`, the
+//! `inference` group), and the test below checks that both give the same Q values.
 
 use burn::tensor::activation::relu;
 use burn::tensor::{Device, Tensor, TensorData};
 
-use super::QNet;
+use uav_core::qnet::QNet;
 
 /// A [`QNet`] as burn tensors on one device.
 #[derive(Clone, Debug)]
@@ -63,5 +63,39 @@ impl BurnQNet {
             .expect("f32 output");
         debug_assert_eq!(q.len(), batch * self.outputs);
         q
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::RngExt;
+    use uav_core::qnet::{Dense, Scratch};
+    use uav_core::rng::{SeedableRng, WorldRng};
+
+    #[test]
+    fn burn_and_the_plain_forward_pass_agree() {
+        let mut rng = WorldRng::seed_from_u64(3);
+        let mut dense = |i: usize, o: usize| Dense {
+            inputs: i,
+            outputs: o,
+            weights: (0..i * o).map(|_| rng.random_range(-0.3f32..0.3)).collect(),
+            bias: (0..o).map(|_| rng.random_range(-0.1f32..0.1)).collect(),
+        };
+        let net = QNet::new(vec![dense(7, 16), dense(16, 16), dense(16, 5)]);
+        let xs: Vec<f32> = (0..4 * 7).map(|k| (k as f32 * 0.37).sin()).collect();
+        let device = Device::flex();
+        let batched = BurnQNet::new(&net, &device).forward_batch(&xs, 4, &device);
+        let mut scratch = Scratch::default();
+        let mut q = vec![0.0; 5];
+        for (row, x) in xs.chunks(7).enumerate() {
+            net.forward(x, &mut scratch, &mut q);
+            for (a, (p, b)) in q.iter().zip(&batched[row * 5..(row + 1) * 5]).enumerate() {
+                assert!(
+                    (p - b).abs() < 1e-5,
+                    "row {row}, action {a}: plain {p}, burn {b}"
+                );
+            }
+        }
     }
 }

@@ -1,0 +1,316 @@
+//! The world: reset from a scenario, then `step(action)` one Δt at a time.
+//!
+//! A step (SPEC.md): the typical UAV turns by the action's rotation and flies at its speed;
+//! the other UAVs move by ORCA (seeing the typical UAV's position and current velocity unless
+//! configured blind); data is collected over sub-steps of the motion under TDMA; the closest
+//! approach to every other UAV is computed analytically; the reward and the outcome flags
+//! follow. Collisions and zone entries are marked, not terminal (unless configured); the
+//! episode ends on arrival or at the deadline.
+
+use rand::RngExt;
+
+use crate::actions::ActionSet;
+use crate::config::EnvConfig;
+use crate::geometry::{Rect, Vec2, Zone, unit, wrap_angle};
+use crate::orca::{AgentState, Obstacles, Orca};
+use crate::radio::Radio;
+use crate::rng::{SeedableRng, WorldRng};
+use crate::roadmap::Roadmap;
+use crate::scenario::Scenario;
+
+mod state;
+mod step;
+
+pub use state::{Node, OtherUav, Status, StepOutcome, Uav, WorldError};
+
+/// The simulation.
+#[derive(Clone, Debug)]
+pub struct World {
+    cfg: EnvConfig,
+    actions: ActionSet,
+    radio: Radio,
+    area: Rect,
+    zones: Vec<Zone>,
+    obstacles: Obstacles,
+    roadmap: Roadmap,
+    deadline_s: f64,
+    uav: Uav,
+    others: Vec<OtherUav>,
+    /// Each other UAV's remaining waypoints (the last one is its destination).
+    routes: Vec<Vec<Vec2>>,
+    nodes: Vec<Node>,
+    time_s: f64,
+    steps: u32,
+    status: Status,
+    collected_total: f64,
+    total_data: f64,
+    rng: WorldRng,
+    last: Option<StepOutcome>,
+    // Scratch buffers, reused every step.
+    orca: Orca,
+    agents_buf: Vec<AgentState>,
+    velocities_buf: Vec<Vec2>,
+    node_positions: Vec<Vec2>,
+    remaining_buf: Vec<f64>,
+    collected_buf: Vec<f64>,
+    /// The last step's intermediate ORCA sub-step instants: times, and per instant the typical
+    /// UAV's position followed by the others' (see [`World::substeps`]).
+    sub_times: Vec<f64>,
+    sub_positions: Vec<Vec2>,
+}
+
+fn check_config(cfg: &EnvConfig) -> Result<(), WorldError> {
+    let bad = |field, message: String| Err(WorldError::Config { field, message });
+    if !(cfg.world.dt > 0.0 && cfg.world.dt.is_finite()) {
+        return bad("world.dt", format!("must be > 0, got {}", cfg.world.dt));
+    }
+    if cfg.world.goal_tolerance.is_nan() || cfg.world.goal_tolerance < 0.0 {
+        return bad(
+            "world.goal_tolerance",
+            format!("must be >= 0, got {}", cfg.world.goal_tolerance),
+        );
+    }
+    if cfg.motion.max_speed.is_nan() || cfg.motion.max_speed <= 0.0 {
+        return bad(
+            "motion.max_speed",
+            format!("must be > 0, got {}", cfg.motion.max_speed),
+        );
+    }
+    if !(cfg.others.time_horizon > 0.0 && cfg.others.time_horizon_obst > 0.0) {
+        return bad(
+            "others.time_horizon",
+            "time horizons must be > 0".to_string(),
+        );
+    }
+    if cfg.others.orca_substeps == 0 || cfg.radio.substeps == 0 {
+        return bad("substeps", "sub-step counts must be >= 1".to_string());
+    }
+    if cfg.others.orca_substeps > 1000 || cfg.radio.substeps > 1000 {
+        return bad("substeps", "sub-step counts must be <= 1000".to_string());
+    }
+    Ok(())
+}
+
+impl World {
+    /// Builds the world of `scenario` under `cfg`.
+    pub fn new(cfg: &EnvConfig, scenario: &Scenario) -> Result<Self, WorldError> {
+        check_config(cfg)?;
+        scenario.validate()?;
+        let actions = ActionSet::new(&cfg.motion, cfg.world.dt)?;
+        let mut world = World {
+            cfg: cfg.clone(),
+            actions,
+            radio: Radio::new(&cfg.radio, scenario.altitude, scenario.snr_threshold_db),
+            area: scenario.area,
+            zones: Vec::new(),
+            obstacles: Obstacles::new(),
+            roadmap: Roadmap::default(),
+            deadline_s: scenario.deadline_s,
+            uav: Uav {
+                position: Vec2::ZERO,
+                heading: 0.0,
+                velocity: Vec2::ZERO,
+                radius: 1.0,
+                destination: Vec2::ZERO,
+                max_speed: cfg.motion.max_speed,
+            },
+            others: Vec::new(),
+            routes: Vec::new(),
+            nodes: Vec::new(),
+            time_s: 0.0,
+            steps: 0,
+            status: Status::default(),
+            collected_total: 0.0,
+            total_data: 0.0,
+            rng: WorldRng::seed_from_u64(scenario.seed),
+            last: None,
+            orca: Orca::new(),
+            agents_buf: Vec::new(),
+            velocities_buf: Vec::new(),
+            node_positions: Vec::new(),
+            remaining_buf: Vec::new(),
+            collected_buf: Vec::new(),
+            sub_times: Vec::new(),
+            sub_positions: Vec::new(),
+        };
+        world.load(scenario);
+        Ok(world)
+    }
+
+    /// Restarts with another scenario under the same config, reusing allocations.
+    pub fn reset(&mut self, scenario: &Scenario) -> Result<(), WorldError> {
+        scenario.validate()?;
+        self.radio = Radio::new(
+            &self.cfg.radio,
+            scenario.altitude,
+            scenario.snr_threshold_db,
+        );
+        self.load(scenario);
+        Ok(())
+    }
+
+    fn load(&mut self, s: &Scenario) {
+        self.area = s.area;
+        self.zones.clone_from(&s.no_fly_zones);
+        self.obstacles = Obstacles::new();
+        for z in &self.zones {
+            self.obstacles.add_polygon(&z.vertices());
+        }
+        self.roadmap = if self.cfg.others.roadmap {
+            Roadmap::new(&self.zones, &self.area, self.cfg.others.roadmap_clearance)
+        } else {
+            Roadmap::default()
+        };
+        self.deadline_s = s.deadline_s;
+        let heading = s
+            .uav
+            .heading
+            .unwrap_or_else(|| crate::geometry::angle_of(s.uav.destination - s.uav.start));
+        self.uav = Uav {
+            position: s.uav.start,
+            heading: wrap_angle(heading),
+            velocity: Vec2::ZERO,
+            radius: s.uav.radius,
+            destination: s.uav.destination,
+            max_speed: self.cfg.motion.max_speed,
+        };
+        self.others.clear();
+        self.others.extend(s.others.iter().map(|o| OtherUav {
+            position: o.start,
+            velocity: Vec2::ZERO,
+            radius: o.radius,
+            preferred_speed: o.preferred_speed.min(self.cfg.others.max_speed),
+            destination: o.destination,
+        }));
+        self.routes.clear();
+        for o in &self.others {
+            self.routes
+                .push(self.roadmap.plan(o.position, o.destination));
+        }
+        self.nodes.clear();
+        self.nodes.extend(s.nodes.iter().map(|n| Node {
+            position: n.position,
+            initial: n.data,
+            remaining: n.data,
+        }));
+        self.node_positions.clear();
+        self.node_positions
+            .extend(self.nodes.iter().map(|n| n.position));
+        self.total_data = s.total_data();
+        self.collected_total = 0.0;
+        self.time_s = 0.0;
+        self.steps = 0;
+        self.status = Status::default();
+        self.rng = WorldRng::seed_from_u64(s.seed);
+        self.last = None;
+        self.sub_times.clear();
+        self.sub_positions.clear();
+    }
+
+    /// The config the world runs under.
+    pub fn config(&self) -> &EnvConfig {
+        &self.cfg
+    }
+    /// The action set.
+    pub fn actions(&self) -> &ActionSet {
+        &self.actions
+    }
+    /// The radio model of this scenario.
+    pub fn radio(&self) -> &Radio {
+        &self.radio
+    }
+    /// Area C.
+    pub fn area(&self) -> &Rect {
+        &self.area
+    }
+    /// No-fly zones.
+    pub fn zones(&self) -> &[Zone] {
+        &self.zones
+    }
+    /// Mission deadline T_t in s.
+    pub fn deadline_s(&self) -> f64 {
+        self.deadline_s
+    }
+    /// The typical UAV.
+    pub fn uav(&self) -> &Uav {
+        &self.uav
+    }
+    /// The other UAVs.
+    pub fn others(&self) -> &[OtherUav] {
+        &self.others
+    }
+    /// The IoT nodes.
+    pub fn nodes(&self) -> &[Node] {
+        &self.nodes
+    }
+    /// Elapsed time in s.
+    pub fn time_s(&self) -> f64 {
+        self.time_s
+    }
+    /// Time left before the deadline, s_tt.
+    pub fn time_left_s(&self) -> f64 {
+        self.deadline_s - self.time_s
+    }
+    /// Steps taken.
+    pub fn steps(&self) -> u32 {
+        self.steps
+    }
+    /// Outcome flags so far.
+    pub fn status(&self) -> &Status {
+        &self.status
+    }
+    /// Whether the episode is over.
+    pub fn is_done(&self) -> bool {
+        self.status.done
+    }
+    /// Data collected so far.
+    pub fn collected(&self) -> f64 {
+        self.collected_total
+    }
+    /// Data held by all nodes at the start.
+    pub fn total_data(&self) -> f64 {
+        self.total_data
+    }
+    /// The last step's outcome.
+    pub fn last_step(&self) -> Option<&StepOutcome> {
+        self.last.as_ref()
+    }
+    /// The last step's intermediate ORCA sub-step instants (none with one sub-step per Δt):
+    /// for each, its time, the typical UAV's position and the other UAVs' positions. Between
+    /// two consecutive instants of a step (its start, these, its end) every other UAV moves in
+    /// a straight line at constant velocity, and the typical UAV flies its step's velocity
+    /// until it arrives, then hovers, so closest approaches can be re-derived from them.
+    pub fn substeps(&self) -> impl ExactSizeIterator<Item = (f64, Vec2, &[Vec2])> + '_ {
+        let per = self.others.len() + 1;
+        self.sub_times.iter().enumerate().map(move |(k, &t)| {
+            let chunk = &self.sub_positions[k * per..(k + 1) * per];
+            (t, chunk[0], &chunk[1..])
+        })
+    }
+
+    /// Whether `p` is inside a no-fly zone or outside the area.
+    pub fn in_zone(&self, p: Vec2) -> bool {
+        !self.area.contains(p) || self.zones.iter().any(|z| z.contains(p))
+    }
+
+    /// Randomises what changes during a flight (Algorithm 1, line 5: μ and σ of the state come
+    /// from random generations of the UAVs' locations, velocities and the data): the typical
+    /// UAV's heading and velocity (speed up to v_max), the other UAVs' velocities (up to their
+    /// max speed), each node's remaining data in [0, D^L_0] and the elapsed time in [0, T_t).
+    pub fn randomize_for_statistics(&mut self, rng: &mut WorldRng) {
+        let heading = rng.random_range(-std::f64::consts::PI..std::f64::consts::PI);
+        self.uav.heading = heading;
+        self.uav.velocity = rng.random_range(0.0..=self.cfg.motion.max_speed) * unit(heading);
+        for o in &mut self.others {
+            let angle = rng.random_range(-std::f64::consts::PI..std::f64::consts::PI);
+            o.velocity = rng.random_range(0.0..=self.cfg.others.max_speed) * unit(angle);
+        }
+        for n in &mut self.nodes {
+            n.remaining = rng.random_range(0.0..=n.initial);
+        }
+        self.time_s = rng.random_range(0.0..self.deadline_s);
+    }
+}
+
+#[cfg(test)]
+mod tests;
