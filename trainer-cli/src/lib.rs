@@ -4,12 +4,9 @@
 pub mod cli;
 pub mod commands;
 pub mod evaluate;
-pub mod figure;
 pub mod io;
-pub mod paper;
-pub mod plot;
 pub mod policies;
-pub mod tables;
+pub mod report;
 pub mod train;
 
 /// burn allocates and frees activation-sized buffers (256 KB for a 256 × 256 f32 tensor) at

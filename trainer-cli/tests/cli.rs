@@ -167,6 +167,27 @@ fn bad_input_gets_a_clear_error_naming_the_field() {
     assert!(!out.status.success());
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(err.contains("nodes[0].data: must be > 0, got -2"), "{err}");
+    // The message alone, even where developers set RUST_BACKTRACE.
+    let traced = std::process::Command::new(env!("CARGO_BIN_EXE_trainer-cli"))
+        .args([
+            "simulate",
+            "--scenario",
+            bad.to_str().unwrap(),
+            "--policy",
+            "straight",
+        ])
+        .env("RUST_BACKTRACE", "1")
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&traced.stderr);
+    assert!(
+        !traced.status.success() && err.contains("nodes[0].data"),
+        "{err}"
+    );
+    assert!(
+        !err.contains("backtrace") && err.lines().count() <= 3,
+        "{err}"
+    );
 
     let batch = dir.join("bad.jsonl");
     std::fs::write(&batch, "{\"version\": 1, \"uav\": {\"start\": [5, 5], \"destination\": [95, 95]}, \"nodes\": []}\n{\"version\": 1}\n").unwrap();

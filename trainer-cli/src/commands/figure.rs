@@ -14,7 +14,7 @@ pub fn run(args: FigureArgs) -> Result<()> {
     let mut policy = chosen.build();
     let traj = simulate(&cfg, &scenario, &mut policy).context("cannot simulate the scenario")?;
     let title = format!("{} · {}", chosen.id(), args.scenario.display());
-    let (svg, png) = crate::figure::write_figure(&[(traj, title)], &args.out)?;
+    let (svg, png) = crate::report::trajectories::write_figure(&[(traj, title)], &args.out)?;
     println!("wrote {} and {}", svg.display(), png.display());
     Ok(())
 }

@@ -3,7 +3,7 @@
 use anyhow::{Context, Result};
 
 use crate::cli::TablesArgs;
-use crate::tables::{Options, TABLES, run as run_tables};
+use crate::report::tables::{Options, TABLES, run as run_tables};
 
 pub fn run(args: TablesArgs) -> Result<()> {
     if let Some(t) = args.threads {

@@ -7,31 +7,8 @@ use anyhow::{Context, Result};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
+use super::chart::{Chart, write_svg_png};
 use crate::train::metrics;
-
-/// System fonts tried for text in PNG files (SVG text needs none).
-const FONT_PATHS: &[&str] = &[
-    "/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf",
-    "/usr/share/fonts/truetype/liberation/LiberationSans-Regular.ttf",
-    "/usr/share/fonts/dejavu/DejaVuSans.ttf",
-    "/usr/share/fonts/TTF/DejaVuSans.ttf",
-];
-
-/// Registers a sans-serif font for the bitmap backend (once).
-pub fn register_font() -> Result<()> {
-    static DONE: std::sync::OnceLock<Result<(), String>> = std::sync::OnceLock::new();
-    DONE.get_or_init(|| {
-        for p in FONT_PATHS {
-            if let Ok(bytes) = std::fs::read(p) {
-                let bytes: &'static [u8] = Box::leak(bytes.into_boxed_slice());
-                return plotters::style::register_font("sans-serif", FontStyle::Normal, bytes).map_err(|_| format!("{p} is not a usable font"));
-            }
-        }
-        Err("no font found for PNG text; install Debian's fonts-dejavu-core (scripts/setup.sh does)".into())
-    })
-    .clone()
-    .map_err(|e| anyhow::anyhow!(e))
-}
 
 /// One run's curves.
 struct Curves {
@@ -113,21 +90,29 @@ pub fn training_curves(
             }
         }
     };
-    let svg = base.with_extension("svg");
-    let png = base.with_extension("png");
-    // Text layout needs font metrics, for the SVG too.
-    register_font()?;
+    write_svg_png(
+        &CurvesChart {
+            curves: &curves,
+            window,
+        },
+        &base,
+        (1500, 450),
+    )
+}
+
+/// The three panels of Fig. 5 for some runs.
+struct CurvesChart<'a> {
+    curves: &'a [Curves],
+    window: usize,
+}
+
+impl Chart for CurvesChart<'_> {
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<()>
+    where
+        DB::ErrorType: 'static,
     {
-        let root = SVGBackend::new(&svg, (1500, 450)).into_drawing_area();
-        draw(&root, &curves, window)?;
-        root.present().context("cannot write the SVG")?;
+        draw(root, self.curves, self.window)
     }
-    {
-        let root = BitMapBackend::new(&png, (1500, 450)).into_drawing_area();
-        draw(&root, &curves, window)?;
-        root.present().context("cannot write the PNG")?;
-    }
-    Ok((svg, png))
 }
 
 fn draw<DB: DrawingBackend>(

@@ -11,13 +11,11 @@ use uav_core::config::GeneratorConfig;
 use uav_core::geometry::Zone;
 use uav_core::trajectory::Trajectory;
 
+use super::chart::{Chart, err, write_svg_png};
+
 const NAVY: RGBColor = RGBColor(31, 42, 107);
 const RED: RGBColor = RGBColor(192, 57, 43);
 const GREEN: RGBColor = RGBColor(30, 132, 73);
-
-fn err<E: std::fmt::Debug>(e: E) -> anyhow::Error {
-    anyhow::anyhow!("{e:?}")
-}
 
 /// Draws one trajectory into `area` with `title`.
 pub fn draw_trajectory<DB: DrawingBackend>(
@@ -159,28 +157,25 @@ where
 /// Draws `panels` (trajectory, title) side by side into `out.svg` and `out.png`.
 pub fn write_figure(panels: &[(Trajectory, String)], out: &Path) -> Result<(PathBuf, PathBuf)> {
     anyhow::ensure!(!panels.is_empty(), "a figure needs at least one trajectory");
-    let (svg, png) = (out.with_extension("svg"), out.with_extension("png"));
     if let Some(dir) = out.parent() {
         std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
     }
     let size = (460 * panels.len() as u32, 480);
-    // Text layout needs font metrics, for the SVG too.
-    crate::plot::register_font()?;
+    write_svg_png(&Panels(panels), out, size)
+}
+
+/// Trajectories side by side, one panel each.
+struct Panels<'a>(&'a [(Trajectory, String)]);
+
+impl Chart for Panels<'_> {
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<()>
+    where
+        DB::ErrorType: 'static,
     {
-        let root = SVGBackend::new(&svg, size).into_drawing_area();
         root.fill(&WHITE).map_err(err)?;
-        for (area, (t, title)) in root.split_evenly((1, panels.len())).iter().zip(panels) {
+        for (area, (t, title)) in root.split_evenly((1, self.0.len())).iter().zip(self.0) {
             draw_trajectory(area, t, title)?;
         }
-        root.present().map_err(err)?;
+        Ok(())
     }
-    {
-        let root = BitMapBackend::new(&png, size).into_drawing_area();
-        root.fill(&WHITE).map_err(err)?;
-        for (area, (t, title)) in root.split_evenly((1, panels.len())).iter().zip(panels) {
-            draw_trajectory(area, t, title)?;
-        }
-        root.present().map_err(err)?;
-    }
-    Ok((svg, png))
 }

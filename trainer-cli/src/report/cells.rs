@@ -1,0 +1,134 @@
+//! How the tables print numbers: one cell formatter for every "value [95 % CI] (paper)" cell,
+//! and the Markdown + CSV writer every table goes through.
+
+use std::fmt::Write as _;
+use std::path::Path;
+
+use anyhow::Result;
+use uav_core::metrics::Summary;
+
+/// A rate as the tables print it: a percentage with one decimal, "—" when undefined.
+pub fn pct(x: f64) -> String {
+    if x.is_nan() {
+        "—".into()
+    } else {
+        format!("{:.1}", 100.0 * x)
+    }
+}
+
+/// Which rate of a summary a cell shows.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Rate {
+    /// Success rate, with its Wilson interval.
+    Sr,
+    /// Data rate over successful missions.
+    Dr,
+    /// SR × DR.
+    Dsr,
+    /// Collision rate, with its Wilson interval.
+    Cr,
+}
+
+impl Rate {
+    fn of(self, s: &Summary) -> f64 {
+        match self {
+            Rate::Sr => s.sr,
+            Rate::Dr => s.dr,
+            Rate::Dsr => s.dsr,
+            Rate::Cr => s.cr,
+        }
+    }
+
+    fn interval(self, s: &Summary) -> Option<(f64, f64)> {
+        match self {
+            Rate::Sr => Some(s.sr_ci),
+            Rate::Cr => Some(s.cr_ci),
+            Rate::Dr | Rate::Dsr => None,
+        }
+    }
+}
+
+/// One cell: the rate in %, its 95 % Wilson interval (SR and CR) and the paper's value in
+/// parentheses when there is one, e.g. `44.1 [42.8, 45.5] (94.1)` or `76.7 (99.8)`.
+pub fn cell(s: &Summary, rate: Rate, paper: Option<f64>) -> String {
+    let mut out = pct(rate.of(s));
+    if let Some((lo, hi)) = rate.interval(s) {
+        let _ = write!(out, " [{:.1}, {:.1}]", 100.0 * lo, 100.0 * hi);
+    }
+    if let Some(p) = paper {
+        let _ = write!(out, " ({p})");
+    }
+    out
+}
+
+/// The note written where a table needs a policy that is not in the policies folder.
+pub fn missing(name: &str) -> String {
+    format!("*Policy `{name}` is not in the policies folder: not evaluated.*\n\n")
+}
+
+/// Writes a table as Markdown (returned) and CSV (`out/NAME.csv`).
+pub fn emit(
+    out: &Path,
+    name: &str,
+    header: &[String],
+    rows: &[Vec<String>],
+    csv_rows: &[Vec<String>],
+    csv_header: &[&str],
+) -> Result<String> {
+    let mut md = String::new();
+    let _ = writeln!(md, "| {} |", header.join(" | "));
+    let _ = writeln!(
+        md,
+        "|{}|",
+        header.iter().map(|_| "---").collect::<Vec<_>>().join("|")
+    );
+    for r in rows {
+        let _ = writeln!(md, "| {} |", r.join(" | "));
+    }
+    let mut csv = csv_header.join(",") + "\n";
+    for r in csv_rows {
+        csv += &(r.join(",") + "\n");
+    }
+    std::fs::write(out.join(format!("{name}.csv")), csv)?;
+    std::fs::write(out.join(format!("{name}.md")), &md)?;
+    Ok(md)
+}
+
+/// One CSV row of a cell: the table, the row, the episodes, SR and CR with their intervals,
+/// DR, DSR, the mission time and the paper's SR and CR (NaN where it has none).
+pub fn csv_row(table: &str, row: &str, s: &Summary, paper_sr: f64, paper_cr: f64) -> Vec<String> {
+    vec![
+        table.into(),
+        row.into(),
+        s.episodes.to_string(),
+        format!("{:.4}", s.sr),
+        format!("{:.4}", s.sr_ci.0),
+        format!("{:.4}", s.sr_ci.1),
+        format!("{:.4}", s.dr),
+        format!("{:.4}", s.dsr),
+        format!("{:.4}", s.cr),
+        format!("{:.4}", s.cr_ci.0),
+        format!("{:.4}", s.cr_ci.1),
+        format!("{:.3}", s.mission_time_s),
+        format!("{paper_sr}"),
+        format!("{paper_cr}"),
+    ]
+}
+
+/// The header of every table's CSV file.
+pub const CSV_HEADER: [&str; 14] = [
+    "table",
+    "row",
+    "episodes",
+    "sr",
+    "sr_lo",
+    "sr_hi",
+    "dr",
+    "dsr",
+    "cr",
+    "cr_lo",
+    "cr_hi",
+    "mission_time_s",
+    "paper_sr_pct",
+    "paper_cr_pct",
+];

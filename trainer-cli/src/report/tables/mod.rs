@@ -1,0 +1,194 @@
+//! `trainer-cli tables`: the paper's quantitative results (section IV) recomputed with the
+//! shipped policies, each cell beside the paper's value, each rate with its 95 % Wilson
+//! interval; the Fig. 9 curve; the trajectory figures; and `RESULTS.md` putting them together.
+
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+use anyhow::{Context, Result};
+use indicatif::ProgressBar;
+use uav_core::config::{GeneratorConfig, OthersConfig, Range};
+use uav_core::metrics::Summary;
+use uav_core::observation::SensingNoise;
+use uav_core::policy::{Policy, PolicyChoice};
+use uav_core::rng::derive_seed;
+
+use crate::evaluate::{Source, summary};
+
+mod baselines;
+mod beyond;
+mod figures;
+mod paper_tables;
+
+/// The tables, by name (`--only`).
+pub const TABLES: [&str; 9] = [
+    "by-nodes",
+    "by-data",
+    "by-others",
+    "noise",
+    "algorithms",
+    "baselines",
+    "shield",
+    "worlds",
+    "figures",
+];
+
+/// The shipped policies, loaded once.
+pub struct Policies {
+    dir: PathBuf,
+    loaded: std::collections::BTreeMap<String, Option<PolicyChoice>>,
+}
+
+impl Policies {
+    /// Policies from `dir` (files `NAME.json`).
+    pub fn new(dir: &Path) -> Self {
+        Self {
+            dir: dir.to_path_buf(),
+            loaded: Default::default(),
+        }
+    }
+
+    fn get(&mut self, name: &str) -> Result<Option<PolicyChoice>> {
+        if !self.loaded.contains_key(name) {
+            let path = self.dir.join(format!("{name}.json"));
+            let p = if path.exists() {
+                let file = crate::policies::read_policy_file(&path)?;
+                Some(PolicyChoice::learned(name, std::sync::Arc::new(file))?)
+            } else {
+                None
+            };
+            self.loaded.insert(name.to_string(), p);
+        }
+        Ok(self.loaded[name].clone())
+    }
+}
+
+/// Options of a tables run.
+pub struct Options {
+    /// Episodes per cell.
+    pub episodes: u64,
+    /// Seed of the scenarios (cell k uses a stream derived from it).
+    pub seed: u64,
+    /// Output folder.
+    pub out: PathBuf,
+    /// Tables to compute (all when empty).
+    pub only: Vec<String>,
+}
+
+struct Runner<'a> {
+    opts: &'a Options,
+    policies: Policies,
+    bar: ProgressBar,
+    cells: u64,
+}
+
+/// A generator of the paper's randomisation with a deadline and ranges.
+fn generator(
+    deadline: f64,
+    nodes: (u32, u32),
+    data: (f64, f64),
+    others: (u32, u32),
+) -> GeneratorConfig {
+    GeneratorConfig {
+        deadline_s: deadline,
+        nodes: Range::new(nodes.0, nodes.1),
+        data: Range::new(data.0, data.1),
+        others: Range::new(others.0, others.1),
+        ..GeneratorConfig::default()
+    }
+}
+
+impl Runner<'_> {
+    /// One cell: `flier` on `episodes` scenarios of `g`, with optional sensing noise.
+    fn cell(
+        &mut self,
+        flier: &PolicyChoice,
+        g: &GeneratorConfig,
+        noise: SensingNoise,
+    ) -> Result<Summary> {
+        self.cell_in(flier, g, noise, &OthersConfig::default())
+    }
+
+    /// One cell in the world of `others`.
+    fn cell_in(
+        &mut self,
+        flier: &PolicyChoice,
+        g: &GeneratorConfig,
+        noise: SensingNoise,
+        others: &OthersConfig,
+    ) -> Result<Summary> {
+        self.cells += 1;
+        let seed = derive_seed(self.opts.seed, self.cells);
+        let source = Source::Random {
+            generator: g,
+            seed: self.opts.seed,
+            episodes: self.opts.episodes,
+        };
+        let env = flier.env(None, others);
+        let make = |i: u64| -> Box<dyn Policy + Send> {
+            flier.build_with_noise(noise, derive_seed(seed, i))
+        };
+        summary(&source, &env, &make, &self.bar)
+    }
+
+    fn learned(&mut self, name: &str) -> Result<Option<PolicyChoice>> {
+        self.policies.get(name)
+    }
+}
+
+/// Runs the tables; returns the Markdown of RESULTS.md's generated part.
+pub fn run(opts: &Options, policies_dir: &Path, bar: ProgressBar) -> Result<String> {
+    std::fs::create_dir_all(&opts.out)
+        .with_context(|| format!("cannot create {}", opts.out.display()))?;
+    let want = |name: &str| opts.only.is_empty() || opts.only.iter().any(|o| o == name);
+    let mut r = Runner {
+        opts,
+        policies: Policies::new(policies_dir),
+        bar,
+        cells: 0,
+    };
+    let mut md = String::new();
+    let _ = writeln!(
+        md,
+        "Every cell: {} random missions of the paper's randomisation (N in [5,10], D in [1,3], J in [2,10] unless the row fixes one), seed {}; \"ours [95 % Wilson interval] (paper)\", rates in %.\n",
+        opts.episodes, opts.seed
+    );
+
+    if want("by-nodes") {
+        md += &paper_tables::by_nodes(&mut r)?;
+    }
+
+    if want("by-data") {
+        md += &paper_tables::by_data(&mut r)?;
+    }
+
+    if want("by-others") {
+        md += &paper_tables::by_others(&mut r)?;
+    }
+
+    if want("noise") {
+        md += &paper_tables::noise(&mut r)?;
+    }
+
+    if want("algorithms") {
+        md += &paper_tables::algorithms(&mut r)?;
+    }
+
+    if want("baselines") {
+        md += &baselines::baselines(&mut r)?;
+    }
+
+    if want("shield") {
+        md += &beyond::shield(&mut r)?;
+    }
+
+    if want("worlds") {
+        md += &beyond::worlds(&mut r)?;
+    }
+
+    if want("figures") {
+        md += &figures::figures(&mut r)?;
+    }
+    r.bar.finish_and_clear();
+    Ok(md)
+}

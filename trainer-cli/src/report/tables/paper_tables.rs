@@ -1,0 +1,279 @@
+//! The paper's tables II-VI (section IV) with the shipped policies, each cell beside the
+//! paper's value.
+
+use std::fmt::Write as _;
+
+use anyhow::Result;
+use uav_core::config::Setting;
+use uav_core::observation::SensingNoise;
+use uav_core::policy::PolicyChoice;
+
+use super::{Runner, generator};
+use crate::report::cells::{CSV_HEADER, Rate, cell, csv_row, emit, missing, pct};
+use crate::report::paper;
+
+/// Table II: SR, DR, DSR and CR by number of nodes, T_t 100 and 200 s (d3qn-s1).
+pub(super) fn by_nodes(r: &mut Runner) -> Result<String> {
+    let mut md = String::new();
+    let _ = writeln!(
+        md,
+        "## SR, DR, DSR and CR by number of nodes (paper Table II; d3qn-s1)\n"
+    );
+    match r.learned("d3qn-s1")? {
+        None => md += &missing("d3qn-s1"),
+        Some(f) => {
+            let mut header = vec!["".to_string()];
+            header.extend(paper::by_nodes::N.iter().map(|n| format!("N = {n}")));
+            let mut rows: Vec<Vec<String>> =
+                ["SR (T_t = 100 s)", "DR", "DSR", "CR", "SR (T_t = 200 s)"]
+                    .iter()
+                    .map(|s| vec![s.to_string()])
+                    .collect();
+            let mut csv = Vec::new();
+            for (k, &n) in paper::by_nodes::N.iter().enumerate() {
+                let s100 = r.cell(
+                    &f,
+                    &generator(100.0, (n, n), (1.0, 3.0), (2, 10)),
+                    SensingNoise::default(),
+                )?;
+                let s200 = r.cell(
+                    &f,
+                    &generator(200.0, (n, n), (1.0, 3.0), (2, 10)),
+                    SensingNoise::default(),
+                )?;
+                rows[0].push(cell(&s100, Rate::Sr, Some(paper::by_nodes::SR_100[k])));
+                rows[1].push(cell(&s100, Rate::Dr, Some(paper::by_nodes::DR[k])));
+                rows[2].push(cell(&s100, Rate::Dsr, Some(paper::by_nodes::DSR[k])));
+                rows[3].push(cell(&s100, Rate::Cr, Some(paper::by_nodes::CR[k])));
+                rows[4].push(cell(&s200, Rate::Sr, Some(paper::by_nodes::SR_200[k])));
+                csv.push(csv_row(
+                    "by-nodes",
+                    &format!("N={n} T_t=100"),
+                    &s100,
+                    paper::by_nodes::SR_100[k],
+                    paper::by_nodes::CR[k],
+                ));
+                csv.push(csv_row(
+                    "by-nodes",
+                    &format!("N={n} T_t=200"),
+                    &s200,
+                    paper::by_nodes::SR_200[k],
+                    f64::NAN,
+                ));
+            }
+            md += &emit(&r.opts.out, "by-nodes", &header, &rows, &csv, &CSV_HEADER)?;
+            md += "\n";
+        }
+    }
+    Ok(md)
+}
+
+/// Table III: by data per node (d3qn-s1, T_t = 100 s).
+pub(super) fn by_data(r: &mut Runner) -> Result<String> {
+    let mut md = String::new();
+    let _ = writeln!(
+        md,
+        "## By data per node D^L_0 (paper Table III; d3qn-s1, T_t = 100 s)\n"
+    );
+    match r.learned("d3qn-s1")? {
+        None => md += &missing("d3qn-s1"),
+        Some(f) => {
+            let header: Vec<String> = std::iter::once(String::new())
+                .chain(paper::by_data::D.iter().map(|d| format!("D = {d}")))
+                .collect();
+            let mut rows: Vec<Vec<String>> = ["SR", "DR", "DSR", "CR"]
+                .iter()
+                .map(|s| vec![s.to_string()])
+                .collect();
+            let mut csv = Vec::new();
+            for (k, &d) in paper::by_data::D.iter().enumerate() {
+                let s = r.cell(
+                    &f,
+                    &generator(100.0, (5, 10), (d, d), (2, 10)),
+                    SensingNoise::default(),
+                )?;
+                rows[0].push(cell(&s, Rate::Sr, Some(paper::by_data::SR[k])));
+                rows[1].push(cell(&s, Rate::Dr, Some(paper::by_data::DR[k])));
+                rows[2].push(cell(&s, Rate::Dsr, Some(paper::by_data::DSR[k])));
+                rows[3].push(cell(&s, Rate::Cr, Some(paper::by_data::CR[k])));
+                csv.push(csv_row(
+                    "by-data",
+                    &format!("D={d}"),
+                    &s,
+                    paper::by_data::SR[k],
+                    paper::by_data::CR[k],
+                ));
+            }
+            md += &emit(&r.opts.out, "by-data", &header, &rows, &csv, &CSV_HEADER)?;
+            md += "\n";
+        }
+    }
+    Ok(md)
+}
+
+/// Table IV: by number of other UAVs, settings S1-S3 (each setting's own policy).
+pub(super) fn by_others(r: &mut Runner) -> Result<String> {
+    let mut md = String::new();
+    let _ = writeln!(
+        md,
+        "## By number of other UAVs J, settings S1, S2, S3 (paper Table IV; d3qn-s1/s2/s3 at their deadlines)\n"
+    );
+    let mut header = vec!["".to_string(), "".to_string()];
+    header.extend(paper::by_others::J.iter().map(|j| format!("J = {j}")));
+    let mut rows = Vec::new();
+    let mut csv = Vec::new();
+    for (si, setting) in Setting::ALL.iter().enumerate() {
+        let name = format!("d3qn-{setting}");
+        let Some(f) = r.learned(&name)? else {
+            md += &missing(&name);
+            continue;
+        };
+        let mut cr = vec![setting.to_string().to_uppercase(), "CR".to_string()];
+        let mut sr = vec!["".to_string(), "SR".to_string()];
+        let mut dr = vec!["".to_string(), "DR".to_string()];
+        for (k, &j) in paper::by_others::J.iter().enumerate() {
+            let s = r.cell(
+                &f,
+                &generator(setting.deadline_s(), (5, 10), (1.0, 3.0), (j, j)),
+                SensingNoise::default(),
+            )?;
+            cr.push(cell(&s, Rate::Cr, Some(paper::by_others::CR[si][k])));
+            sr.push(cell(&s, Rate::Sr, Some(paper::by_others::SR[si][k])));
+            dr.push(cell(&s, Rate::Dr, Some(paper::by_others::DR[si][k])));
+            csv.push(csv_row(
+                "by-others",
+                &format!("{setting} J={j}"),
+                &s,
+                paper::by_others::SR[si][k],
+                paper::by_others::CR[si][k],
+            ));
+        }
+        rows.extend([cr, sr, dr]);
+    }
+    if !rows.is_empty() {
+        md += &emit(&r.opts.out, "by-others", &header, &rows, &csv, &CSV_HEADER)?;
+        md += "\n";
+    }
+    Ok(md)
+}
+
+/// Table V: CR with noisy observations at J = 20 (d3qn-s3).
+pub(super) fn noise(r: &mut Runner) -> Result<String> {
+    let mut md = String::new();
+    let _ = writeln!(
+        md,
+        "## CR with noisy observations, J = 20 (paper Table V; d3qn-s3, T_t = 200 s)\n"
+    );
+    match r.learned("d3qn-s3")? {
+        None => md += &missing("d3qn-s3"),
+        Some(f) => {
+            let g = generator(200.0, (5, 10), (1.0, 3.0), (20, 20));
+            let clean = r.cell(&f, &g, SensingNoise::default())?;
+            let mut header = vec!["noise on".to_string()];
+            header.extend(paper::noise::U.iter().map(|u| format!("u = {u}")));
+            let mut rows = Vec::new();
+            let mut csv = vec![csv_row(
+                "noise",
+                "none",
+                &clean,
+                f64::NAN,
+                paper::noise::CLEAN,
+            )];
+            for (label, paper_row, pos, vel) in [
+                ("positions", paper::noise::POSITION, true, false),
+                ("velocities", paper::noise::VELOCITY, false, true),
+                ("both", paper::noise::BOTH, true, true),
+            ] {
+                let mut row = vec![label.to_string()];
+                for (k, &u) in paper::noise::U.iter().enumerate() {
+                    let noise = SensingNoise {
+                        position: if pos { u } else { 0.0 },
+                        velocity: if vel { u } else { 0.0 },
+                    };
+                    let s = r.cell(&f, &g, noise)?;
+                    row.push(cell(&s, Rate::Cr, Some(paper_row[k])));
+                    csv.push(csv_row(
+                        "noise",
+                        &format!("{label} u={u}"),
+                        &s,
+                        f64::NAN,
+                        paper_row[k],
+                    ));
+                }
+                rows.push(row);
+            }
+            rows.push(vec![
+                "none".into(),
+                cell(&clean, Rate::Cr, Some(paper::noise::CLEAN)),
+                "".into(),
+                "".into(),
+            ]);
+            md += &emit(&r.opts.out, "noise", &header, &rows, &csv, &CSV_HEADER)?;
+            md += "\n";
+        }
+    }
+    Ok(md)
+}
+
+/// Table VI: the four algorithms in S1, and the planner beyond the paper.
+pub(super) fn algorithms(r: &mut Runner) -> Result<String> {
+    let mut md = String::new();
+    let _ = writeln!(
+        md,
+        "## Algorithms in setting S1 (paper Table VI; T_t = 100 s)\n"
+    );
+    let header: Vec<String> = ["", "SR", "DR", "DSR", "CR"]
+        .iter()
+        .map(|s| s.to_string())
+        .collect();
+    let mut rows = Vec::new();
+    let mut csv = Vec::new();
+    for (k, (name, label)) in ["d3qn-s1", "dueling-s1", "ddqn-s1", "dqn-s1"]
+        .iter()
+        .zip(paper::algorithms::NAMES)
+        .enumerate()
+    {
+        let Some(f) = r.learned(name)? else {
+            md += &missing(name);
+            continue;
+        };
+        let s = r.cell(
+            &f,
+            &generator(100.0, (5, 10), (1.0, 3.0), (2, 10)),
+            SensingNoise::default(),
+        )?;
+        rows.push(vec![
+            label.to_string(),
+            cell(&s, Rate::Sr, Some(paper::algorithms::SR[k])),
+            cell(&s, Rate::Dr, Some(paper::algorithms::DR[k])),
+            cell(&s, Rate::Dsr, Some(paper::algorithms::DSR[k])),
+            cell(&s, Rate::Cr, Some(paper::algorithms::CR[k])),
+        ]);
+        csv.push(csv_row(
+            "algorithms",
+            label,
+            &s,
+            paper::algorithms::SR[k],
+            paper::algorithms::CR[k],
+        ));
+    }
+    // Beyond the paper: the classical planner (no learning) every learned policy must beat.
+    let s = r.cell(
+        &PolicyChoice::planner(),
+        &generator(100.0, (5, 10), (1.0, 3.0), (2, 10)),
+        SensingNoise::default(),
+    )?;
+    rows.push(vec![
+        "Planner + shield (beyond the paper, no learning)".into(),
+        cell(&s, Rate::Sr, None),
+        pct(s.dr),
+        pct(s.dsr),
+        cell(&s, Rate::Cr, None),
+    ]);
+    csv.push(csv_row("algorithms", "planner", &s, f64::NAN, f64::NAN));
+    if !rows.is_empty() {
+        md += &emit(&r.opts.out, "algorithms", &header, &rows, &csv, &CSV_HEADER)?;
+        md += "\n";
+    }
+    Ok(md)
+}
