@@ -1,9 +1,14 @@
 #!/usr/bin/env bash
-# Runs every test: the native workspace (unit, integration, property, golden, CLI, training),
+# Runs every test: formatting and clippy, the native workspace (unit, integration, property, golden, CLI, training),
 # the golden digests in wasm32 under Node and in headless Chromium, and the end-to-end
 # browser test of the app (Playwright driving Debian's Chromium).
 set -euo pipefail
 cd "$(dirname "$0")/.."
+
+echo "== formatting and lints"
+cargo fmt --all --check
+cargo clippy --workspace --all-targets --locked -- -D warnings
+cargo clippy -p skyharvest-web --target wasm32-unknown-unknown --locked -- -D warnings
 
 echo "== native tests (release: the training tests need optimised code)"
 cargo test --workspace --release --locked

@@ -84,8 +84,10 @@ fn the_straight_baseline_behind_the_shield_avoids_what_it_used_to_hit() {
     use uav_core::shield::GoalScores;
     // In the calibrated world the other UAVs avoid a straight line themselves; the worst-case
     // preset, where they graze it, shows what the shield alone does.
-    let mut cfg = EnvConfig::default();
-    cfg.others = uav_core::config::OthersPreset::NonCooperative.config();
+    let cfg = EnvConfig {
+        others: uav_core::config::OthersPreset::NonCooperative.config(),
+        ..EnvConfig::default()
+    };
     let generator = GeneratorConfig {
         others: Range::new(10, 10),
         ..GeneratorConfig::default()

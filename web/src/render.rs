@@ -71,7 +71,273 @@ fn zone_path(ctx: &CanvasRenderingContext2d, view: &View, z: &Zone) {
     ctx.close_path();
 }
 
-/// Draws `run` (flying `scenario`) on `ctx`, which is `width × height` device pixels.
+/// One frame's drawing context: the canvas, the map-to-canvas view and the device pixel ratio.
+struct Painter<'a> {
+    ctx: &'a CanvasRenderingContext2d,
+    view: &'a View,
+    /// Device pixel ratio (line widths and text scale with it).
+    d: f64,
+}
+
+impl Painter<'_> {
+    fn dashed(&self, on: f64) {
+        let _ = self.ctx.set_line_dash(&JsValue::from(js_sys::Array::of2(
+            &(on * self.d).into(),
+            &(on * self.d).into(),
+        )));
+    }
+
+    fn solid(&self) {
+        let _ = self.ctx.set_line_dash(&JsValue::from(js_sys::Array::new()));
+    }
+
+    /// Strokes the orange ring that marks the selection around the canvas point `c`.
+    fn highlight(&self, c: Vec2, r: f64, width: f64) {
+        self.ctx.set_stroke_style_str("#f39c12");
+        self.ctx.set_line_width(width * self.d);
+        circle(self.ctx, c, r);
+        self.ctx.stroke();
+    }
+
+    /// The canvas rectangle of the mission area: (bottom-left, top-right) in canvas points.
+    fn area(&self, scenario: &Scenario) -> (Vec2, Vec2) {
+        (
+            self.view.to_canvas(scenario.area.min),
+            self.view.to_canvas(scenario.area.max),
+        )
+    }
+
+    /// White page, the area with a grid every 10 units and its border.
+    fn background(&self, width: f64, height: f64, scenario: &Scenario) {
+        let (ctx, view, d) = (self.ctx, self.view, self.d);
+        ctx.set_fill_style_str("#ffffff");
+        ctx.fill_rect(0.0, 0.0, width, height);
+        let (lo, hi) = self.area(scenario);
+        ctx.set_fill_style_str("#fbfbf8");
+        ctx.fill_rect(lo.x, hi.y, hi.x - lo.x, lo.y - hi.y);
+        ctx.set_stroke_style_str("#ececec");
+        ctx.set_line_width(1.0 * d);
+        let size = scenario.area.size();
+        for k in 0..=((size.x / 10.0) as i32) {
+            let x = view
+                .to_canvas(Vec2::new(scenario.area.min.x + 10.0 * k as f64, 0.0))
+                .x;
+            ctx.begin_path();
+            ctx.move_to(x, hi.y);
+            ctx.line_to(x, lo.y);
+            ctx.stroke();
+        }
+        for k in 0..=((size.y / 10.0) as i32) {
+            let y = view
+                .to_canvas(Vec2::new(0.0, scenario.area.min.y + 10.0 * k as f64))
+                .y;
+            ctx.begin_path();
+            ctx.move_to(lo.x, y);
+            ctx.line_to(hi.x, y);
+            ctx.stroke();
+        }
+        ctx.set_stroke_style_str("#555555");
+        ctx.stroke_rect(lo.x, hi.y, hi.x - lo.x, lo.y - hi.y);
+    }
+
+    /// The departure (blue) and landing (green) areas.
+    fn departure_and_landing(&self) {
+        let g = GeneratorConfig::default();
+        for (r, colour) in [
+            (g.departure, "rgba(52, 120, 246, 0.22)"),
+            (g.landing, "rgba(46, 160, 67, 0.22)"),
+        ] {
+            let (a, b) = (self.view.to_canvas(r.min), self.view.to_canvas(r.max));
+            self.ctx.set_fill_style_str(colour);
+            self.ctx.fill_rect(a.x, b.y, b.x - a.x, a.y - b.y);
+        }
+    }
+
+    /// The no-fly zones, the selected one outlined, and a zone being drawn.
+    fn zones(&self, scenario: &Scenario, o: &Overlay) {
+        let (ctx, view, d) = (self.ctx, self.view, self.d);
+        for (i, z) in scenario.no_fly_zones.iter().enumerate() {
+            zone_path(ctx, view, z);
+            ctx.set_fill_style_str(ZONE);
+            ctx.fill();
+            if o.selected == Some(Entity::Zone(i)) {
+                ctx.set_stroke_style_str("#f39c12");
+                ctx.set_line_width(3.0 * d);
+                ctx.stroke();
+            }
+        }
+        if let Some((a, b)) = o.drawing_zone {
+            let (a, b) = (view.to_canvas(a), view.to_canvas(b));
+            ctx.set_fill_style_str("rgba(154, 154, 154, 0.5)");
+            ctx.fill_rect(
+                a.x.min(b.x),
+                a.y.min(b.y),
+                (a.x - b.x).abs(),
+                (a.y - b.y).abs(),
+            );
+        }
+    }
+
+    /// The IoT nodes: dashed coverage circles (clipped to the area), triangles, data bars.
+    fn nodes(&self, scenario: &Scenario, run: &Run, o: &Overlay) {
+        let (ctx, view, d) = (self.ctx, self.view, self.d);
+        let w = &run.world;
+        let (lo, hi) = self.area(scenario);
+        let coverage = view.px(w.radio().coverage_radius());
+        // Coverage circles reach far beyond small areas: keep them inside the map.
+        ctx.save();
+        ctx.begin_path();
+        ctx.rect(lo.x, hi.y, hi.x - lo.x, lo.y - hi.y);
+        ctx.clip();
+        ctx.set_font(&format!("{}px sans-serif", (11.0 * d).round()));
+        for n in w.nodes() {
+            let c = view.to_canvas(n.position);
+            self.dashed(5.0);
+            ctx.set_stroke_style_str(if n.is_active() {
+                "rgba(30, 132, 73, 0.55)"
+            } else {
+                "rgba(30, 132, 73, 0.15)"
+            });
+            ctx.set_line_width(1.0 * d);
+            circle(ctx, c, coverage);
+            ctx.stroke();
+            self.solid();
+        }
+        ctx.restore();
+        for (i, n) in w.nodes().iter().enumerate() {
+            let c = view.to_canvas(n.position);
+            let s = 7.0 * d;
+            ctx.begin_path();
+            ctx.move_to(c.x, c.y - s);
+            ctx.line_to(c.x - s * 0.87, c.y + s * 0.5);
+            ctx.line_to(c.x + s * 0.87, c.y + s * 0.5);
+            ctx.close_path();
+            ctx.set_fill_style_str(if n.is_active() { GREEN } else { "#a9cfb6" });
+            ctx.fill();
+            // Remaining data as a bar.
+            let frac = if n.initial > 0.0 {
+                n.remaining / n.initial
+            } else {
+                0.0
+            };
+            let (bw, bh) = (18.0 * d, 4.0 * d);
+            ctx.set_fill_style_str("#dfe6e0");
+            ctx.fill_rect(c.x + 9.0 * d, c.y - 2.0 * d, bw, bh);
+            ctx.set_fill_style_str(GREEN);
+            ctx.fill_rect(c.x + 9.0 * d, c.y - 2.0 * d, bw * frac, bh);
+            ctx.set_fill_style_str("#333333");
+            let _ = ctx.fill_text(&format!("{:.1}", n.remaining), c.x + 9.0 * d, c.y - 5.0 * d);
+            if o.selected == Some(Entity::Node(i)) {
+                self.highlight(c, 11.0 * d, 2.0);
+            }
+        }
+    }
+
+    /// The typical UAV's destination cross; returns its canvas point.
+    fn destination(&self, run: &Run) -> Vec2 {
+        let dest = self.view.to_canvas(run.world.uav().destination);
+        self.ctx.set_stroke_style_str(NAVY);
+        self.ctx.set_line_width(2.5 * self.d);
+        cross(self.ctx, dest, 7.0 * self.d);
+        self.ctx.stroke();
+        dest
+    }
+
+    /// The other UAVs: trails, discs and (before the start) their first destinations.
+    fn others(&self, run: &Run, o: &Overlay) {
+        let (ctx, view, d) = (self.ctx, self.view, self.d);
+        let w = &run.world;
+        for (i, (o_uav, trail)) in w.others().iter().zip(&run.other_trails).enumerate() {
+            ctx.set_stroke_style_str("rgba(192, 57, 43, 0.35)");
+            ctx.set_line_width(1.2 * d);
+            polyline(ctx, view, trail);
+            ctx.stroke();
+            let prev = run.prev_others.get(i).copied().unwrap_or(o_uav.position);
+            let c = view.to_canvas(lerp(prev, o_uav.position, o.alpha));
+            circle(ctx, c, view.px(o_uav.radius).max(3.0 * d));
+            ctx.set_fill_style_str(RED);
+            ctx.fill();
+            if w.steps() == 0 {
+                let t = view.to_canvas(o_uav.destination);
+                ctx.set_stroke_style_str("rgba(192, 57, 43, 0.5)");
+                ctx.set_line_width(1.0 * d);
+                cross(ctx, t, 4.0 * d);
+                ctx.stroke();
+            }
+            if matches!(o.selected, Some(Entity::Other(j)) | Some(Entity::OtherDestination(j)) if j == i)
+            {
+                self.highlight(c, view.px(o_uav.radius).max(3.0 * d) + 4.0 * d, 2.0);
+            }
+        }
+    }
+
+    /// The typical UAV: trail with a dot per step, sensing circle, link line, disc, heading.
+    fn typical(&self, scenario: &Scenario, run: &Run, o: &Overlay, dest: Vec2) {
+        let (ctx, view, d) = (self.ctx, self.view, self.d);
+        let w = &run.world;
+        ctx.set_stroke_style_str(NAVY);
+        ctx.set_line_width(1.8 * d);
+        polyline(ctx, view, &run.trail);
+        ctx.stroke();
+        ctx.set_fill_style_str(NAVY);
+        for p in &run.trail {
+            let c = view.to_canvas(*p);
+            circle(ctx, c, 2.0 * d);
+            ctx.fill();
+        }
+        let pos = lerp(run.prev_uav, w.uav().position, o.alpha);
+        let c = view.to_canvas(pos);
+        ctx.set_stroke_style_str("rgba(31, 42, 107, 0.25)");
+        ctx.set_line_width(1.0 * d);
+        circle(ctx, c, view.px(w.config().sensing.radius));
+        ctx.stroke();
+        if let Some(n) = w
+            .last_step()
+            .and_then(|s| s.scheduled)
+            .and_then(|i| w.nodes().get(i))
+        {
+            let t = view.to_canvas(n.position);
+            self.dashed(3.0);
+            ctx.set_stroke_style_str(GREEN);
+            ctx.set_line_width(1.5 * d);
+            ctx.begin_path();
+            ctx.move_to(c.x, c.y);
+            ctx.line_to(t.x, t.y);
+            ctx.stroke();
+            self.solid();
+        }
+        circle(ctx, c, view.px(w.uav().radius).max(4.0 * d));
+        ctx.set_fill_style_str(NAVY);
+        ctx.fill();
+        let h = uav_core::geometry::unit(w.uav().heading);
+        ctx.set_stroke_style_str(NAVY);
+        ctx.set_line_width(2.0 * d);
+        ctx.begin_path();
+        ctx.move_to(c.x, c.y);
+        ctx.line_to(c.x + h.x * 12.0 * d, c.y - h.y * 12.0 * d);
+        ctx.stroke();
+        if matches!(o.selected, Some(Entity::Start) | Some(Entity::Destination)) {
+            let at = if o.selected == Some(Entity::Start) {
+                view.to_canvas(scenario.uav.start)
+            } else {
+                dest
+            };
+            self.highlight(at, 10.0 * d, 2.0);
+        }
+    }
+
+    fn title(&self, title: &str) {
+        let d = self.d;
+        self.ctx.set_fill_style_str("#222222");
+        self.ctx
+            .set_font(&format!("bold {}px sans-serif", (13.0 * d).round()));
+        let _ = self.ctx.fill_text(title, 8.0 * d, 18.0 * d);
+    }
+}
+
+/// Draws `run` (flying `scenario`) on `ctx`, which is `width × height` device pixels, a layer
+/// at a time from the back: page and grid, departure and landing areas, zones, nodes, the
+/// destination, the other UAVs, the typical UAV, the title.
 pub fn draw(
     ctx: &CanvasRenderingContext2d,
     width: f64,
@@ -81,226 +347,17 @@ pub fn draw(
     run: &Run,
     o: &Overlay,
 ) {
-    let d = o.dpr;
-    ctx.set_fill_style_str("#ffffff");
-    ctx.fill_rect(0.0, 0.0, width, height);
-
-    // Area, grid every 10 units.
-    let (lo, hi) = (
-        view.to_canvas(scenario.area.min),
-        view.to_canvas(scenario.area.max),
-    );
-    ctx.set_fill_style_str("#fbfbf8");
-    ctx.fill_rect(lo.x, hi.y, hi.x - lo.x, lo.y - hi.y);
-    ctx.set_stroke_style_str("#ececec");
-    ctx.set_line_width(1.0 * d);
-    let size = scenario.area.size();
-    for k in 0..=((size.x / 10.0) as i32) {
-        let x = view
-            .to_canvas(Vec2::new(scenario.area.min.x + 10.0 * k as f64, 0.0))
-            .x;
-        ctx.begin_path();
-        ctx.move_to(x, hi.y);
-        ctx.line_to(x, lo.y);
-        ctx.stroke();
-    }
-    for k in 0..=((size.y / 10.0) as i32) {
-        let y = view
-            .to_canvas(Vec2::new(0.0, scenario.area.min.y + 10.0 * k as f64))
-            .y;
-        ctx.begin_path();
-        ctx.move_to(lo.x, y);
-        ctx.line_to(hi.x, y);
-        ctx.stroke();
-    }
-    ctx.set_stroke_style_str("#555555");
-    ctx.stroke_rect(lo.x, hi.y, hi.x - lo.x, lo.y - hi.y);
-
-    // Departure and landing areas.
-    let g = GeneratorConfig::default();
-    for (r, colour) in [
-        (g.departure, "rgba(52, 120, 246, 0.22)"),
-        (g.landing, "rgba(46, 160, 67, 0.22)"),
-    ] {
-        let (a, b) = (view.to_canvas(r.min), view.to_canvas(r.max));
-        ctx.set_fill_style_str(colour);
-        ctx.fill_rect(a.x, b.y, b.x - a.x, a.y - b.y);
-    }
-
-    // No-fly zones.
-    for (i, z) in scenario.no_fly_zones.iter().enumerate() {
-        zone_path(ctx, view, z);
-        ctx.set_fill_style_str(ZONE);
-        ctx.fill();
-        if o.selected == Some(Entity::Zone(i)) {
-            ctx.set_stroke_style_str("#f39c12");
-            ctx.set_line_width(3.0 * d);
-            ctx.stroke();
-        }
-    }
-    if let Some((a, b)) = o.drawing_zone {
-        let (a, b) = (view.to_canvas(a), view.to_canvas(b));
-        ctx.set_fill_style_str("rgba(154, 154, 154, 0.5)");
-        ctx.fill_rect(
-            a.x.min(b.x),
-            a.y.min(b.y),
-            (a.x - b.x).abs(),
-            (a.y - b.y).abs(),
-        );
-    }
-
-    let w = &run.world;
-    let coverage = view.px(w.radio().coverage_radius());
-    // Coverage circles reach far beyond small areas: keep them inside the map.
-    ctx.save();
-    ctx.begin_path();
-    ctx.rect(lo.x, hi.y, hi.x - lo.x, lo.y - hi.y);
-    ctx.clip();
-    ctx.set_font(&format!("{}px sans-serif", (11.0 * d).round()));
-
-    // IoT nodes: coverage circle, triangle, data bar.
-    for n in w.nodes() {
-        let c = view.to_canvas(n.position);
-        let active = n.is_active();
-        let _ = ctx.set_line_dash(&JsValue::from(js_sys::Array::of2(
-            &(5.0 * d).into(),
-            &(5.0 * d).into(),
-        )));
-        ctx.set_stroke_style_str(if active {
-            "rgba(30, 132, 73, 0.55)"
-        } else {
-            "rgba(30, 132, 73, 0.15)"
-        });
-        ctx.set_line_width(1.0 * d);
-        circle(ctx, c, coverage);
-        ctx.stroke();
-        let _ = ctx.set_line_dash(&JsValue::from(js_sys::Array::new()));
-    }
-    ctx.restore();
-    for (i, n) in w.nodes().iter().enumerate() {
-        let c = view.to_canvas(n.position);
-        let active = n.is_active();
-        let s = 7.0 * d;
-        ctx.begin_path();
-        ctx.move_to(c.x, c.y - s);
-        ctx.line_to(c.x - s * 0.87, c.y + s * 0.5);
-        ctx.line_to(c.x + s * 0.87, c.y + s * 0.5);
-        ctx.close_path();
-        ctx.set_fill_style_str(if active { GREEN } else { "#a9cfb6" });
-        ctx.fill();
-        // Remaining data as a bar.
-        let frac = if n.initial > 0.0 {
-            n.remaining / n.initial
-        } else {
-            0.0
-        };
-        let (bw, bh) = (18.0 * d, 4.0 * d);
-        ctx.set_fill_style_str("#dfe6e0");
-        ctx.fill_rect(c.x + 9.0 * d, c.y - 2.0 * d, bw, bh);
-        ctx.set_fill_style_str(GREEN);
-        ctx.fill_rect(c.x + 9.0 * d, c.y - 2.0 * d, bw * frac, bh);
-        ctx.set_fill_style_str("#333333");
-        let _ = ctx.fill_text(&format!("{:.1}", n.remaining), c.x + 9.0 * d, c.y - 5.0 * d);
-        if o.selected == Some(Entity::Node(i)) {
-            ctx.set_stroke_style_str("#f39c12");
-            ctx.set_line_width(2.0 * d);
-            circle(ctx, c, 11.0 * d);
-            ctx.stroke();
-        }
-    }
-
-    // Destination cross.
-    let dest = view.to_canvas(w.uav().destination);
-    ctx.set_stroke_style_str(NAVY);
-    ctx.set_line_width(2.5 * d);
-    cross(ctx, dest, 7.0 * d);
-    ctx.stroke();
-
-    // Other UAVs: trails, discs, (before the start) their first destinations.
-    for (i, (o_uav, trail)) in w.others().iter().zip(&run.other_trails).enumerate() {
-        ctx.set_stroke_style_str("rgba(192, 57, 43, 0.35)");
-        ctx.set_line_width(1.2 * d);
-        polyline(ctx, view, trail);
-        ctx.stroke();
-        let prev = run.prev_others.get(i).copied().unwrap_or(o_uav.position);
-        let c = view.to_canvas(lerp(prev, o_uav.position, o.alpha));
-        circle(ctx, c, view.px(o_uav.radius).max(3.0 * d));
-        ctx.set_fill_style_str(RED);
-        ctx.fill();
-        if w.steps() == 0 {
-            let t = view.to_canvas(o_uav.destination);
-            ctx.set_stroke_style_str("rgba(192, 57, 43, 0.5)");
-            ctx.set_line_width(1.0 * d);
-            cross(ctx, t, 4.0 * d);
-            ctx.stroke();
-        }
-        if matches!(o.selected, Some(Entity::Other(j)) | Some(Entity::OtherDestination(j)) if j == i)
-        {
-            ctx.set_stroke_style_str("#f39c12");
-            ctx.set_line_width(2.0 * d);
-            circle(ctx, c, view.px(o_uav.radius).max(3.0 * d) + 4.0 * d);
-            ctx.stroke();
-        }
-    }
-
-    // The typical UAV: trail with a dot per step, sensing circle, link line, disc, heading.
-    ctx.set_stroke_style_str(NAVY);
-    ctx.set_line_width(1.8 * d);
-    polyline(ctx, view, &run.trail);
-    ctx.stroke();
-    ctx.set_fill_style_str(NAVY);
-    for p in &run.trail {
-        let c = view.to_canvas(*p);
-        circle(ctx, c, 2.0 * d);
-        ctx.fill();
-    }
-    let pos = lerp(run.prev_uav, w.uav().position, o.alpha);
-    let c = view.to_canvas(pos);
-    ctx.set_stroke_style_str("rgba(31, 42, 107, 0.25)");
-    ctx.set_line_width(1.0 * d);
-    circle(ctx, c, view.px(w.config().sensing.radius));
-    ctx.stroke();
-    if let Some(n) = w
-        .last_step()
-        .and_then(|s| s.scheduled)
-        .and_then(|i| w.nodes().get(i))
-    {
-        let t = view.to_canvas(n.position);
-        let _ = ctx.set_line_dash(&JsValue::from(js_sys::Array::of2(
-            &(3.0 * d).into(),
-            &(3.0 * d).into(),
-        )));
-        ctx.set_stroke_style_str(GREEN);
-        ctx.set_line_width(1.5 * d);
-        ctx.begin_path();
-        ctx.move_to(c.x, c.y);
-        ctx.line_to(t.x, t.y);
-        ctx.stroke();
-        let _ = ctx.set_line_dash(&JsValue::from(js_sys::Array::new()));
-    }
-    circle(ctx, c, view.px(w.uav().radius).max(4.0 * d));
-    ctx.set_fill_style_str(NAVY);
-    ctx.fill();
-    let h = uav_core::geometry::unit(w.uav().heading);
-    ctx.set_stroke_style_str(NAVY);
-    ctx.set_line_width(2.0 * d);
-    ctx.begin_path();
-    ctx.move_to(c.x, c.y);
-    ctx.line_to(c.x + h.x * 12.0 * d, c.y - h.y * 12.0 * d);
-    ctx.stroke();
-    if matches!(o.selected, Some(Entity::Start) | Some(Entity::Destination)) {
-        let at = if o.selected == Some(Entity::Start) {
-            view.to_canvas(scenario.uav.start)
-        } else {
-            dest
-        };
-        ctx.set_stroke_style_str("#f39c12");
-        ctx.set_line_width(2.0 * d);
-        circle(ctx, at, 10.0 * d);
-        ctx.stroke();
-    }
-
-    ctx.set_fill_style_str("#222222");
-    ctx.set_font(&format!("bold {}px sans-serif", (13.0 * d).round()));
-    let _ = ctx.fill_text(o.title, 8.0 * d, 18.0 * d);
+    let p = Painter {
+        ctx,
+        view,
+        d: o.dpr,
+    };
+    p.background(width, height, scenario);
+    p.departure_and_landing();
+    p.zones(scenario, o);
+    p.nodes(scenario, run, o);
+    let dest = p.destination(run);
+    p.others(run, o);
+    p.typical(scenario, run, o, dest);
+    p.title(o.title);
 }

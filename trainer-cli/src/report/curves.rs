@@ -137,7 +137,9 @@ where
         .iter()
         .map(|c| c.episode.last().copied().unwrap_or(0.0))
         .fold(1.0, f64::max);
-    let series: [(&str, &str, fn(&Curves) -> &Vec<f64>, f64); 3] = [
+    /// (title, axis label, the column, scale).
+    type Series = (&'static str, &'static str, fn(&Curves) -> &Vec<f64>, f64);
+    let series: [Series; 3] = [
         (
             "(a) Accumulated reward per episode",
             "reward",

@@ -5,6 +5,7 @@ use std::io::{BufRead, BufReader, BufWriter, Write};
 use std::path::Path;
 
 use anyhow::{Context, Result};
+use uav_core::trajectory::Outcome;
 
 /// The header of `metrics.csv`.
 pub const HEADER: &str = "episode,steps,reward,success,arrived,collided_uav,collided_zone,timed_out,data_ratio,mission_time_s,loss,epsilon,updates,env_steps,elapsed_s";
@@ -21,20 +22,8 @@ pub struct EpisodeRow {
     pub steps: u32,
     /// Accumulated reward.
     pub reward: f64,
-    /// Success.
-    pub success: bool,
-    /// Arrived.
-    pub arrived: bool,
-    /// Touched another UAV.
-    pub collided_uav: bool,
-    /// Entered a zone.
-    pub collided_zone: bool,
-    /// Ran out of time.
-    pub timed_out: bool,
-    /// Collected / total.
-    pub data_ratio: f64,
-    /// Mission time.
-    pub mission_time_s: f64,
+    /// How it ended (success, arrival, collisions, time-out, data, mission time).
+    pub outcome: Outcome,
     /// Mean loss of the updates during the episode (NaN before learning starts).
     pub loss: f64,
     /// ε used.
@@ -50,18 +39,19 @@ pub struct EpisodeRow {
 impl EpisodeRow {
     /// The CSV line.
     pub fn csv(&self) -> String {
+        let o = &self.outcome;
         format!(
             "{},{},{:.4},{},{},{},{},{},{:.4},{:.3},{:.6},{:.4},{},{},{:.1}",
             self.episode,
             self.steps,
             self.reward,
-            self.success as u8,
-            self.arrived as u8,
-            self.collided_uav as u8,
-            self.collided_zone as u8,
-            self.timed_out as u8,
-            self.data_ratio,
-            self.mission_time_s,
+            o.success as u8,
+            o.arrived as u8,
+            o.collided_uav as u8,
+            o.collided_zone as u8,
+            o.timed_out as u8,
+            o.data_ratio(),
+            o.mission_time_s,
             self.loss,
             self.epsilon,
             self.updates,

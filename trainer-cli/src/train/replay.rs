@@ -33,6 +33,11 @@ impl Batch {
         self.actions.len()
     }
 
+    /// No transitions.
+    pub fn is_empty(&self) -> bool {
+        self.actions.is_empty()
+    }
+
     /// Empties the batch, keeping its memory.
     pub fn clear(&mut self) {
         self.states.clear();
@@ -84,6 +89,11 @@ impl Replay {
     /// Transitions stored.
     pub fn len(&self) -> usize {
         self.len
+    }
+
+    /// Nothing stored yet.
+    pub fn is_empty(&self) -> bool {
+        self.len == 0
     }
 
     /// Capacity.

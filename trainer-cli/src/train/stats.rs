@@ -28,7 +28,9 @@ pub fn compute(
     let n = observation_len(&env.sensing);
     const CHUNK: u64 = 10_000;
     let chunks = samples.div_ceil(CHUNK);
-    let sums: Vec<Result<(Vec<f64>, Vec<f64>, u64)>> = (0..chunks)
+    /// Per chunk: the sums, the sums of squares and the samples.
+    type Sums = (Vec<f64>, Vec<f64>, u64);
+    let sums: Vec<Result<Sums>> = (0..chunks)
         .into_par_iter()
         .map(|c| {
             let mut sum = vec![0.0f64; n];

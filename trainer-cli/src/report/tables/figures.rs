@@ -32,7 +32,9 @@ pub(super) fn figures(r: &mut Runner) -> Result<String> {
         let mut p = policy();
         Ok((simulate(&env, &s, &mut p)?, title))
     };
-    let figs: Vec<(&str, &str, Vec<(GeneratorConfig, String)>)> = vec![
+    /// (file stem, caption, the missions and their titles).
+    type Figure = (&'static str, &'static str, Vec<(GeneratorConfig, String)>);
+    let figs: Vec<Figure> = vec![
         (
             "fig6-nodes",
             "N ∈ {8, 9, 10} nodes, D = 1, J ∈ [2, 10]",

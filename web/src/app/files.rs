@@ -1,0 +1,147 @@
+//! Import, export and share links of the scenario file, and the batch of random missions.
+
+use leptos::prelude::*;
+use uav_core::config::GeneratorConfig;
+use uav_core::scenario::Scenario;
+use wasm_bindgen::JsCast;
+
+use crate::batch::Batch;
+
+use super::*;
+
+/// Import, export and share links.
+#[component]
+pub(super) fn FileControls(ctx: Ctx) -> impl IntoView {
+    let export = move |_| {
+        let text = ctx.scenario.get_untracked().to_json_pretty();
+        if let Err(e) = download("scenario.json", &text) {
+            ctx.error.set(Some(e));
+        }
+    };
+    let import = move |ev: web_sys::Event| {
+        let Some(input) = ev
+            .target()
+            .and_then(|t| t.dyn_into::<web_sys::HtmlInputElement>().ok())
+        else {
+            return;
+        };
+        let Some(file) = input.files().and_then(|f| f.get(0)) else {
+            return;
+        };
+        let name = file.name();
+        leptos::task::spawn_local(async move {
+            let text = wasm_bindgen_futures::JsFuture::from(file.text())
+                .await
+                .ok()
+                .and_then(|v| v.as_string());
+            match text {
+                Some(t) => ctx.apply(Scenario::from_json(&t).map_err(|e| format!("{name}: {e}"))),
+                None => ctx.error.set(Some(format!("{name}: cannot read the file"))),
+            }
+        });
+        input.set_value("");
+    };
+    let share = move |_| {
+        let fragment = crate::share::encode(&ctx.scenario.get_untracked());
+        let Some(w) = web_sys::window() else { return };
+        let loc = w.location();
+        let link = format!(
+            "{}{}#{fragment}",
+            loc.origin().unwrap_or_default(),
+            loc.pathname().unwrap_or_default()
+        );
+        if let Ok(h) = w.history() {
+            let _ = h.replace_state_with_url(
+                &wasm_bindgen::JsValue::NULL,
+                "",
+                Some(&format!("#{fragment}")),
+            );
+        }
+        let _ = w.navigator().clipboard().write_text(&link);
+        ctx.share_link.set(link);
+    };
+    view! {
+        <div class="section">
+            <h2>"Scenario file"</h2>
+            <div class="row buttons">
+                <button data-testid="export" on:click=export>"Export JSON"</button>
+                <label class="file-button">"Import JSON"<input type="file" accept=".json,application/json" data-testid="import" on:change=import /></label>
+                <button data-testid="share" on:click=share>"Share link"</button>
+            </div>
+            <Show when=move || !ctx.share_link.get().is_empty()>
+                <input class="link" readonly prop:value=move || ctx.share_link.get() />
+                <div class="muted">"Copied to the clipboard; the address bar holds it too."</div>
+            </Show>
+        </div>
+    }
+}
+
+pub(super) fn download(name: &str, text: &str) -> Result<(), String> {
+    let parts = js_sys::Array::of1(&wasm_bindgen::JsValue::from_str(text));
+    let opts = web_sys::BlobPropertyBag::new();
+    opts.set_type("application/json");
+    let blob = web_sys::Blob::new_with_str_sequence_and_options(&parts, &opts)
+        .map_err(|_| "cannot create the file")?;
+    let url = web_sys::Url::create_object_url_with_blob(&blob)
+        .map_err(|_| "cannot create a download link")?;
+    let doc = web_sys::window()
+        .and_then(|w| w.document())
+        .ok_or("no document")?;
+    let a: web_sys::HtmlAnchorElement = doc
+        .create_element("a")
+        .map_err(|_| "cannot create a link")?
+        .dyn_into()
+        .map_err(|_| "not a link")?;
+    a.set_href(&url);
+    a.set_download(name);
+    a.click();
+    let _ = web_sys::Url::revoke_object_url(&url);
+    Ok(())
+}
+
+/// "Run 100 random missions".
+#[component]
+pub(super) fn BatchControls(ctx: Ctx) -> impl IntoView {
+    let start = move |_| {
+        let Some(choice) = ctx.choice(&ctx.policy_a.get_untracked()) else {
+            ctx.error.set(Some("the policy is still loading".into()));
+            return;
+        };
+        let deadline = ctx.scenario.get_untracked().deadline_s;
+        let g = GeneratorConfig {
+            deadline_s: deadline,
+            ..GeneratorConfig::default()
+        };
+        ctx.batch_result.set(None);
+        ctx.sim.update_value(|s| {
+            s.batch = Some(Batch::new(
+                choice,
+                ctx.world.get_untracked().config(),
+                g,
+                ctx.seed.get_untracked(),
+                100,
+            ))
+        });
+    };
+    let pct = |x: f64| format!("{:.1} %", 100.0 * x);
+    view! {
+        <div class="section">
+            <h2>"Batch"</h2>
+            <button data-testid="batch" on:click=start disabled=move || ctx.batch_progress.get().is_some()>"Run 100 random missions"</button>
+            {move || ctx.batch_progress.get().map(|(done, total)| view! {
+                <progress max=total.to_string() value=done.to_string()></progress>
+                <span class="muted">{format!(" {done} / {total}")}</span>
+            })}
+            {move || ctx.batch_result.get().map(|(label, s)| view! {
+                <table class="results" data-testid="batch-result">
+                    <tr><td colspan="2"><strong>{format!("{label}, {} missions (seed {})", s.episodes, ctx.seed.get())}</strong></td></tr>
+                    <tr><td>"SR"</td><td>{pct(s.sr)}</td></tr>
+                    <tr><td>"DR"</td><td>{if s.dr.is_nan() { "—".to_string() } else { pct(s.dr) }}</td></tr>
+                    <tr><td>"CR"</td><td>{pct(s.cr)}</td></tr>
+                    <tr><td>"zone entries"</td><td>{pct(s.zone_rate)}</td></tr>
+                    <tr><td>"mission time"</td><td>{if s.mission_time_s.is_nan() { "—".to_string() } else { format!("{:.1} s", s.mission_time_s) }}</td></tr>
+                </table>
+            })}
+        </div>
+    }
+}

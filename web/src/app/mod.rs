@@ -1,0 +1,310 @@
+//! The page: the canvas (or two, side by side), the mission editor, the player and the panel.
+//!
+//! State that the UI shows lives in signals; the simulation (worlds, policies, trails) lives in
+//! one non-reactive stored value that the animation loop steps and draws, and the panel reads it
+//! when `tick` changes (ten times a second while playing).
+
+use std::collections::BTreeMap;
+use std::sync::Arc;
+
+use leptos::html;
+use leptos::prelude::*;
+use uav_core::config::{GeneratorConfig, OthersPreset};
+use uav_core::geometry::Vec2;
+use uav_core::policy::PolicyChoice;
+use uav_core::policy::choice::SHIELD_SUFFIX;
+use uav_core::rng::stream;
+use uav_core::scenario::{Scenario, generate};
+
+use crate::batch::Batch;
+use crate::editor::Entity;
+use crate::mission::Mission;
+use crate::policies::{self, Entry};
+use crate::view::View;
+
+mod animation;
+mod canvas;
+mod editing;
+mod files;
+mod panel;
+
+use animation::start_animation;
+use canvas::MapCanvas;
+use editing::EditorControls;
+use files::{BatchControls, FileControls};
+use panel::{Banners, Messages, PlayerControls, RunStatus};
+
+/// What a click on the map does.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Tool {
+    /// Select and drag.
+    Select,
+    /// Add an IoT node.
+    AddNode,
+    /// Add another UAV.
+    AddOther,
+    /// Drag out a rectangular no-fly zone.
+    AddZone,
+}
+
+/// The non-reactive part: the simulation and the pointer state.
+struct Sim {
+    mission: Option<Mission>,
+    batch: Option<Batch>,
+    /// Simulated seconds not yet stepped (fraction of a step drives interpolation).
+    pending: f64,
+    last_frame: Option<f64>,
+    drag: Option<Drag>,
+    views: [Option<View>; 2],
+    frames: u32,
+    fps_since: f64,
+    /// Time spent in our frame callback (stepping + drawing), summed since `fps_since`.
+    work_ms: f64,
+}
+
+#[derive(Clone, Copy, Debug)]
+enum Drag {
+    Entity { entity: Entity, grab: Vec2 },
+    Zone { from: Vec2, to: Vec2 },
+}
+
+fn now() -> f64 {
+    web_sys::window()
+        .and_then(|w| w.performance())
+        .map_or(0.0, |p| p.now())
+}
+
+fn baseline_entries() -> Vec<(String, String)> {
+    vec![
+        (
+            "planner".into(),
+            "Planner + safety shield (beyond the paper, no learning)".into(),
+        ),
+        ("waypoints".into(), "Nodes as waypoints (baseline)".into()),
+        ("straight".into(), "Straight line (baseline)".into()),
+        (
+            format!("straight{SHIELD_SUFFIX}"),
+            "Straight line + safety shield (baseline)".into(),
+        ),
+    ]
+}
+
+/// The default scenario: the paper's randomisation with seed 7.
+fn default_scenario() -> Scenario {
+    generate(&GeneratorConfig::default(), &mut stream(7, 0))
+        .expect("the default scenario generates")
+}
+
+/// Handles shared by the components (all `Copy`).
+#[derive(Clone, Copy)]
+struct Ctx {
+    scenario: RwSignal<Scenario>,
+    error: RwSignal<Option<String>>,
+    notice: RwSignal<Option<String>>,
+    playing: RwSignal<bool>,
+    speed: RwSignal<f64>,
+    tick: RwSignal<u64>,
+    tool: RwSignal<Tool>,
+    selected: RwSignal<Option<Entity>>,
+    policy_a: RwSignal<String>,
+    policy_b: RwSignal<String>,
+    compare: RwSignal<bool>,
+    manifest: RwSignal<Vec<Entry>>,
+    /// The trained policies fetched so far, by manifest id (plain choices).
+    loaded: RwSignal<BTreeMap<String, PolicyChoice>>,
+    /// The other UAVs' world.
+    world: RwSignal<OthersPreset>,
+    loading: RwSignal<Option<String>>,
+    fps: RwSignal<f64>,
+    frame_ms: RwSignal<f64>,
+    seed: RwSignal<u64>,
+    batch_progress: RwSignal<Option<(u64, u64)>>,
+    batch_result: RwSignal<Option<(String, uav_core::metrics::Summary)>>,
+    share_link: RwSignal<String>,
+    sim: StoredValue<Sim, LocalStorage>,
+}
+
+impl Ctx {
+    /// The policy choice for an id, if it is ready (baselines always are).
+    fn choice(&self, id: &str) -> Option<PolicyChoice> {
+        self.loaded
+            .with_untracked(|l| PolicyChoice::parse(id, |base| l.get(base).cloned(), &[]).ok())
+    }
+
+    fn choices(&self) -> Vec<PolicyChoice> {
+        let mut ids = vec![self.policy_a.get_untracked()];
+        if self.compare.get_untracked() {
+            ids.push(self.policy_b.get_untracked());
+        }
+        ids.iter().filter_map(|id| self.choice(id)).collect()
+    }
+
+    /// Rebuilds the runs from the scenario (back to t = 0) and stops playing.
+    fn reset(&self) {
+        let scenario = self.scenario.get_untracked();
+        let choices = self.choices();
+        let result = Mission::new(scenario, &choices, &self.world.get_untracked().config());
+        self.sim.update_value(|s| {
+            s.pending = 0.0;
+            match result {
+                Ok(m) => s.mission = Some(m),
+                Err(e) => {
+                    self.error.set(Some(e));
+                    s.mission = None;
+                }
+            }
+        });
+        self.playing.set(false);
+        self.tick.update(|t| *t += 1);
+    }
+
+    /// Replaces the scenario after an edit (or shows why the edit was refused).
+    fn apply(&self, result: Result<Scenario, String>) {
+        match result {
+            Ok(s) => {
+                self.scenario.set(s);
+                self.error.set(None);
+                self.reset();
+            }
+            Err(e) => self.error.set(Some(e)),
+        }
+    }
+
+    /// Makes sure the policy `id` is loaded, then resets.
+    fn ensure_loaded(&self, id: String) {
+        if self.choice(&id).is_some() {
+            self.reset();
+            return;
+        }
+        let base = id.strip_suffix(SHIELD_SUFFIX).unwrap_or(&id);
+        let Some(entry) = self
+            .manifest
+            .with_untracked(|m| m.iter().find(|e| e.id == base).cloned())
+        else {
+            self.error.set(Some(format!("unknown policy `{id}`")));
+            return;
+        };
+        let ctx = *self;
+        ctx.loading.set(Some(entry.label.clone()));
+        leptos::task::spawn_local(async move {
+            match policies::fetch_policy(&entry).await {
+                Ok(file) => match PolicyChoice::learned(entry.id.clone(), Arc::new(file)) {
+                    Ok(choice) => {
+                        ctx.loaded.update(|l| {
+                            l.insert(entry.id.clone(), choice);
+                        });
+                        // Clear an earlier failure to load a policy, never another message (a broken
+                        // share link's report must survive the default policy's loading).
+                        if ctx.error.with_untracked(|e| {
+                            e.as_deref().is_some_and(|e| e.starts_with("policies/"))
+                        }) {
+                            ctx.error.set(None);
+                        }
+                    }
+                    Err(e) => ctx.error.set(Some(format!("policies/{}: {e}", entry.id))),
+                },
+                Err(e) => ctx.error.set(Some(e)),
+            }
+            ctx.loading.set(None);
+            ctx.reset();
+        });
+    }
+}
+
+/// The app.
+#[component]
+pub fn App() -> impl IntoView {
+    // A share link in the URL wins over the default scenario; a broken one is reported and the
+    // default kept.
+    let hash = web_sys::window()
+        .and_then(|w| w.location().hash().ok())
+        .unwrap_or_default();
+    let (initial, initial_error) = match crate::share::decode(&hash) {
+        Ok(Some(s)) => (s, None),
+        Ok(None) => (default_scenario(), None),
+        Err(e) => (default_scenario(), Some(e)),
+    };
+    let ctx = Ctx {
+        scenario: RwSignal::new(initial),
+        error: RwSignal::new(initial_error),
+        notice: RwSignal::new(None),
+        playing: RwSignal::new(false),
+        speed: RwSignal::new(5.0),
+        tick: RwSignal::new(0),
+        tool: RwSignal::new(Tool::Select),
+        selected: RwSignal::new(None),
+        policy_a: RwSignal::new("waypoints".into()),
+        policy_b: RwSignal::new("straight".into()),
+        compare: RwSignal::new(false),
+        manifest: RwSignal::new(Vec::new()),
+        loaded: RwSignal::new(BTreeMap::new()),
+        world: RwSignal::new(OthersPreset::default()),
+        loading: RwSignal::new(None),
+        fps: RwSignal::new(0.0),
+        frame_ms: RwSignal::new(0.0),
+        seed: RwSignal::new(7),
+        batch_progress: RwSignal::new(None),
+        batch_result: RwSignal::new(None),
+        share_link: RwSignal::new(String::new()),
+        sim: StoredValue::new_local(Sim {
+            mission: None,
+            batch: None,
+            pending: 0.0,
+            last_frame: None,
+            drag: None,
+            views: [None, None],
+            frames: 0,
+            fps_since: 0.0,
+            work_ms: 0.0,
+        }),
+    };
+    ctx.reset();
+
+    // The manifest of shipped policies; the first learned one becomes the default policy.
+    leptos::task::spawn_local(async move {
+        match policies::fetch_text("policies/index.json")
+            .await
+            .and_then(|t| policies::parse_manifest(&t))
+        {
+            Ok(m) => {
+                let first = m.policies.first().map(|e| e.id.clone());
+                ctx.manifest.set(m.policies);
+                if let Some(id) = first {
+                    ctx.policy_a.set(id.clone());
+                    ctx.ensure_loaded(id);
+                }
+            }
+            Err(e) => ctx.notice.set(Some(format!(
+                "No trained policies: {e}. The baselines still fly."
+            ))),
+        }
+    });
+
+    let canvas_a: NodeRef<html::Canvas> = NodeRef::new();
+    let canvas_b: NodeRef<html::Canvas> = NodeRef::new();
+    start_animation(ctx, [canvas_a, canvas_b]);
+
+    view! {
+        <header class="top">
+            <h1>"skyharvest"</h1>
+            <span class="subtitle">"A UAV collects IoT data on its way to landing and dodges UAVs it cannot talk to (D3QN, Wang et al. 2022)"</span>
+        </header>
+        <main class="layout">
+            <section class="stage">
+                <div class="canvases">
+                    <MapCanvas ctx=ctx node_ref=canvas_a index=0 />
+                    <MapCanvas ctx=ctx node_ref=canvas_b index=1 />
+                </div>
+                <Banners ctx=ctx />
+            </section>
+            <aside class="panel">
+                <Messages ctx=ctx />
+                <PlayerControls ctx=ctx />
+                <RunStatus ctx=ctx />
+                <EditorControls ctx=ctx />
+                <FileControls ctx=ctx />
+                <BatchControls ctx=ctx />
+            </aside>
+        </main>
+    }
+}

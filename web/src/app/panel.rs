@@ -1,0 +1,179 @@
+//! The panel's messages, the policy and player controls, the outcome banners and the live numbers of each run.
+
+use leptos::prelude::*;
+use uav_core::config::OthersPreset;
+use uav_core::policy::choice::SHIELD_SUFFIX;
+
+use super::*;
+
+/// Errors and notices.
+#[component]
+pub(super) fn Messages(ctx: Ctx) -> impl IntoView {
+    view! {
+        <Show when=move || ctx.error.get().is_some()>
+            <div class="error" data-testid="error">
+                {move || ctx.error.get()}
+                <button class="dismiss" on:click=move |_| ctx.error.set(None)>"×"</button>
+            </div>
+        </Show>
+        <Show when=move || ctx.notice.get().is_some()>
+            <div class="notice">
+                {move || ctx.notice.get()}
+                <button class="dismiss" on:click=move |_| ctx.notice.set(None)>"×"</button>
+            </div>
+        </Show>
+        <Show when=move || ctx.loading.get().is_some()>
+            <div class="notice" data-testid="loading">{move || format!("Loading {}…", ctx.loading.get().unwrap_or_default())}</div>
+        </Show>
+    }
+}
+
+pub(super) fn policy_options(ctx: Ctx, selected: RwSignal<String>) -> impl IntoView {
+    move || {
+        let mut entries: Vec<(String, String)> = Vec::new();
+        for e in ctx.manifest.get().iter() {
+            entries.push((e.id.clone(), e.label.clone()));
+            entries.push((
+                format!("{}{SHIELD_SUFFIX}", e.id),
+                format!("{} + safety shield", e.label),
+            ));
+        }
+        entries.extend(baseline_entries());
+        let current = selected.get();
+        entries
+            .into_iter()
+            .map(|(id, label)| {
+                let sel = id == current;
+                view! { <option value=id.clone() selected=sel>{label}</option> }
+            })
+            .collect::<Vec<_>>()
+    }
+}
+
+/// Policy choice, play / pause / step / reset, speed.
+#[component]
+pub(super) fn PlayerControls(ctx: Ctx) -> impl IntoView {
+    let on_policy_a = move |ev| {
+        let id = event_target_value(&ev);
+        ctx.policy_a.set(id.clone());
+        ctx.ensure_loaded(id);
+    };
+    let on_policy_b = move |ev| {
+        let id = event_target_value(&ev);
+        ctx.policy_b.set(id.clone());
+        ctx.ensure_loaded(id);
+    };
+    let toggle_play = move |_| {
+        let done = ctx
+            .sim
+            .with_value(|s| s.mission.as_ref().is_none_or(|m| m.all_done()));
+        if done {
+            ctx.reset();
+        }
+        ctx.playing.update(|p| *p = !*p);
+    };
+    let step = move |_| {
+        ctx.playing.set(false);
+        ctx.sim.update_value(|s| {
+            if let Some(m) = s.mission.as_mut() {
+                m.step(&now);
+                s.pending = 0.0;
+            }
+        });
+        ctx.tick.update(|t| *t += 1);
+    };
+    view! {
+        <div class="section">
+            <h2>"Policy"</h2>
+            <label class="row">
+                <select data-testid="policy-a" on:change=on_policy_a>{policy_options(ctx, ctx.policy_a)}</select>
+            </label>
+            <label class="row">
+                <input type="checkbox" data-testid="compare" prop:checked=move || ctx.compare.get()
+                    on:change=move |ev| { ctx.compare.set(event_target_checked(&ev)); ctx.reset(); } />
+                " compare with "
+                <select data-testid="policy-b" on:change=on_policy_b disabled=move || !ctx.compare.get()>{policy_options(ctx, ctx.policy_b)}</select>
+            </label>
+            <div class="row buttons">
+                <button data-testid="play" on:click=toggle_play>{move || if ctx.playing.get() { "⏸ Pause" } else { "▶ Play" }}</button>
+                <button data-testid="step" on:click=step>"Step"</button>
+                <button data-testid="reset" on:click=move |_| ctx.reset()>"Reset"</button>
+            </div>
+            <label class="row">
+                "Other UAVs fly "
+                <select data-testid="world" on:change=move |ev| {
+                    let preset = event_target_value(&ev).parse().unwrap_or_default();
+                    ctx.world.set(preset);
+                    ctx.reset();
+                }>
+                    <option value="calibrated" selected=move || ctx.world.get() == OthersPreset::Calibrated>"calibrated (ORCA at 5 Hz, margin 0.175)"</option>
+                    <option value="non-cooperative" selected=move || ctx.world.get() == OthersPreset::NonCooperative>"non-cooperative (worst case)"</option>
+                </select>
+            </label>
+            <label class="row">
+                {move || format!("Speed {}×", ctx.speed.get())}
+                <input type="range" min="1" max="20" step="1" prop:value=move || ctx.speed.get().to_string()
+                    on:input=move |ev| ctx.speed.set(event_target_value(&ev).parse().unwrap_or(5.0)) />
+            </label>
+            <div class="muted" data-testid="fps">{move || format!("{:.0} frames/s, {:.1} ms of work per frame", ctx.fps.get(), ctx.frame_ms.get())}</div>
+        </div>
+    }
+}
+
+/// Outcome banners over the canvases.
+#[component]
+pub(super) fn Banners(ctx: Ctx) -> impl IntoView {
+    move || {
+        ctx.tick.get();
+        ctx.sim.with_value(|s| {
+            s.mission.as_ref().map_or_else(Vec::new, |m| {
+                m.runs
+                    .iter()
+                    .filter_map(|r| r.banner().map(|(kind, text)| (kind, format!("{}: {text}", r.choice.label()))))
+                    .map(|(kind, text)| view! { <div class=format!("banner {kind}") data-testid="outcome">{text}</div> })
+                    .collect::<Vec<_>>()
+            })
+        })
+    }
+}
+
+/// Live numbers of each run.
+#[component]
+pub(super) fn RunStatus(ctx: Ctx) -> impl IntoView {
+    move || {
+        ctx.tick.get();
+        let scenario = ctx.scenario.get();
+        ctx.sim.with_value(|s| {
+            let Some(m) = s.mission.as_ref() else { return Vec::new() };
+            m.runs
+                .iter()
+                .map(|r| {
+                    let w = &r.world;
+                    let rate = w.last_step().map_or(0.0, |o| o.mean_rate);
+                    let sep = if r.min_separation.is_finite() { format!("{:.2}", r.min_separation) } else { "—".into() };
+                    let warning = r.choice.map_warning(&scenario);
+                    let nodes = w
+                        .nodes()
+                        .iter()
+                        .enumerate()
+                        .map(|(i, n)| view! { <li>{format!("node {}: {:.2} of {:.2} collected", i + 1, n.initial - n.remaining, n.initial)}</li> })
+                        .collect::<Vec<_>>();
+                    view! {
+                        <div class="section status">
+                            <h2>{r.choice.label()}</h2>
+                            {warning.map(|w| view! { <div class="warning" data-testid="map-warning">{w}</div> })}
+                            <table>
+                                <tr><td>"time"</td><td data-testid="time">{format!("{:.0} / {:.0} s", w.time_s(), w.deadline_s())}</td></tr>
+                                <tr><td>"data"</td><td>{format!("{:.2} of {:.2}", w.collected(), w.total_data())}</td></tr>
+                                <tr><td>"link rate"</td><td>{format!("{rate:.3} units/s")}</td></tr>
+                                <tr><td>"min separation"</td><td>{sep}</td></tr>
+                                <tr><td>"decision"</td><td data-testid="decision">{format!("{:.1} µs (mean {:.1} µs)", r.last_decision_ms * 1000.0, r.mean_decision_ms * 1000.0)}</td></tr>
+                            </table>
+                            <details><summary>"per node"</summary><ul>{nodes}</ul></details>
+                        </div>
+                    }
+                })
+                .collect::<Vec<_>>()
+        })
+    }
+}
