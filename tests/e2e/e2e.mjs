@@ -116,6 +116,31 @@ try {
   await page2.click("[data-testid=step]");
   if (!(await page2.locator("[data-testid=time]").first().innerText()).startsWith("1 /")) fail("the default mission did not step");
 
+  // Keyboard: → steps, R resets, Space plays and pauses (focus on the page, not a control).
+  await page2.locator("header.top").click();
+  await page2.keyboard.press("ArrowRight");
+  await page2.keyboard.press("ArrowRight");
+  const timeAfterKeys = await page2.locator("[data-testid=time]").first().innerText();
+  if (!timeAfterKeys.startsWith("3 /")) fail(`→ did not step: ${timeAfterKeys}`);
+  await page2.keyboard.press("r");
+  const timeAfterReset = await page2.locator("[data-testid=time]").first().innerText();
+  if (!timeAfterReset.startsWith("0 /")) fail(`R did not reset: ${timeAfterReset}`);
+  await page2.keyboard.press(" ");
+  if ((await page2.locator("[data-testid=play]").innerText()).indexOf("Pause") < 0) fail("Space did not play");
+  await page2.keyboard.press(" ");
+  if ((await page2.locator("[data-testid=play]").innerText()).indexOf("Play") < 0) fail("Space did not pause");
+  // Keys typed into a field stay there.
+  const seedField = page2.locator("input[type=number]").first();
+  if (await seedField.count()) {
+    const t0 = await page2.locator("[data-testid=time]").first().innerText();
+    await seedField.click();
+    await page2.keyboard.press("ArrowRight");
+    await page2.keyboard.press("r");
+    const t1 = await page2.locator("[data-testid=time]").first().innerText();
+    if (t0 !== t1) fail(`keys in the seed field reached the player: ${t0} -> ${t1}`);
+  }
+  metrics.keyboard = "ok";
+
   const unexpected = consoleErrors.filter((e) => !e.includes("favicon"));
   if (unexpected.length) fail(`console errors: ${unexpected.join(" | ")}`);
   console.log(`e2e: ok ${JSON.stringify(metrics)}`);

@@ -15,6 +15,7 @@ use uav_core::policy::PolicyChoice;
 use uav_core::policy::choice::SHIELD_SUFFIX;
 use uav_core::rng::stream;
 use uav_core::scenario::{Scenario, generate};
+use wasm_bindgen::JsCast;
 
 use crate::batch::Batch;
 use crate::editor::Entity;
@@ -158,6 +159,56 @@ impl Ctx {
         self.tick.update(|t| *t += 1);
     }
 
+    /// Play or pause; a finished mission starts again from t = 0.
+    fn toggle_play(&self) {
+        let done = self
+            .sim
+            .with_value(|s| s.mission.as_ref().is_none_or(|m| m.all_done()));
+        if done {
+            self.reset();
+        }
+        self.playing.update(|p| *p = !*p);
+    }
+
+    /// Pauses and advances every run by one step.
+    fn step_once(&self) {
+        self.playing.set(false);
+        self.sim.update_value(|s| {
+            if let Some(m) = s.mission.as_mut() {
+                m.step(&now);
+                s.pending = 0.0;
+            }
+        });
+        self.tick.update(|t| *t += 1);
+    }
+
+    /// The keyboard shortcuts: Space plays or pauses, → steps, R resets. Keys typed into a
+    /// field, or pressed on a focused control (where Space already clicks it), are left alone.
+    fn on_key(&self, ev: &web_sys::KeyboardEvent) {
+        if ev.ctrl_key() || ev.meta_key() || ev.alt_key() {
+            return;
+        }
+        let on_control = ev
+            .target()
+            .and_then(|t| t.dyn_into::<web_sys::Element>().ok())
+            .is_some_and(|e| {
+                matches!(
+                    e.tag_name().to_ascii_lowercase().as_str(),
+                    "input" | "select" | "textarea" | "button"
+                )
+            });
+        if on_control {
+            return;
+        }
+        match ev.key().as_str() {
+            " " => self.toggle_play(),
+            "ArrowRight" => self.step_once(),
+            "r" | "R" => self.reset(),
+            _ => return,
+        }
+        ev.prevent_default();
+    }
+
     /// Replaces the scenario after an edit (or shows why the edit was refused).
     fn apply(&self, result: Result<Scenario, String>) {
         match result {
@@ -283,6 +334,8 @@ pub fn App() -> impl IntoView {
     let canvas_a: NodeRef<html::Canvas> = NodeRef::new();
     let canvas_b: NodeRef<html::Canvas> = NodeRef::new();
     start_animation(ctx, [canvas_a, canvas_b]);
+    let keys = window_event_listener(leptos::ev::keydown, move |ev| ctx.on_key(&ev));
+    on_cleanup(move || keys.remove());
 
     view! {
         <header class="top">

@@ -63,25 +63,8 @@ pub(super) fn PlayerControls(ctx: Ctx) -> impl IntoView {
         ctx.policy_b.set(id.clone());
         ctx.ensure_loaded(id);
     };
-    let toggle_play = move |_| {
-        let done = ctx
-            .sim
-            .with_value(|s| s.mission.as_ref().is_none_or(|m| m.all_done()));
-        if done {
-            ctx.reset();
-        }
-        ctx.playing.update(|p| *p = !*p);
-    };
-    let step = move |_| {
-        ctx.playing.set(false);
-        ctx.sim.update_value(|s| {
-            if let Some(m) = s.mission.as_mut() {
-                m.step(&now);
-                s.pending = 0.0;
-            }
-        });
-        ctx.tick.update(|t| *t += 1);
-    };
+    let toggle_play = move |_| ctx.toggle_play();
+    let step = move |_| ctx.step_once();
     view! {
         <div class="section">
             <h2>"Policy"</h2>
@@ -95,9 +78,11 @@ pub(super) fn PlayerControls(ctx: Ctx) -> impl IntoView {
                 <select data-testid="policy-b" on:change=on_policy_b disabled=move || !ctx.compare.get()>{policy_options(ctx, ctx.policy_b)}</select>
             </label>
             <div class="row buttons">
-                <button data-testid="play" on:click=toggle_play>{move || if ctx.playing.get() { "⏸ Pause" } else { "▶ Play" }}</button>
-                <button data-testid="step" on:click=step>"Step"</button>
-                <button data-testid="reset" on:click=move |_| ctx.reset()>"Reset"</button>
+                <button data-testid="play" on:click=toggle_play title="Space">{move || if ctx.playing.get() { "⏸ Pause" } else { "▶ Play" }}</button>
+                <button data-testid="step" on:click=step title="→">"Step"</button>
+                <button data-testid="reset" on:click=move |_| ctx.reset() title="R">"Reset"</button>
+            </div>
+            <div class="muted" data-testid="keys">"Keys: Space play / pause, → step, R reset"
             </div>
             <label class="row">
                 "Other UAVs fly "
