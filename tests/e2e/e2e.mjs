@@ -141,6 +141,23 @@ try {
   }
   metrics.keyboard = "ok";
 
+  // The paper's figures: every preset loads, with its nodes and other UAVs, and no error.
+  if (await page2.locator("[data-testid=error]").count()) await page2.locator("[data-testid=error] .dismiss").click();
+  const presetIds = await page2.locator("[data-testid=paper-figures] option:not([disabled])").evaluateAll((os) => os.map((o) => [o.value, o.textContent]));
+  if (presetIds.length !== 11) fail(`paper's figures: ${presetIds.length} presets`);
+  for (const [id, label] of presetIds) {
+    await page2.selectOption("[data-testid=paper-figures]", id);
+    await page2.waitForFunction((l) => (document.querySelector(".notice")?.textContent ?? "").startsWith(l), label, { timeout: 10000 });
+    if (await page2.locator("[data-testid=error]").count()) fail(`preset ${id}: ${await page2.locator("[data-testid=error]").innerText()}`);
+    const n = parseInt(label.match(/N = (\d+)/)[1]);
+    const rows = await page2.locator(".status details li").count();
+    if (rows !== n) fail(`preset ${id}: ${rows} nodes in the panel, label says ${n}`);
+  }
+  metrics.presets = presetIds.length;
+  await page2.selectOption("[data-testid=paper-figures]", "fig8-j20");
+  await page2.waitForFunction(() => (document.querySelector(".notice")?.textContent ?? "").startsWith("Fig. 8: N = 6, D = 1, J = 20"));
+  await page2.screenshot({ path: shot.replace(/\.png$/, "-preset.png") });
+
   const unexpected = consoleErrors.filter((e) => !e.includes("favicon"));
   if (unexpected.length) fail(`console errors: ${unexpected.join(" | ")}`);
   console.log(`e2e: ok ${JSON.stringify(metrics)}`);

@@ -229,8 +229,17 @@ pub struct EvalArgs {
 #[derive(Debug, Args)]
 pub struct ScenarioArgs {
     /// Generate random scenarios (the paper's randomisation).
-    #[arg(long, conflicts_with = "check", required_unless_present = "check")]
+    #[arg(
+        long,
+        conflicts_with_all = ["check", "paper_figures"],
+        required_unless_present_any = ["check", "paper_figures"]
+    )]
     pub random: bool,
+    /// Write the missions of the paper's Figs. 6, 7, 8 and 10 (the ones `tables` flies, drawn
+    /// with the test seed 2) as scenario files into DIR, with the menu `index.json` the app
+    /// reads (`static/scenarios/`).
+    #[arg(long, value_name = "DIR", conflicts_with = "check")]
+    pub paper_figures: Option<PathBuf>,
     /// Check scenario files (JSON or JSON lines) and report the first problem of each.
     #[arg(long, value_name = "FILE", num_args = 1..)]
     pub check: Vec<PathBuf>,

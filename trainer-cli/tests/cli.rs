@@ -274,3 +274,36 @@ fn an_env_config_overrides_defaults() {
     assert!(!bad.status.success());
     assert!(String::from_utf8_lossy(&bad.stderr).contains("sense_typicl"));
 }
+
+#[test]
+fn the_shipped_paper_figure_scenarios_are_what_the_command_writes() {
+    let dir = temp_dir("paper-figures");
+    ok(&["scenario", "--paper-figures", dir.to_str().unwrap()]);
+    let shipped = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../static/scenarios");
+    let mut names: Vec<String> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().into_string().unwrap())
+        .collect();
+    names.sort();
+    assert_eq!(names.len(), 12, "11 missions and the index: {names:?}");
+    for name in &names {
+        let fresh = std::fs::read_to_string(dir.join(name)).unwrap();
+        let committed = std::fs::read_to_string(shipped.join(name))
+            .unwrap_or_else(|e| panic!("static/scenarios/{name}: {e}"));
+        assert_eq!(
+            fresh, committed,
+            "static/scenarios/{name} is stale: run `trainer-cli scenario --paper-figures static/scenarios`"
+        );
+    }
+    // The CLI flies them like any scenario file.
+    let fig8 = shipped.join("fig8-j20.json");
+    let out = ok(&[
+        "simulate",
+        "--scenario",
+        fig8.to_str().unwrap(),
+        "--policy",
+        "planner",
+    ]);
+    let t: serde_json::Value = serde_json::from_str(&out).unwrap();
+    assert_eq!(t["scenario"]["others"].as_array().unwrap().len(), 20);
+}

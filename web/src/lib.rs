@@ -6,6 +6,7 @@ pub mod batch;
 pub mod editor;
 pub mod mission;
 pub mod policies;
+pub mod presets;
 pub mod share;
 pub mod view;
 

@@ -13,6 +13,9 @@ pub fn run(args: ScenarioArgs) -> Result<()> {
     if !args.check.is_empty() {
         return check(&args);
     }
+    if let Some(dir) = &args.paper_figures {
+        return paper_figures(dir);
+    }
     let generator = args.generator.to_config(args.setting.into())?;
     let mut out = io::writer(None)?;
     for i in 0..args.count {
@@ -60,5 +63,28 @@ fn check(args: &ScenarioArgs) -> Result<()> {
     if bad > 0 {
         bail!("{bad} of {} files have problems", args.check.len());
     }
+    Ok(())
+}
+
+/// Writes the figures' missions and their index into `dir`.
+fn paper_figures(dir: &std::path::Path) -> Result<()> {
+    use crate::report::paper_figures::{SHIPPED_SEED, index, paper_figures};
+    std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
+    let figures = paper_figures(SHIPPED_SEED)?;
+    for p in figures.iter().flat_map(|f| &f.panels) {
+        let path = dir.join(format!("{}.json", p.id));
+        std::fs::write(&path, p.scenario.to_json_pretty() + "\n")
+            .with_context(|| format!("cannot write {}", path.display()))?;
+    }
+    let entries = index(&figures);
+    let text = serde_json::to_string_pretty(&serde_json::json!({ "scenarios": entries }))?;
+    let path = dir.join("index.json");
+    std::fs::write(&path, text + "\n")
+        .with_context(|| format!("cannot write {}", path.display()))?;
+    println!(
+        "wrote {} scenarios and index.json to {}",
+        entries.len(),
+        dir.display()
+    );
     Ok(())
 }

@@ -7,5 +7,6 @@ pub mod cells;
 pub mod chart;
 pub mod curves;
 pub mod paper;
+pub mod paper_figures;
 pub mod tables;
 pub mod trajectories;

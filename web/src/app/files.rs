@@ -41,6 +41,32 @@ pub(super) fn FileControls(ctx: Ctx) -> impl IntoView {
         });
         input.set_value("");
     };
+    // The paper's illustrated missions (static/scenarios/).
+    let presets = RwSignal::new(Vec::<crate::presets::Preset>::new());
+    leptos::task::spawn_local(async move {
+        match crate::presets::fetch_index().await {
+            Ok(index) => presets.set(index.scenarios),
+            Err(e) => ctx.notice.set(Some(format!("No paper's figures: {e}"))),
+        }
+    });
+    let load_preset = move |ev: web_sys::Event| {
+        let id = event_target_value(&ev);
+        let Some(p) = presets.with_untracked(|l| l.iter().find(|p| p.id == id).cloned()) else {
+            return;
+        };
+        leptos::task::spawn_local(async move {
+            match crate::presets::fetch_preset(&p).await {
+                Ok(s) => {
+                    ctx.apply(Ok(s));
+                    ctx.notice.set(Some(format!(
+                        "{}: the mission of the paper's figure, as the tables fly it. Press ▶ Play (or Space).",
+                        p.label
+                    )));
+                }
+                Err(e) => ctx.error.set(Some(e)),
+            }
+        });
+    };
     let share = move |_| {
         let fragment = crate::share::encode(&ctx.scenario.get_untracked());
         let Some(w) = web_sys::window() else { return };
@@ -63,6 +89,12 @@ pub(super) fn FileControls(ctx: Ctx) -> impl IntoView {
     view! {
         <div class="section">
             <h2>"Scenario file"</h2>
+            <label class="row">
+                <select data-testid="paper-figures" on:change=load_preset>
+                    <option value="" selected=true disabled=true>"Paper's figures…"</option>
+                    {move || presets.get().into_iter().map(|p| view! { <option value=p.id.clone()>{p.label.clone()}</option> }).collect_view()}
+                </select>
+            </label>
             <div class="row buttons">
                 <button data-testid="export" on:click=export>"Export JSON"</button>
                 <label class="file-button">"Import JSON"<input type="file" accept=".json,application/json" data-testid="import" on:change=import /></label>

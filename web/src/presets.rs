@@ -1,0 +1,69 @@
+//! The paper's illustrated missions: `static/scenarios/index.json` lists the scenario files
+//! that `trainer-cli scenario --paper-figures` wrote (the missions of Figs. 6, 7, 8 and 10); a
+//! file is fetched when chosen and checked like any imported scenario.
+
+use serde::Deserialize;
+use uav_core::scenario::Scenario;
+
+use crate::policies::fetch_text;
+
+/// One entry of the menu.
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+pub struct Preset {
+    /// Id, e.g. `fig6-n8`.
+    pub id: String,
+    /// Label for the menu, e.g. "Fig. 6: N = 8, D = 1, J = 4".
+    pub label: String,
+    /// File name under `scenarios/`.
+    pub file: String,
+}
+
+/// `scenarios/index.json`.
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+pub struct Index {
+    /// The presets, in menu order.
+    pub scenarios: Vec<Preset>,
+}
+
+/// Parses the index.
+pub fn parse_index(text: &str) -> Result<Index, String> {
+    serde_json::from_str(text).map_err(|e| format!("scenarios/index.json: {e}"))
+}
+
+/// Fetches the index.
+pub async fn fetch_index() -> Result<Index, String> {
+    parse_index(&fetch_text("scenarios/index.json").await?)
+}
+
+/// Fetches and validates a preset's scenario.
+pub async fn fetch_preset(p: &Preset) -> Result<Scenario, String> {
+    let url = format!("scenarios/{}", p.file);
+    let text = fetch_text(&url).await?;
+    Scenario::from_json(&text).map_err(|e| format!("{url}: {e}"))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_shipped_presets_parse_and_are_valid_missions() {
+        let index = parse_index(include_str!("../../static/scenarios/index.json")).unwrap();
+        assert_eq!(
+            index.scenarios.len(),
+            11,
+            "Figs. 6, 7, 8 (three panels each) and 10 (two)"
+        );
+        let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../static/scenarios");
+        for p in &index.scenarios {
+            let text = std::fs::read_to_string(dir.join(&p.file)).unwrap();
+            let s = Scenario::from_json(&text).unwrap_or_else(|e| panic!("{}: {e}", p.file));
+            assert!(
+                p.label.contains(&format!("N = {}", s.nodes.len())),
+                "{}",
+                p.label
+            );
+        }
+        assert!(parse_index("{}").is_err());
+    }
+}
