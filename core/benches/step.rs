@@ -1,12 +1,13 @@
 //! Hot paths of the simulation. Run with `cargo bench -p uav-core --bench step`.
 //!
 //! - `env_step_j20`: one environment step with 20 other UAVs (ORCA + radio + reward) followed
-//!   by the observation, mid-episode (target: ≤ 10 µs on one core).
+//!   by the observation, mid-episode, in each world of other UAVs: `calibrated` (the default,
+//!   five ORCA sub-steps a step) and `non-cooperative` (one).
 //! - `orca_agents`: ORCA new velocities for every agent of a crowd of 20 or 100.
 //! - `observation`: building the 59-float state with 20 other UAVs around.
 
 use divan::{Bencher, black_box};
-use uav_core::config::{EnvConfig, GeneratorConfig, Range};
+use uav_core::config::{EnvConfig, GeneratorConfig, OthersPreset, Range};
 use uav_core::observation::Observer;
 use uav_core::orca::{AgentState, Obstacles, Orca, OrcaParams};
 use uav_core::rng::stream;
@@ -18,23 +19,27 @@ fn main() {
 }
 
 /// A world with `j` other UAVs, 10 steps into the episode.
-fn busy_world(j: u32) -> World {
+fn busy_world(j: u32, preset: OthersPreset) -> World {
     let g = GeneratorConfig {
         others: Range::new(j, j),
         nodes: Range::new(8, 8),
         ..GeneratorConfig::default()
     };
     let s = generate(&g, &mut stream(42, 0)).unwrap();
-    let mut w = World::new(&EnvConfig::default(), &s).unwrap();
+    let cfg = EnvConfig {
+        others: preset.config(),
+        ..EnvConfig::default()
+    };
+    let mut w = World::new(&cfg, &s).unwrap();
     for _ in 0..10 {
         w.step(31);
     }
     w
 }
 
-#[divan::bench]
-fn env_step_j20(bencher: Bencher) {
-    let world = busy_world(20);
+#[divan::bench(args = ["calibrated", "non-cooperative"])]
+fn env_step_j20(bencher: Bencher, preset: &str) {
+    let world = busy_world(20, preset.parse().unwrap());
     let mut obs = Observer::new();
     let mut out = Vec::with_capacity(64);
     bencher.with_inputs(|| world.clone()).bench_local_refs(|w| {
@@ -89,7 +94,7 @@ fn orca_agents(bencher: Bencher, n: usize) {
 
 #[divan::bench]
 fn observation(bencher: Bencher) {
-    let world = busy_world(20);
+    let world = busy_world(20, OthersPreset::Calibrated);
     let mut obs = Observer::new();
     let mut out = Vec::with_capacity(64);
     bencher.bench_local(|| {
