@@ -208,21 +208,7 @@ fn run(
         n_actions,
     )?;
 
-    // The planner's demonstrations (DQfD): rebuilt from their seeds on every start, so they
-    // need no checkpoint; the network is pre-trained on them once, before the first episode.
-    let demo = if cfg.demonstrations.episodes > 0 {
-        Some(demonstrations(cfg, &mut ctx)?)
-    } else {
-        None
-    };
-    if let Some(d) = &demo
-        && actor.next_episode == 0
-        && ctx.requests_sent == 0
-    {
-        for _ in 0..cfg.demonstrations.pretrain_steps {
-            ctx.request_update(&replay, Some(d))?;
-        }
-    }
+    let demo = demonstrations_and_pretraining(cfg, &mut ctx, &actor, &replay)?;
     // A resumed run keeps the rows of the episodes before its checkpoint.
     let mut metrics = CsvLog::open(&run.metrics(), HEADER, actor.next_episode)?;
     let mut evals = CsvLog::open(&run.eval(), EVAL_HEADER, actor.next_episode)?;
@@ -279,10 +265,7 @@ fn run(
             actor.next_episode = e;
             actor.elapsed_s = elapsed;
             actor.recent_success = recent.iter().copied().collect();
-            save_checkpoint(&run, &mut ctx, &mut actor, &replay)?;
-            let net = ctx.latest_net()?;
-            let file = export(cfg, &std_, &net, policy_meta(command, e, ctx.requests_sent));
-            std::fs::write(run.policy(), file.to_json())?;
+            checkpoint_and_export(cfg, &run, &std_, &mut ctx, &mut actor, &replay, command)?;
         }
         if stopping {
             interrupted = e < cfg.episodes;
@@ -319,6 +302,50 @@ fn run(
         updates_per_s: (ctx.requests_sent - start_updates) as f64 / secs,
         env_steps_per_s: (actor.env_steps - start_env_steps) as f64 / secs,
     })
+}
+
+/// The planner's demonstrations (DQfD), if asked for: rebuilt from their seeds on every
+/// start, so they need no checkpoint; the network is pre-trained on them once, before the
+/// first episode of a fresh run.
+fn demonstrations_and_pretraining(
+    cfg: &TrainConfig,
+    ctx: &mut Actor,
+    actor: &ActorState,
+    replay: &Replay,
+) -> Result<Option<Replay>> {
+    if cfg.demonstrations.episodes == 0 {
+        return Ok(None);
+    }
+    let demo = demonstrations(cfg, ctx)?;
+    if actor.next_episode == 0 && ctx.requests_sent == 0 {
+        for _ in 0..cfg.demonstrations.pretrain_steps {
+            ctx.request_update(replay, Some(&demo))?;
+        }
+    }
+    Ok(Some(demo))
+}
+
+/// Saves the checkpoint (network, optimiser, replay memory, actor state) and writes the
+/// latest network as `policy.json`.
+fn checkpoint_and_export(
+    cfg: &TrainConfig,
+    run: &RunDir,
+    std_: &Standardizer,
+    ctx: &mut Actor,
+    actor: &mut ActorState,
+    replay: &Replay,
+    command: &str,
+) -> Result<()> {
+    save_checkpoint(run, ctx, actor, replay)?;
+    let net = ctx.latest_net()?;
+    let file = export(
+        cfg,
+        std_,
+        &net,
+        policy_meta(command, actor.next_episode, ctx.requests_sent),
+    );
+    std::fs::write(run.policy(), file.to_json())?;
+    Ok(())
 }
 
 /// Greedy validation of the current network after `episode` episodes; its row goes to
