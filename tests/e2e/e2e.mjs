@@ -110,7 +110,7 @@ try {
   const err = page2.locator("[data-testid=error]");
   await err.waitFor({ timeout: 10000 });
   metrics.hostile_link_error = await err.innerText();
-  if (!metrics.hostile_link_error.includes("share link: nodes[0].data: must be > 0, got -3")) fail(`hostile link: ${metrics.hostile_link_error}`);
+  if (!metrics.hostile_link_error.includes("share link: Node 1's data: must be > 0, got -3. Enter a positive number.")) fail(`hostile link: ${metrics.hostile_link_error}`);
   await page2.waitForSelector("[data-testid=map-0]");
   // The default mission is still there and flies.
   await page2.click("[data-testid=step]");
@@ -157,6 +157,21 @@ try {
   await page2.selectOption("[data-testid=paper-figures]", "fig8-j20");
   await page2.waitForFunction(() => (document.querySelector(".notice")?.textContent ?? "").startsWith("Fig. 8: N = 6, D = 1, J = 20"));
   await page2.screenshot({ path: shot.replace(/\.png$/, "-preset.png") });
+
+  // A refused edit says, in the page's words, what is wrong and what to do: a zone over the
+  // whole map would cover the UAV's start.
+  await page2.click("[data-testid=tool-zone]");
+  const map2 = await page2.locator("[data-testid=map-0]").boundingBox();
+  await page2.mouse.move(map2.x + 2, map2.y + 2);
+  await page2.mouse.down();
+  await page2.mouse.move(map2.x + map2.width / 2, map2.y + map2.height / 2, { steps: 4 });
+  await page2.mouse.move(map2.x + map2.width - 2, map2.y + map2.height - 2, { steps: 4 });
+  await page2.mouse.up();
+  const refused = page2.locator("[data-testid=error]");
+  await refused.waitFor({ timeout: 10000 });
+  metrics.refused_edit = (await refused.innerText()).replace(/\s*×$/, "");
+  if (!/^The UAV's start at \(\d+\.\d, \d+\.\d\) would lie inside no-fly zone \d+\. Move it out of the zone first, or put the zone elsewhere\.$/.test(metrics.refused_edit)) fail(`refused edit: ${metrics.refused_edit}`);
+  await page2.click("[data-testid=tool-select]");
 
   const unexpected = consoleErrors.filter((e) => !e.includes("favicon"));
   if (unexpected.length) fail(`console errors: ${unexpected.join(" | ")}`);

@@ -86,7 +86,8 @@ fn clamp(area: &Rect, p: Vec2) -> Vec2 {
 pub fn try_edit(s: &Scenario, edit: impl FnOnce(&mut Scenario)) -> Result<Scenario, String> {
     let mut next = s.clone();
     edit(&mut next);
-    next.validate().map_err(|e| e.to_string())?;
+    next.validate()
+        .map_err(|e| crate::plain::plain_error("", &e))?;
     Ok(next)
 }
 
@@ -215,12 +216,15 @@ mod tests {
         // Into a zone: refused with the reason, the scenario untouched.
         let err = move_to(&s, Entity::Start, Vec2::new(40.0, 60.0)).unwrap_err();
         assert!(
-            err.starts_with("uav.start:") && err.contains("no_fly_zones[0]"),
+            err.starts_with("The UAV's start at (40.0, 60.0) would lie inside no-fly zone 1."),
             "{err}"
         );
         // A zone moved onto the start is refused too.
         let zone_err = move_to(&s, Entity::Zone(0), s.uav.start - Vec2::splat(1.0)).unwrap_err();
-        assert!(zone_err.contains("inside no_fly_zones"), "{zone_err}");
+        assert!(
+            zone_err.contains("would lie inside no-fly zone 1"),
+            "{zone_err}"
+        );
         let mut open = s.clone();
         open.others.clear();
         let z = move_to(&open, Entity::Zone(1), Vec2::new(50.0, 10.0)).unwrap();

@@ -5,6 +5,7 @@
 pub mod batch;
 pub mod editor;
 pub mod mission;
+pub mod plain;
 pub mod policies;
 pub mod presets;
 pub mod share;

@@ -39,7 +39,7 @@ pub async fn fetch_index() -> Result<Index, String> {
 pub async fn fetch_preset(p: &Preset) -> Result<Scenario, String> {
     let url = format!("scenarios/{}", p.file);
     let text = fetch_text(&url).await?;
-    Scenario::from_json(&text).map_err(|e| format!("{url}: {e}"))
+    Scenario::from_json(&text).map_err(|e| crate::plain::plain_error(&url, &e))
 }
 
 #[cfg(test)]

@@ -91,6 +91,20 @@ impl Painter<'_> {
         let _ = self.ctx.set_line_dash(&JsValue::from(js_sys::Array::new()));
     }
 
+    /// Writes `text` at the canvas point `p` (centred on it when `centred`), in 10 px type.
+    fn label(&self, text: &str, p: Vec2, colour: &str, centred: bool) {
+        let ctx = self.ctx;
+        ctx.save();
+        ctx.set_font(&format!("{}px sans-serif", (10.0 * self.d).round()));
+        ctx.set_fill_style_str(colour);
+        if centred {
+            ctx.set_text_align("center");
+            ctx.set_text_baseline("middle");
+        }
+        let _ = ctx.fill_text(text, p.x, p.y);
+        ctx.restore();
+    }
+
     /// Strokes the orange ring that marks the selection around the canvas point `c`.
     fn highlight(&self, c: Vec2, r: f64, width: f64) {
         self.ctx.set_stroke_style_str("#f39c12");
@@ -160,6 +174,10 @@ impl Painter<'_> {
             zone_path(ctx, view, z);
             ctx.set_fill_style_str(ZONE);
             ctx.fill();
+            // The zone's number, as messages name it ("no-fly zone 2").
+            let b = z.bounds();
+            let c = view.to_canvas((b.min + b.max) / 2.0);
+            self.label(&format!("zone {}", i + 1), c, "#ffffff", true);
             if o.selected == Some(Entity::Zone(i)) {
                 ctx.set_stroke_style_str("#f39c12");
                 ctx.set_line_width(3.0 * d);
@@ -214,6 +232,12 @@ impl Painter<'_> {
             ctx.close_path();
             ctx.set_fill_style_str(if n.is_active() { GREEN } else { "#a9cfb6" });
             ctx.fill();
+            self.label(
+                &(i + 1).to_string(),
+                Vec2::new(c.x - 12.0 * d, c.y + 4.0 * d),
+                "#1e8449",
+                false,
+            );
             // Remaining data as a bar.
             let frac = if n.initial > 0.0 {
                 n.remaining / n.initial
@@ -257,6 +281,13 @@ impl Painter<'_> {
             circle(ctx, c, view.px(o_uav.radius).max(3.0 * d));
             ctx.set_fill_style_str(RED);
             ctx.fill();
+            let r = view.px(o_uav.radius).max(3.0 * d);
+            self.label(
+                &(i + 1).to_string(),
+                Vec2::new(c.x + r + 2.0 * d, c.y - r),
+                RED,
+                false,
+            );
             if w.steps() == 0 {
                 let t = view.to_canvas(o_uav.destination);
                 ctx.set_stroke_style_str("rgba(192, 57, 43, 0.5)");

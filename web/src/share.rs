@@ -36,7 +36,7 @@ pub fn decode(fragment: &str) -> Result<Option<Scenario>, String> {
         .map_err(|_| "share link: the scenario is not UTF-8 text".to_string())?;
     Scenario::from_json(&text)
         .map(Some)
-        .map_err(|e| format!("share link: {e}"))
+        .map_err(|e| crate::plain::plain_error("share link", &e))
 }
 
 #[cfg(test)]
@@ -74,7 +74,7 @@ mod tests {
         let bad = URL_SAFE_NO_PAD.encode(r#"{"version": 1, "uav": {"start": [5, 5], "destination": [95, 95]}, "nodes": [{"position": [1, 1], "data": -3}]}"#);
         assert_eq!(
             decode(&format!("#s={bad}")).unwrap_err(),
-            "share link: nodes[0].data: must be > 0, got -3"
+            "share link: Node 1's data: must be > 0, got -3. Enter a positive number."
         );
         let huge = "A".repeat(MAX_LEN + 1);
         assert!(

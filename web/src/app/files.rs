@@ -35,7 +35,9 @@ pub(super) fn FileControls(ctx: Ctx) -> impl IntoView {
                 .ok()
                 .and_then(|v| v.as_string());
             match text {
-                Some(t) => ctx.apply(Scenario::from_json(&t).map_err(|e| format!("{name}: {e}"))),
+                Some(t) => ctx.apply(
+                    Scenario::from_json(&t).map_err(|e| crate::plain::plain_error(&name, &e)),
+                ),
                 None => ctx.error.set(Some(format!("{name}: cannot read the file"))),
             }
         });
