@@ -173,6 +173,30 @@ try {
   if (!/^The UAV's start at \(\d+\.\d, \d+\.\d\) would lie inside no-fly zone \d+\. Move it out of the zone first, or put the zone elsewhere\.$/.test(metrics.refused_edit)) fail(`refused edit: ${metrics.refused_edit}`);
   await page2.click("[data-testid=tool-select]");
 
+  // A zone drawn over another UAV's destination offers the obvious fix.
+  const page3 = await browser.newPage();
+  const known = Buffer.from(JSON.stringify({ version: 1, uav: { start: [5, 5], destination: [95, 95] }, nodes: [{ position: [20, 85], data: 1 }], others: [{ start: [90, 10], destination: [50, 50] }] })).toString("base64url");
+  await page3.goto(url + "#s=" + known);
+  await page3.waitForSelector("[data-testid=map-0]");
+  await page3.click("[data-testid=tool-zone]");
+  const map3 = await page3.locator("[data-testid=map-0]").boundingBox();
+  const cx = map3.x + map3.width / 2, cy = map3.y + map3.height / 2;
+  await page3.mouse.move(cx - 25, cy - 25);
+  await page3.mouse.down();
+  await page3.mouse.move(cx + 25, cy + 25, { steps: 5 });
+  await page3.mouse.up();
+  const zoneError = page3.locator("[data-testid=error]");
+  await zoneError.waitFor({ timeout: 10000 });
+  const zoneErrorText = await zoneError.innerText();
+  if (!zoneErrorText.startsWith("Other UAV 1's destination at (50.0, 50.0) would lie inside no-fly zone 3.")) fail(`zone over a destination: ${zoneErrorText}`);
+  const fix = page3.locator("[data-testid=fix]");
+  metrics.zone_fix = await fix.innerText();
+  if (metrics.zone_fix !== "Move other UAV 1's destination out of the zone") fail(`fix: ${metrics.zone_fix}`);
+  await page3.screenshot({ path: shot.replace(/\.png$/, "-fix.png") });
+  await fix.click();
+  if (await page3.locator("[data-testid=error]").count()) fail(`after the fix: ${await page3.locator("[data-testid=error]").innerText()}`);
+  await page3.close();
+
   const unexpected = consoleErrors.filter((e) => !e.includes("favicon"));
   if (unexpected.length) fail(`console errors: ${unexpected.join(" | ")}`);
   console.log(`e2e: ok ${JSON.stringify(metrics)}`);

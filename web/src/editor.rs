@@ -155,6 +155,52 @@ pub fn add_zone(s: &Scenario, a: Vec2, b: Vec2) -> Result<Scenario, String> {
     try_edit(s, |n| n.no_fly_zones.push(Zone::Rect(Rect::new(min, max))))
 }
 
+/// A fix for a refused zone: the other UAVs' destinations and nodes that the new zone would
+/// cover, moved to the nearest free point just outside it. `None` when that does not make the
+/// mission valid (the typical UAV's start or destination, or another UAV's start, is covered:
+/// those are not moved for the user).
+pub fn zone_fix(s: &Scenario, a: Vec2, b: Vec2) -> Option<(String, Scenario)> {
+    let (a, b) = (clamp(&s.area, a), clamp(&s.area, b));
+    let zone = Rect::new(a.min(b), a.max(b));
+    let mut next = s.clone();
+    next.no_fly_zones.push(Zone::Rect(zone));
+    let mut moved = Vec::new();
+    let free =
+        |n: &Scenario, p: Vec2| n.area.contains(p) && !n.no_fly_zones.iter().any(|z| z.contains(p));
+    let outside = |n: &Scenario, p: Vec2| -> Option<Vec2> {
+        // The nearest of the four points just past each side, that is free.
+        let margin = 1.0;
+        let candidates = [
+            Vec2::new(zone.min.x - margin, p.y),
+            Vec2::new(zone.max.x + margin, p.y),
+            Vec2::new(p.x, zone.min.y - margin),
+            Vec2::new(p.x, zone.max.y + margin),
+        ];
+        candidates
+            .into_iter()
+            .filter(|&q| free(n, q))
+            .min_by(|q, r| (*q - p).length().total_cmp(&(*r - p).length()))
+    };
+    for i in 0..next.others.len() {
+        let d = next.others[i].destination;
+        if zone.contains(d) {
+            next.others[i].destination = outside(&next, d)?;
+            moved.push(Entity::OtherDestination(i).describe());
+        }
+    }
+    for i in 0..next.nodes.len() {
+        let p = next.nodes[i].position;
+        if zone.contains(p) {
+            next.nodes[i].position = outside(&next, p)?;
+            moved.push(Entity::Node(i).describe());
+        }
+    }
+    if moved.is_empty() || next.validate().is_err() {
+        return None;
+    }
+    Some((format!("Move {} out of the zone", moved.join(", ")), next))
+}
+
 /// Deletes `e` (the start and destination cannot be deleted).
 pub fn delete(s: &Scenario, e: Entity) -> Result<Scenario, String> {
     match e {
@@ -229,6 +275,32 @@ mod tests {
         open.others.clear();
         let z = move_to(&open, Entity::Zone(1), Vec2::new(50.0, 10.0)).unwrap();
         assert_eq!(z.no_fly_zones[1].bounds().min, Vec2::new(50.0, 10.0));
+    }
+
+    #[test]
+    fn a_zone_over_a_destination_is_refused_with_a_fix() {
+        let mut s = scenario();
+        s.others.truncate(1);
+        s.others[0].destination = Vec2::new(50.0, 50.0);
+        s.nodes
+            .retain(|n| (n.position - Vec2::new(50.0, 50.0)).length() > 8.0);
+        let (a, b) = (Vec2::new(45.0, 45.0), Vec2::new(56.0, 53.0));
+        let err = add_zone(&s, a, b).unwrap_err();
+        assert!(
+            err.starts_with(
+                "Other UAV 1's destination at (50.0, 50.0) would lie inside no-fly zone 3."
+            ),
+            "{err}"
+        );
+        let (label, fixed) = zone_fix(&s, a, b).unwrap();
+        assert_eq!(label, "Move other UAV 1's destination out of the zone");
+        assert_eq!(fixed.no_fly_zones.len(), s.no_fly_zones.len() + 1);
+        // The nearest side: x = 45 is 5 away, y = 53 is 3 away, so it goes to y = 54.
+        assert_eq!(fixed.others[0].destination, Vec2::new(50.0, 54.0));
+        fixed.validate().unwrap();
+        // Over the UAV's start: no fix is offered.
+        let start = s.uav.start;
+        assert!(zone_fix(&s, start - Vec2::splat(2.0), start + Vec2::splat(2.0)).is_none());
     }
 
     #[test]

@@ -89,7 +89,11 @@ pub(super) fn MapCanvas(ctx: Ctx, node_ref: NodeRef<html::Canvas>, index: usize)
         let drag = ctx.sim.with_value(|s| s.drag);
         ctx.sim.update_value(|s| s.drag = None);
         if let Some(Drag::Zone { from, to }) = drag {
-            ctx.apply(editor::add_zone(&ctx.scenario.get_untracked(), from, to));
+            let scenario = ctx.scenario.get_untracked();
+            ctx.apply(editor::add_zone(&scenario, from, to));
+            if ctx.error.get_untracked().is_some() {
+                ctx.fix.set(editor::zone_fix(&scenario, from, to));
+            }
         }
     };
     view! {

@@ -102,6 +102,8 @@ struct Ctx {
     scenario: RwSignal<Scenario>,
     error: RwSignal<Option<String>>,
     notice: RwSignal<Option<String>>,
+    /// A fix offered with the error: the button's label and the scenario it would apply.
+    fix: RwSignal<Option<(String, Scenario)>>,
     playing: RwSignal<bool>,
     speed: RwSignal<f64>,
     tick: RwSignal<u64>,
@@ -211,6 +213,7 @@ impl Ctx {
 
     /// Replaces the scenario after an edit (or shows why the edit was refused).
     fn apply(&self, result: Result<Scenario, String>) {
+        self.fix.set(None);
         match result {
             Ok(s) => {
                 self.scenario.set(s);
@@ -279,6 +282,7 @@ pub fn App() -> impl IntoView {
         scenario: RwSignal::new(initial),
         error: RwSignal::new(initial_error),
         notice: RwSignal::new(None),
+        fix: RwSignal::new(None),
         playing: RwSignal::new(false),
         speed: RwSignal::new(5.0),
         tick: RwSignal::new(0),

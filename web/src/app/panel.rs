@@ -13,7 +13,10 @@ pub(super) fn Messages(ctx: Ctx) -> impl IntoView {
         <Show when=move || ctx.error.get().is_some()>
             <div class="error" data-testid="error">
                 {move || ctx.error.get()}
-                <button class="dismiss" on:click=move |_| ctx.error.set(None)>"×"</button>
+                <button class="dismiss" on:click=move |_| { ctx.error.set(None); ctx.fix.set(None); }>"×"</button>
+                {move || ctx.fix.get().map(|(label, fixed)| view! {
+                    <div><button data-testid="fix" on:click=move |_| ctx.apply(Ok(fixed.clone()))>{label}</button></div>
+                })}
             </div>
         </Show>
         <Show when=move || ctx.notice.get().is_some()>
