@@ -528,6 +528,15 @@ impl Policy for QPolicy {
     fn act(&mut self, world: &World) -> ActionIndex {
         argmax(self.evaluate(world))
     }
+
+    fn explain(&self, world: &World) -> Option<crate::policy::Explanation> {
+        let scores = self.clone().evaluate(world).to_vec();
+        Some(crate::policy::Explanation {
+            chosen: argmax(&scores),
+            scores,
+            ..Default::default()
+        })
+    }
 }
 
 #[cfg(test)]

@@ -11,7 +11,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::actions::ActionIndex;
-use crate::geometry::{closest_approach, unit};
+use crate::geometry::{Vec2, closest_approach, unit};
 use crate::policy::Policy;
 use crate::qnet::QPolicy;
 use crate::world::World;
@@ -107,6 +107,10 @@ pub trait Scored {
     fn reset(&mut self, _world: &World) {}
     /// One score per action, in action order.
     fn scores(&mut self, world: &World) -> &[f32];
+    /// After `scores`: where a planner is heading and its planned path.
+    fn plan(&self, _world: &World) -> Option<(Vec2, Vec<Vec2>)> {
+        None
+    }
 }
 
 impl Scored for QPolicy {
@@ -174,7 +178,7 @@ impl<P: Scored> Shielded<P> {
     }
 }
 
-impl<P: Scored> Policy for Shielded<P> {
+impl<P: Scored + Clone> Policy for Shielded<P> {
     fn name(&self) -> &str {
         &self.name
     }
@@ -191,6 +195,21 @@ impl<P: Scored> Policy for Shielded<P> {
             self.overrides += 1;
         }
         chosen
+    }
+
+    fn explain(&self, world: &World) -> Option<crate::policy::Explanation> {
+        let mut inner = self.inner.clone();
+        let scores = inner.scores(world).to_vec();
+        let mut safety = Vec::new();
+        assess(world, &mut safety);
+        let (target, path) = inner.plan(world).unzip();
+        Some(crate::policy::Explanation {
+            chosen: choose(&scores, &safety, &self.cfg),
+            vetoed: safety.iter().map(|a| !a.allowed(&self.cfg)).collect(),
+            scores,
+            target,
+            path: path.unwrap_or_default(),
+        })
     }
 }
 

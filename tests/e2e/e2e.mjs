@@ -197,6 +197,32 @@ try {
   if (await page3.locator("[data-testid=error]").count()) fail(`after the fix: ${await page3.locator("[data-testid=error]").innerText()}`);
   await page3.close();
 
+  // Why this move: the action values of the next decision (35 cells), the shield's vetoes,
+  // the planner's target.
+  const page4 = await browser.newPage();
+  const close = Buffer.from(JSON.stringify({ version: 1, uav: { start: [5, 5], destination: [95, 95] }, nodes: [{ position: [50, 15], data: 1 }], others: [{ start: [8.5, 8.5], destination: [8, 90] }] })).toString("base64url");
+  await page4.goto(url + "#s=" + close);
+  await page4.waitForFunction(() => document.querySelector("[data-testid=loading]") === null && document.querySelector("[data-testid=policy-a] option[value='d3qn-s1+shield']"));
+  await page4.selectOption("[data-testid=policy-a]", "d3qn-s1+shield");
+  await page4.waitForFunction(() => document.querySelector("[data-testid=loading]") === null);
+  await page4.check("[data-testid=explain]");
+  const why = page4.locator("[data-testid=why]").first();
+  await why.waitFor({ timeout: 10000 });
+  metrics.why_cells = parseInt(await why.getAttribute("data-cells"));
+  metrics.why_vetoed = parseInt(await why.getAttribute("data-vetoed"));
+  metrics.why = await why.innerText();
+  if (metrics.why_cells !== 35) fail(`why this move: ${metrics.why_cells} cells`);
+  if (!(metrics.why_vetoed > 0)) fail(`why this move: no veto next to another UAV (${metrics.why})`);
+  await page4.screenshot({ path: shot.replace(/\.png$/, "-why.png") });
+  await page4.click("[data-testid=step]");
+  if ((await page4.locator("[data-testid=time]").first().innerText()).startsWith("1 /") === false) fail("why: step did not advance");
+  await why.waitFor();
+  await page4.selectOption("[data-testid=policy-a]", "planner");
+  await page4.waitForFunction(() => document.querySelector("[data-testid=why]")?.getAttribute("data-target") === "true", null, { timeout: 10000 });
+  await page4.click("[data-testid=step]");
+  await page4.screenshot({ path: shot.replace(/\.png$/, "-why-planner.png") });
+  await page4.close();
+
   const unexpected = consoleErrors.filter((e) => !e.includes("favicon"));
   if (unexpected.length) fail(`console errors: ${unexpected.join(" | ")}`);
   console.log(`e2e: ok ${JSON.stringify(metrics)}`);

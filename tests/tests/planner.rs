@@ -99,3 +99,43 @@ fn on_maps_it_has_never_seen_it_still_keeps_out() {
         assert!(o.arrived, "map {k}: {o:?}");
     }
 }
+
+#[test]
+fn explaining_a_decision_changes_nothing_and_names_the_next_action() {
+    use uav_core::policy::PolicyKind;
+    use uav_core::trajectory::Outcome;
+    let cfg = EnvConfig::default();
+    let g = GeneratorConfig::default();
+    for (choice, shielded) in [
+        (PolicyChoice::planner(), true),
+        (PolicyChoice::plain(PolicyKind::Planner), false),
+    ] {
+        for i in 0..4 {
+            let s = generate(&g, &mut stream(17, i)).unwrap();
+            let mut quiet = World::new(&cfg, &s).unwrap();
+            let expected = run_with(&mut quiet, &mut choice.build(), |_| {});
+            let mut w = World::new(&cfg, &s).unwrap();
+            let mut policy = choice.build();
+            policy.reset(&w);
+            while !w.is_done() {
+                let e = policy.explain(&w).expect("the planner explains itself");
+                let a = policy.act(&w);
+                assert_eq!(e.chosen, a, "mission {i}: explained the wrong action");
+                assert_eq!(e.scores.len(), w.actions().len());
+                assert!(e.target.is_some());
+                if shielded {
+                    assert_eq!(e.vetoed.len(), w.actions().len());
+                    assert!(!e.vetoed[a] || e.vetoed.iter().all(|&v| v));
+                } else {
+                    assert!(e.vetoed.is_empty());
+                }
+                w.step(a);
+            }
+            assert_eq!(
+                Outcome::of(&w),
+                expected,
+                "mission {i}: explaining changed the flight"
+            );
+        }
+    }
+}

@@ -81,3 +81,39 @@ fn every_shipped_policy_loads_and_flies() {
         );
     }
 }
+
+#[test]
+fn a_learned_policy_explains_its_next_move_without_changing_it() {
+    use uav_core::policy::Policy;
+    use uav_core::world::World;
+    let text = std::fs::read_to_string(policies_dir().join("d3qn-s1.json")).unwrap();
+    let file = PolicyFile::from_json(&text).unwrap();
+    let env = file.env.for_evaluation();
+    let s = generate(&GeneratorConfig::default(), &mut stream(5, 0)).unwrap();
+    let plain = QPolicy::from_file(&file).unwrap();
+    for mut policy in [
+        Box::new(plain.clone()) as Box<dyn Policy>,
+        Box::new(Shielded::new(plain.clone(), ShieldConfig::default())),
+    ] {
+        let mut w = World::new(&env, &s).unwrap();
+        policy.reset(&w);
+        let mut quiet = World::new(&env, &s).unwrap();
+        let mut twin: Box<dyn Policy> = if policy.name().ends_with("+shield") {
+            Box::new(Shielded::new(plain.clone(), ShieldConfig::default()))
+        } else {
+            Box::new(plain.clone())
+        };
+        twin.reset(&quiet);
+        while !w.is_done() {
+            let e = policy
+                .explain(&w)
+                .expect("a learned policy explains itself");
+            assert_eq!(e.scores.len(), 35);
+            let a = policy.act(&w);
+            assert_eq!(e.chosen, a);
+            assert_eq!(twin.act(&quiet), a, "explaining changed the decision");
+            w.step(a);
+            quiet.step(a);
+        }
+    }
+}

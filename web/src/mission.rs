@@ -4,8 +4,8 @@
 
 use uav_core::config::OthersConfig;
 use uav_core::geometry::Vec2;
-use uav_core::policy::Policy;
 pub use uav_core::policy::PolicyChoice;
+use uav_core::policy::{Explanation, Policy};
 use uav_core::scenario::Scenario;
 use uav_core::trajectory::Outcome;
 use uav_core::world::{World, WorldError};
@@ -32,6 +32,8 @@ pub struct Run {
     /// Mean decision time, in ms.
     pub mean_decision_ms: f64,
     decisions: u64,
+    /// The next decision explained, and the step it was explained at.
+    explained: Option<(u32, Explanation)>,
 }
 
 impl Run {
@@ -58,6 +60,7 @@ impl Run {
             last_decision_ms: 0.0,
             mean_decision_ms: 0.0,
             decisions: 0,
+            explained: None,
         })
     }
 
@@ -84,6 +87,25 @@ impl Run {
             t.push(o.position);
         }
         true
+    }
+
+    /// Explains the next decision when `on` (once per step; the policy itself is untouched),
+    /// or forgets the explanation.
+    pub fn refresh_explanation(&mut self, on: bool) {
+        if !on || self.world.is_done() {
+            self.explained = None;
+            return;
+        }
+        let step = self.world.steps();
+        if self.explained.as_ref().is_some_and(|(s, _)| *s == step) {
+            return;
+        }
+        self.explained = self.policy.explain(&self.world).map(|e| (step, e));
+    }
+
+    /// The explanation of the next decision, if asked for and the policy gives one.
+    pub fn explanation(&self) -> Option<&Explanation> {
+        self.explained.as_ref().map(|(_, e)| e)
     }
 
     /// The outcome once the episode is over.

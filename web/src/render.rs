@@ -8,6 +8,7 @@ use std::f64::consts::TAU;
 
 use uav_core::config::GeneratorConfig;
 use uav_core::geometry::{Vec2, Zone};
+use uav_core::policy::Explanation;
 use uav_core::scenario::Scenario;
 use wasm_bindgen::JsValue;
 use web_sys::CanvasRenderingContext2d;
@@ -33,6 +34,8 @@ pub struct Overlay<'a> {
     pub dpr: f64,
     /// A title drawn in the top-left corner.
     pub title: &'a str,
+    /// The next decision explained ("why this move"), drawn around the typical UAV.
+    pub explanation: Option<&'a Explanation>,
 }
 
 fn lerp(a: Vec2, b: Vec2, t: f64) -> Vec2 {
@@ -357,6 +360,96 @@ impl Painter<'_> {
         }
     }
 
+    /// "Why this move": the action values as a polar heat map around the typical UAV (a
+    /// wedge per action: direction = heading + turn, ring = speed, darker = higher value), the
+    /// chosen action outlined in orange, the shield's vetoes crossed out; a planner's target
+    /// and planned path.
+    fn explanation(&self, run: &Run, o: &Overlay, e: &Explanation) {
+        let (ctx, view, d) = (self.ctx, self.view, self.d);
+        let w = &run.world;
+        let c = view.to_canvas(lerp(run.prev_uav, w.uav().position, o.alpha));
+        if let Some(t) = e.target {
+            let mut points = vec![lerp(run.prev_uav, w.uav().position, o.alpha)];
+            points.extend(e.path.iter().copied());
+            if e.path.last() != Some(&t) {
+                points.push(t);
+            }
+            self.dashed(4.0);
+            ctx.set_stroke_style_str("#e67e22");
+            ctx.set_line_width(1.8 * d);
+            polyline(ctx, view, &points);
+            ctx.stroke();
+            self.solid();
+            self.highlight(view.to_canvas(t), 6.0 * d, 2.0);
+        }
+        let actions = w.actions().actions();
+        if e.scores.len() != actions.len() || actions.is_empty() {
+            return;
+        }
+        let mut speeds: Vec<f64> = actions.iter().map(|a| a.speed).collect();
+        speeds.sort_by(f64::total_cmp);
+        speeds.dedup();
+        let mut turns: Vec<f64> = actions.iter().map(|a| a.rotation).collect();
+        turns.sort_by(f64::total_cmp);
+        turns.dedup();
+        let half = if turns.len() > 1 {
+            (turns[turns.len() - 1] - turns[0]) / (turns.len() - 1) as f64 / 2.0
+        } else {
+            0.3
+        };
+        let (lo, hi) = e
+            .scores
+            .iter()
+            .fold((f32::INFINITY, f32::NEG_INFINITY), |(l, h), &s| {
+                (l.min(s), h.max(s))
+            });
+        let span = (hi - lo).max(1e-6);
+        let (inner, ring) = (12.0 * d, 9.0 * d);
+        let heading = w.uav().heading;
+        for (i, a) in actions.iter().enumerate() {
+            let k = speeds.iter().position(|&s| s == a.speed).unwrap_or(0) as f64;
+            let (r0, r1) = (inner + k * ring, inner + (k + 1.0) * ring);
+            // Canvas angles run clockwise (y down): negate the map's.
+            let mid = -(heading + a.rotation);
+            let (a0, a1) = (mid - half, mid + half);
+            ctx.begin_path();
+            let _ = ctx.arc(c.x, c.y, r1, a0, a1);
+            let _ = ctx.arc_with_anticlockwise(c.x, c.y, r0, a1, a0, true);
+            ctx.close_path();
+            let v = f64::from((e.scores[i] - lo) / span);
+            let shade = (235.0 - 190.0 * v).round();
+            ctx.set_fill_style_str(&format!(
+                "rgba({shade}, {}, 255, 0.85)",
+                (240.0 - 120.0 * v).round()
+            ));
+            ctx.fill();
+            ctx.set_stroke_style_str("rgba(255, 255, 255, 0.9)");
+            ctx.set_line_width(0.8 * d);
+            ctx.stroke();
+            if e.vetoed.get(i).copied().unwrap_or(false) {
+                let rm = (r0 + r1) / 2.0;
+                let p = Vec2::new(c.x + rm * mid.cos(), c.y + rm * mid.sin());
+                ctx.set_stroke_style_str("#7b241c");
+                ctx.set_line_width(1.2 * d);
+                cross(ctx, p, 2.5 * d);
+                ctx.stroke();
+            }
+        }
+        // The chosen action, outlined last so it is on top.
+        if let Some(a) = actions.get(e.chosen) {
+            let k = speeds.iter().position(|&s| s == a.speed).unwrap_or(0) as f64;
+            let (r0, r1) = (inner + k * ring, inner + (k + 1.0) * ring);
+            let mid = -(heading + a.rotation);
+            ctx.begin_path();
+            let _ = ctx.arc(c.x, c.y, r1, mid - half, mid + half);
+            let _ = ctx.arc_with_anticlockwise(c.x, c.y, r0, mid + half, mid - half, true);
+            ctx.close_path();
+            ctx.set_stroke_style_str("#e67e22");
+            ctx.set_line_width(2.5 * d);
+            ctx.stroke();
+        }
+    }
+
     fn title(&self, title: &str) {
         let d = self.d;
         self.ctx.set_fill_style_str("#222222");
@@ -390,5 +483,8 @@ pub fn draw(
     let dest = p.destination(run);
     p.others(run, o);
     p.typical(scenario, run, o, dest);
+    if let Some(e) = o.explanation {
+        p.explanation(run, o, e);
+    }
     p.title(o.title);
 }

@@ -4,9 +4,11 @@
 //! [`crate::qnet`]) implements the same trait.
 
 pub mod choice;
+pub mod explain;
 pub mod planner;
 
 pub use choice::{ChoiceError, PolicyChoice, PolicyKind};
+pub use explain::Explanation;
 pub use planner::{Planner, PlannerConfig};
 
 use crate::actions::ActionIndex;
@@ -21,6 +23,11 @@ pub trait Policy {
     fn reset(&mut self, _world: &World) {}
     /// The action for the world's current state.
     fn act(&mut self, world: &World) -> ActionIndex;
+    /// Why it would take its next action in `world` (`None` for the rule-based baselines),
+    /// without changing its own state.
+    fn explain(&self, _world: &World) -> Option<Explanation> {
+        None
+    }
 }
 
 impl<P: Policy + ?Sized> Policy for Box<P> {
@@ -32,6 +39,9 @@ impl<P: Policy + ?Sized> Policy for Box<P> {
     }
     fn act(&mut self, world: &World) -> ActionIndex {
         (**self).act(world)
+    }
+    fn explain(&self, world: &World) -> Option<Explanation> {
+        (**self).explain(world)
     }
 }
 

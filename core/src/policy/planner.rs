@@ -434,6 +434,14 @@ impl Scored for Planner {
         self.decide(world);
         &self.scores
     }
+
+    fn plan(&self, world: &World) -> Option<(Vec2, Vec<Vec2>)> {
+        let target = match self.target {
+            Target::Node(i) => self.points.get(i).copied()?,
+            Target::Destination => world.uav().destination,
+        };
+        Some((target, self.path.clone()))
+    }
 }
 
 impl Policy for Planner {
@@ -448,6 +456,19 @@ impl Policy for Planner {
     fn act(&mut self, world: &World) -> ActionIndex {
         self.decide(world);
         argmax(&self.scores)
+    }
+
+    fn explain(&self, world: &World) -> Option<crate::policy::Explanation> {
+        let mut probe = self.clone();
+        probe.decide(world);
+        let (target, path) = Scored::plan(&probe, world).unzip();
+        Some(crate::policy::Explanation {
+            chosen: argmax(&probe.scores),
+            scores: probe.scores.clone(),
+            target,
+            path: path.unwrap_or_default(),
+            ..Default::default()
+        })
     }
 }
 

@@ -120,9 +120,14 @@ pub(super) fn draw_canvas(ctx: Ctx, node: &NodeRef<html::Canvas>, index: usize) 
     let selected = ctx.selected.get_untracked();
     let title_a = ctx.policy_a.get_untracked();
     let title_b = ctx.policy_b.get_untracked();
+    let explain = ctx.explain.get_untracked();
     ctx.sim.update_value(|s| {
-        let Some(m) = s.mission.as_ref() else { return };
-        let Some(run) = m.runs.get(index) else { return };
+        let Some(m) = s.mission.as_mut() else { return };
+        let Some(run) = m.runs.get_mut(index) else {
+            return;
+        };
+        run.refresh_explanation(explain);
+        let run = &*run;
         let view = View::fit(m.scenario.area, w as f64, h as f64, 14.0 * dpr);
         let drawing_zone = match s.drag {
             Some(Drag::Zone { from, to }) => Some((from, to)),
@@ -135,6 +140,7 @@ pub(super) fn draw_canvas(ctx: Ctx, node: &NodeRef<html::Canvas>, index: usize) 
             alpha: s.pending.clamp(0.0, 1.0),
             dpr,
             title: &title,
+            explanation: run.explanation(),
         };
         render::draw(
             &ctx2d,

@@ -102,6 +102,8 @@ struct Ctx {
     scenario: RwSignal<Scenario>,
     error: RwSignal<Option<String>>,
     notice: RwSignal<Option<String>>,
+    /// Whether "why this move" is shown.
+    explain: RwSignal<bool>,
     /// A fix offered with the error: the button's label and the scenario it would apply.
     fix: RwSignal<Option<(String, Scenario)>>,
     playing: RwSignal<bool>,
@@ -283,6 +285,7 @@ pub fn App() -> impl IntoView {
         error: RwSignal::new(initial_error),
         notice: RwSignal::new(None),
         fix: RwSignal::new(None),
+        explain: RwSignal::new(false),
         playing: RwSignal::new(false),
         speed: RwSignal::new(5.0),
         tick: RwSignal::new(0),

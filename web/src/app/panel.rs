@@ -85,6 +85,11 @@ pub(super) fn PlayerControls(ctx: Ctx) -> impl IntoView {
                 <button data-testid="step" on:click=step title="→">"Step"</button>
                 <button data-testid="reset" on:click=move |_| ctx.reset() title="R">"Reset"</button>
             </div>
+            <label class="row">
+                <input type="checkbox" data-testid="explain" prop:checked=move || ctx.explain.get()
+                    on:change=move |ev| ctx.explain.set(event_target_checked(&ev)) />
+                " why this move"
+            </label>
             <div class="muted" data-testid="keys">"Keys: Space play / pause, → step, R reset"
             </div>
             <label class="row">
@@ -130,7 +135,15 @@ pub(super) fn Banners(ctx: Ctx) -> impl IntoView {
 pub(super) fn RunStatus(ctx: Ctx) -> impl IntoView {
     move || {
         ctx.tick.get();
+        let explain = ctx.explain.get();
         let scenario = ctx.scenario.get();
+        ctx.sim.update_value(|s| {
+            if let Some(m) = s.mission.as_mut() {
+                m.runs
+                    .iter_mut()
+                    .for_each(|r| r.refresh_explanation(explain));
+            }
+        });
         ctx.sim.with_value(|s| {
             let Some(m) = s.mission.as_ref() else { return Vec::new() };
             m.runs
@@ -140,6 +153,21 @@ pub(super) fn RunStatus(ctx: Ctx) -> impl IntoView {
                     let rate = w.last_step().map_or(0.0, |o| o.mean_rate);
                     let sep = if r.min_separation.is_finite() { format!("{:.2}", r.min_separation) } else { "—".into() };
                     let warning = r.choice.map_warning(&scenario);
+                    let why = r.explanation().map(|e| {
+                        let actions = w.actions().actions();
+                        let vetoed = e.vetoed.iter().filter(|&&v| v).count();
+                        let chosen = actions.get(e.chosen).map_or(String::new(), |a| {
+                            format!("speed {:.0}, turn {:+.0}°", a.speed, a.rotation.to_degrees())
+                        });
+                        let text = if e.vetoed.is_empty() {
+                            chosen
+                        } else {
+                            format!("{chosen}; {vetoed} of {} vetoed by the shield", actions.len())
+                        };
+                        view! {
+                            <tr><td>"why this move"</td><td data-testid="why" data-cells=e.scores.len().to_string() data-vetoed=vetoed.to_string() data-target=e.target.is_some().to_string()>{text}</td></tr>
+                        }
+                    });
                     let nodes = w
                         .nodes()
                         .iter()
@@ -156,6 +184,7 @@ pub(super) fn RunStatus(ctx: Ctx) -> impl IntoView {
                                 <tr><td>"link rate"</td><td>{format!("{rate:.3} units/s")}</td></tr>
                                 <tr><td>"min separation"</td><td>{sep}</td></tr>
                                 <tr><td>"decision"</td><td data-testid="decision">{format!("{:.1} µs (mean {:.1} µs)", r.last_decision_ms * 1000.0, r.mean_decision_ms * 1000.0)}</td></tr>
+                                {why}
                             </table>
                             <details><summary>"per node"</summary><ul>{nodes}</ul></details>
                         </div>
