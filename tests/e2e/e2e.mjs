@@ -131,14 +131,13 @@ try {
   if ((await page2.locator("[data-testid=play]").innerText()).indexOf("Play") < 0) fail("Space did not pause");
   // Keys typed into a field stay there.
   const seedField = page2.locator("input[type=number]").first();
-  if (await seedField.count()) {
-    const t0 = await page2.locator("[data-testid=time]").first().innerText();
-    await seedField.click();
-    await page2.keyboard.press("ArrowRight");
-    await page2.keyboard.press("r");
-    const t1 = await page2.locator("[data-testid=time]").first().innerText();
-    if (t0 !== t1) fail(`keys in the seed field reached the player: ${t0} -> ${t1}`);
-  }
+  if ((await seedField.count()) !== 1) fail("no seed field to type into");
+  const t0 = await page2.locator("[data-testid=time]").first().innerText();
+  await seedField.click();
+  await page2.keyboard.press("ArrowRight");
+  await page2.keyboard.press("r");
+  const t1 = await page2.locator("[data-testid=time]").first().innerText();
+  if (t0 !== t1) fail(`keys in the seed field reached the player: ${t0} -> ${t1}`);
   metrics.keyboard = "ok";
 
   // The paper's figures: every preset loads, with its nodes and other UAVs, and no error.

@@ -20,6 +20,14 @@ fn ok(args: &[&str]) -> String {
     String::from_utf8(out.stdout).unwrap()
 }
 
+/// `trainer-cli eval ARGS --json`, parsed.
+fn eval_json(args: &[&str]) -> serde_json::Value {
+    let mut all = vec!["eval"];
+    all.extend_from_slice(args);
+    all.push("--json");
+    serde_json::from_str(&ok(&all)).unwrap()
+}
+
 fn temp_dir(name: &str) -> PathBuf {
     let dir = std::env::temp_dir().join(format!("skyharvest-cli-{name}-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
@@ -84,21 +92,10 @@ fn generate_check_simulate_and_evaluate() {
     ]);
     let first: serde_json::Value = serde_json::from_str(outcomes.lines().next().unwrap()).unwrap();
     assert!(first["arrived"].is_boolean());
-    let batch_eval: serde_json::Value = serde_json::from_str(&ok(&[
-        "eval",
-        "--policy",
-        "straight",
-        "--batch",
-        batch.to_str().unwrap(),
-        "--json",
-    ]))
-    .unwrap();
+    let batch_eval = eval_json(&["--policy", "straight", "--batch", batch.to_str().unwrap()]);
     assert_eq!(batch_eval["episodes"], 4);
 
-    let report: serde_json::Value = serde_json::from_str(&ok(&[
-        "eval", "--policy", "straight", "--random", "200", "--seed", "1", "--json",
-    ]))
-    .unwrap();
+    let report = eval_json(&["--policy", "straight", "--random", "200", "--seed", "1"]);
     assert_eq!(report["episodes"], 200);
     let sr = report["sr"].as_f64().unwrap();
     let cr = report["cr"].as_f64().unwrap();
@@ -106,48 +103,39 @@ fn generate_check_simulate_and_evaluate() {
     // at J in [2, 10]); in the worst-case preset they graze it (about 35 %).
     assert!(cr < 0.03, "CR {cr}");
     assert!(sr > 0.95, "SR {sr}");
-    let worst: serde_json::Value = serde_json::from_str(&ok(&[
-        "eval",
+    let worst = eval_json(&[
         "--policy",
         "straight",
         "--random",
         "200",
         "--seed",
         "1",
-        "--json",
         "--others-preset",
         "non-cooperative",
-    ]))
-    .unwrap();
+    ]);
     let cr_worst = worst["cr"].as_f64().unwrap();
     assert!(
         cr_worst > 0.2 && cr_worst < 0.5,
         "non-cooperative CR {cr_worst}"
     );
     // The planner (beyond the paper) flies every mission of the paper's randomisation.
-    let planner: serde_json::Value = serde_json::from_str(&ok(&[
-        "eval", "--policy", "planner", "--random", "100", "--seed", "1", "--json",
-    ]))
-    .unwrap();
+    let planner = eval_json(&["--policy", "planner", "--random", "100", "--seed", "1"]);
     assert!(
         planner["sr"].as_f64().unwrap() > 0.95 && planner["dr"].as_f64().unwrap() > 0.98,
         "{planner}"
     );
     assert_eq!(planner["policy"], "planner");
     // Thread count does not change the result.
-    let one: serde_json::Value = serde_json::from_str(&ok(&[
-        "eval",
+    let one = eval_json(&[
         "--policy",
         "straight",
         "--random",
         "200",
         "--seed",
         "1",
-        "--json",
         "--threads",
         "1",
-    ]))
-    .unwrap();
+    ]);
     assert_eq!(one["sr"], report["sr"]);
     assert_eq!(one["mission_time_s"], report["mission_time_s"]);
 }
@@ -249,17 +237,14 @@ fn an_env_config_overrides_defaults() {
     let cfg = dir.join("env.json");
     // Blind other UAVs and no perturbation: only those two fields change.
     std::fs::write(&cfg, r#"{"others": {"sense_typical": false}}"#).unwrap();
-    let out: serde_json::Value = serde_json::from_str(&ok(&[
-        "eval",
+    let out = eval_json(&[
         "--policy",
         "straight",
         "--random",
         "100",
         "--config",
         cfg.to_str().unwrap(),
-        "--json",
-    ]))
-    .unwrap();
+    ]);
     assert_eq!(out["episodes"], 100);
     std::fs::write(&cfg, r#"{"others": {"sense_typicl": false}}"#).unwrap();
     let bad = cli(&[

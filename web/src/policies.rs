@@ -6,14 +6,15 @@ use uav_core::qnet::PolicyFile;
 use wasm_bindgen::JsCast;
 use wasm_bindgen_futures::JsFuture;
 
-/// One entry of the manifest.
+/// One entry of a menu read from a JSON index: the policy manifest, the paper's figures
+/// (`crate::presets`).
 #[derive(Clone, Debug, PartialEq, Deserialize)]
 pub struct Entry {
     /// Id, e.g. `d3qn-s1`.
     pub id: String,
     /// Label for the menu.
     pub label: String,
-    /// File name under `policies/`.
+    /// File name beside the index (under `policies/` or `scenarios/`).
     pub file: String,
 }
 

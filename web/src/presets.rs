@@ -7,16 +7,9 @@ use uav_core::scenario::Scenario;
 
 use crate::policies::fetch_text;
 
-/// One entry of the menu.
-#[derive(Clone, Debug, PartialEq, Deserialize)]
-pub struct Preset {
-    /// Id, e.g. `fig6-n8`.
-    pub id: String,
-    /// Label for the menu, e.g. "Fig. 6: N = 8, D = 1, J = 4".
-    pub label: String,
-    /// File name under `scenarios/`.
-    pub file: String,
-}
+/// One entry of the menu: id (e.g. `fig6-n8`), label and file name under `scenarios/`, the
+/// same shape as a policy manifest's entry.
+pub use crate::policies::Entry as Preset;
 
 /// `scenarios/index.json`.
 #[derive(Clone, Debug, PartialEq, Deserialize)]

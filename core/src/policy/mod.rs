@@ -258,21 +258,31 @@ impl Policy for Waypoints {
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
     use crate::config::EnvConfig;
     use crate::geometry::Rect;
     use crate::scenario::{NodeSpec, Scenario, UavSpec, VERSION};
 
     fn scenario(nodes: &[(f64, f64, f64)]) -> Scenario {
+        scenario_with(nodes, vec![], 400.0)
+    }
+
+    /// A 100 × 100 mission from (5, 5) heading east to (95, 95), with `nodes` as (x, y, data),
+    /// `zones` and the deadline; no other UAVs. The planner's tests use it too.
+    pub(super) fn scenario_with(
+        nodes: &[(f64, f64, f64)],
+        zones: Vec<crate::geometry::Zone>,
+        deadline: f64,
+    ) -> Scenario {
         Scenario {
             version: VERSION,
             seed: 3,
             area: Rect::new(Vec2::ZERO, Vec2::splat(100.0)),
             altitude: 50.0,
-            deadline_s: 400.0,
+            deadline_s: deadline,
             snr_threshold_db: -5.0,
-            no_fly_zones: vec![],
+            no_fly_zones: zones,
             uav: UavSpec {
                 start: Vec2::new(5.0, 5.0),
                 heading: Some(0.0),

@@ -63,8 +63,8 @@ pub fn train(
     cfg.validate()?;
     // μ and σ use every core (rayon's global pool); the run itself is two threads, each on a
     // pool of its own (see `on_own_pool`).
-    statistics(cfg, runs)?;
-    super::on_own_pool(|| run(cfg, runs, resume, stop, progress, command))
+    let std_ = statistics(cfg, runs)?;
+    super::on_own_pool(|| run(cfg, runs, std_, resume, stop, progress, command))
 }
 
 /// μ and σ of the observation (computed once, then read from `runs/cache`).
@@ -157,13 +157,13 @@ fn policy_meta(
 fn run(
     cfg: &TrainConfig,
     runs: &Path,
+    std_: Standardizer,
     resume: bool,
     stop: Arc<AtomicBool>,
     progress: bool,
     command: &str,
 ) -> Result<TrainOutcome> {
     let run = open_run_dir(runs, cfg, resume)?;
-    let std_ = statistics(cfg, runs)?;
     let obs_len = observation_len(&cfg.env.sensing);
     let n_actions = ActionSet::new(&cfg.env.motion, cfg.env.world.dt)?.len();
 

@@ -39,6 +39,11 @@ fn tiny(name: &str, episodes: u64) -> TrainConfig {
     cfg
 }
 
+/// A stop flag that is never raised.
+fn no_stop() -> Arc<AtomicBool> {
+    Arc::new(AtomicBool::new(false))
+}
+
 fn read_policy(path: &std::path::Path) -> PolicyFile {
     PolicyFile::from_json(&std::fs::read_to_string(path).unwrap()).unwrap()
 }
@@ -46,7 +51,6 @@ fn read_policy(path: &std::path::Path) -> PolicyFile {
 #[test]
 fn a_run_is_deterministic_and_resumes_exactly() {
     let runs = temp_runs("resume");
-    let no_stop = || Arc::new(AtomicBool::new(false));
     // Uninterrupted: 6 episodes.
     let full = train(&tiny("full", 6), &runs, false, no_stop(), false, "test").unwrap();
     assert_eq!(full.episodes, 6);
@@ -109,30 +113,14 @@ fn a_short_run_learns_a_small_task() {
     cfg.env.reward.progress = 0.5;
     cfg.eps_start = 0.3;
     cfg.eps_end = 0.05;
-    train(
-        &cfg,
-        &runs,
-        false,
-        Arc::new(AtomicBool::new(false)),
-        false,
-        "test",
-    )
-    .unwrap();
+    train(&cfg, &runs, false, no_stop(), false, "test").unwrap();
     let trained = read_policy(&runs.join("learn/policy.json"));
     // The untrained network: the same initialisation, no updates.
     let mut untrained_cfg = cfg.clone();
     untrained_cfg.name = "untrained".into();
     untrained_cfg.episodes = 1;
     untrained_cfg.learn_start = cfg.replay;
-    train(
-        &untrained_cfg,
-        &runs,
-        false,
-        Arc::new(AtomicBool::new(false)),
-        false,
-        "test",
-    )
-    .unwrap();
+    train(&untrained_cfg, &runs, false, no_stop(), false, "test").unwrap();
     let untrained = read_policy(&runs.join("untrained/policy.json"));
     let (before, after) = (
         success_rate(&cfg, &untrained, 100),

@@ -2,33 +2,9 @@
 use super::*;
 use crate::config::EnvConfig;
 use crate::geometry::{Rect, Zone};
-use crate::scenario::{NodeSpec, Scenario, UavSpec, VERSION};
+use crate::scenario::Scenario;
 
-fn scenario(nodes: &[(f64, f64, f64)], zones: Vec<Zone>, deadline: f64) -> Scenario {
-    Scenario {
-        version: VERSION,
-        seed: 3,
-        area: Rect::new(Vec2::ZERO, Vec2::splat(100.0)),
-        altitude: 50.0,
-        deadline_s: deadline,
-        snr_threshold_db: -5.0,
-        no_fly_zones: zones,
-        uav: UavSpec {
-            start: Vec2::new(5.0, 5.0),
-            heading: Some(0.0),
-            destination: Vec2::new(95.0, 95.0),
-            radius: 1.0,
-        },
-        nodes: nodes
-            .iter()
-            .map(|&(x, y, d)| NodeSpec {
-                position: Vec2::new(x, y),
-                data: d,
-            })
-            .collect(),
-        others: vec![],
-    }
-}
+use crate::policy::tests::scenario_with as scenario;
 
 fn fly(s: &Scenario) -> (World, Planner) {
     let mut w = World::new(&EnvConfig::default(), s).unwrap();
