@@ -7,7 +7,7 @@ cargo build -p skyharvest-web --target wasm32-unknown-unknown --profile wasm-rel
 rm -rf dist
 mkdir -p dist
 wasm-bindgen --target web --no-typescript --remove-name-section --remove-producers-section \
-  --out-dir dist target/wasm32-unknown-unknown/wasm-release/skyharvest_web.wasm
+  --out-dir dist "${CARGO_TARGET_DIR:-target}/wasm32-unknown-unknown/wasm-release/skyharvest_web.wasm"
 cp -r static/. dist/
 raw=$(stat -c %s dist/skyharvest_web_bg.wasm)
 gz=$(gzip -9 -c dist/skyharvest_web_bg.wasm | wc -c)

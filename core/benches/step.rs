@@ -5,11 +5,18 @@
 //!   five ORCA sub-steps a step) and `non-cooperative` (one).
 //! - `orca_agents`: ORCA new velocities for every agent of a crowd of 20 or 100.
 //! - `observation`: building the 59-float state with 20 other UAVs around.
+//! - `decision/*`: the shipped d3qn-s1 policy on the 1000 states it meets flying J = 20
+//!   missions, one decision per iteration: `decide` (observation, standardisation, forward
+//!   pass, argmax), `observe` (the first half), `forward` (the second: the packed forward
+//!   pass and argmax) and `forward_chained` (the same network layer by layer through
+//!   `Dense::forward`, the forward pass before packing, for comparison).
 
 use divan::{Bencher, black_box};
 use uav_core::config::{EnvConfig, GeneratorConfig, OthersPreset, Range};
+use uav_core::decisions::DecisionWorkload;
 use uav_core::observation::Observer;
 use uav_core::orca::{AgentState, Obstacles, Orca, OrcaParams};
+use uav_core::qnet::{PolicyFile, QPolicy, argmax};
 use uav_core::rng::stream;
 use uav_core::scenario::generate;
 use uav_core::{Vec2, World};
@@ -101,4 +108,83 @@ fn observation(bencher: Bencher) {
         obs.observe(black_box(&world), &mut out);
         black_box(&out);
     });
+}
+
+mod decision {
+    use super::*;
+
+    /// The shipped policy and the 1000 states it meets flying J = 20 missions, with their
+    /// standardised observations.
+    fn workload() -> (QPolicy, DecisionWorkload, Vec<f32>) {
+        let file = PolicyFile::from_json(include_str!("../../static/policies/d3qn-s1.json"))
+            .expect("the shipped policy loads");
+        let mut policy = QPolicy::from_file(&file).unwrap();
+        let g = GeneratorConfig {
+            others: Range::new(20, 20),
+            ..GeneratorConfig::default()
+        };
+        let scenarios: Vec<_> = (0..20)
+            .map(|i| generate(&g, &mut stream(42, i)).unwrap())
+            .collect();
+        let env = policy.env().clone();
+        let w = DecisionWorkload::record(&env, &scenarios, &mut policy, 1000).unwrap();
+        let mut obs = Vec::new();
+        w.observe(&mut policy, &mut obs);
+        (policy, w, obs)
+    }
+
+    #[divan::bench]
+    fn decide(bencher: Bencher) {
+        let (mut policy, w, _) = workload();
+        let mut k = 0;
+        bencher.bench_local(|| {
+            k = (k + 1) % w.len();
+            black_box(uav_core::policy::Policy::act(&mut policy, &w.states()[k]))
+        });
+    }
+
+    #[divan::bench]
+    fn observe(bencher: Bencher) {
+        let (mut policy, w, _) = workload();
+        let mut k = 0;
+        bencher.bench_local(|| {
+            k = (k + 1) % w.len();
+            black_box(policy.observe(&w.states()[k])[0])
+        });
+    }
+
+    #[divan::bench]
+    fn forward(bencher: Bencher) {
+        let (mut policy, w, obs) = workload();
+        let n = policy.net().inputs();
+        let mut k = 0;
+        bencher.bench_local(|| {
+            k = (k + 1) % w.len();
+            black_box(argmax(policy.q_of(&obs[k * n..(k + 1) * n])))
+        });
+    }
+
+    #[divan::bench]
+    fn forward_chained(bencher: Bencher) {
+        let (policy, w, obs) = workload();
+        let layers = policy.net().layers();
+        let n = policy.net().inputs();
+        let (mut a, mut b) = (Vec::with_capacity(256), Vec::with_capacity(256));
+        let mut k = 0;
+        bencher.bench_local(|| {
+            k = (k + 1) % w.len();
+            a.clear();
+            a.extend_from_slice(&obs[k * n..(k + 1) * n]);
+            for (i, layer) in layers.iter().enumerate() {
+                b.clear();
+                b.resize(layer.outputs, 0.0);
+                layer.forward(&a, &mut b);
+                if i + 1 < layers.len() {
+                    b.iter_mut().for_each(|v| *v = v.max(0.0));
+                }
+                std::mem::swap(&mut a, &mut b);
+            }
+            black_box(argmax(&a))
+        });
+    }
 }

@@ -27,6 +27,7 @@
 
 pub mod actions;
 pub mod config;
+pub mod decisions;
 pub mod digest;
 pub mod geometry;
 pub mod metrics;

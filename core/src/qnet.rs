@@ -9,8 +9,10 @@
 //! it gives the same bits natively and in wasm32.
 
 use base64::Engine as _;
+use glam::Vec4;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
+use std::sync::Arc;
 
 use crate::actions::{Action, ActionIndex, ActionSet};
 use crate::config::{EnvConfig, Setting};
@@ -101,10 +103,82 @@ impl Dense {
     }
 }
 
-/// A multilayer perceptron with ReLU between layers and none after the last.
+/// Lanes of one [`Vec4`]: the SIMD register of the forward pass (SSE2 natively, simd128 in
+/// wasm32; glam does each lane's IEEE multiply and add separately, so lanes give the bits of
+/// scalar code).
+const LANES: usize = 4;
+/// Vectors of outputs computed together by the packed forward pass: 8 × 4 = 32 accumulators
+/// stay in registers while the inputs stream past.
+const VECTORS: usize = 8;
+/// Outputs per block.
+const BLOCK: usize = LANES * VECTORS;
+
+/// A dense layer re-laid for the forward pass: for each block of [`BLOCK`] outputs, the
+/// weights of every input to those outputs, contiguous (vector `(b · inputs + i) · VECTORS +
+/// v` holds input `i` to outputs `b · BLOCK + 4v ..`), the last block padded with zeros.
+#[derive(Clone, Debug, PartialEq)]
+struct Packed {
+    inputs: usize,
+    outputs: usize,
+    weights: Vec<Vec4>,
+    bias: Vec<Vec4>,
+}
+
+impl Packed {
+    fn of(d: &Dense) -> Self {
+        let blocks = d.outputs.div_ceil(BLOCK);
+        let mut weights = vec![0.0; blocks * d.inputs * BLOCK];
+        let mut bias = vec![0.0; blocks * BLOCK];
+        bias[..d.outputs].copy_from_slice(&d.bias);
+        for i in 0..d.inputs {
+            for o in 0..d.outputs {
+                let (b, j) = (o / BLOCK, o % BLOCK);
+                weights[(b * d.inputs + i) * BLOCK + j] = d.weights[i * d.outputs + o];
+            }
+        }
+        let vectors = |v: Vec<f32>| v.chunks_exact(LANES).map(Vec4::from_slice).collect();
+        Self {
+            inputs: d.inputs,
+            outputs: d.outputs,
+            weights: vectors(weights),
+            bias: vectors(bias),
+        }
+    }
+
+    /// `out = bias + xᵀ W` over the inputs listed in `nonzero` (in increasing order): per
+    /// output the same sums in the same order as [`Dense::forward`], so the same bits.
+    fn forward(&self, x: &[f32], nonzero: &[u32], out: &mut [f32]) {
+        let blocks = self.bias.chunks_exact(VECTORS);
+        let weights = self.weights.chunks_exact(self.inputs * VECTORS);
+        for (b, (bias, w)) in blocks.zip(weights).enumerate() {
+            let mut acc: [Vec4; VECTORS] = bias.try_into().expect("a whole block");
+            for &i in nonzero {
+                let i = i as usize;
+                let xi = Vec4::splat(x[i]);
+                let row: &[Vec4; VECTORS] = w[i * VECTORS..(i + 1) * VECTORS]
+                    .try_into()
+                    .expect("a whole block");
+                for (a, w) in acc.iter_mut().zip(row) {
+                    *a += *w * xi;
+                }
+            }
+            let start = b * BLOCK;
+            let n = (self.outputs - start).min(BLOCK);
+            let mut lanes = [0.0; BLOCK];
+            for (l, a) in lanes.chunks_exact_mut(LANES).zip(&acc) {
+                a.write_to_slice(l);
+            }
+            out[start..start + n].copy_from_slice(&lanes[..n]);
+        }
+    }
+}
+
+/// A multilayer perceptron with ReLU between layers and none after the last. The weights
+/// are shared, never changed: a clone (a policy for one more episode) copies no weights.
 #[derive(Clone, Debug, PartialEq)]
 pub struct QNet {
-    layers: Vec<Dense>,
+    layers: Arc<[Dense]>,
+    packed: Arc<[Packed]>,
 }
 
 /// Scratch buffers of a forward pass.
@@ -112,12 +186,17 @@ pub struct QNet {
 pub struct Scratch {
     a: Vec<f32>,
     b: Vec<f32>,
+    nonzero: Vec<u32>,
 }
 
 impl QNet {
     /// A network from its layers (checked by [`PolicyFile::validate`]).
     pub fn new(layers: Vec<Dense>) -> Self {
-        Self { layers }
+        let packed = layers.iter().map(Packed::of).collect();
+        Self {
+            layers: layers.into(),
+            packed,
+        }
     }
 
     /// The layers.
@@ -193,18 +272,28 @@ impl QNet {
         self.layers.iter().map(LayerFile::from_dense).collect()
     }
 
-    /// Q values of the (standardised) input `x` into `q`.
+    /// Q values of the (standardised) input `x` into `q`. Gives the same bits as chaining
+    /// [`Dense::forward`] with ReLU between layers (tested), several times faster: the inputs
+    /// that are exactly zero (ReLU's) are listed once per layer and skipped, and each block of
+    /// outputs is summed in registers over contiguous weights.
     pub fn forward(&self, x: &[f32], scratch: &mut Scratch, q: &mut [f32]) {
-        let Scratch { a, b } = scratch;
+        let Scratch { a, b, nonzero } = scratch;
         a.clear();
         a.extend_from_slice(x);
-        let last = self.layers.len() - 1;
-        for (k, layer) in self.layers.iter().enumerate() {
+        let last = self.packed.len() - 1;
+        for (k, layer) in self.packed.iter().enumerate() {
+            nonzero.clear();
+            nonzero.extend(
+                a.iter()
+                    .enumerate()
+                    .filter(|&(_, &v)| v != 0.0)
+                    .map(|(i, _)| i as u32),
+            );
             if k == last {
-                layer.forward(a, q);
+                layer.forward(a, nonzero, q);
             } else {
                 b.resize(layer.outputs, 0.0);
-                layer.forward(a, b);
+                layer.forward(a, nonzero, b);
                 for v in b.iter_mut() {
                     *v = v.max(0.0);
                 }
@@ -507,6 +596,13 @@ impl QPolicy {
 
     /// The standardised observation of `world` followed by its Q values.
     pub fn evaluate(&mut self, world: &World) -> &[f32] {
+        self.observe(world);
+        self.net.forward(&self.obs, &mut self.scratch, &mut self.q);
+        &self.q
+    }
+
+    /// The standardised observation of `world`: the first half of a decision.
+    pub fn observe(&mut self, world: &World) -> &[f32] {
         let rng = if self.noise.is_active() {
             Some(&mut self.noise_rng)
         } else {
@@ -515,7 +611,12 @@ impl QPolicy {
         self.observer
             .observe_as(world, &self.env.sensing, self.noise, rng, &mut self.obs);
         self.standardizer.apply(&mut self.obs);
-        self.net.forward(&self.obs, &mut self.scratch, &mut self.q);
+        &self.obs
+    }
+
+    /// The Q values of a standardised observation `x`: the second half of a decision.
+    pub fn q_of(&mut self, x: &[f32]) -> &[f32] {
+        self.net.forward(x, &mut self.scratch, &mut self.q);
         &self.q
     }
 }

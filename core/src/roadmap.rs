@@ -8,11 +8,14 @@
 //! planned only when a destination is drawn.
 
 use crate::geometry::{Rect, Vec2, Zone, dist_sq_point_segment};
+use crate::orca::surely_beyond;
 
 /// Roadmap nodes outside the zones' convex corners and their mutual visibility.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Roadmap {
     polygons: Vec<Vec<Vec2>>,
+    /// Each polygon's bounding box (min, max): segments far from it skip its edges.
+    boxes: Vec<(Vec2, Vec2)>,
     nodes: Vec<Vec2>,
     /// visible[i * n + j]: node i sees node j.
     visible: Vec<bool>,
@@ -44,7 +47,16 @@ impl Roadmap {
                 }
             }
         }
+        let boxes = polygons
+            .iter()
+            .map(|poly| {
+                let far = Vec2::splat(f64::INFINITY);
+                poly.iter()
+                    .fold((far, -far), |(lo, hi), &v| (lo.min(v), hi.max(v)))
+            })
+            .collect();
         let mut map = Self {
+            boxes,
             polygons,
             nodes,
             visible: Vec::new(),
@@ -87,10 +99,19 @@ impl Roadmap {
     /// Whether the segment a–b keeps `clearance` from every zone.
     pub fn is_visible_with(&self, a: Vec2, b: Vec2, clearance: f64) -> bool {
         let c2 = clearance * clearance;
-        self.polygons.iter().all(|poly| {
-            let n = poly.len();
-            (0..n).all(|i| segment_dist_sq(a, b, poly[i], poly[(i + 1) % n]) >= c2)
-        })
+        let (lo, hi) = (a.min(b), a.max(b));
+        self.polygons
+            .iter()
+            .zip(&self.boxes)
+            .all(|(poly, (min, max))| {
+                // Boxes apart by more than the clearance: every edge is far enough.
+                let gap = (*min - hi).max(lo - *max).max(Vec2::ZERO);
+                if surely_beyond(gap.length_squared(), c2) {
+                    return true;
+                }
+                let n = poly.len();
+                (0..n).all(|i| segment_dist_sq(a, b, poly[i], poly[(i + 1) % n]) >= c2)
+            })
     }
 
     /// The shortest path from `from` to `goal` through visible nodes, as the list of points to
@@ -275,5 +296,24 @@ mod tests {
                 .abs()
                 < 1e-12
         );
+    }
+
+    #[test]
+    fn skipping_far_zones_sees_what_every_edge_would() {
+        // The bounding-box test must never change a visibility: compare edge by edge.
+        use rand::RngExt;
+        let map = Roadmap::new(&default_no_fly_zones(), &area(), 3.0);
+        let mut rng = crate::rng::stream(6, 0);
+        for _ in 0..5000 {
+            let mut point =
+                || Vec2::new(rng.random_range(0.0..100.0), rng.random_range(0.0..100.0));
+            let (a, b) = (point(), point());
+            let c: f64 = rng.random_range(0.0..6.0);
+            let want = map.polygons.iter().all(|poly| {
+                let n = poly.len();
+                (0..n).all(|i| segment_dist_sq(a, b, poly[i], poly[(i + 1) % n]) >= c * c)
+            });
+            assert_eq!(map.is_visible_with(a, b, c), want, "{a} → {b} keeping {c}");
+        }
     }
 }

@@ -5,7 +5,8 @@
 //
 // It loads the page, adds a node, presses play, waits for the outcome banner and saves a
 // screenshot; checks that a hostile share link is reported and leaves the default mission; and
-// measures the first render, the frame rate with 20 other UAVs at 10x and the decision latency.
+// measures the first render, the frame rate with 20 other UAVs at 10x and the decision time
+// (`decision_us`: the app's mean over 1000 decisions at J = 20).
 import { chromium } from "playwright-core";
 import { writeFileSync } from "node:fs";
 
@@ -56,7 +57,6 @@ try {
   const banner = page.locator("[data-testid=outcome]").first();
   await banner.waitFor({ timeout: 60000 });
   metrics.outcome = await banner.innerText();
-  metrics.decision = await page.locator("[data-testid=decision]").first().innerText();
   await page.screenshot({ path: shot });
 
   // The learned policy behind the shield next to the plain one, on the same mission.
@@ -88,6 +88,16 @@ try {
   const fpsText = await page.locator("[data-testid=fps]").innerText();
   metrics.fps_20_uavs_10x = parseFloat(fpsText);
   metrics.frame_work_ms = parseFloat(fpsText.split(", ")[1]);
+
+  // The decision time at J = 20: once the episode ends the app times 1000 decisions of its
+  // policy on the mission's states, together, after a warm-up pass.
+  await sliders.first().fill("20");
+  await page.locator("[data-testid=outcome]").first().waitFor({ timeout: 60000 });
+  await page.waitForFunction(() => (document.querySelector("[data-testid=decision]")?.dataset.us ?? "") !== "", null, { timeout: 30000 });
+  const decisionCell = page.locator("[data-testid=decision]").first();
+  metrics.decision_us = parseFloat(await decisionCell.getAttribute("data-us"));
+  metrics.decision = await decisionCell.innerText();
+  if (!(metrics.decision_us > 0) || !metrics.decision.includes("mean of 1000")) fail(`decision time: ${metrics.decision}`);
 
   // The planner (beyond the paper) in the worst-case world of other UAVs.
   await page.click("[data-testid=play]");

@@ -200,3 +200,88 @@ pub fn golden_lines() -> Vec<String> {
         })
         .collect()
 }
+
+/// The shipped d3qn-s1 policy file (the app's default).
+pub const SHIPPED_D3QN: &str = include_str!("../../static/policies/d3qn-s1.json");
+
+/// What the decision benchmark measured.
+#[derive(Clone, Debug, PartialEq)]
+pub struct DecisionReport {
+    /// Decisions timed in each pass.
+    pub decisions: usize,
+    /// Mean µs per whole decision (observation, standardisation, forward pass, argmax).
+    pub decide_us: f64,
+    /// Mean µs of the observation and standardisation alone.
+    pub observe_us: f64,
+    /// Mean µs of the forward pass and argmax alone.
+    pub forward_us: f64,
+    /// Checksum of the actions chosen (the same on every target).
+    pub checksum: u64,
+}
+
+impl std::fmt::Display for DecisionReport {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "decision: {:.2} µs (observation {:.2} µs, forward pass {:.2} µs), mean over {} \
+             decisions of the shipped d3qn-s1 at J = 20",
+            self.decide_us, self.observe_us, self.forward_us, self.decisions
+        )
+    }
+}
+
+/// The workload of the decision benchmark: the shipped d3qn-s1 policy and the first
+/// `count` states it meets flying J = 20 missions of the test seed's generator.
+pub fn decision_workload(count: usize) -> (QPolicy, uav_core::decisions::DecisionWorkload) {
+    let file = PolicyFile::from_json(SHIPPED_D3QN).expect("the shipped policy loads");
+    let mut policy = QPolicy::from_file(&file).expect("the shipped policy builds");
+    let g = GeneratorConfig {
+        others: Range::new(20, 20),
+        ..GeneratorConfig::default()
+    };
+    let scenarios: Vec<_> = (0..20)
+        .map(|i| generate(&g, &mut stream(2, i)).expect("generated"))
+        .collect();
+    let env = policy.env().clone();
+    let w = uav_core::decisions::DecisionWorkload::record(&env, &scenarios, &mut policy, count)
+        .expect("the missions build");
+    (policy, w)
+}
+
+/// Times `count` decisions of the shipped policy with the millisecond clock `now` (the
+/// front end's: `performance.now()` in wasm), after one untimed warm-up pass, as the mean of
+/// `passes` timed passes over the whole workload; the halves are timed the same way.
+pub fn decision_benchmark(now: &dyn Fn() -> f64, count: usize, passes: u32) -> DecisionReport {
+    let (mut policy, w) = decision_workload(count);
+    let checksum = w.decide(&mut policy);
+    let mut obs = Vec::new();
+    w.observe(&mut policy, &mut obs);
+    assert_eq!(w.forward(&mut policy, &obs), checksum);
+    let per_decision = |ms: f64| ms * 1000.0 / (w.len() as f64 * f64::from(passes));
+    let t0 = now();
+    for _ in 0..passes {
+        assert_eq!(w.decide(&mut policy), checksum);
+    }
+    let decide_us = per_decision(now() - t0);
+    let t0 = now();
+    for _ in 0..passes {
+        w.observe(&mut policy, &mut obs);
+    }
+    let observe_us = per_decision(now() - t0);
+    let t0 = now();
+    for _ in 0..passes {
+        assert_eq!(w.forward(&mut policy, &obs), checksum);
+    }
+    let forward_us = per_decision(now() - t0);
+    DecisionReport {
+        decisions: w.len(),
+        decide_us,
+        observe_us,
+        forward_us,
+        checksum,
+    }
+}
+
+/// The checksum of the decision benchmark's 1000 actions, recorded natively
+/// (`tests/data/decisions.txt`); wasm must choose the same.
+pub const DECISIONS_FILE: &str = include_str!("../data/decisions.txt");

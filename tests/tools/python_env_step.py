@@ -2,17 +2,27 @@
 (env_step_j20). Same work per step: ORCA for 20 other UAVs (RVO2 C++ via pyrvo) plus the typical
 UAV, radio integrated over 10 sub-steps with TDMA, closest approach to each UAV, reward, and
 the 59-float observation, in plain Python (math module). Run: pip install pyrvo==0.4.3;
-python3 tests/tools/python_env_step.py"""
+python3 tests/tools/python_env_step.py [--steps N] [--substeps K]. With --substeps 5 the
+other UAVs move by ORCA in five sub-steps a step, as in the calibrated world (the default,
+one, is the non-cooperative world's). scripts/bench-eval.sh times it as a whole process
+against `trainer-cli eval` flying the same number of steps."""
+import argparse
 import math
 import random
 import time
 
 import pyrvo
 
+parser = argparse.ArgumentParser()
+parser.add_argument("--steps", type=int, default=3000)
+parser.add_argument("--substeps", type=int, default=1)
+args = parser.parse_args()
+
 random.seed(1)
 J, N = 20, 8
+K = args.substeps
 sim = pyrvo.RVOSimulator()
-sim.set_time_step(1.0)
+sim.set_time_step(1.0 / K)
 sim.set_agent_defaults(10.0, 10, 5.0, 5.0, 1.0, 5.0)
 goals = []
 for _ in range(J):
@@ -32,15 +42,17 @@ def step(action_speed, action_rot):
     global heading
     heading += action_rot
     v = (action_speed * math.cos(heading), action_speed * math.sin(heading))
-    for i in range(J):
-        p = sim.get_agent_position(i)
-        g = (goals[i][0] - p.x, goals[i][1] - p.y)
-        d = math.hypot(*g)
-        s = min(3.0, d)
-        sim.set_agent_pref_velocity(i, (g[0] / d * s, g[1] / d * s) if d > 0 else (0, 0))
-    sim.set_agent_velocity(typ, v)
     before = [(sim.get_agent_position(i).x, sim.get_agent_position(i).y) for i in range(J)]
-    sim.do_step()
+    for _ in range(K):
+        for i in range(J):
+            p = sim.get_agent_position(i)
+            g = (goals[i][0] - p.x, goals[i][1] - p.y)
+            d = math.hypot(*g)
+            s = min(3.0, d * K)
+            sim.set_agent_pref_velocity(i, (g[0] / d * s, g[1] / d * s) if d > 0 else (0, 0))
+        sim.set_agent_velocity(typ, v)
+        sim.set_agent_position(typ, (pos[0], pos[1]))
+        sim.do_step()
     collected = 0.0
     for k in range(10):
         s = (k + 0.5) / 10
@@ -83,7 +95,7 @@ def step(action_speed, action_rot):
     return reward, obs
 
 
-steps = 3000
+steps = args.steps
 t0 = time.perf_counter()
 for k in range(steps):
     step(2.5, 0.1 if k % 2 else -0.1)
@@ -91,4 +103,4 @@ for k in range(steps):
         pos[:] = [10.0, 10.0]
         remaining[:] = [n[2] for n in nodes]
 dt = (time.perf_counter() - t0) / steps
-print(f"Python + RVO2 environment step, J = {J}: {dt * 1e6:.1f} µs")
+print(f"Python + RVO2 environment step, J = {J}, {K} ORCA sub-steps: {dt * 1e6:.1f} µs ({steps} steps)")

@@ -3,12 +3,25 @@
 //! knows the DOM; the app drives it and reads it.
 
 use uav_core::config::OthersConfig;
+use uav_core::decisions::DecisionWorkload;
 use uav_core::geometry::Vec2;
 pub use uav_core::policy::PolicyChoice;
 use uav_core::policy::{Explanation, Policy};
 use uav_core::scenario::Scenario;
 use uav_core::trajectory::Outcome;
 use uav_core::world::{World, WorldError};
+
+/// Decisions timed by [`Run::measure_decisions`].
+pub const DECISIONS: usize = 1000;
+
+/// A decision time measured over many decisions.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct DecisionTiming {
+    /// Mean µs per decision (observation, forward pass, choice; the shield's checks too).
+    pub mean_us: f64,
+    /// Decisions timed.
+    pub decisions: usize,
+}
 
 /// One policy flying one copy of the scenario.
 pub struct Run {
@@ -27,11 +40,10 @@ pub struct Run {
     pub other_trails: Vec<Vec<Vec2>>,
     /// Smallest clearance to another UAV so far (centre distance minus radii).
     pub min_separation: f64,
-    /// Time of the last decision (observation + forward pass + argmax), in ms.
-    pub last_decision_ms: f64,
-    /// Mean decision time, in ms.
-    pub mean_decision_ms: f64,
-    decisions: u64,
+    /// The world at the start of the run (the decision benchmark replays its mission).
+    start: World,
+    /// The decision time measured on this mission, once measured.
+    pub decision: Option<DecisionTiming>,
     /// The next decision explained, and the step it was explained at.
     explained: Option<(u32, Explanation)>,
 }
@@ -54,19 +66,17 @@ impl Run {
             trail: vec![world.uav().position],
             other_trails: prev_others.iter().map(|p| vec![*p]).collect(),
             prev_others,
+            start: world.clone(),
             world,
             policy,
             min_separation: f64::INFINITY,
-            last_decision_ms: 0.0,
-            mean_decision_ms: 0.0,
-            decisions: 0,
+            decision: None,
             explained: None,
         })
     }
 
-    /// Advances one Δt unless the episode is over; `now` reads a millisecond clock (the page's
-    /// `performance.now()`) to time the decision.
-    pub fn step(&mut self, now: &dyn Fn() -> f64) -> bool {
+    /// Advances one Δt unless the episode is over.
+    pub fn step(&mut self) -> bool {
         if self.world.is_done() {
             return false;
         }
@@ -74,12 +84,7 @@ impl Run {
         self.prev_others.clear();
         self.prev_others
             .extend(self.world.others().iter().map(|o| o.position));
-        let t0 = now();
         let a = self.policy.act(&self.world);
-        let dt = now() - t0;
-        self.decisions += 1;
-        self.last_decision_ms = dt;
-        self.mean_decision_ms += (dt - self.mean_decision_ms) / self.decisions as f64;
         let out = self.world.step(a);
         self.min_separation = self.min_separation.min(out.min_clearance);
         self.trail.push(self.world.uav().position);
@@ -87,6 +92,30 @@ impl Run {
             t.push(o.position);
         }
         true
+    }
+
+    /// Times [`DECISIONS`] decisions of this run's policy (a fresh copy) on the states of its
+    /// mission, flown from the start (again, if shorter), after an untimed warm-up pass: one
+    /// pair of readings of the millisecond clock `now` (the page's `performance.now()`, coarse
+    /// in browsers) around them all, so the mean means something.
+    pub fn measure_decisions(&mut self, now: &dyn Fn() -> f64) {
+        let mut policy = self.choice.build();
+        let workload = DecisionWorkload::record_from(
+            std::slice::from_ref(&self.start),
+            &mut *policy,
+            DECISIONS,
+        );
+        if workload.is_empty() {
+            return;
+        }
+        workload.decide(&mut *policy);
+        let t0 = now();
+        workload.decide(&mut *policy);
+        let ms = now() - t0;
+        self.decision = Some(DecisionTiming {
+            mean_us: ms * 1000.0 / workload.len() as f64,
+            decisions: workload.len(),
+        });
     }
 
     /// Explains the next decision when `on` (once per step; the policy itself is untouched),
@@ -166,12 +195,19 @@ impl Mission {
     }
 
     /// One step of every run that is still going.
-    pub fn step(&mut self, now: &dyn Fn() -> f64) -> bool {
+    pub fn step(&mut self) -> bool {
         let mut any = false;
         for r in &mut self.runs {
-            any |= r.step(now);
+            any |= r.step();
         }
         any
+    }
+
+    /// Measures the decision time of every run not yet measured ([`Run::measure_decisions`]).
+    pub fn measure_decisions(&mut self, now: &dyn Fn() -> f64) {
+        for r in self.runs.iter_mut().filter(|r| r.decision.is_none()) {
+            r.measure_decisions(now);
+        }
     }
 }
 
@@ -192,9 +228,8 @@ mod tests {
             PolicyChoice::planner(),
         ];
         let mut m = Mission::new(s, &choices, &OthersConfig::default()).unwrap();
-        let clock = || 0.0;
         let mut steps = 0;
-        while m.step(&clock) {
+        while m.step() {
             steps += 1;
             assert!(steps < 1000);
         }
@@ -204,6 +239,22 @@ mod tests {
             assert!(r.banner().is_some());
             assert_eq!(r.other_trails.len(), r.world.others().len());
         }
-        assert!(!m.step(&clock), "nothing moves after the end");
+        assert!(!m.step(), "nothing moves after the end");
+        // The decision benchmark replays the mission from its start: a clock that advances
+        // 1 ms a reading gives 1 ms over the timed pass.
+        let ticks = std::cell::Cell::new(0.0);
+        let clock = || {
+            ticks.set(ticks.get() + 1.0);
+            ticks.get()
+        };
+        m.measure_decisions(&clock);
+        for r in &m.runs {
+            let d = r.decision.expect("measured");
+            assert_eq!(d.decisions, DECISIONS);
+            assert!(
+                (d.mean_us - 1000.0 / DECISIONS as f64).abs() < 1e-9,
+                "{d:?}"
+            );
+        }
     }
 }

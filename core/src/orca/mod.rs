@@ -16,6 +16,20 @@ pub use obstacles::{ObstacleVertex, Obstacles, left_of};
 
 use crate::geometry::{Vec2, det};
 
+/// Squared distance from `p` to the box `[min, max]` (0 inside).
+#[inline]
+pub(crate) fn dist_sq_to_box(p: Vec2, min: Vec2, max: Vec2) -> f64 {
+    (min - p).max(p - max).max(Vec2::ZERO).length_squared()
+}
+
+/// Whether a squared distance `d2` computed to a bounding box is surely at least `limit_sq`
+/// for every point inside it, with room for rounding (a relative 1e-9), so that skipping
+/// by the box never changes a result.
+#[inline]
+pub(crate) fn surely_beyond(d2: f64, limit_sq: f64) -> bool {
+    d2 > limit_sq * (1.0 + 1e-9) + 1e-12
+}
+
 /// ORCA parameters shared by all agents.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct OrcaParams {

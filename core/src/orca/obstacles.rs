@@ -2,6 +2,7 @@
 //! predecessor, the unit direction to its successor and whether it is convex. Polygons run
 //! counter-clockwise, so the free space lies to the right of each edge.
 
+use super::{dist_sq_to_box, surely_beyond};
 use crate::geometry::{Vec2, det, dist_sq_point_segment};
 
 /// One obstacle vertex (and the edge that starts at it).
@@ -23,6 +24,9 @@ pub struct ObstacleVertex {
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Obstacles {
     vertices: Vec<ObstacleVertex>,
+    /// Per polygon: its vertices' index range and bounding box (min, max), so that a query
+    /// skips the polygons out of range without looking at their edges.
+    polygons: Vec<(std::ops::Range<usize>, Vec2, Vec2)>,
 }
 
 /// RVO2's `leftOf(a, b, c)`: positive when `c` lies to the left of the line a→b.
@@ -54,6 +58,12 @@ impl Obstacles {
             return;
         }
         let base = self.vertices.len();
+        let (min, max) = vertices
+            .iter()
+            .fold((vertices[0], vertices[0]), |(lo, hi), &v| {
+                (lo.min(v), hi.max(v))
+            });
+        self.polygons.push((base..base + n, min, max));
         for i in 0..n {
             let next = if i == n - 1 { 0 } else { i + 1 };
             let prev = if i == 0 { n - 1 } else { i - 1 };
@@ -88,24 +98,38 @@ impl Obstacles {
     /// as RVO2's obstacle k-d tree query returns them.
     pub fn neighbors(&self, position: Vec2, range_sq: f64, out: &mut Vec<(f64, usize)>) {
         out.clear();
-        for (i, v) in self.vertices.iter().enumerate() {
+        for (range, min, max) in &self.polygons {
+            if surely_beyond(dist_sq_to_box(position, *min, *max), range_sq) {
+                continue;
+            }
+            for i in range.clone() {
+                self.neighbor_edge(i, position, range_sq, out);
+            }
+        }
+        out.sort_by(|a, b| a.0.total_cmp(&b.0));
+    }
+
+    /// Adds edge `i` to `out` if [`Obstacles::neighbors`] would list it.
+    #[inline]
+    fn neighbor_edge(&self, i: usize, position: Vec2, range_sq: f64, out: &mut Vec<(f64, usize)>) {
+        {
+            let v = &self.vertices[i];
             let next = self.vertices[v.next].point;
             let agent_left_of_line = left_of(v.point, next, position);
             if agent_left_of_line >= 0.0 {
                 // The agent is inside (or on) this edge's side: RVO2 skips it.
-                continue;
+                return;
             }
             let dist_sq_line =
                 agent_left_of_line * agent_left_of_line / (next - v.point).length_squared();
             if dist_sq_line >= range_sq {
-                continue;
+                return;
             }
             let dist_sq = dist_sq_point_segment(v.point, next, position);
             if dist_sq < range_sq {
                 out.push((dist_sq, i));
             }
         }
-        out.sort_by(|a, b| a.0.total_cmp(&b.0));
     }
 }
 

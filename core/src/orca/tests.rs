@@ -348,3 +348,36 @@ fn random_crowds_never_exceed_max_speed() {
         }
     }
 }
+
+#[test]
+fn obstacle_neighbours_skipping_far_polygons_list_what_every_edge_would() {
+    // The bounding-box test must never drop an edge: compare with the edge-by-edge rule.
+    let zones = crate::config::default_no_fly_zones();
+    let polys: Vec<Vec<Vec2>> = zones.iter().map(|z| z.vertices()).collect();
+    let obstacles = Obstacles::from_polygons(polys.iter().map(|v| v.as_slice()));
+    let mut rng = crate::rng::stream(5, 0);
+    let mut out = Vec::new();
+    for _ in 0..5000 {
+        let p = Vec2::new(
+            rng.random_range(-20.0..120.0),
+            rng.random_range(-20.0..120.0),
+        );
+        let range: f64 = rng.random_range(0.5..40.0);
+        let range_sq = range * range;
+        obstacles.neighbors(p, range_sq, &mut out);
+        let mut want: Vec<(f64, usize)> = Vec::new();
+        for (i, v) in obstacles.vertices().iter().enumerate() {
+            let next = obstacles.vertex(v.next).point;
+            let side = left_of(v.point, next, p);
+            if side >= 0.0 || side * side / (next - v.point).length_squared() >= range_sq {
+                continue;
+            }
+            let d = dist_sq_point_segment(v.point, next, p);
+            if d < range_sq {
+                want.push((d, i));
+            }
+        }
+        want.sort_by(|a, b| a.0.total_cmp(&b.0));
+        assert_eq!(out, want, "at {p} within {range}");
+    }
+}

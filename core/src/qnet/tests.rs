@@ -181,3 +181,69 @@ fn bad_files_get_errors_naming_the_problem() {
     );
     assert!(PolicyFile::from_json(r#"{"format": "skyharvest-policy"}"#).is_err());
 }
+
+/// The plain chain of dense layers the packed forward pass must reproduce bit for bit.
+fn chained_forward(net: &QNet, x: &[f32]) -> Vec<f32> {
+    let mut a = x.to_vec();
+    let last = net.layers().len() - 1;
+    for (k, layer) in net.layers().iter().enumerate() {
+        let mut b = vec![0.0; layer.outputs];
+        layer.forward(&a, &mut b);
+        if k < last {
+            b.iter_mut().for_each(|v| *v = v.max(0.0));
+        }
+        a = b;
+    }
+    a
+}
+
+#[test]
+fn packed_forward_gives_the_bits_of_the_chained_layers() {
+    // Sizes that fill no block exactly (35 outputs, 40 hidden), inputs with exact zeros, a
+    // negative zero and large magnitudes, so any change of summation order would show.
+    let mut rng = WorldRng::seed_from_u64(11);
+    let sizes = [59, 40, 256, 35];
+    let layers: Vec<Dense> = sizes
+        .windows(2)
+        .map(|w| Dense {
+            inputs: w[0],
+            outputs: w[1],
+            weights: (0..w[0] * w[1])
+                .map(|_| rng.random_range(-1.0f32..1.0) * 10f32.powi(rng.random_range(-3..4)))
+                .collect(),
+            bias: (0..w[1]).map(|_| rng.random_range(-1.0..1.0)).collect(),
+        })
+        .collect();
+    let net = QNet::new(layers);
+    let mut scratch = Scratch::default();
+    let mut q = vec![0.0; 35];
+    for case in 0..200 {
+        let x: Vec<f32> = (0..59)
+            .map(|i| match (case + i) % 7 {
+                0 => 0.0,
+                1 => -0.0,
+                _ => rng.random_range(-3.0..3.0),
+            })
+            .collect();
+        net.forward(&x, &mut scratch, &mut q);
+        let want = chained_forward(&net, &x);
+        let same = q.iter().zip(&want).all(|(a, b)| a.to_bits() == b.to_bits());
+        assert!(same, "case {case}: {q:?} vs {want:?}");
+    }
+}
+
+#[test]
+fn a_workload_decided_whole_or_in_halves_chooses_the_same() {
+    use crate::decisions::DecisionWorkload;
+    let env = EnvConfig::default();
+    let mut policy = QPolicy::from_file(&random_file(&env, 5)).unwrap();
+    let g = crate::config::GeneratorConfig::default();
+    let s = crate::scenario::generate(&g, &mut crate::rng::stream(9, 0)).unwrap();
+    let w = DecisionWorkload::record(&env, &[s], &mut policy, 300).unwrap();
+    assert!(!w.is_empty());
+    let whole = w.decide(&mut policy);
+    let mut obs = Vec::new();
+    w.observe(&mut policy, &mut obs);
+    assert_eq!(obs.len(), w.len() * observation_len(&env.sensing));
+    assert_eq!(w.forward(&mut policy, &obs), whole);
+}

@@ -61,10 +61,12 @@ pub(super) fn frame(ctx: Ctx, canvases: &[NodeRef<html::Canvas>; 2], t: f64) {
             while s.pending >= 1.0 && steps < 64 {
                 s.pending -= 1.0;
                 steps += 1;
-                m.step(&now);
+                m.step();
                 refresh = true;
             }
             if m.all_done() {
+                // Once the episode is over, time the decisions on its states (once a run).
+                m.measure_decisions(&now);
                 s.pending = 0.0;
                 finished = true;
             }

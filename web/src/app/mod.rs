@@ -179,7 +179,10 @@ impl Ctx {
         self.playing.set(false);
         self.sim.update_value(|s| {
             if let Some(m) = s.mission.as_mut() {
-                m.step(&now);
+                m.step();
+                if m.all_done() {
+                    m.measure_decisions(&now);
+                }
                 s.pending = 0.0;
             }
         });

@@ -168,6 +168,13 @@ pub(super) fn RunStatus(ctx: Ctx) -> impl IntoView {
                             <tr><td>"why this move"</td><td data-testid="why" data-cells=e.scores.len().to_string() data-vetoed=vetoed.to_string() data-target=e.target.is_some().to_string()>{text}</td></tr>
                         }
                     });
+                    let (decision, decision_us) = match r.decision {
+                        Some(d) => (
+                            format!("{:.1} µs (mean of {} on this mission)", d.mean_us, d.decisions),
+                            format!("{:.3}", d.mean_us),
+                        ),
+                        None => ("measured when the episode ends".to_string(), String::new()),
+                    };
                     let nodes = w
                         .nodes()
                         .iter()
@@ -183,7 +190,7 @@ pub(super) fn RunStatus(ctx: Ctx) -> impl IntoView {
                                 <tr><td>"data"</td><td>{format!("{:.2} of {:.2}", w.collected(), w.total_data())}</td></tr>
                                 <tr><td>"link rate"</td><td>{format!("{rate:.3} units/s")}</td></tr>
                                 <tr><td>"min separation"</td><td>{sep}</td></tr>
-                                <tr><td>"decision"</td><td data-testid="decision">{format!("{:.1} µs (mean {:.1} µs)", r.last_decision_ms * 1000.0, r.mean_decision_ms * 1000.0)}</td></tr>
+                                <tr><td>"decision"</td><td data-testid="decision" data-us=decision_us title="observation, forward pass and choice, timed together over this mission's states after a warm-up pass">{decision}</td></tr>
                                 {why}
                             </table>
                             <details><summary>"per node"</summary><ul>{nodes}</ul></details>

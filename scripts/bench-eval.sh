@@ -1,0 +1,31 @@
+#!/usr/bin/env bash
+# Whole-process comparison with the Python + RVO2 peer (issue 12): `trainer-cli eval` flies
+# 400 missions at J = 20 with the shipped d3qn-s1 on one core (observation, forward pass,
+# ORCA, radio, reward), then tests/tools/python_env_step.py (RVO2 in C++, the rest in Python,
+# no network) flies as many steps; both timed as whole processes, in each world of other UAVs
+# (non-cooperative: one ORCA step a step; calibrated: five). Needs a release build
+# (`cargo build --release --workspace`) and `pip install pyrvo==0.4.3`.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+bin=target/release/trainer-cli
+missions=${MISSIONS:-400}
+now() { date +%s.%N; }
+for preset in non-cooperative calibrated; do
+  substeps=1
+  [ "$preset" = calibrated ] && substeps=5
+  t0=$(now)
+  report=$("$bin" eval --policy d3qn --weights static/policies/d3qn-s1.json --random "$missions" \
+    --seed 2 --others 20 20 --others-preset "$preset" --threads 1 --json)
+  t1=$(now)
+  # dt = 1 s: the steps flown are the mission times summed (within one step a mission).
+  steps=$(python3 -c 'import json,sys; r=json.loads(sys.argv[1]); print(round(r["episodes"] * r["mission_time_s"]))' "$report")
+  python3 tests/tools/python_env_step.py --steps "$steps" --substeps "$substeps" > /dev/null
+  t2=$(now)
+  python3 - "$preset" "$missions" "$steps" "$t0" "$t1" "$t2" <<'PY'
+import sys
+preset, missions, steps, t0, t1, t2 = sys.argv[1], int(sys.argv[2]), int(sys.argv[3]), *map(float, sys.argv[4:])
+rust, py = t1 - t0, t2 - t1
+print(f"{preset}: trainer-cli eval {missions} missions ({steps} steps) {rust:.2f} s = {rust / steps * 1e6:.1f} µs/step; "
+      f"Python + RVO2 {py:.2f} s = {py / steps * 1e6:.1f} µs/step; {py / rust:.1f}x")
+PY
+done
