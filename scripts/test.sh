@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Runs every test: formatting and clippy, the native workspace (unit, integration, property, golden, CLI, training),
-# the golden digests in wasm32 under Node and in headless Chromium, and the end-to-end
+# the golden digests in wasm32 under Node and in headless Chromium, the decision benchmark in
+# wasm32 (Node and Chromium), and the end-to-end
 # browser test of the app (Playwright driving Debian's Chromium).
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -25,6 +26,13 @@ cargo test -p skyharvest-tests --target wasm32-unknown-unknown --test golden --l
 echo "== wasm32: uav-core in headless Chromium"
 CHROMEDRIVER="${CHROMEDRIVER:-/usr/bin/chromedriver}" \
   cargo test -p skyharvest-tests --target wasm32-unknown-unknown --test browser --locked
+
+echo "== wasm32: the decision benchmark under Node and in headless Chromium (release builds)"
+# 1000 decisions of the shipped d3qn-s1 at J = 20, timed together; the actions must be the
+# ones recorded natively (tests/data/decisions.txt).
+cargo test -p skyharvest-tests --target wasm32-unknown-unknown --release --test decisions_node --locked -- --nocapture
+CHROMEDRIVER="${CHROMEDRIVER:-/usr/bin/chromedriver}" \
+  cargo test -p skyharvest-tests --target wasm32-unknown-unknown --release --test decisions_browser --locked -- --nocapture
 
 echo "== browser app end to end"
 bash scripts/build-web.sh
