@@ -84,9 +84,15 @@ pub fn choose(scores: &[f32], safety: &[ActionSafety], cfg: &ShieldConfig) -> Ac
             best = Some((*s, i));
         }
     }
-    if let Some((_, i)) = best {
-        return i;
+    match best {
+        Some((_, i)) => i,
+        None => fallback(safety),
     }
+}
+
+/// The action the shield takes when it allows none: the one with the largest clearance that
+/// stays out of zones, else the one with the largest clearance (ties: the lower index).
+pub fn fallback(safety: &[ActionSafety]) -> ActionIndex {
     let mut fallback = (true, f64::NEG_INFINITY, 0usize);
     for (i, a) in safety.iter().enumerate() {
         let key = (a.enters_zone, a.clearance);
@@ -96,6 +102,44 @@ pub fn choose(scores: &[f32], safety: &[ActionSafety], cfg: &ShieldConfig) -> Ac
         }
     }
     fallback.2
+}
+
+/// Every action (a mask with all bits set).
+pub const ALL_ACTIONS: u64 = u64::MAX;
+
+/// The actions the shield could take in `world`, as a bit mask (bit i: action i): the allowed
+/// ones, or, when it allows none, its fallback alone. Training behind the shield bootstraps and
+/// explores over this set (`trainer-cli train --shield-mask`). Action sets have at most 64
+/// actions (checked when a config is validated).
+pub fn action_mask(world: &World, cfg: &ShieldConfig, safety: &mut Vec<ActionSafety>) -> u64 {
+    assess(world, safety);
+    let allowed = safety
+        .iter()
+        .enumerate()
+        .filter(|(_, a)| a.allowed(cfg))
+        .fold(0u64, |m, (i, _)| m | 1 << i);
+    if allowed == 0 {
+        1 << fallback(safety)
+    } else {
+        allowed
+    }
+}
+
+/// The index of the largest value among the actions in `mask` (the first on ties; NaN never
+/// wins); with [`ALL_ACTIONS`] the same as [`crate::qnet::argmax`]. An empty mask gives 0.
+pub fn argmax_masked(q: &[f32], mask: u64) -> ActionIndex {
+    let mut best: Option<usize> = None;
+    for (i, &v) in q.iter().enumerate() {
+        if i < 64 && mask & (1 << i) == 0 {
+            continue;
+        }
+        match best {
+            None => best = Some(i),
+            Some(b) if v > q[b] || q[b].is_nan() => best = Some(i),
+            _ => {}
+        }
+    }
+    best.unwrap_or(0)
 }
 
 /// A policy that scores every action of the action set (higher is better); the shield takes
@@ -256,5 +300,36 @@ mod tests {
             enters_zone: true,
         };
         assert_eq!(choose(&[1.0, 2.0], &[z(4.0), z(1.0)], &cfg), 0);
+    }
+
+    #[test]
+    fn the_mask_holds_what_the_shield_could_take() {
+        // On real worlds, the best masked action is the shield's choice, and an all-ones mask
+        // is plain argmax.
+        use crate::config::{EnvConfig, GeneratorConfig, Range};
+        use rand::RngExt;
+        let cfg = ShieldConfig::default();
+        let g = GeneratorConfig {
+            others: Range::new(20, 20),
+            ..GeneratorConfig::default()
+        };
+        let mut rng = crate::rng::stream(8, 1);
+        let mut safety = Vec::new();
+        let mut narrowed = 0;
+        for i in 0..20 {
+            let s = crate::scenario::generate(&g, &mut crate::rng::stream(8, i)).unwrap();
+            let mut w = World::new(&EnvConfig::default(), &s).unwrap();
+            while !w.is_done() {
+                let mask = action_mask(&w, &cfg, &mut safety);
+                assert_ne!(mask, 0);
+                narrowed += usize::from(mask.count_ones() < 35);
+                let q: Vec<f32> = (0..35).map(|_| rng.random_range(-1.0..1.0)).collect();
+                let chosen = choose(&q, &safety, &cfg);
+                assert_eq!(argmax_masked(&q, mask), chosen);
+                assert_eq!(argmax_masked(&q, ALL_ACTIONS), crate::qnet::argmax(&q));
+                w.step(chosen);
+            }
+        }
+        assert!(narrowed > 100, "the shield narrowed only {narrowed} masks");
     }
 }

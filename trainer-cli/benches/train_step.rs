@@ -45,6 +45,7 @@ fn filled_replay() -> Replay {
             false,
             false,
             0.99,
+            u64::MAX,
         );
     }
     r

@@ -393,6 +393,10 @@ pub struct TrainArgs {
     /// the setting's).
     #[arg(long, num_args = 2, value_names = ["MIN", "MAX"])]
     pub deadline_range: Option<Vec<f64>>,
+    /// Train behind the safety shield (margin 2): explore, act and bootstrap only over the
+    /// actions the shield could take; validated behind the shield, meant to fly behind it.
+    #[arg(long)]
+    pub shield_mask: bool,
     /// Random-mission options.
     #[command(flatten)]
     pub generator: GeneratorArgs,

@@ -133,6 +133,9 @@ fn config_from_args(a: &TrainArgs) -> Result<TrainConfig> {
     if let Some(v) = &a.deadline_range {
         cfg.deadline_range = Some([v[0], v[1]]);
     }
+    if a.shield_mask {
+        cfg.shield_mask = Some(uav_core::shield::ShieldConfig::default());
+    }
     if a.no_collision_avoidance {
         cfg = cfg.without_collision_avoidance();
     }

@@ -10,6 +10,7 @@ use anyhow::{Context, Result};
 use uav_core::observation::Observer;
 use uav_core::qnet::{QNet, Scratch, Standardizer, argmax};
 use uav_core::rng::WorldRng;
+use uav_core::shield::{ALL_ACTIONS, ActionSafety, action_mask, argmax_masked};
 use uav_core::world::World;
 
 use super::burn_qnet::BurnQNet;
@@ -38,6 +39,7 @@ pub(super) struct Actor<'a> {
     device: burn::tensor::Device,
     observer: Observer,
     scratch: Scratch,
+    safety: Vec<ActionSafety>,
     q: Vec<f32>,
     batch: Batch,
     /// The losses of the updates received during the current episode.
@@ -85,6 +87,7 @@ impl<'a> Actor<'a> {
             device: cfg.backend.device(),
             observer: Observer::new(),
             scratch: Scratch::default(),
+            safety: Vec::new(),
             q: vec![0.0; n_actions],
             batch: Batch::default(),
             losses: Vec::new(),
@@ -103,6 +106,21 @@ impl<'a> Actor<'a> {
     pub fn greedy(&mut self, s: &[f32]) -> usize {
         self.current.forward(s, &mut self.scratch, &mut self.q);
         argmax(&self.q)
+    }
+
+    /// The greedy action among the actions of `mask` (training behind the shield).
+    pub fn greedy_masked(&mut self, s: &[f32], mask: u64) -> usize {
+        self.current.forward(s, &mut self.scratch, &mut self.q);
+        argmax_masked(&self.q, mask)
+    }
+
+    /// The actions the agent may take and bootstrap over in `w`: the shield's set when
+    /// training behind it, else all.
+    pub fn mask(&mut self, w: &World) -> u64 {
+        match &self.cfg.shield_mask {
+            Some(shield) => action_mask(w, shield, &mut self.safety),
+            None => ALL_ACTIONS,
+        }
     }
 
     /// The next published network, from the inbox or the learner.
@@ -165,10 +183,19 @@ impl<'a> Actor<'a> {
         let mut targets = Vec::with_capacity(n);
         for i in 0..n {
             let row_t = &q_target[i * a_count..(i + 1) * a_count];
+            // Behind the shield, the max runs over the actions it could take in s'.
+            let mask = self.batch.next_masks[i];
+            let pick = |q: &[f32]| {
+                if mask == ALL_ACTIONS {
+                    argmax(q)
+                } else {
+                    argmax_masked(q, mask)
+                }
+            };
             let next = match &q_online {
                 // Double DQN: the online network picks, the target network evaluates.
-                Some(q) => row_t[argmax(&q[i * a_count..(i + 1) * a_count])],
-                None => row_t[argmax(row_t)],
+                Some(q) => row_t[pick(&q[i * a_count..(i + 1) * a_count])],
+                None => row_t[pick(row_t)],
             };
             let cut = self.batch.terminal[i] > 0.0
                 || (!self.cfg.bootstrap_truncated && self.batch.truncated[i] > 0.0);

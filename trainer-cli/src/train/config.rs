@@ -99,6 +99,12 @@ pub struct TrainConfig {
     /// none.
     #[serde(default)]
     pub deadline_range: Option<[f64; 2]>,
+    /// Train behind the safety shield (beyond the paper): the agent explores and acts only
+    /// among the actions the shield could take, and targets bootstrap over those actions in
+    /// s' (the max over the shield's set). The policy is meant to fly behind the shield and
+    /// is validated there. Default none (the paper's unmasked training).
+    #[serde(default)]
+    pub shield_mask: Option<uav_core::shield::ShieldConfig>,
 }
 
 /// Learning from the planner's demonstrations (Hester et al., "Deep Q-learning from
@@ -171,6 +177,7 @@ impl TrainConfig {
             demonstrations: DemoConfig::default(),
             td_both: false,
             deadline_range: None,
+            shield_mask: None,
         }
     }
 
@@ -202,6 +209,14 @@ impl TrainConfig {
             self.name
         );
         anyhow::ensure!(self.episodes > 0, "--episodes must be at least 1");
+        if self.shield_mask.is_some() {
+            let actions = uav_core::actions::ActionSet::new(&self.env.motion, self.env.world.dt)?;
+            anyhow::ensure!(
+                actions.len() <= 64,
+                "--shield-mask needs at most 64 actions, the action set has {}",
+                actions.len()
+            );
+        }
         anyhow::ensure!(
             self.batch > 0 && self.batch <= self.replay,
             "--batch must be in 1..=--replay"

@@ -39,7 +39,14 @@ pub fn export(
 
 /// Greedy validation of a policy on the run's own validation episodes.
 pub(super) fn validate(cfg: &TrainConfig, file: &PolicyFile) -> Result<uav_core::metrics::Summary> {
-    let mut policy = QPolicy::from_file(file)?;
+    // A policy trained behind the shield is validated behind it.
+    let mut policy: Box<dyn uav_core::policy::Policy> = match cfg.shield_mask {
+        Some(shield) => Box::new(uav_core::shield::Shielded::new(
+            QPolicy::from_file(file)?,
+            shield,
+        )),
+        None => Box::new(QPolicy::from_file(file)?),
+    };
     let mut tally = Tally::default();
     for i in 0..cfg.eval_episodes {
         let s = generate(&cfg.generator, &mut stream(VALIDATION_SEED, i))?;

@@ -1,5 +1,5 @@
 //! The replay memory D of Algorithm 1: a preallocated ring buffer of transitions
-//! (s, a, r, s', terminal, truncated), sampled uniformly.
+//! (s, a, r, s', terminal, truncated, and the actions allowed in s'), sampled uniformly.
 
 use std::io::{Read, Write};
 
@@ -25,6 +25,9 @@ pub struct Batch {
     pub discount: Vec<f32>,
     /// 1 where the transition is a demonstration (its action is the demonstrator's).
     pub expert: Vec<f32>,
+    /// The actions the target may bootstrap over in s' (bit i: action i; all bits unless
+    /// training behind the shield).
+    pub next_masks: Vec<u64>,
 }
 
 impl Batch {
@@ -48,6 +51,7 @@ impl Batch {
         self.truncated.clear();
         self.discount.clear();
         self.expert.clear();
+        self.next_masks.clear();
     }
 }
 
@@ -65,6 +69,7 @@ pub struct Replay {
     terminal: Vec<u8>,
     truncated: Vec<u8>,
     discount: Vec<f32>,
+    next_masks: Vec<u64>,
 }
 
 impl Replay {
@@ -83,6 +88,7 @@ impl Replay {
             terminal: vec![0; capacity],
             truncated: vec![0; capacity],
             discount: vec![0.0; capacity],
+            next_masks: vec![0; capacity],
         }
     }
 
@@ -101,8 +107,8 @@ impl Replay {
         self.capacity
     }
 
-    /// Stores a transition whose bootstrap from `s_next` is discounted by `discount` (γ^n),
-    /// overwriting the oldest when full.
+    /// Stores a transition whose bootstrap from `s_next`, over the actions of `next_mask`, is
+    /// discounted by `discount` (γ^n), overwriting the oldest when full.
     #[allow(clippy::too_many_arguments)]
     pub fn push(
         &mut self,
@@ -113,6 +119,7 @@ impl Replay {
         terminal: bool,
         truncated: bool,
         discount: f32,
+        next_mask: u64,
     ) {
         debug_assert_eq!(s.len(), self.obs);
         let i = self.next;
@@ -123,6 +130,7 @@ impl Replay {
         self.terminal[i] = terminal as u8;
         self.truncated[i] = truncated as u8;
         self.discount[i] = discount;
+        self.next_masks[i] = next_mask;
         self.next = (self.next + 1) % self.capacity;
         self.len = (self.len + 1).min(self.capacity);
     }
@@ -152,6 +160,7 @@ impl Replay {
             batch.truncated.push(self.truncated[i] as f32);
             batch.discount.push(self.discount[i]);
             batch.expert.push(expert as u8 as f32);
+            batch.next_masks.push(self.next_masks[i]);
         }
     }
 
@@ -171,6 +180,9 @@ impl Replay {
         w.write_all(&self.terminal[..n])?;
         w.write_all(&self.truncated[..n])?;
         write_f32s(w, &self.discount[..n])?;
+        for m in &self.next_masks[..n] {
+            w.write_all(&m.to_le_bytes())?;
+        }
         Ok(())
     }
 
@@ -207,6 +219,11 @@ impl Replay {
         r.read_exact(&mut replay.terminal[..len])?;
         r.read_exact(&mut replay.truncated[..len])?;
         read_f32s(r, &mut replay.discount[..len])?;
+        for m in &mut replay.next_masks[..len] {
+            let mut b = [0u8; 8];
+            r.read_exact(&mut b)?;
+            *m = u64::from_le_bytes(b);
+        }
         Ok(replay)
     }
 }
@@ -238,7 +255,7 @@ mod tests {
         let mut r = Replay::new(3, 2);
         for k in 0..5 {
             let s = [k as f32, 0.0];
-            r.push(&s, k, k as f32, &s, k == 4, false, 0.99);
+            r.push(&s, k, k as f32, &s, k == 4, false, 0.99, u64::MAX);
         }
         assert_eq!(r.len(), 3);
         let mut rewards: Vec<f32> = r.rewards.clone();
@@ -260,6 +277,7 @@ mod tests {
                 k % 5 == 0,
                 k % 3 == 0,
                 k as f32,
+                1 << (k % 11),
             );
         }
         let mut b = Batch::default();
@@ -274,6 +292,7 @@ mod tests {
             assert_eq!(b.terminal[i], k.is_multiple_of(5) as u8 as f32);
             assert_eq!(b.truncated[i], k.is_multiple_of(3) as u8 as f32);
             assert_eq!(b.discount[i], k as f32);
+            assert_eq!(b.next_masks[i], 1 << (k % 11));
         }
     }
 
@@ -289,6 +308,7 @@ mod tests {
                 false,
                 k % 2 == 0,
                 0.9,
+                (k as u64) << 30,
             );
         }
         let mut bytes = Vec::new();

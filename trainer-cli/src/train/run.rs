@@ -417,18 +417,30 @@ fn fly_episode(
     let mut s = Vec::with_capacity(obs_len);
     let mut s_next = Vec::with_capacity(obs_len);
     ctx.observe(w, &mut s);
+    // The actions allowed in s (all, unless training behind the shield).
+    let mut mask = ctx.mask(w);
     // The last n (s, a, r) of the episode, waiting to become n-step transitions.
     let mut window: VecDeque<(Vec<f32>, usize, f64)> = VecDeque::with_capacity(cfg.n_step);
     while !w.is_done() {
-        let a = if explore.random::<f64>() < eps {
-            explore.random_range(0..n_actions)
-        } else {
-            ctx.greedy(&s)
+        let a = match (explore.random::<f64>() < eps, cfg.shield_mask.is_some()) {
+            (true, false) => explore.random_range(0..n_actions),
+            // Explore among the shield's actions: the k-th allowed one.
+            (true, true) => {
+                let k = explore.random_range(0..mask.count_ones() as usize);
+                (0..n_actions)
+                    .filter(|&i| mask & (1 << i) != 0)
+                    .nth(k)
+                    .expect("k is below the mask's count")
+            }
+            (false, false) => ctx.greedy(&s),
+            (false, true) => ctx.greedy_masked(&s, mask),
         };
         let out = w.step(a);
         reward += out.reward;
         ctx.observe(w, &mut s_next);
-        record(replay, &mut window, &s, a, &out, &s_next, cfg);
+        let next_mask = ctx.mask(w);
+        record(replay, &mut window, &s, a, &out, &s_next, next_mask, cfg);
+        mask = next_mask;
         actor.env_steps += 1;
         if replay.len() >= cfg.learn_start || demo.is_some() {
             ctx.request_update(replay, demo)?;

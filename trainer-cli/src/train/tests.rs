@@ -133,3 +133,31 @@ fn a_short_run_learns_a_small_task() {
     );
     let _ = std::fs::remove_dir_all(&runs);
 }
+
+#[test]
+fn training_behind_the_shield_explores_only_what_the_shield_allows() {
+    // Exploring at random (ε = 1) among all actions, a UAV soon leaves the area or enters a
+    // zone; among the shield's actions it never does (a zone-free fallback always exists here,
+    // with no other UAVs around).
+    let runs = temp_runs("mask");
+    let mut cfg = tiny("mask", 8);
+    cfg.eps_start = 1.0;
+    cfg.eps_end = 1.0;
+    cfg.generator.others = Range::new(0, 0);
+    let mut plain = cfg.clone();
+    plain.name = "nomask".into();
+    cfg.shield_mask = Some(uav_core::shield::ShieldConfig::default());
+    train(&cfg, &runs, false, no_stop(), false, "test").unwrap();
+    train(&plain, &runs, false, no_stop(), false, "test").unwrap();
+    let zone_entries = |name: &str| {
+        let (header, rows) = metrics::read(&runs.join(name).join("metrics.csv")).unwrap();
+        let col = header.iter().position(|h| h == "collided_zone").unwrap();
+        rows.iter().filter(|r| r[col] > 0.0).count()
+    };
+    assert_eq!(zone_entries("mask"), 0);
+    assert!(
+        zone_entries("nomask") > 0,
+        "random flight never left the area"
+    );
+    let _ = std::fs::remove_dir_all(&runs);
+}

@@ -18,8 +18,10 @@ const SEED_DEMO: u64 = 0x5;
 /// Stream offset of the training episodes' random deadlines.
 pub(super) const SEED_DEADLINE: u64 = 0x6;
 
-/// Records step (s, a, out, s') of an episode: into `window`, and into `replay` each n-step
-/// transition the step completes (with `td_both`, each 1-step one too).
+/// Records step (s, a, out, s') of an episode, with the actions allowed in s' (`next_mask`):
+/// into `window`, and into `replay` each n-step transition the step completes (with
+/// `td_both`, each 1-step one too).
+#[allow(clippy::too_many_arguments)]
 pub(super) fn record(
     replay: &mut Replay,
     window: &mut VecDeque<(Vec<f32>, usize, f64)>,
@@ -27,6 +29,7 @@ pub(super) fn record(
     a: usize,
     out: &StepOutcome,
     s_next: &[f32],
+    next_mask: u64,
     cfg: &TrainConfig,
 ) {
     window.push_back((s.to_vec(), a, out.reward));
@@ -39,6 +42,7 @@ pub(super) fn record(
             out.terminal,
             out.truncated,
             cfg.gamma as f32,
+            next_mask,
         );
     }
     if out.done {
@@ -48,6 +52,7 @@ pub(super) fn record(
                 replay,
                 window,
                 s_next,
+                next_mask,
                 out.terminal,
                 out.truncated,
                 cfg.gamma,
@@ -55,7 +60,7 @@ pub(super) fn record(
             window.pop_front();
         }
     } else if window.len() == cfg.n_step {
-        push_window(replay, window, s_next, false, false, cfg.gamma);
+        push_window(replay, window, s_next, next_mask, false, false, cfg.gamma);
         window.pop_front();
     }
 }
@@ -93,7 +98,17 @@ pub(super) fn demonstrations(cfg: &TrainConfig, ctx: &mut Actor) -> Result<Repla
             let a = policy.act(&w);
             let out = w.step(a);
             ctx.observe(&w, &mut s_next);
-            record(&mut memory, &mut window, &s, a, &out, &s_next, cfg);
+            let next_mask = ctx.mask(&w);
+            record(
+                &mut memory,
+                &mut window,
+                &s,
+                a,
+                &out,
+                &s_next,
+                next_mask,
+                cfg,
+            );
             std::mem::swap(&mut s, &mut s_next);
         }
     }
@@ -106,6 +121,7 @@ fn push_window(
     replay: &mut Replay,
     window: &VecDeque<(Vec<f32>, usize, f64)>,
     s_next: &[f32],
+    next_mask: u64,
     terminal: bool,
     truncated: bool,
     gamma: f64,
@@ -117,7 +133,9 @@ fn push_window(
         ret += g * r;
         g *= gamma;
     }
-    replay.push(s0, *a0, ret as f32, s_next, terminal, truncated, g as f32);
+    replay.push(
+        s0, *a0, ret as f32, s_next, terminal, truncated, g as f32, next_mask,
+    );
 }
 
 #[cfg(test)]
@@ -133,7 +151,7 @@ mod tests {
             window.push_back((vec![k as f32], k, *r));
         }
         // 3-step return from state 0: 1 + 0.5·2 + 0.25·4 = 3, bootstrap discount 0.125.
-        push_window(&mut replay, &window, &[9.0], false, false, 0.5);
+        push_window(&mut replay, &window, &[9.0], u64::MAX, false, false, 0.5);
         let mut b = Batch::default();
         let mut rng = <uav_core::rng::WorldRng as uav_core::rng::SeedableRng>::seed_from_u64(1);
         replay.sample(1, &mut rng, &mut b);
