@@ -13,11 +13,13 @@
 use divan::{Bencher, black_box};
 use rand::RngExt;
 use trainer_cli::train::Backend;
+use trainer_cli::train::TrainConfig;
 use trainer_cli::train::burn_qnet::BurnQNet;
-use trainer_cli::train::learner::{Learner, LearnerConfig, Loss};
+use trainer_cli::train::learner::{Learner, LearnerConfig};
 use trainer_cli::train::net::QNetwork;
 use trainer_cli::train::replay::{Batch, Replay};
-use uav_core::qnet::{QNet, Scratch, argmax};
+use uav_core::config::Setting;
+use uav_core::qnet::{Algo, QNet, Scratch, argmax};
 use uav_core::rng::{SeedableRng, WorldRng};
 
 const OBS: usize = 59;
@@ -65,12 +67,9 @@ fn learner(backend: Backend) -> Learner {
         net,
         &device,
         LearnerConfig {
-            lr: 3e-4,
-            l2: 1e-4,
-            adam_epsilon: 1e-8,
-            loss: Loss::Mse,
-            expert_margin: 0.8,
+            // The paper's training: no demonstrations, so no large-margin loss.
             expert_weight: 0.0,
+            ..LearnerConfig::of(&TrainConfig::new("bench", Algo::D3qn, Setting::S1))
         },
     )
 }

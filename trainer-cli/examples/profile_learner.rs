@@ -3,8 +3,11 @@
 
 use rand::RngExt;
 use trainer_cli::train::Backend;
-use trainer_cli::train::learner::{Learner, LearnerConfig, Loss};
+use trainer_cli::train::TrainConfig;
+use trainer_cli::train::learner::{Learner, LearnerConfig};
 use trainer_cli::train::net::QNetwork;
+use uav_core::config::Setting;
+use uav_core::qnet::Algo;
 use uav_core::rng::{SeedableRng, WorldRng};
 
 fn main() {
@@ -29,12 +32,9 @@ fn run() {
         net,
         &device,
         LearnerConfig {
-            lr: 3e-4,
-            l2: 1e-4,
-            adam_epsilon: 1e-8,
-            loss: Loss::Mse,
-            expert_margin: 0.8,
+            // The paper's training: no demonstrations, so no large-margin loss.
             expert_weight: 0.0,
+            ..LearnerConfig::of(&TrainConfig::new("bench", Algo::D3qn, Setting::S1))
         },
     );
     let mut rng = WorldRng::seed_from_u64(1);

@@ -39,6 +39,20 @@ pub struct LearnerConfig {
     pub expert_weight: f32,
 }
 
+impl LearnerConfig {
+    /// The optimiser settings of a training run.
+    pub fn of(cfg: &super::config::TrainConfig) -> Self {
+        Self {
+            lr: cfg.lr,
+            l2: cfg.l2,
+            adam_epsilon: cfg.adam_epsilon,
+            loss: cfg.loss,
+            expert_margin: cfg.demonstrations.margin,
+            expert_weight: cfg.demonstrations.weight,
+        }
+    }
+}
+
 /// The online network and its optimiser.
 pub struct Learner {
     /// Always `Some` between calls; taken while the optimiser consumes it.

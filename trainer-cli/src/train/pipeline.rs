@@ -86,14 +86,7 @@ pub(super) fn start_learner(
 ) -> Result<LearnerThread> {
     let (work_tx, work_rx) = mpsc::sync_channel::<Work>(2);
     let (pub_tx, pub_rx) = mpsc::channel::<RawPublished>();
-    let learner_cfg = LearnerConfig {
-        lr: cfg.lr,
-        l2: cfg.l2,
-        adam_epsilon: cfg.adam_epsilon,
-        loss: cfg.loss,
-        expert_margin: cfg.demonstrations.margin,
-        expert_weight: cfg.demonstrations.weight,
-    };
+    let learner_cfg = LearnerConfig::of(cfg);
     let (backend, hidden, dueling, seed) = (
         cfg.backend,
         cfg.hidden.clone(),
