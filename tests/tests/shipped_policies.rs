@@ -65,6 +65,18 @@ fn every_shipped_policy_loads_and_flies() {
             shielded.add(&evaluate(&env, &s, &mut behind).unwrap());
         }
         let (p, s) = (plain.summary(), shielded.summary());
+        if file.meta["command"].contains("--shield-mask") {
+            // Trained behind the shield, meant to fly behind it (docs/training/README.md:
+            // SR 99 %, DR 91 % on the test seed): it must collect, not only arrive.
+            assert!(
+                s.sr >= 0.85 && s.dr >= 0.75 && s.cr <= 0.05,
+                "{id} behind the shield: SR {:.2}, DR {:.2}, CR {:.2}",
+                s.sr,
+                s.dr,
+                s.cr
+            );
+            continue;
+        }
         // Floors far below every shipped policy's measured rates (docs/RESULTS.md: SR 38-51 %
         // plain, 69-95 % shielded): an untrained network arrives almost never.
         assert!(

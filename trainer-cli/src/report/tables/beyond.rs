@@ -41,6 +41,7 @@ pub(super) fn shield(r: &mut Runner) -> Result<String> {
         "ddqn-s1",
         "dqn-s1",
         "d3qn-noca-s1",
+        "d3qn-s1-masked",
     ] {
         match r.policies.get(name)? {
             Some(p) => {
