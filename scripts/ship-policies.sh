@@ -11,7 +11,7 @@ BIN=target/release/trainer-cli
 [ -x "$BIN" ] || cargo build --release --locked -p trainer-cli
 mkdir -p static/policies
 SHIPPED="d3qn-s1 d3qn-s1-long d3qn-s2 d3qn-s3 dueling-s1 ddqn-s1 dqn-s1 d3qn-noca-s1 d3qn-s1-masked"
-DOCS_ONLY="d3qn-s1-seed2 d3qn-s1-seed3"
+DOCS_ONLY="d3qn-s1-seed2 d3qn-s1-seed3 d3qn-s1-masked-seed2"
 # A shipped policy whose best run had another name (the variant chosen by validation SR).
 declare -A FROM=()
 for pair in ${SHIP_FROM:-}; do FROM[${pair%%=*}]=${pair#*=}; done
@@ -72,13 +72,14 @@ if os.path.exists("docs/training/policies.md"):
             old[current] = []
         if current:
             old[current].append(line)
+runs = dict(pair.split("=", 1) for pair in os.environ.get("SHIP_FROM", "").split())
 for name in sys.argv[1:]:
-    src = f"static/policies/{name}.json" if os.path.exists(f"static/policies/{name}.json") else f"runs/{name}/policy-best.json"
+    src = f"static/policies/{name}.json" if os.path.exists(f"static/policies/{name}.json") else f"runs/{runs.get(name, name)}/policy-best.json"
     if not os.path.exists(src):
         out += old.get(name, [])
         continue
     meta = json.load(open(src))["meta"]
-    out += [f"## {name}", "", f"- run: `{meta.get('run', 'runs/' + name)}`", f"- command: `{meta['command']}`", f"- commit: {meta.get('commit', 'unknown')}",
+    out += [f"## {name}", "", f"- run: `{meta.get('run', 'runs/' + runs.get(name, name))}`", f"- command: `{meta['command']}`", f"- commit: {meta.get('commit', 'unknown')}",
             f"- shipped: {'static/policies/' + name + '.json' if src.startswith('static') else 'not shipped (stability check)'}, the network after {meta['episodes']} episodes ({meta['updates']} gradient steps)",
             f"- files: [metrics.csv]({name}/metrics.csv), [eval.csv]({name}/eval.csv), [config.json]({name}/config.json)", "",
             "| episode | SR | DR | CR | zone | timeout | mission time (s) |", "|---|---|---|---|---|---|---|"]
