@@ -125,12 +125,17 @@ pub fn action_mask(world: &World, cfg: &ShieldConfig, safety: &mut Vec<ActionSaf
     }
 }
 
+/// Whether action `i` is in `mask` (actions from 64 on are in every mask).
+pub fn in_mask(mask: u64, i: ActionIndex) -> bool {
+    i >= 64 || mask & (1 << i) != 0
+}
+
 /// The index of the largest value among the actions in `mask` (the first on ties; NaN never
 /// wins); with [`ALL_ACTIONS`] the same as [`crate::qnet::argmax`]. An empty mask gives 0.
 pub fn argmax_masked(q: &[f32], mask: u64) -> ActionIndex {
     let mut best: Option<usize> = None;
     for (i, &v) in q.iter().enumerate() {
-        if i < 64 && mask & (1 << i) == 0 {
+        if !in_mask(mask, i) {
             continue;
         }
         match best {

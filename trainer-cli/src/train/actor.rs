@@ -8,7 +8,7 @@ use std::time::Instant;
 
 use anyhow::{Context, Result};
 use uav_core::observation::Observer;
-use uav_core::qnet::{QNet, Scratch, Standardizer, argmax};
+use uav_core::qnet::{QNet, Scratch, Standardizer};
 use uav_core::rng::WorldRng;
 use uav_core::shield::{ALL_ACTIONS, ActionSafety, action_mask, argmax_masked};
 use uav_core::world::World;
@@ -102,14 +102,9 @@ impl<'a> Actor<'a> {
         self.std_.apply(out);
     }
 
-    /// The greedy action of the current network in standardised state `s`.
-    pub fn greedy(&mut self, s: &[f32]) -> usize {
-        self.current.forward(s, &mut self.scratch, &mut self.q);
-        argmax(&self.q)
-    }
-
-    /// The greedy action among the actions of `mask` (training behind the shield).
-    pub fn greedy_masked(&mut self, s: &[f32], mask: u64) -> usize {
+    /// The greedy action of the current network in standardised state `s` among the actions
+    /// of `mask` ([`Actor::mask`]: all of them unless training behind the shield).
+    pub fn greedy(&mut self, s: &[f32], mask: u64) -> usize {
         self.current.forward(s, &mut self.scratch, &mut self.q);
         argmax_masked(&self.q, mask)
     }
@@ -184,14 +179,7 @@ impl<'a> Actor<'a> {
         for i in 0..n {
             let row_t = &q_target[i * a_count..(i + 1) * a_count];
             // Behind the shield, the max runs over the actions it could take in s'.
-            let mask = self.batch.next_masks[i];
-            let pick = |q: &[f32]| {
-                if mask == ALL_ACTIONS {
-                    argmax(q)
-                } else {
-                    argmax_masked(q, mask)
-                }
-            };
+            let pick = |q: &[f32]| argmax_masked(q, self.batch.next_masks[i]);
             let next = match &q_online {
                 // Double DQN: the online network picks, the target network evaluates.
                 Some(q) => row_t[pick(&q[i * a_count..(i + 1) * a_count])],

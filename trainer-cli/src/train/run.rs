@@ -15,6 +15,7 @@ use uav_core::observation::observation_len;
 use uav_core::qnet::Standardizer;
 use uav_core::rng::{derive_seed, stream};
 use uav_core::scenario::generate;
+use uav_core::shield::in_mask;
 use uav_core::trajectory::Outcome;
 use uav_core::world::World;
 
@@ -422,18 +423,13 @@ fn fly_episode(
     // The last n (s, a, r) of the episode, waiting to become n-step transitions.
     let mut window: VecDeque<(Vec<f32>, usize, f64)> = VecDeque::with_capacity(cfg.n_step);
     while !w.is_done() {
-        let a = match (explore.random::<f64>() < eps, cfg.shield_mask.is_some()) {
-            (true, false) => explore.random_range(0..n_actions),
-            // Explore among the shield's actions: the k-th allowed one.
-            (true, true) => {
-                let k = explore.random_range(0..mask.count_ones() as usize);
-                (0..n_actions)
-                    .filter(|&i| mask & (1 << i) != 0)
-                    .nth(k)
-                    .expect("k is below the mask's count")
-            }
-            (false, false) => ctx.greedy(&s),
-            (false, true) => ctx.greedy_masked(&s, mask),
+        let a = if explore.random::<f64>() < eps {
+            // A random allowed action: the k-th (with every action allowed, action k).
+            let allowed = || (0..n_actions).filter(|&i| in_mask(mask, i));
+            let k = explore.random_range(0..allowed().count());
+            allowed().nth(k).expect("k is below the count")
+        } else {
+            ctx.greedy(&s, mask)
         };
         let out = w.step(a);
         reward += out.reward;
