@@ -167,24 +167,15 @@ mod decision {
     #[divan::bench]
     fn forward_chained(bencher: Bencher) {
         let (policy, w, obs) = workload();
-        let layers = policy.net().layers();
-        let n = policy.net().inputs();
-        let (mut a, mut b) = (Vec::with_capacity(256), Vec::with_capacity(256));
+        let net = policy.net();
+        let n = net.inputs();
+        let mut scratch = uav_core::qnet::Scratch::default();
+        let mut q = vec![0.0; net.outputs()];
         let mut k = 0;
         bencher.bench_local(|| {
             k = (k + 1) % w.len();
-            a.clear();
-            a.extend_from_slice(&obs[k * n..(k + 1) * n]);
-            for (i, layer) in layers.iter().enumerate() {
-                b.clear();
-                b.resize(layer.outputs, 0.0);
-                layer.forward(&a, &mut b);
-                if i + 1 < layers.len() {
-                    b.iter_mut().for_each(|v| *v = v.max(0.0));
-                }
-                std::mem::swap(&mut a, &mut b);
-            }
-            black_box(argmax(&a))
+            net.forward_chained(&obs[k * n..(k + 1) * n], &mut scratch, &mut q);
+            black_box(argmax(&q))
         });
     }
 }

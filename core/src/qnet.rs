@@ -301,6 +301,25 @@ impl QNet {
             }
         }
     }
+    /// The same Q values layer by layer through [`Dense::forward`], ReLU between layers: the
+    /// plain reference that [`QNet::forward`] reproduces bit for bit (tested), and what the
+    /// `decision/forward_chained` benchmark times against it.
+    pub fn forward_chained(&self, x: &[f32], scratch: &mut Scratch, q: &mut [f32]) {
+        let Scratch { a, b, .. } = scratch;
+        a.clear();
+        a.extend_from_slice(x);
+        let last = self.layers.len() - 1;
+        for (k, layer) in self.layers.iter().enumerate() {
+            if k == last {
+                layer.forward(a, q);
+            } else {
+                b.resize(layer.outputs, 0.0);
+                layer.forward(a, b);
+                b.iter_mut().for_each(|v| *v = v.max(0.0));
+                std::mem::swap(a, b);
+            }
+        }
+    }
 }
 
 /// Index of the largest value (the first on ties; NaN never wins).

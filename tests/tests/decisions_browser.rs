@@ -5,24 +5,12 @@
 //! decisions_browser` (with CHROMEDRIVER=/usr/bin/chromedriver).
 #![cfg(target_arch = "wasm32")]
 
-use wasm_bindgen::prelude::wasm_bindgen;
-use wasm_bindgen_test::{console_log, wasm_bindgen_test};
-wasm_bindgen_test::wasm_bindgen_test_configure!(run_in_browser);
+mod wasm_decisions;
 
-#[wasm_bindgen]
-extern "C" {
-    #[wasm_bindgen(js_namespace = performance, js_name = now)]
-    fn performance_now() -> f64;
-}
+use wasm_bindgen_test::wasm_bindgen_test;
+wasm_bindgen_test::wasm_bindgen_test_configure!(run_in_browser);
 
 #[wasm_bindgen_test]
 fn decisions_are_timed_and_match_native() {
-    let r = skyharvest_tests::decision_benchmark(&performance_now, 1000, 5);
-    console_log!("browser: {r}");
-    assert_eq!(
-        format!("{}\n", r.checksum),
-        skyharvest_tests::DECISIONS_FILE,
-        "the actions differ from native"
-    );
-    assert!(r.decide_us > 0.0);
+    wasm_decisions::run("browser");
 }

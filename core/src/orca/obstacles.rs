@@ -112,23 +112,21 @@ impl Obstacles {
     /// Adds edge `i` to `out` if [`Obstacles::neighbors`] would list it.
     #[inline]
     fn neighbor_edge(&self, i: usize, position: Vec2, range_sq: f64, out: &mut Vec<(f64, usize)>) {
-        {
-            let v = &self.vertices[i];
-            let next = self.vertices[v.next].point;
-            let agent_left_of_line = left_of(v.point, next, position);
-            if agent_left_of_line >= 0.0 {
-                // The agent is inside (or on) this edge's side: RVO2 skips it.
-                return;
-            }
-            let dist_sq_line =
-                agent_left_of_line * agent_left_of_line / (next - v.point).length_squared();
-            if dist_sq_line >= range_sq {
-                return;
-            }
-            let dist_sq = dist_sq_point_segment(v.point, next, position);
-            if dist_sq < range_sq {
-                out.push((dist_sq, i));
-            }
+        let v = &self.vertices[i];
+        let next = self.vertices[v.next].point;
+        let agent_left_of_line = left_of(v.point, next, position);
+        if agent_left_of_line >= 0.0 {
+            // The agent is inside (or on) this edge's side: RVO2 skips it.
+            return;
+        }
+        let dist_sq_line =
+            agent_left_of_line * agent_left_of_line / (next - v.point).length_squared();
+        if dist_sq_line >= range_sq {
+            return;
+        }
+        let dist_sq = dist_sq_point_segment(v.point, next, position);
+        if dist_sq < range_sq {
+            out.push((dist_sq, i));
         }
     }
 }

@@ -75,6 +75,10 @@ fn forward_applies_relu_between_layers_only() {
     net.forward(&[3.0], &mut Scratch::default(), &mut q);
     // Hidden [3, −3] → ReLU [3, 0] → 3 − 5 = −2 (no ReLU on the output).
     assert_eq!(q, [-2.0]);
+    // The layer-by-layer reference agrees.
+    let mut r = [0.0];
+    net.forward_chained(&[3.0], &mut Scratch::default(), &mut r);
+    assert_eq!(r, [-2.0]);
 }
 
 #[test]
@@ -182,21 +186,6 @@ fn bad_files_get_errors_naming_the_problem() {
     assert!(PolicyFile::from_json(r#"{"format": "skyharvest-policy"}"#).is_err());
 }
 
-/// The plain chain of dense layers the packed forward pass must reproduce bit for bit.
-fn chained_forward(net: &QNet, x: &[f32]) -> Vec<f32> {
-    let mut a = x.to_vec();
-    let last = net.layers().len() - 1;
-    for (k, layer) in net.layers().iter().enumerate() {
-        let mut b = vec![0.0; layer.outputs];
-        layer.forward(&a, &mut b);
-        if k < last {
-            b.iter_mut().for_each(|v| *v = v.max(0.0));
-        }
-        a = b;
-    }
-    a
-}
-
 #[test]
 fn packed_forward_gives_the_bits_of_the_chained_layers() {
     // Sizes that fill no block exactly (35 outputs, 40 hidden), inputs with exact zeros, a
@@ -216,7 +205,7 @@ fn packed_forward_gives_the_bits_of_the_chained_layers() {
         .collect();
     let net = QNet::new(layers);
     let mut scratch = Scratch::default();
-    let mut q = vec![0.0; 35];
+    let (mut q, mut want) = (vec![0.0; 35], vec![0.0; 35]);
     for case in 0..200 {
         let x: Vec<f32> = (0..59)
             .map(|i| match (case + i) % 7 {
@@ -226,7 +215,7 @@ fn packed_forward_gives_the_bits_of_the_chained_layers() {
             })
             .collect();
         net.forward(&x, &mut scratch, &mut q);
-        let want = chained_forward(&net, &x);
+        net.forward_chained(&x, &mut scratch, &mut want);
         let same = q.iter().zip(&want).all(|(a, b)| a.to_bits() == b.to_bits());
         assert!(same, "case {case}: {q:?} vs {want:?}");
     }
