@@ -7,7 +7,8 @@
 # (`cargo build --release --workspace`) and `pip install pyrvo==0.4.3`.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-bin=target/release/trainer-cli
+# BIN: another trainer-cli build to time (e.g. an older commit's, for before/after figures).
+bin=${BIN:-target/release/trainer-cli}
 missions=${MISSIONS:-400}
 now() { date +%s.%N; }
 for preset in non-cooperative calibrated; do

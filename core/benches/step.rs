@@ -9,7 +9,9 @@
 //!   missions, one decision per iteration: `decide` (observation, standardisation, forward
 //!   pass, argmax), `observe` (the first half), `forward` (the second: the packed forward
 //!   pass and argmax) and `forward_chained` (the same network layer by layer through
-//!   `Dense::forward`, the forward pass before packing, for comparison).
+//!   `Dense::forward`, the forward pass before packing, for comparison); `forward_batch16`:
+//!   16 decisions' forward passes and argmaxes at once (`QNet::forward_batch`, what lockstep
+//!   evaluation runs), per batch of 16 with the rate per decision.
 
 use divan::{Bencher, black_box};
 use uav_core::config::{EnvConfig, GeneratorConfig, OthersPreset, Range};
@@ -162,6 +164,28 @@ mod decision {
             k = (k + 1) % w.len();
             black_box(argmax(policy.q_of(&obs[k * n..(k + 1) * n])))
         });
+    }
+
+    /// Decisions a batched forward pass takes at once in the benchmark below.
+    const BATCH: usize = 16;
+
+    #[divan::bench]
+    fn forward_batch16(bencher: Bencher) {
+        let (policy, w, obs) = workload();
+        let net = policy.net();
+        let (n, m) = (net.inputs(), net.outputs());
+        let mut scratch = uav_core::qnet::BatchScratch::default();
+        let mut qs = vec![0.0; BATCH * m];
+        let batches = w.len() / BATCH;
+        let mut k = 0;
+        bencher
+            .counter(divan::counter::ItemsCount::new(BATCH))
+            .bench_local(|| {
+                k = (k + 1) % batches;
+                let xs = &obs[k * BATCH * n..(k + 1) * BATCH * n];
+                net.forward_batch(xs, &mut scratch, &mut qs);
+                black_box(qs.chunks_exact(m).map(argmax).sum::<usize>())
+            });
     }
 
     #[divan::bench]

@@ -14,11 +14,21 @@ pub fn det(a: Vec2, b: Vec2) -> f64 {
     a.x * b.y - a.y * b.x
 }
 
-/// Unit vector at angle `theta` (radians), through `libm` for portability.
+/// Unit vector at angle `theta` (radians), through `libm` for portability: the bits of
+/// `(libm::cos(θ), libm::sin(θ))` (tested), with one argument reduction for both
+/// (`libm::sincos` runs the same kernels). Below |θ| = 2⁻²⁶ `sin` returns θ itself where
+/// `sincos` evaluates its polynomial, so there the two are called apart.
 #[inline]
 pub fn unit(theta: f64) -> Vec2 {
-    Vec2::new(libm::cos(theta), libm::sin(theta))
+    if theta.abs() < SINCOS_AGREES_FROM {
+        return Vec2::new(libm::cos(theta), libm::sin(theta));
+    }
+    let (s, c) = libm::sincos(theta);
+    Vec2::new(c, s)
 }
+
+/// 2⁻²⁶: from here up `libm::sincos` gives the bits of `libm::sin` and `libm::cos`.
+const SINCOS_AGREES_FROM: f64 = 1.0 / 67_108_864.0;
 
 /// Angle of `v` in (-π, π], through `libm`.
 #[inline]
@@ -348,7 +358,15 @@ impl Zone {
         if self.contains(origin) {
             return Some(0.0);
         }
-        let v = self.vertices();
+        // The boundary without allocating (this runs for every ray of every observation).
+        let corners;
+        let v: &[Vec2] = match self {
+            Zone::Rect(r) => {
+                corners = r.corners();
+                &corners
+            }
+            Zone::Polygon(p) => p.vertices(),
+        };
         let n = v.len();
         (0..n)
             .filter_map(|i| ray_segment(origin, dir, v[i], v[(i + 1) % n]))
@@ -446,6 +464,46 @@ impl From<Zone> for ZoneSpec {
 
 #[cfg(test)]
 mod tests {
+    #[test]
+    fn unit_gives_the_bits_of_cos_and_sin() {
+        use rand::{RngExt, SeedableRng};
+        let mut rng = crate::rng::WorldRng::seed_from_u64(3);
+        let check = |t: f64| {
+            let u = super::unit(t);
+            assert_eq!(
+                (u.x.to_bits(), u.y.to_bits()),
+                (libm::cos(t).to_bits(), libm::sin(t).to_bits()),
+                "θ = {t:e}"
+            );
+        };
+        for t in [
+            0.0,
+            -0.0,
+            1e-300,
+            1e-9,
+            1.05e-8,
+            1.4e-8,
+            1.5e-8,
+            std::f64::consts::FRAC_PI_4,
+        ] {
+            check(t);
+            check(-t);
+        }
+        let edge = super::SINCOS_AGREES_FROM;
+        for k in -1000..1000 {
+            check(edge * (1.0 + k as f64 * 1e-6));
+        }
+        for _ in 0..200_000 {
+            let scale = 10f64.powi(rng.random_range(-9..4));
+            check(rng.random_range(-1.0..1.0) * scale);
+        }
+        check(1e300);
+        for t in [f64::INFINITY, f64::NAN] {
+            let u = super::unit(t);
+            assert!(u.x.is_nan() && u.y.is_nan() && libm::cos(t).is_nan());
+        }
+    }
+
     use super::*;
 
     #[test]

@@ -21,6 +21,7 @@
 //! - [`reward`]: the six reward terms and the optional progress term.
 //! - [`scenario`]: the JSON scenario format (version 1) and the random generator.
 //! - [`trajectory`]: the trajectory file and rollouts.
+//! - [`lockstep`]: many missions flown side by side, one batched forward pass a step.
 //! - [`policy`]: the policy trait and the policies that need no learning.
 //! - [`qnet`]: the D3QN network's inference and the policy file format.
 //! - [`metrics`]: SR / DR / DSR / CR / mission time aggregation and Wilson intervals.
@@ -30,6 +31,7 @@ pub mod config;
 pub mod decisions;
 pub mod digest;
 pub mod geometry;
+pub mod lockstep;
 pub mod metrics;
 pub mod observation;
 pub mod orca;

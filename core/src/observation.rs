@@ -126,7 +126,7 @@ impl Observer {
         let p = uav.position;
         let to_goal = uav.destination - p;
         let theta_r = angle_of(to_goal);
-        let (cos_t, sin_t) = (libm::cos(theta_r), libm::sin(theta_r));
+        let Vec2 { x: cos_t, y: sin_t } = unit(theta_r);
         let mut push = |x: f64| out.push(x as f32);
 
         // Own block.

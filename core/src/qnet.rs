@@ -9,7 +9,6 @@
 //! it gives the same bits natively and in wasm32.
 
 use base64::Engine as _;
-use glam::Vec4;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::sync::Arc;
@@ -20,6 +19,11 @@ use crate::observation::{Observer, SensingNoise, observation_len};
 use crate::policy::Policy;
 use crate::rng::{SeedableRng, WorldRng};
 use crate::world::World;
+
+mod packed;
+
+pub use packed::BatchScratch;
+use packed::Packed;
 
 /// The policy file's `format` field.
 pub const FORMAT: &str = "skyharvest-policy";
@@ -99,76 +103,6 @@ impl Dense {
             for (o, &w) in out.iter_mut().zip(row) {
                 *o += w * xi;
             }
-        }
-    }
-}
-
-/// Lanes of one [`Vec4`]: the SIMD register of the forward pass (SSE2 natively, simd128 in
-/// wasm32; glam does each lane's IEEE multiply and add separately, so lanes give the bits of
-/// scalar code).
-const LANES: usize = 4;
-/// Vectors of outputs computed together by the packed forward pass: 8 × 4 = 32 accumulators
-/// stay in registers while the inputs stream past.
-const VECTORS: usize = 8;
-/// Outputs per block.
-const BLOCK: usize = LANES * VECTORS;
-
-/// A dense layer re-laid for the forward pass: for each block of [`BLOCK`] outputs, the
-/// weights of every input to those outputs, contiguous (vector `(b · inputs + i) · VECTORS +
-/// v` holds input `i` to outputs `b · BLOCK + 4v ..`), the last block padded with zeros.
-#[derive(Clone, Debug, PartialEq)]
-struct Packed {
-    inputs: usize,
-    outputs: usize,
-    weights: Vec<Vec4>,
-    bias: Vec<Vec4>,
-}
-
-impl Packed {
-    fn of(d: &Dense) -> Self {
-        let blocks = d.outputs.div_ceil(BLOCK);
-        let mut weights = vec![0.0; blocks * d.inputs * BLOCK];
-        let mut bias = vec![0.0; blocks * BLOCK];
-        bias[..d.outputs].copy_from_slice(&d.bias);
-        for i in 0..d.inputs {
-            for o in 0..d.outputs {
-                let (b, j) = (o / BLOCK, o % BLOCK);
-                weights[(b * d.inputs + i) * BLOCK + j] = d.weights[i * d.outputs + o];
-            }
-        }
-        let vectors = |v: Vec<f32>| v.chunks_exact(LANES).map(Vec4::from_slice).collect();
-        Self {
-            inputs: d.inputs,
-            outputs: d.outputs,
-            weights: vectors(weights),
-            bias: vectors(bias),
-        }
-    }
-
-    /// `out = bias + xᵀ W` over the inputs listed in `nonzero` (in increasing order): per
-    /// output the same sums in the same order as [`Dense::forward`], so the same bits.
-    fn forward(&self, x: &[f32], nonzero: &[u32], out: &mut [f32]) {
-        let blocks = self.bias.chunks_exact(VECTORS);
-        let weights = self.weights.chunks_exact(self.inputs * VECTORS);
-        for (b, (bias, w)) in blocks.zip(weights).enumerate() {
-            let mut acc: [Vec4; VECTORS] = bias.try_into().expect("a whole block");
-            for &i in nonzero {
-                let i = i as usize;
-                let xi = Vec4::splat(x[i]);
-                let row: &[Vec4; VECTORS] = w[i * VECTORS..(i + 1) * VECTORS]
-                    .try_into()
-                    .expect("a whole block");
-                for (a, w) in acc.iter_mut().zip(row) {
-                    *a += *w * xi;
-                }
-            }
-            let start = b * BLOCK;
-            let n = (self.outputs - start).min(BLOCK);
-            let mut lanes = [0.0; BLOCK];
-            for (l, a) in lanes.chunks_exact_mut(LANES).zip(&acc) {
-                a.write_to_slice(l);
-            }
-            out[start..start + n].copy_from_slice(&lanes[..n]);
         }
     }
 }
@@ -277,30 +211,34 @@ impl QNet {
     /// that are exactly zero (ReLU's) are listed once per layer and skipped, and each block of
     /// outputs is summed in registers over contiguous weights.
     pub fn forward(&self, x: &[f32], scratch: &mut Scratch, q: &mut [f32]) {
-        let Scratch { a, b, nonzero } = scratch;
-        a.clear();
-        a.extend_from_slice(x);
-        let last = self.packed.len() - 1;
-        for (k, layer) in self.packed.iter().enumerate() {
-            nonzero.clear();
-            nonzero.extend(
-                a.iter()
-                    .enumerate()
-                    .filter(|&(_, &v)| v != 0.0)
-                    .map(|(i, _)| i as u32),
-            );
-            if k == last {
-                layer.forward(a, nonzero, q);
-            } else {
-                b.resize(layer.outputs, 0.0);
-                layer.forward(a, nonzero, b);
-                for v in b.iter_mut() {
-                    *v = v.max(0.0);
-                }
-                std::mem::swap(a, b);
-            }
+        packed::single_forward(&self.packed, x, scratch, q);
+    }
+
+    /// Q values of several inputs at once: `xs` holds rows of [`QNet::inputs`] values, `qs`
+    /// receives rows of [`QNet::outputs`]. Row by row the values of [`QNet::forward`] (tested);
+    /// with AVX each layer's weights are read once per batch in chunks that stay in L1 cache,
+    /// several times faster per row than one input at a time.
+    ///
+    /// # Panics
+    /// If `xs` is not a whole number of rows or `qs` does not hold as many rows.
+    pub fn forward_batch(&self, xs: &[f32], scratch: &mut BatchScratch, qs: &mut [f32]) {
+        let (n, m) = (self.inputs(), self.outputs());
+        assert!(
+            xs.len().is_multiple_of(n) && qs.len() == xs.len() / n * m,
+            "forward_batch: {} inputs and {} outputs are not rows of {n} and {m}",
+            xs.len(),
+            qs.len()
+        );
+        if !xs.is_empty() {
+            packed::forward_batch(&self.packed, xs, scratch, qs);
         }
     }
+
+    /// Whether `other` shares this network's weights (a clone of the same network).
+    pub fn same_weights(&self, other: &QNet) -> bool {
+        Arc::ptr_eq(&self.layers, &other.layers)
+    }
+
     /// The same Q values layer by layer through [`Dense::forward`], ReLU between layers: the
     /// plain reference that [`QNet::forward`] reproduces bit for bit (tested), and what the
     /// `decision/forward_chained` benchmark times against it.
@@ -633,6 +571,14 @@ impl QPolicy {
         &self.obs
     }
 
+    /// The action for the Q values `q` of this policy's latest observation, computed
+    /// elsewhere (a batched forward pass): keeps `q` as [`QPolicy::q_values`] and returns its
+    /// argmax, as [`Policy::act`] would have.
+    pub fn act_on(&mut self, q: &[f32]) -> ActionIndex {
+        self.q.copy_from_slice(q);
+        argmax(&self.q)
+    }
+
     /// The Q values of a standardised observation `x`: the second half of a decision.
     pub fn q_of(&mut self, x: &[f32]) -> &[f32] {
         self.net.forward(x, &mut self.scratch, &mut self.q);
@@ -647,6 +593,10 @@ impl Policy for QPolicy {
 
     fn act(&mut self, world: &World) -> ActionIndex {
         argmax(self.evaluate(world))
+    }
+
+    fn q_decision(&mut self) -> Option<&mut QPolicy> {
+        Some(self)
     }
 
     fn explain(&self, world: &World) -> Option<crate::policy::Explanation> {

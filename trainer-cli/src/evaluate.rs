@@ -1,17 +1,20 @@
 //! Many episodes on all cores, deterministically: episode i flies the scenario drawn from the
 //! stream (seed, i), and outcomes are tallied in episode order, so the result does not depend
-//! on the thread count.
+//! on the thread count. Each thread flies [`LOCKSTEP`] episodes side by side
+//! ([`uav_core::lockstep`]): a learned policy decides them in one batched forward pass a step,
+//! with the outcomes each episode has flown alone.
 
 use anyhow::{Context, Result};
 use indicatif::ProgressBar;
 use rayon::prelude::*;
 use uav_core::EnvConfig;
 use uav_core::config::GeneratorConfig;
+use uav_core::lockstep::Lockstep;
 use uav_core::metrics::{Summary, Tally};
 use uav_core::policy::Policy;
 use uav_core::rng::stream;
 use uav_core::scenario::{Scenario, generate};
-use uav_core::trajectory::{Outcome, evaluate};
+use uav_core::trajectory::Outcome;
 
 /// Where the episodes' scenarios come from.
 pub enum Source<'a> {
@@ -52,6 +55,9 @@ impl Source<'_> {
     }
 }
 
+/// Episodes one thread flies side by side.
+pub const LOCKSTEP: u64 = 16;
+
 /// Flies every episode of `source` with a fresh policy from `make(i)` (the episode index, for
 /// per-episode seeds such as sensing noise), ticking `bar`.
 pub fn outcomes(
@@ -60,17 +66,27 @@ pub fn outcomes(
     make: &(dyn Fn(u64) -> Box<dyn Policy + Send> + Sync),
     bar: &ProgressBar,
 ) -> Result<Vec<Outcome>> {
-    (0..source.len())
+    let n = source.len();
+    let chunks: Vec<Vec<Outcome>> = (0..n.div_ceil(LOCKSTEP))
         .into_par_iter()
-        .map(|i| {
-            let scenario = source.scenario(i)?;
-            let mut policy = make(i);
-            let o =
-                evaluate(env, &scenario, &mut policy).with_context(|| format!("episode {i}"))?;
-            bar.inc(1);
-            Ok(o)
+        .map_init(Lockstep::new, |lockstep, c| {
+            let episodes = c * LOCKSTEP..((c + 1) * LOCKSTEP).min(n);
+            let scenarios = episodes
+                .clone()
+                .map(|i| source.scenario(i).with_context(|| format!("episode {i}")))
+                .collect::<Result<Vec<_>>>()?;
+            let mut policies: Vec<_> = episodes.clone().map(make).collect();
+            let out = lockstep
+                .evaluate(env, &scenarios, &mut policies)
+                .into_iter()
+                .zip(episodes)
+                .map(|(o, i)| o.with_context(|| format!("episode {i}")))
+                .collect::<Result<Vec<_>>>()?;
+            bar.inc(out.len() as u64);
+            Ok(out)
         })
-        .collect()
+        .collect::<Result<_>>()?;
+    Ok(chunks.into_iter().flatten().collect())
 }
 
 /// [`outcomes`] tallied.

@@ -13,6 +13,7 @@ pub use planner::{Planner, PlannerConfig};
 
 use crate::actions::ActionIndex;
 use crate::geometry::{Vec2, angle_of, unit, wrap_angle};
+use crate::qnet::QPolicy;
 use crate::world::World;
 
 /// A decision rule for the typical UAV.
@@ -26,6 +27,13 @@ pub trait Policy {
     /// Why it would take its next action in `world` (`None` for the rule-based baselines),
     /// without changing its own state.
     fn explain(&self, _world: &World) -> Option<Explanation> {
+        None
+    }
+    /// The Q-network policy this policy's decision is, when it is exactly one (observe, then
+    /// the argmax of the network's Q values: [`QPolicy`], not behind a shield), so that a
+    /// caller flying several missions in lockstep can run one batched forward pass for all of
+    /// them ([`crate::lockstep`]). `None`, the default, for every other policy.
+    fn q_decision(&mut self) -> Option<&mut QPolicy> {
         None
     }
 }
@@ -42,6 +50,9 @@ impl<P: Policy + ?Sized> Policy for Box<P> {
     }
     fn explain(&self, world: &World) -> Option<Explanation> {
         (**self).explain(world)
+    }
+    fn q_decision(&mut self) -> Option<&mut QPolicy> {
+        (**self).q_decision()
     }
 }
 

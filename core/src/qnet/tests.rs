@@ -188,8 +188,10 @@ fn bad_files_get_errors_naming_the_problem() {
 
 #[test]
 fn packed_forward_gives_the_bits_of_the_chained_layers() {
-    // Sizes that fill no block exactly (35 outputs, 40 hidden), inputs with exact zeros, a
-    // negative zero and large magnitudes, so any change of summation order would show.
+    // Sizes that fill no block exactly (35 outputs, 40 hidden), more inputs than one chunk of
+    // the batched kernel (256), inputs with exact zeros, a negative zero and large magnitudes,
+    // so any change of summation order would show. Every kernel is checked: the one this CPU
+    // dispatches to (AVX on most x86-64), the 4-lane one (wasm's) and the batched one.
     let mut rng = WorldRng::seed_from_u64(11);
     let sizes = [59, 40, 256, 35];
     let layers: Vec<Dense> = sizes
@@ -206,6 +208,8 @@ fn packed_forward_gives_the_bits_of_the_chained_layers() {
     let net = QNet::new(layers);
     let mut scratch = Scratch::default();
     let (mut q, mut want) = (vec![0.0; 35], vec![0.0; 35]);
+    let same = |a: &[f32], b: &[f32]| a.iter().zip(b).all(|(a, b)| a.to_bits() == b.to_bits());
+    let (mut xs, mut wants) = (Vec::new(), Vec::new());
     for case in 0..200 {
         let x: Vec<f32> = (0..59)
             .map(|i| match (case + i) % 7 {
@@ -214,11 +218,27 @@ fn packed_forward_gives_the_bits_of_the_chained_layers() {
                 _ => rng.random_range(-3.0..3.0),
             })
             .collect();
-        net.forward(&x, &mut scratch, &mut q);
         net.forward_chained(&x, &mut scratch, &mut want);
-        let same = q.iter().zip(&want).all(|(a, b)| a.to_bits() == b.to_bits());
-        assert!(same, "case {case}: {q:?} vs {want:?}");
+        net.forward(&x, &mut scratch, &mut q);
+        assert!(same(&q, &want), "case {case}: {q:?} vs {want:?}");
+        packed::single_forward_with(
+            &net.packed,
+            &x,
+            &mut scratch,
+            &mut q,
+            packed::Packed::forward_vec4,
+        );
+        assert!(same(&q, &want), "4 lanes, case {case}: {q:?} vs {want:?}");
+        xs.extend_from_slice(&x);
+        wants.extend_from_slice(&want);
     }
+    let mut batch = BatchScratch::default();
+    for rows in [1, 2, 7, 200] {
+        let mut qs = vec![0.0; rows * 35];
+        net.forward_batch(&xs[..rows * 59], &mut batch, &mut qs);
+        assert!(same(&qs, &wants[..rows * 35]), "a batch of {rows}");
+    }
+    net.forward_batch(&[], &mut batch, &mut []);
 }
 
 #[test]

@@ -1,0 +1,344 @@
+//! The forward pass, re-laid for speed: each layer's weights in blocks of [`BLOCK`] outputs,
+//! only the non-zero inputs (ReLU zeroes most hidden units) multiplied in. Per output the same
+//! products are added in the same order as [`Dense::forward`] (the plain reference), so the
+//! bits are the same natively, in wasm and whichever vector width runs.
+//!
+//! Three kernels: 8-lane AVX where the CPU has it (x86-64, detected at run time), 4-lane glam
+//! `Vec4` otherwise (SSE2, wasm simd128 or scalar), and a batched AVX kernel that decides many
+//! inputs at once, reading each layer's weights once per batch in chunks that stay in L1
+//! cache, instead of once per input from L2.
+
+use glam::Vec4;
+
+use super::Dense;
+
+/// Outputs per block: with AVX the 64 sums stay in eight 8-lane registers while the inputs
+/// stream past (eight independent additions per input keep the adder busy); with 4-lane
+/// vectors the block is summed in two halves of 32, eight registers each.
+pub(super) const BLOCK: usize = 64;
+
+/// Inputs per chunk of the batched kernel: a chunk of one block's weights is 64 × 64 floats,
+/// 16 KiB, so it stays in L1 cache while every input of the batch runs over it.
+const CHUNK: usize = 64;
+
+/// A dense layer re-laid for the forward pass: for each block of [`BLOCK`] outputs, the
+/// weights of every input to those outputs, contiguous (`weights[(b · inputs + i) · BLOCK +
+/// j]` is input `i` to output `b · BLOCK + j`), the last block padded with zeros.
+#[derive(Clone, Debug, PartialEq)]
+pub(super) struct Packed {
+    pub(super) inputs: usize,
+    pub(super) outputs: usize,
+    weights: Vec<f32>,
+    bias: Vec<f32>,
+}
+
+/// Scratch buffers of a batched forward pass ([`super::QNet::forward_batch`]).
+#[derive(Clone, Debug, Default)]
+pub struct BatchScratch {
+    a: Vec<f32>,
+    b: Vec<f32>,
+    /// The non-zero inputs of every row, row after row; row r's are
+    /// `nonzero[starts[r]..starts[r + 1]]`.
+    nonzero: Vec<u32>,
+    starts: Vec<usize>,
+    cursor: Vec<usize>,
+    acc: Vec<f32>,
+    single: super::Scratch,
+}
+
+/// Appends the indices of the non-zero entries of `row` to `nonzero`, in increasing order.
+/// Branch-free (every index is written, the end moves only past non-zeros): about half of a
+/// hidden layer's units are zero in no predictable pattern, which a branch would mispredict.
+fn push_nonzero(row: &[f32], nonzero: &mut Vec<u32>) {
+    let start = nonzero.len();
+    nonzero.resize(start + row.len() + 1, 0);
+    let buf = &mut nonzero[start..];
+    let mut n = 0;
+    for (i, &v) in row.iter().enumerate() {
+        buf[n] = i as u32;
+        n += usize::from(v != 0.0);
+    }
+    nonzero.truncate(start + n);
+}
+
+/// Lists the non-zero entries of each row of `a` (rows of `width`).
+fn list_nonzero(a: &[f32], width: usize, nonzero: &mut Vec<u32>, starts: &mut Vec<usize>) {
+    nonzero.clear();
+    starts.clear();
+    for row in a.chunks_exact(width) {
+        starts.push(nonzero.len());
+        push_nonzero(row, nonzero);
+    }
+    starts.push(nonzero.len());
+}
+
+impl Packed {
+    pub(super) fn of(d: &Dense) -> Self {
+        let blocks = d.outputs.div_ceil(BLOCK);
+        let mut weights = vec![0.0; blocks * d.inputs * BLOCK];
+        let mut bias = vec![0.0; blocks * BLOCK];
+        bias[..d.outputs].copy_from_slice(&d.bias);
+        for i in 0..d.inputs {
+            for o in 0..d.outputs {
+                let (b, j) = (o / BLOCK, o % BLOCK);
+                weights[(b * d.inputs + i) * BLOCK + j] = d.weights[i * d.outputs + o];
+            }
+        }
+        Self {
+            inputs: d.inputs,
+            outputs: d.outputs,
+            weights,
+            bias,
+        }
+    }
+
+    /// `out = bias + xᵀ W` over the inputs listed in `nonzero` (in increasing order): per
+    /// output the same sums in the same order as [`Dense::forward`], so the same bits.
+    pub(super) fn forward(&self, x: &[f32], nonzero: &[u32], out: &mut [f32]) {
+        #[cfg(target_arch = "x86_64")]
+        if std::is_x86_feature_detected!("avx") {
+            // SAFETY: the CPU has AVX (just checked): the one requirement for calling a
+            // `#[target_feature(enable = "avx")]` function, whose body is safe code.
+            #[allow(unsafe_code)]
+            unsafe {
+                avx::forward(self, x, nonzero, out)
+            };
+            return;
+        }
+        self.forward_vec4(x, nonzero, out);
+    }
+
+    /// [`Packed::forward`] with 4-lane vectors (glam's `Vec4`: SSE2, wasm simd128, or scalar).
+    pub(super) fn forward_vec4(&self, x: &[f32], nonzero: &[u32], out: &mut [f32]) {
+        const HALF: usize = BLOCK / 2;
+        const VECTORS: usize = HALF / 4;
+        let blocks = self.bias.chunks_exact(BLOCK);
+        let weights = self.weights.chunks_exact(self.inputs * BLOCK);
+        for (b, (bias, w)) in blocks.zip(weights).enumerate() {
+            for (h, bias) in bias.chunks_exact(HALF).enumerate() {
+                let start = b * BLOCK + h * HALF;
+                if start >= self.outputs {
+                    break;
+                }
+                let mut acc = [Vec4::ZERO; VECTORS];
+                for (a, l) in acc.iter_mut().zip(bias.chunks_exact(4)) {
+                    *a = Vec4::from_slice(l);
+                }
+                for &i in nonzero {
+                    let i = i as usize;
+                    let xi = Vec4::splat(x[i]);
+                    let at = i * BLOCK + h * HALF;
+                    for (a, w) in acc.iter_mut().zip(w[at..at + HALF].chunks_exact(4)) {
+                        *a += Vec4::from_slice(w) * xi;
+                    }
+                }
+                let n = (self.outputs - start).min(HALF);
+                let mut lanes = [0.0; HALF];
+                for (l, a) in lanes.chunks_exact_mut(4).zip(&acc) {
+                    a.write_to_slice(l);
+                }
+                out[start..start + n].copy_from_slice(&lanes[..n]);
+            }
+        }
+    }
+}
+
+/// Q values of the rows of `xs` (each `layers[0].inputs` long) into the rows of `qs`, ReLU
+/// between layers: row by row the values of the single-input pass.
+pub(super) fn forward_batch(
+    layers: &[Packed],
+    xs: &[f32],
+    scratch: &mut BatchScratch,
+    qs: &mut [f32],
+) {
+    #[cfg(target_arch = "x86_64")]
+    if std::is_x86_feature_detected!("avx") {
+        let BatchScratch {
+            a,
+            b,
+            nonzero,
+            starts,
+            cursor,
+            acc,
+            ..
+        } = scratch;
+        a.clear();
+        a.extend_from_slice(xs);
+        let last = layers.len() - 1;
+        for (k, layer) in layers.iter().enumerate() {
+            list_nonzero(a, layer.inputs, nonzero, starts);
+            let rows = starts.len() - 1;
+            let out: &mut [f32] = if k == last {
+                qs
+            } else {
+                b.resize(rows * layer.outputs, 0.0);
+                b
+            };
+            // SAFETY: the CPU has AVX (just checked), as for `Packed::forward`.
+            #[allow(unsafe_code)]
+            unsafe {
+                avx::forward_batch(layer, a, nonzero, starts, cursor, acc, out)
+            };
+            if k != last {
+                for v in b.iter_mut() {
+                    *v = v.max(0.0);
+                }
+                std::mem::swap(a, b);
+            }
+        }
+        return;
+    }
+    // Without AVX: one row at a time.
+    let (n, m) = (layers[0].inputs, layers[layers.len() - 1].outputs);
+    for (x, q) in xs.chunks_exact(n).zip(qs.chunks_exact_mut(m)) {
+        single_forward(layers, x, &mut scratch.single, q);
+    }
+}
+
+/// The single-input pass over packed layers, ReLU between them.
+pub(super) fn single_forward(
+    layers: &[Packed],
+    x: &[f32],
+    scratch: &mut super::Scratch,
+    q: &mut [f32],
+) {
+    single_forward_with(layers, x, scratch, q, Packed::forward);
+}
+
+/// A layer's kernel: `out = bias + xᵀ W` over the listed non-zero inputs.
+pub(super) type Kernel = fn(&Packed, &[f32], &[u32], &mut [f32]);
+
+/// [`single_forward`] with the layer kernel `kernel` (tests run each kernel on its own).
+pub(super) fn single_forward_with(
+    layers: &[Packed],
+    x: &[f32],
+    scratch: &mut super::Scratch,
+    q: &mut [f32],
+    kernel: Kernel,
+) {
+    let super::Scratch { a, b, nonzero } = scratch;
+    a.clear();
+    a.extend_from_slice(x);
+    let last = layers.len() - 1;
+    for (k, layer) in layers.iter().enumerate() {
+        nonzero.clear();
+        push_nonzero(a, nonzero);
+        if k == last {
+            kernel(layer, a, nonzero, q);
+        } else {
+            b.resize(layer.outputs, 0.0);
+            kernel(layer, a, nonzero, b);
+            for v in b.iter_mut() {
+                *v = v.max(0.0);
+            }
+            std::mem::swap(a, b);
+        }
+    }
+}
+
+/// The packed kernels with 8-lane AVX vectors (x86-64 CPUs that have AVX, detected at run
+/// time by their callers). Lane by lane the same multiply, then add, as the 4-lane pass: the
+/// same bits.
+#[cfg(target_arch = "x86_64")]
+mod avx {
+    use super::{BLOCK, CHUNK, Packed};
+    use std::arch::x86_64::{__m256, _mm256_add_ps, _mm256_mul_ps, _mm256_set1_ps};
+
+    const VECTORS: usize = BLOCK / 8;
+
+    /// Eight lanes from a slice of eight.
+    #[inline(always)]
+    fn load(s: &[f32]) -> __m256 {
+        bytemuck::pod_read_unaligned(bytemuck::cast_slice(s))
+    }
+
+    /// A block's sums from a slice of [`BLOCK`].
+    #[inline]
+    #[target_feature(enable = "avx")]
+    fn load_block(s: &[f32]) -> [__m256; VECTORS] {
+        let mut acc = [_mm256_set1_ps(0.0); VECTORS];
+        for (a, l) in acc.iter_mut().zip(s.chunks_exact(8)) {
+            *a = load(l);
+        }
+        acc
+    }
+
+    /// Adds `x[i] · w[i]` for every `i` in `nonzero` to `acc` (`w`: rows of [`BLOCK`]).
+    #[inline]
+    #[target_feature(enable = "avx")]
+    fn accumulate(acc: &mut [__m256; VECTORS], w: &[f32], x: &[f32], nonzero: &[u32]) {
+        for &i in nonzero {
+            let i = i as usize;
+            let xi = _mm256_set1_ps(x[i]);
+            let row = &w[i * BLOCK..(i + 1) * BLOCK];
+            for (a, w) in acc.iter_mut().zip(row.chunks_exact(8)) {
+                *a = _mm256_add_ps(*a, _mm256_mul_ps(load(w), xi));
+            }
+        }
+    }
+
+    #[target_feature(enable = "avx")]
+    pub(super) fn forward(p: &Packed, x: &[f32], nonzero: &[u32], out: &mut [f32]) {
+        let blocks = p.bias.chunks_exact(BLOCK);
+        let weights = p.weights.chunks_exact(p.inputs * BLOCK);
+        for (b, (bias, w)) in blocks.zip(weights).enumerate() {
+            let mut acc = load_block(bias);
+            accumulate(&mut acc, w, x, nonzero);
+            let start = b * BLOCK;
+            let n = (p.outputs - start).min(BLOCK);
+            let lanes: [f32; BLOCK] = bytemuck::cast(acc);
+            out[start..start + n].copy_from_slice(&lanes[..n]);
+        }
+    }
+
+    /// One layer for a batch of rows (`a`: rows of `p.inputs`; their non-zero inputs
+    /// `nonzero[starts[r]..starts[r + 1]]`) into `out` (rows of `p.outputs`). For each block
+    /// of outputs the inputs go by in chunks of [`CHUNK`]; each row's sums are kept in `acc`
+    /// between chunks, so every row adds its products in increasing input order, as the
+    /// single-row pass does.
+    #[target_feature(enable = "avx")]
+    pub(super) fn forward_batch(
+        p: &Packed,
+        a: &[f32],
+        nonzero: &[u32],
+        starts: &[usize],
+        cursor: &mut Vec<usize>,
+        acc: &mut Vec<f32>,
+        out: &mut [f32],
+    ) {
+        let rows = starts.len() - 1;
+        let blocks = p.bias.chunks_exact(BLOCK);
+        let weights = p.weights.chunks_exact(p.inputs * BLOCK);
+        for (b, (bias, w)) in blocks.zip(weights).enumerate() {
+            acc.clear();
+            for _ in 0..rows {
+                acc.extend_from_slice(bias);
+            }
+            cursor.clear();
+            cursor.extend_from_slice(&starts[..rows]);
+            for c0 in (0..p.inputs).step_by(CHUNK) {
+                let c1 = (c0 + CHUNK).min(p.inputs) as u32;
+                for r in 0..rows {
+                    let (from, end) = (cursor[r], starts[r + 1]);
+                    let n = nonzero[from..end].partition_point(|&i| i < c1);
+                    if n == 0 {
+                        continue;
+                    }
+                    let sums = &mut acc[r * BLOCK..(r + 1) * BLOCK];
+                    let mut regs = load_block(sums);
+                    let x = &a[r * p.inputs..(r + 1) * p.inputs];
+                    accumulate(&mut regs, w, x, &nonzero[from..from + n]);
+                    let lanes: [f32; BLOCK] = bytemuck::cast(regs);
+                    sums.copy_from_slice(&lanes);
+                    cursor[r] = from + n;
+                }
+            }
+            let start = b * BLOCK;
+            let n = (p.outputs - start).min(BLOCK);
+            for (r, sums) in acc.chunks_exact(BLOCK).enumerate() {
+                let at = r * p.outputs + start;
+                out[at..at + n].copy_from_slice(&sums[..n]);
+            }
+        }
+    }
+}
