@@ -1,12 +1,17 @@
 //! A run's network as a policy file, and its greedy validation.
 
+use std::sync::Arc;
+
 use anyhow::Result;
 use uav_core::actions::ActionSet;
+use uav_core::lockstep::Lockstep;
 use uav_core::metrics::Tally;
-use uav_core::qnet::{FORMAT, FORMAT_VERSION, PolicyFile, QNet, QPolicy, Standardizer};
+use uav_core::policy::choice::PolicyChoice;
+use uav_core::qnet::{FORMAT, FORMAT_VERSION, PolicyFile, QNet, Standardizer};
 use uav_core::rng::stream;
 use uav_core::scenario::generate;
-use uav_core::trajectory::evaluate;
+
+use crate::evaluate::LOCKSTEP;
 
 use super::config::TrainConfig;
 
@@ -37,20 +42,27 @@ pub fn export(
     }
 }
 
-/// Greedy validation of a policy on the run's own validation episodes.
+/// Greedy validation of a policy on the run's own validation episodes, flown in lockstep
+/// ([`LOCKSTEP`] at a time; the outcomes of episodes flown alone).
 pub(super) fn validate(cfg: &TrainConfig, file: &PolicyFile) -> Result<uav_core::metrics::Summary> {
     // A policy trained behind the shield is validated behind it.
-    let mut policy: Box<dyn uav_core::policy::Policy> = match cfg.shield_mask {
-        Some(shield) => Box::new(uav_core::shield::Shielded::new(
-            QPolicy::from_file(file)?,
-            shield,
-        )),
-        None => Box::new(QPolicy::from_file(file)?),
-    };
+    let mut choice = PolicyChoice::learned(cfg.name.clone(), Arc::new(file.clone()))?;
+    if let Some(shield) = cfg.shield_mask {
+        choice = choice.shielded(shield)?;
+    }
+    let env = cfg.env.for_evaluation();
+    let mut lockstep = Lockstep::new();
     let mut tally = Tally::default();
-    for i in 0..cfg.eval_episodes {
-        let s = generate(&cfg.generator, &mut stream(VALIDATION_SEED, i))?;
-        tally.add(&evaluate(&cfg.env.for_evaluation(), &s, &mut policy)?);
+    let episodes: Vec<u64> = (0..cfg.eval_episodes).collect();
+    for chunk in episodes.chunks(LOCKSTEP as usize) {
+        let scenarios = chunk
+            .iter()
+            .map(|&i| generate(&cfg.generator, &mut stream(VALIDATION_SEED, i)))
+            .collect::<Result<Vec<_>, _>>()?;
+        let mut policies: Vec<_> = chunk.iter().map(|_| choice.build()).collect();
+        for o in lockstep.evaluate(&env, &scenarios, &mut policies) {
+            tally.add(&o?);
+        }
     }
     Ok(tally.summary())
 }

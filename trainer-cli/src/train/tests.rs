@@ -161,3 +161,41 @@ fn training_behind_the_shield_explores_only_what_the_shield_allows() {
     );
     let _ = std::fs::remove_dir_all(&runs);
 }
+
+#[test]
+fn validation_in_lockstep_equals_episodes_flown_one_by_one() {
+    // The reference is the loop validation ran before lockstep: one policy, reused, each
+    // episode flown alone. Plain and behind the shield, with the shipped networks.
+    for (name, shield) in [
+        ("d3qn-s1", None),
+        (
+            "d3qn-s1-masked",
+            Some(uav_core::shield::ShieldConfig::default()),
+        ),
+    ] {
+        let path = format!(
+            "{}/../static/policies/{name}.json",
+            env!("CARGO_MANIFEST_DIR")
+        );
+        let file = read_policy(std::path::Path::new(&path));
+        let mut cfg = TrainConfig::new(name, Algo::D3qn, Setting::S1);
+        cfg.env = file.env.clone();
+        cfg.eval_episodes = 40;
+        cfg.shield_mask = shield;
+        let mut policy: Box<dyn uav_core::policy::Policy> = match shield {
+            Some(s) => Box::new(uav_core::shield::Shielded::new(
+                QPolicy::from_file(&file).unwrap(),
+                s,
+            )),
+            None => Box::new(QPolicy::from_file(&file).unwrap()),
+        };
+        let mut tally = Tally::default();
+        for i in 0..cfg.eval_episodes {
+            let s = generate(&cfg.generator, &mut stream(export::VALIDATION_SEED, i)).unwrap();
+            tally.add(&evaluate(&cfg.env.for_evaluation(), &s, &mut policy).unwrap());
+        }
+        let want = tally.summary();
+        let got = export::validate(&cfg, &file).unwrap();
+        assert_eq!(format!("{got:?}"), format!("{want:?}"), "{name}");
+    }
+}
