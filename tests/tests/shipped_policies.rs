@@ -67,9 +67,9 @@ fn every_shipped_policy_loads_and_flies() {
         let (p, s) = (plain.summary(), shielded.summary());
         if file.meta["command"].contains("--shield-mask") {
             // Trained behind the shield, meant to fly behind it (docs/training/README.md:
-            // SR 98.7 %, DR 97.8 % on the test seed): it must collect, not only arrive.
+            // SR 99.0 %, DR 99.7 % on the test seed): it must collect, not only arrive.
             assert!(
-                s.sr >= 0.9 && s.dr >= 0.9 && s.cr <= 0.03,
+                s.sr >= 0.9 && s.dr >= 0.95 && s.cr <= 0.03,
                 "{id} behind the shield: SR {:.2}, DR {:.2}, CR {:.2}",
                 s.sr,
                 s.dr,
