@@ -1,5 +1,5 @@
 //! Many missions flown side by side, one step of each in turn, so that the Q-network
-//! policies among them decide in one batched forward pass a step
+//! policies among them (alone or behind the shield) decide in one batched forward pass a step
 //! ([`crate::qnet::QNet::forward_batch`]) instead of one pass each. Every mission's outcome
 //! is the one [`crate::trajectory::evaluate`] gives it alone (tested): worlds, policies and
 //! their generators are separate, the batched pass gives each row the bits of the single one,
@@ -29,9 +29,10 @@ impl Lockstep {
 
     /// Flies `scenarios[i]` with `policies[i]` for every `i`, all in lockstep, and returns
     /// each mission's outcome (or why its world could not be built), in order. The policies
-    /// whose decision is a plain Q network ([`Policy::q_decision`]) sharing the first one's
-    /// weights decide together; any other policy decides alone, as it would in
-    /// [`crate::trajectory::evaluate`].
+    /// whose decision rests on a Q network ([`Policy::q_decision`]) sharing the first one's
+    /// weights observe, get their Q values from one batched pass and finish their decision
+    /// ([`Policy::act_on_q`]: the argmax, or the shield's choice); any other policy decides
+    /// alone, as it would in [`crate::trajectory::evaluate`].
     ///
     /// # Panics
     /// If the two slices differ in length.
@@ -86,11 +87,8 @@ impl Lockstep {
                 self.qs.resize(self.rows.len() * m, 0.0);
                 net.forward_batch(&self.xs, &mut self.scratch, &mut self.qs);
                 for (&i, q) in self.rows.iter().zip(self.qs.chunks_exact(m)) {
-                    let p = policies[i]
-                        .q_decision()
-                        .expect("a batched policy stays a Q-network policy");
-                    let a = p.act_on(q);
                     if let Ok(w) = &mut worlds[i] {
+                        let a = policies[i].act_on_q(w, q);
                         w.step(a);
                     }
                 }
@@ -112,6 +110,7 @@ mod tests {
     use crate::qnet::{PolicyFile, QPolicy};
     use crate::rng::stream;
     use crate::scenario::generate;
+    use crate::shield::{ShieldConfig, Shielded};
     use crate::trajectory::evaluate;
 
     fn shipped() -> QPolicy {
@@ -150,24 +149,32 @@ mod tests {
             .zip(0..)
             .map(|(s, i)| evaluate(&env, s, &mut make(i)).unwrap())
             .collect();
+        let shielded = |i: u64| Shielded::new(make(i), ShieldConfig::default());
         let mut policies: Vec<Box<dyn Policy>> = (0..24u64)
             .map(|i| -> Box<dyn Policy> {
-                // A few rule-based policies mixed in decide alone, beside the batch.
-                if i % 5 == 4 {
-                    Box::new(Waypoints::default())
-                } else {
-                    Box::new(make(i))
+                // A few rule-based policies mixed in decide alone, beside the batch; a few
+                // shielded ones join it.
+                match i % 5 {
+                    4 => Box::new(Waypoints::default()),
+                    3 => Box::new(shielded(i)),
+                    _ => Box::new(make(i)),
                 }
             })
             .collect();
         let together = Lockstep::new().evaluate(&env, &scen, &mut policies);
         for (i, (t, a)) in together.iter().zip(&alone).enumerate() {
             let t = t.as_ref().unwrap();
-            if i % 5 == 4 {
-                let w = evaluate(&env, &scen[i], &mut Waypoints::default()).unwrap();
-                assert_eq!(*t, w, "mission {i} (waypoints)");
-            } else {
-                assert_eq!(t, a, "mission {i}");
+            match i % 5 {
+                4 => {
+                    let w = evaluate(&env, &scen[i], &mut Waypoints::default()).unwrap();
+                    assert_eq!(*t, w, "mission {i} (waypoints)");
+                }
+                3 => {
+                    let s = evaluate(&env, &scen[i], &mut shielded(i as u64)).unwrap();
+                    assert_eq!(*t, s, "mission {i} (shielded)");
+                    assert_ne!(*t, *a, "the shield changed nothing in mission {i}");
+                }
+                _ => assert_eq!(t, a, "mission {i}"),
             }
         }
         // The missions differ, so equal outcomes are not an accident of identical missions.

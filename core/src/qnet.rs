@@ -575,8 +575,13 @@ impl QPolicy {
     /// elsewhere (a batched forward pass): keeps `q` as [`QPolicy::q_values`] and returns its
     /// argmax, as [`Policy::act`] would have.
     pub fn act_on(&mut self, q: &[f32]) -> ActionIndex {
+        argmax(self.keep_q(q))
+    }
+
+    /// Keeps `q`, computed elsewhere, as the Q values of the latest decision.
+    pub fn keep_q(&mut self, q: &[f32]) -> &[f32] {
         self.q.copy_from_slice(q);
-        argmax(&self.q)
+        &self.q
     }
 
     /// The Q values of a standardised observation `x`: the second half of a decision.
@@ -597,6 +602,10 @@ impl Policy for QPolicy {
 
     fn q_decision(&mut self) -> Option<&mut QPolicy> {
         Some(self)
+    }
+
+    fn act_on_q(&mut self, _world: &World, q: &[f32]) -> ActionIndex {
+        self.act_on(q)
     }
 
     fn explain(&self, world: &World) -> Option<crate::policy::Explanation> {

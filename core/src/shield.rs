@@ -160,6 +160,11 @@ pub trait Scored {
     fn plan(&self, _world: &World) -> Option<(Vec2, Vec<Vec2>)> {
         None
     }
+    /// The Q-network policy whose values are the scores, if they are one's (for
+    /// [`Policy::q_decision`]); `None` by default.
+    fn as_q_policy(&mut self) -> Option<&mut QPolicy> {
+        None
+    }
 }
 
 impl Scored for QPolicy {
@@ -171,6 +176,9 @@ impl Scored for QPolicy {
     }
     fn scores(&mut self, world: &World) -> &[f32] {
         self.evaluate(world)
+    }
+    fn as_q_policy(&mut self) -> Option<&mut QPolicy> {
+        Some(self)
     }
 }
 
@@ -239,6 +247,24 @@ impl<P: Scored + Clone> Policy for Shielded<P> {
     fn act(&mut self, world: &World) -> ActionIndex {
         assess(world, &mut self.safety);
         let scores = self.inner.scores(world);
+        let chosen = choose(scores, &self.safety, &self.cfg);
+        if chosen != crate::qnet::argmax(scores) {
+            self.overrides += 1;
+        }
+        chosen
+    }
+
+    fn q_decision(&mut self) -> Option<&mut QPolicy> {
+        self.inner.as_q_policy()
+    }
+
+    fn act_on_q(&mut self, world: &World, q: &[f32]) -> ActionIndex {
+        let Some(inner) = self.inner.as_q_policy() else {
+            return self.act(world);
+        };
+        // As `act`: the scores are the Q values of the observation just made.
+        let scores = inner.keep_q(q);
+        assess(world, &mut self.safety);
         let chosen = choose(scores, &self.safety, &self.cfg);
         if chosen != crate::qnet::argmax(scores) {
             self.overrides += 1;

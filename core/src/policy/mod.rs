@@ -29,12 +29,19 @@ pub trait Policy {
     fn explain(&self, _world: &World) -> Option<Explanation> {
         None
     }
-    /// The Q-network policy this policy's decision is, when it is exactly one (observe, then
-    /// the argmax of the network's Q values: [`QPolicy`], not behind a shield), so that a
-    /// caller flying several missions in lockstep can run one batched forward pass for all of
-    /// them ([`crate::lockstep`]). `None`, the default, for every other policy.
+    /// The Q-network policy whose values this policy's decision rests on ([`QPolicy`], alone
+    /// or behind the shield), so that a caller flying several missions in lockstep can observe
+    /// with it and run one batched forward pass for all of them ([`crate::lockstep`]), then
+    /// finish each decision with [`Policy::act_on_q`]. `None`, the default, for every other
+    /// policy.
     fn q_decision(&mut self) -> Option<&mut QPolicy> {
         None
+    }
+    /// The action for `world` given the Q values `q` of the observation just made through
+    /// [`Policy::q_decision`]: what [`Policy::act`] would have returned. Only called on a
+    /// policy whose `q_decision` is `Some`; the default falls back to [`Policy::act`].
+    fn act_on_q(&mut self, world: &World, _q: &[f32]) -> ActionIndex {
+        self.act(world)
     }
 }
 
@@ -53,6 +60,9 @@ impl<P: Policy + ?Sized> Policy for Box<P> {
     }
     fn q_decision(&mut self) -> Option<&mut QPolicy> {
         (**self).q_decision()
+    }
+    fn act_on_q(&mut self, world: &World, q: &[f32]) -> ActionIndex {
+        (**self).act_on_q(world, q)
     }
 }
 
