@@ -19,6 +19,7 @@ pub(super) const BLOCK: usize = 64;
 
 /// Inputs per chunk of the batched kernel: a chunk of one block's weights is 64 × 64 floats,
 /// 16 KiB, so it stays in L1 cache while every input of the batch runs over it.
+#[cfg(target_arch = "x86_64")]
 const CHUNK: usize = 64;
 
 /// A dense layer re-laid for the forward pass: for each block of [`BLOCK`] outputs, the
@@ -32,16 +33,23 @@ pub(super) struct Packed {
     bias: Vec<f32>,
 }
 
-/// Scratch buffers of a batched forward pass ([`super::QNet::forward_batch`]).
+/// Scratch buffers of a batched forward pass ([`super::QNet::forward_batch`]; without AVX
+/// only the single-input pass's).
 #[derive(Clone, Debug, Default)]
 pub struct BatchScratch {
+    #[cfg(target_arch = "x86_64")]
     a: Vec<f32>,
+    #[cfg(target_arch = "x86_64")]
     b: Vec<f32>,
     /// The non-zero inputs of every row, row after row; row r's are
     /// `nonzero[starts[r]..starts[r + 1]]`.
+    #[cfg(target_arch = "x86_64")]
     nonzero: Vec<u32>,
+    #[cfg(target_arch = "x86_64")]
     starts: Vec<usize>,
+    #[cfg(target_arch = "x86_64")]
     cursor: Vec<usize>,
+    #[cfg(target_arch = "x86_64")]
     acc: Vec<f32>,
     single: super::Scratch,
 }
@@ -62,6 +70,7 @@ fn push_nonzero(row: &[f32], nonzero: &mut Vec<u32>) {
 }
 
 /// Lists the non-zero entries of each row of `a` (rows of `width`).
+#[cfg(target_arch = "x86_64")]
 fn list_nonzero(a: &[f32], width: usize, nonzero: &mut Vec<u32>, starts: &mut Vec<usize>) {
     nonzero.clear();
     starts.clear();
