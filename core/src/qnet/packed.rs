@@ -48,7 +48,7 @@ pub struct BatchScratch {
     #[cfg(target_arch = "x86_64")]
     starts: Vec<usize>,
     #[cfg(target_arch = "x86_64")]
-    cursor: Vec<usize>,
+    bounds: Vec<usize>,
     #[cfg(target_arch = "x86_64")]
     acc: Vec<f32>,
     single: super::Scratch,
@@ -167,7 +167,7 @@ pub(super) fn forward_batch(
             b,
             nonzero,
             starts,
-            cursor,
+            bounds,
             acc,
             ..
         } = scratch;
@@ -186,7 +186,7 @@ pub(super) fn forward_batch(
             // SAFETY: the CPU has AVX (just checked), as for `Packed::forward`.
             #[allow(unsafe_code)]
             unsafe {
-                avx::forward_batch(layer, a, nonzero, starts, cursor, acc, out)
+                avx::forward_batch(layer, a, nonzero, starts, bounds, acc, out)
             };
             if k != last {
                 for v in b.iter_mut() {
@@ -304,18 +304,32 @@ mod avx {
     /// `nonzero[starts[r]..starts[r + 1]]`) into `out` (rows of `p.outputs`). For each block
     /// of outputs the inputs go by in chunks of [`CHUNK`]; each row's sums are kept in `acc`
     /// between chunks, so every row adds its products in increasing input order, as the
-    /// single-row pass does.
+    /// single-row pass does. `bounds` receives, per row, where each chunk's inputs begin in
+    /// its list (the same for every block, so found once per layer).
     #[target_feature(enable = "avx")]
     pub(super) fn forward_batch(
         p: &Packed,
         a: &[f32],
         nonzero: &[u32],
         starts: &[usize],
-        cursor: &mut Vec<usize>,
+        bounds: &mut Vec<usize>,
         acc: &mut Vec<f32>,
         out: &mut [f32],
     ) {
         let rows = starts.len() - 1;
+        let chunks = p.inputs.div_ceil(CHUNK);
+        bounds.clear();
+        for r in 0..rows {
+            let mut k = starts[r];
+            for c in 0..chunks {
+                bounds.push(k);
+                let end = ((c + 1) * CHUNK) as u32;
+                while k < starts[r + 1] && nonzero[k] < end {
+                    k += 1;
+                }
+            }
+            bounds.push(k);
+        }
         let blocks = p.bias.chunks_exact(BLOCK);
         let weights = p.weights.chunks_exact(p.inputs * BLOCK);
         for (b, (bias, w)) in blocks.zip(weights).enumerate() {
@@ -323,23 +337,21 @@ mod avx {
             for _ in 0..rows {
                 acc.extend_from_slice(bias);
             }
-            cursor.clear();
-            cursor.extend_from_slice(&starts[..rows]);
-            for c0 in (0..p.inputs).step_by(CHUNK) {
-                let c1 = (c0 + CHUNK).min(p.inputs) as u32;
+            for c in 0..chunks {
                 for r in 0..rows {
-                    let (from, end) = (cursor[r], starts[r + 1]);
-                    let n = nonzero[from..end].partition_point(|&i| i < c1);
-                    if n == 0 {
+                    let (from, to) = (
+                        bounds[r * (chunks + 1) + c],
+                        bounds[r * (chunks + 1) + c + 1],
+                    );
+                    if from == to {
                         continue;
                     }
                     let sums = &mut acc[r * BLOCK..(r + 1) * BLOCK];
                     let mut regs = load_block(sums);
                     let x = &a[r * p.inputs..(r + 1) * p.inputs];
-                    accumulate(&mut regs, w, x, &nonzero[from..from + n]);
+                    accumulate(&mut regs, w, x, &nonzero[from..to]);
                     let lanes: [f32; BLOCK] = bytemuck::cast(regs);
                     sums.copy_from_slice(&lanes);
-                    cursor[r] = from + n;
                 }
             }
             let start = b * BLOCK;
