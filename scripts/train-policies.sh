@@ -5,7 +5,9 @@
 # Usage: scripts/train-policies.sh [NAME...]   (default: all, in priority order)
 set -euo pipefail
 cd "$(dirname "$0")/.."
-cargo build --release --locked -p trainer-cli
+# The whole workspace, as scripts/test.sh builds it: `-p trainer-cli` alone resolves other
+# features and rebuilds burn.
+cargo build --release --workspace --all-targets --locked
 BIN=target/release/trainer-cli
 mkdir -p runs/logs
 
