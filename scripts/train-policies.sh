@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Trains the seven shipped policies and the two extra seeds of d3qn-s1, two runs at a time
+# Trains the seven policies of the paper's tables, d3qn-s1-long and the two extra seeds of d3qn-s1, two runs at a time
 # (each run is an actor and a learner thread; two runs keep both cores busy through the
 # actors' waits). A run that has a checkpoint resumes. Logs: runs/logs/NAME.log.
 # Usage: scripts/train-policies.sh [NAME...]   (default: all, in priority order)
@@ -12,10 +12,14 @@ BIN=target/release/trainer-cli
 mkdir -p runs/logs
 
 # The recipe shared by every run (docs/training/README.md says why each value).
-COMMON="--layout mapped --gamma 0.95 --episodes 2000 --epsilon 0.5 0.05 1600 --validate 500 300"
+COMMON="--layout mapped --gamma 0.95 --validate 500 300"
+# 2 000 episodes (ε 0.5 → 0.05 over 1 600) for every run but d3qn-s1-long: the paper's 10 000.
+SHORT="--episodes 2000 --epsilon 0.5 0.05 1600"
+LONG="--episodes 10000 --epsilon 0.5 0.05 8000"
 declare -A ARGS=(
   # d3qn-s1 ran as the experiment k1-a1-10 (same flags, renamed afterwards).
   [d3qn-s1]="--algo d3qn --setting s1 --seed 1 --train-config docs/training/exp-a1-10.json --progress 0.5"
+  [d3qn-s1-long]="--algo d3qn --setting s1 --seed 1 --train-config docs/training/exp-a1-10.json --progress 0.5"
   [dqn-s1]="--algo dqn --setting s1 --seed 1 --train-config docs/training/exp-a1-10.json --progress 0.5"
   [ddqn-s1]="--algo ddqn --setting s1 --seed 1 --train-config docs/training/exp-a1-10.json --progress 0.5"
   [dueling-s1]="--algo dueling --setting s1 --seed 1 --train-config docs/training/exp-a1-10.json --progress 0.5"
@@ -27,7 +31,7 @@ declare -A ARGS=(
   [d3qn-s1-seed2]="--algo d3qn --setting s1 --seed 2 --train-config docs/training/exp-a1-10.json --progress 0.5"
   [d3qn-s1-seed3]="--algo d3qn --setting s1 --seed 3 --train-config docs/training/exp-a1-10.json --progress 0.5"
 )
-ORDER=(d3qn-s1 dqn-s1 ddqn-s1 dueling-s1 d3qn-noca-s1 d3qn-s3 d3qn-s2 d3qn-s1-seed2 d3qn-s1-seed3)
+ORDER=(d3qn-s1 d3qn-s1-long dqn-s1 ddqn-s1 dueling-s1 d3qn-noca-s1 d3qn-s3 d3qn-s2 d3qn-s1-seed2 d3qn-s1-seed3)
 [ $# -gt 0 ] && ORDER=("$@")
 
 for name in "${ORDER[@]}"; do
@@ -35,6 +39,8 @@ for name in "${ORDER[@]}"; do
   if [ -f "runs/$name/checkpoint/actor.json" ]; then
     echo "$BIN train --name $name --resume --quiet"
   else
-    echo "$BIN train --name $name ${ARGS[$name]} $COMMON --quiet"
+    length=$SHORT
+    [ "$name" = d3qn-s1-long ] && length=$LONG
+    echo "$BIN train --name $name ${ARGS[$name]} $COMMON $length --quiet"
   fi
 done | xargs -P 2 -I{} bash -c 'cmd="{}"; name=$(echo "$cmd" | sed -E "s/.*--name ([^ ]+).*/\1/"); echo "start $name: $cmd"; $cmd >>"runs/logs/$name.log" 2>&1 && echo "done $name" || echo "FAILED $name (see runs/logs/$name.log)"'

@@ -52,6 +52,32 @@ fn in_traffic_it_keeps_out_of_zones_and_makes_the_deadline() {
 }
 
 #[test]
+fn without_the_shield_it_still_keeps_out_of_zones_and_off_the_edges() {
+    // Flown alone (`planner-unshielded`) it knows nothing of the other UAVs, but it never
+    // takes a step that ends (or passes its midpoint) in a zone or off the area: before its
+    // actions were scored with the zones, corners passed at full speed and held headings cut
+    // into a zone or over the edge in about 21 % of missions.
+    let cfg = EnvConfig::default();
+    let choice = PolicyChoice::plain(uav_core::policy::PolicyKind::Planner);
+    let mut tally = Tally::default();
+    for i in 0..300 {
+        let s = generate(&GeneratorConfig::default(), &mut stream(45, i)).unwrap();
+        let mut world = World::new(&cfg, &s).unwrap();
+        let o = run_with(&mut world, choice.build().as_mut(), |w| {
+            assert!(
+                !w.in_zone(w.uav().position),
+                "mission {i}: inside a zone or off the area at {}",
+                w.uav().position
+            )
+        });
+        tally.add(&o);
+    }
+    let s = tally.summary();
+    assert_eq!(tally.timeouts, 0, "{tally:?}");
+    assert!(s.dr >= 0.99, "DR {}", s.dr);
+}
+
+#[test]
 fn a_tight_deadline_makes_it_skip_nodes_not_miss_the_landing() {
     // 45 s leaves time for the flight to the landing area (about 26 s) but not for every node.
     let g = GeneratorConfig {

@@ -18,9 +18,11 @@
 //!
 //! Data flows whenever a node is in range, so most nodes are emptied on the approach and are
 //! then passed by. The planner scores every action (higher is better: the held heading first,
-//! then the end point nearest the path's next point), so it flies behind the safety shield
+//! then the end point nearest the path's next point; an action whose step would enter a zone
+//! or leave the area scores below all others), so it flies behind the safety shield
 //! ([`crate::shield`]), as [`crate::policy::PolicyKind::Planner`] always does; it knows nothing
-//! of the other UAVs itself.
+//! of the other UAVs itself. Flown alone (`planner-unshielded`) it keeps out of zones all the
+//! same and only the other UAVs are left to chance.
 
 use serde::{Deserialize, Serialize};
 
@@ -98,6 +100,11 @@ impl Default for Planner {
 /// First-leg clearance when planning from the UAV's position (it may have come closer to a
 /// zone than the roadmap's clearance, e.g. after a shield veto).
 const FIRST_LEG_CLEARANCE: f64 = 0.25;
+
+/// How much lower an action that enters a zone scores than it would (the scores of the
+/// actions that stay out span less than 1200: minus a time to go, plus 100 for holding the
+/// heading, or 1000 minus the arrival time).
+const ZONE_PENALTY: f32 = 1.0e5;
 
 impl Planner {
     /// A planner with `cfg`.
@@ -297,6 +304,31 @@ impl Planner {
 
     /// Scores for this step; fills `self.scores`.
     fn decide(&mut self, world: &World) {
+        self.score_actions(world);
+        self.keep_out_of_zones(world);
+    }
+
+    /// Every action whose step would take the UAV into a no-fly zone or off the area (its
+    /// midpoint or end point, the shield's test) scores [`ZONE_PENALTY`] lower, below every
+    /// action that stays out, so that the planner flown alone keeps out of zones too (corners
+    /// of the roadmap are passed at full speed and headings are held within a tolerance: both
+    /// can cut into a zone by a few units). Behind the shield, which never allows such an
+    /// action, the choice is the same with or without it.
+    fn keep_out_of_zones(&mut self, world: &World) {
+        let uav = world.uav();
+        let dt = world.config().world.dt;
+        for (score, a) in self.scores.iter_mut().zip(world.actions().actions()) {
+            let v = a.speed * unit(uav.heading + a.rotation);
+            let enters = world.in_zone(uav.position + v * dt)
+                || world.in_zone(uav.position + v * (0.5 * dt));
+            if enters {
+                *score -= ZONE_PENALTY;
+            }
+        }
+    }
+
+    /// The planner's score of each action (higher is better), zones aside.
+    fn score_actions(&mut self, world: &World) {
         let uav = *world.uav();
         let p = uav.position;
         let dt = world.config().world.dt;
