@@ -39,7 +39,7 @@ python3 - $SHIPPED <<'PY'
 import json, os, sys
 labels = {
     "d3qn-s1": "D3QN, S1",
-    "d3qn-s1-long": "D3QN, S1, longer run (alpha1 = 3)",
+    "d3qn-s1-long": "D3QN, S1, the paper's 10 000 episodes",
     "d3qn-s2": "D3QN, S2",
     "d3qn-s3": "D3QN, S3",
     "dueling-s1": "Dueling DQN, S1",
