@@ -77,19 +77,22 @@ fn every_shipped_policy_loads_and_flies() {
             );
             continue;
         }
-        // Floors far below every shipped policy's measured rates (docs/RESULTS.md: SR 38-51 %
-        // plain, 69-95 % shielded): an untrained network arrives almost never.
+        // Floors about 0.14 below the lowest of the plain policies retrained in the calibrated
+        // world (2026-12-17) on these 100 missions (plain SR 0.49-0.73, arrivals 0.75-0.97;
+        // behind the shield SR 0.79-0.98, CR 0.00, DR 0.69-0.84): an untrained network
+        // arrives almost never.
         assert!(
-            p.arrival_rate >= 0.5,
+            p.arrival_rate >= 0.6,
             "{id}: arrival rate {:.2}",
             p.arrival_rate
         );
-        assert!(p.sr >= 0.15, "{id}: SR {:.2}", p.sr);
+        assert!(p.sr >= 0.35, "{id}: SR {:.2}", p.sr);
         assert!(
-            s.sr >= 0.5 && s.cr <= 0.1,
-            "{id} behind the shield: SR {:.2}, CR {:.2}",
+            s.sr >= 0.65 && s.cr <= 0.03 && s.dr >= 0.55,
+            "{id} behind the shield: SR {:.2}, CR {:.2}, DR {:.2}",
             s.sr,
-            s.cr
+            s.cr,
+            s.dr
         );
     }
 }
