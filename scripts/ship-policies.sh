@@ -4,6 +4,7 @@
 # config and training curves under docs/training/NAME/.
 # Usage: scripts/ship-policies.sh TRAIN_COMMIT   (the commit whose trainer produced the runs)
 #   SHIP_FROM='d3qn-s3=d3qn-s3-c' scripts/ship-policies.sh ...   ships runs/d3qn-s3-c as d3qn-s3
+#   DEFAULT_POLICY=d3qn-s1-long scripts/ship-policies.sh ...      the app's default (first in the manifest)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 commit="${1:?usage: scripts/ship-policies.sh TRAIN_COMMIT}"
@@ -35,7 +36,8 @@ PY
     echo "shipped $name";;
   esac
 done
-python3 - $SHIPPED <<'PY'
+# The app flies the manifest's first entry by default: DEFAULT_POLICY (default d3qn-s1) goes first.
+DEFAULT_POLICY="${DEFAULT_POLICY:-d3qn-s1}" python3 - $SHIPPED <<'PY'
 import json, os, sys
 labels = {
     "d3qn-s1": "D3QN, S1",
@@ -49,7 +51,8 @@ labels = {
     "d3qn-s1-masked": "D3QN, S1, trained behind the shield from the planner's demonstrations: fly it + shield",
 }
 entries = []
-for name in sys.argv[1:]:
+default = os.environ["DEFAULT_POLICY"]
+for name in sorted(sys.argv[1:], key=lambda n: n != default):
     if not os.path.exists(f"static/policies/{name}.json"):
         continue
     entries.append({"id": name, "label": f"{labels[name]} ({name})", "file": f"{name}.json"})
