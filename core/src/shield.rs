@@ -56,8 +56,6 @@ pub fn assess(world: &World, out: &mut Vec<ActionSafety>) {
     let radius = world.config().sensing.radius;
     for a in world.actions().actions() {
         let v = a.speed * unit(uav.heading + a.rotation);
-        let end = uav.position + v * dt;
-        let mid = uav.position + v * (0.5 * dt);
         let mut clearance = f64::INFINITY;
         for o in world.others() {
             let rel = o.position - uav.position;
@@ -69,9 +67,18 @@ pub fn assess(world: &World, out: &mut Vec<ActionSafety>) {
         }
         out.push(ActionSafety {
             clearance,
-            enters_zone: world.in_zone(end) || world.in_zone(mid),
+            enters_zone: step_enters_zone(world, v),
         });
     }
+}
+
+/// Whether flying at velocity `v` from the typical UAV's position for one step puts the step's
+/// midpoint or end point in a no-fly zone or outside the area: the shield's zone test (the
+/// planner scores its actions with it too).
+pub fn step_enters_zone(world: &World, v: Vec2) -> bool {
+    let p = world.uav().position;
+    let dt = world.config().world.dt;
+    world.in_zone(p + v * dt) || world.in_zone(p + v * (0.5 * dt))
 }
 
 /// The shield's choice given the policy's scores (higher is better) and the actions' safety:
@@ -235,6 +242,23 @@ impl<P: Scored> Shielded<P> {
     }
 }
 
+/// The shield's choice given a policy's `scores` for `world` (`safety` is scratch space);
+/// counts in `overrides` a choice that differs from the scores' argmax.
+fn veto(
+    world: &World,
+    scores: &[f32],
+    safety: &mut Vec<ActionSafety>,
+    cfg: &ShieldConfig,
+    overrides: &mut u64,
+) -> ActionIndex {
+    assess(world, safety);
+    let chosen = choose(scores, safety, cfg);
+    if chosen != crate::qnet::argmax(scores) {
+        *overrides += 1;
+    }
+    chosen
+}
+
 impl<P: Scored + Clone> Policy for Shielded<P> {
     fn name(&self) -> &str {
         &self.name
@@ -245,13 +269,14 @@ impl<P: Scored + Clone> Policy for Shielded<P> {
     }
 
     fn act(&mut self, world: &World) -> ActionIndex {
-        assess(world, &mut self.safety);
         let scores = self.inner.scores(world);
-        let chosen = choose(scores, &self.safety, &self.cfg);
-        if chosen != crate::qnet::argmax(scores) {
-            self.overrides += 1;
-        }
-        chosen
+        veto(
+            world,
+            scores,
+            &mut self.safety,
+            &self.cfg,
+            &mut self.overrides,
+        )
     }
 
     fn q_decision(&mut self) -> Option<&mut QPolicy> {
@@ -264,12 +289,13 @@ impl<P: Scored + Clone> Policy for Shielded<P> {
         };
         // As `act`: the scores are the Q values of the observation just made.
         let scores = inner.keep_q(q);
-        assess(world, &mut self.safety);
-        let chosen = choose(scores, &self.safety, &self.cfg);
-        if chosen != crate::qnet::argmax(scores) {
-            self.overrides += 1;
-        }
-        chosen
+        veto(
+            world,
+            scores,
+            &mut self.safety,
+            &self.cfg,
+            &mut self.overrides,
+        )
     }
 
     fn explain(&self, world: &World) -> Option<crate::policy::Explanation> {

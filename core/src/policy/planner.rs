@@ -31,7 +31,7 @@ use crate::geometry::{Vec2, angle_of, unit, wrap_angle};
 use crate::policy::{Policy, hold_tolerance};
 use crate::qnet::argmax;
 use crate::roadmap::{Roadmap, path_length};
-use crate::shield::Scored;
+use crate::shield::{Scored, step_enters_zone};
 use crate::world::World;
 
 /// The planner's settings.
@@ -315,13 +315,9 @@ impl Planner {
     /// can cut into a zone by a few units). Behind the shield, which never allows such an
     /// action, the choice is the same with or without it.
     fn keep_out_of_zones(&mut self, world: &World) {
-        let uav = world.uav();
-        let dt = world.config().world.dt;
+        let heading = world.uav().heading;
         for (score, a) in self.scores.iter_mut().zip(world.actions().actions()) {
-            let v = a.speed * unit(uav.heading + a.rotation);
-            let enters = world.in_zone(uav.position + v * dt)
-                || world.in_zone(uav.position + v * (0.5 * dt));
-            if enters {
+            if step_enters_zone(world, a.speed * unit(heading + a.rotation)) {
                 *score -= ZONE_PENALTY;
             }
         }
