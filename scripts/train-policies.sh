@@ -12,7 +12,7 @@ BIN=target/release/trainer-cli
 mkdir -p runs/logs
 
 # The recipe shared by every run (docs/training/README.md says why each value).
-COMMON="--layout mapped --gamma 0.95 --validate 500 300"
+COMMON="--gamma 0.95 --validate 500 300"
 # 2 000 episodes (ε 0.5 → 0.05 over 1 600) for every run but d3qn-s1-long: the paper's 10 000.
 SHORT="--episodes 2000 --epsilon 0.5 0.05 1600"
 LONG="--episodes 10000 --epsilon 0.5 0.05 8000"
@@ -20,6 +20,13 @@ declare -A ARGS=(
   # d3qn-s1 ran as the experiment k1-a1-10 (same flags, renamed afterwards).
   [d3qn-s1]="--algo d3qn --setting s1 --seed 1 --train-config docs/training/exp-a1-10.json --progress 0.5"
   [d3qn-s1-long]="--algo d3qn --setting s1 --seed 1 --train-config docs/training/exp-a1-10.json --progress 0.5"
+  # d3qn-s1-long with the `flagged` observation (a zone flag per action, beyond the paper).
+  [d3qn-s1-flagged-long]="--algo d3qn --setting s1 --seed 1 --train-config docs/training/exp-a1-10.json --progress 0.5"
+  # ... and with the `guarded` observation (zone flags and the shield's clearance per action).
+  [d3qn-s1-guarded-long]="--algo d3qn --setting s1 --seed 1 --train-config docs/training/exp-a1-10.json --progress 0.5"
+  [dqn-s1-long]="--algo dqn --setting s1 --seed 1 --train-config docs/training/exp-a1-10.json --progress 0.5"
+  [ddqn-s1-long]="--algo ddqn --setting s1 --seed 1 --train-config docs/training/exp-a1-10.json --progress 0.5"
+  [dueling-s1-long]="--algo dueling --setting s1 --seed 1 --train-config docs/training/exp-a1-10.json --progress 0.5"
   [dqn-s1]="--algo dqn --setting s1 --seed 1 --train-config docs/training/exp-a1-10.json --progress 0.5"
   [ddqn-s1]="--algo ddqn --setting s1 --seed 1 --train-config docs/training/exp-a1-10.json --progress 0.5"
   [dueling-s1]="--algo dueling --setting s1 --seed 1 --train-config docs/training/exp-a1-10.json --progress 0.5"
@@ -32,6 +39,8 @@ declare -A ARGS=(
   [d3qn-s1-seed3]="--algo d3qn --setting s1 --seed 3 --train-config docs/training/exp-a1-10.json --progress 0.5"
 )
 ORDER=(d3qn-s1 d3qn-s1-long dqn-s1 ddqn-s1 dueling-s1 d3qn-noca-s1 d3qn-s3 d3qn-s2 d3qn-s1-seed2 d3qn-s1-seed3)
+# The 10 000-episode runs of the other three algorithms (Table VI at the paper's length) are
+# not in the default order: name them.
 [ $# -gt 0 ] && ORDER=("$@")
 
 for name in "${ORDER[@]}"; do
@@ -40,7 +49,9 @@ for name in "${ORDER[@]}"; do
     echo "$BIN train --name $name --resume --quiet"
   else
     length=$SHORT
-    [ "$name" = d3qn-s1-long ] && length=$LONG
-    echo "$BIN train --name $name ${ARGS[$name]} $COMMON $length --quiet"
+    case $name in *-long) length=$LONG ;; esac
+    layout=mapped
+    case $name in *-flagged*) layout=flagged ;; *-guarded*) layout=guarded ;; esac
+    echo "$BIN train --name $name ${ARGS[$name]} --layout $layout $COMMON $length --quiet"
   fi
 done | xargs -P 2 -I{} bash -c 'cmd="{}"; name=$(echo "$cmd" | sed -E "s/.*--name ([^ ]+).*/\1/"); echo "start $name: $cmd"; $cmd >>"runs/logs/$name.log" 2>&1 && echo "done $name" || echo "FAILED $name (see runs/logs/$name.log)"'

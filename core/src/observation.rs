@@ -10,14 +10,23 @@
 //! Missing neighbours or nodes are zero-padded. Layout `mapped` appends `rays` range readings
 //! (to the nearest no-fly zone or area edge, along directions evenly spaced in the agent frame
 //! starting at the x-axis, capped at `ray_cap`) and the absolute position divided by the area
-//! size (2). Standardisation with μ, σ belongs to the policy, not here.
+//! size (2). Layout `flagged` (beyond the paper) appends to `mapped` one flag per action of the
+//! action set (35 with the defaults, 104 floats in all): 1 when the action's step would put
+//! the typical UAV's step midpoint or end point in a no-fly zone or outside the area (the
+//! shield's zone test, [`step_enters_zone`]), else 0. Layout `guarded` (beyond the paper)
+//! appends to `flagged` one clearance per action (139 floats with the defaults): the smallest
+//! gap between the typical UAV's disc and the disc of a UAV in its neighbour slots over the
+//! next step if it took the action and they kept their (sensed) velocities, capped at the
+//! sensing radius: the shield's clearance, computed from the state's own neighbours.
+//! Standardisation with μ, σ belongs to the policy, not here.
 
 use rand::RngExt;
 
-use crate::config::{ObservationLayout, PowerScale, SensingConfig};
-use crate::geometry::{Vec2, angle_of, to_frame, unit, wrap_angle};
+use crate::config::{EnvConfig, ObservationLayout, PowerScale, SensingConfig};
+use crate::geometry::{Vec2, angle_of, closest_approach, to_frame, unit, wrap_angle};
 use crate::radio::linear_to_db;
 use crate::rng::WorldRng;
+use crate::shield::step_enters_zone;
 use crate::world::World;
 
 /// Floats of the typical UAV's own block.
@@ -27,17 +36,28 @@ pub const PER_NEIGHBOR: usize = 7;
 /// Floats per node.
 pub const PER_NODE: usize = 7;
 
-/// Length of the observation vector for `cfg`.
-pub fn observation_len(cfg: &SensingConfig) -> usize {
+/// Length of the observation vector of `env` (its sensing config, and for the `flagged` layout
+/// the size of its action set).
+pub fn observation_len(env: &EnvConfig) -> usize {
+    let cfg = &env.sensing;
     let base = OWN + cfg.max_neighbors * PER_NEIGHBOR + cfg.max_nodes * PER_NODE + 1;
     match cfg.layout {
         ObservationLayout::Paper => base,
         ObservationLayout::Mapped => base + cfg.rays + 2,
+        ObservationLayout::Flagged => base + cfg.rays + 2 + action_count(env),
+        ObservationLayout::Guarded => base + cfg.rays + 2 + 2 * action_count(env),
     }
 }
 
-/// Names of the features in order (for docs, debugging and μ/σ reports).
-pub fn feature_names(cfg: &SensingConfig) -> Vec<String> {
+/// The size of `env`'s action set (speeds × rotations).
+fn action_count(env: &EnvConfig) -> usize {
+    env.motion.speeds.len() * env.motion.rotations.len()
+}
+
+/// Names of the features of `env`'s observation in order (for docs, debugging and μ/σ
+/// reports).
+pub fn feature_names(env: &EnvConfig) -> Vec<String> {
+    let cfg = &env.sensing;
     let mut names: Vec<String> = ["vx", "vy", "gx", "gy", "dg", "ag", "r", "vmax", "theta"]
         .iter()
         .map(|s| s.to_string())
@@ -53,12 +73,25 @@ pub fn feature_names(cfg: &SensingConfig) -> Vec<String> {
         }
     }
     names.push("time_left".into());
-    if cfg.layout == ObservationLayout::Mapped {
+    if cfg.layout != ObservationLayout::Paper {
         for k in 0..cfg.rays {
             names.push(format!("ray{k}"));
         }
         names.push("abs_x".into());
         names.push("abs_y".into());
+    }
+    if matches!(
+        cfg.layout,
+        ObservationLayout::Flagged | ObservationLayout::Guarded
+    ) {
+        for a in 0..action_count(env) {
+            names.push(format!("zone_flag{a}"));
+        }
+    }
+    if cfg.layout == ObservationLayout::Guarded {
+        for a in 0..action_count(env) {
+            names.push(format!("clearance{a}"));
+        }
     }
     names
 }
@@ -85,6 +118,8 @@ impl SensingNoise {
 pub struct Observer {
     near: Vec<(f64, usize)>,
     powers: Vec<f64>,
+    /// The neighbour slots' sensed positions, velocities and radii (the `guarded` layout).
+    sensed: Vec<(Vec2, Vec2, f64)>,
 }
 
 impl Observer {
@@ -94,7 +129,7 @@ impl Observer {
     }
 
     /// Writes the raw (unstandardised) observation of `world` into `out`, which is resized to
-    /// [`observation_len`].
+    /// [`observation_len`] (the `flagged` layout's flags cover the world's action set).
     pub fn observe(&mut self, world: &World, out: &mut Vec<f32>) {
         self.observe_with_noise(world, SensingNoise::default(), None, out);
     }
@@ -156,6 +191,7 @@ impl Observer {
         }
         self.near.sort_by(|a, b| a.0.total_cmp(&b.0));
         let noisy = noise.is_active();
+        self.sensed.clear();
         for slot in 0..cfg.max_neighbors {
             match self.near.get(slot) {
                 Some(&(_, j)) => {
@@ -165,6 +201,7 @@ impl Observer {
                         op += uniform_vec(r, noise.position);
                         ov += uniform_vec(r, noise.velocity);
                     }
+                    self.sensed.push((op, ov, o.radius));
                     let rp = to_frame(op - p, cos_t, sin_t);
                     let rv = to_frame(ov, cos_t, sin_t);
                     for x in [rp.x, rp.y, rv.x, rv.y, rp.length(), angle_of(rp), o.radius] {
@@ -223,7 +260,7 @@ impl Observer {
 
         push(world.time_left_s());
 
-        if cfg.layout == ObservationLayout::Mapped {
+        if cfg.layout != ObservationLayout::Paper {
             let area = world.area();
             for k in 0..cfg.rays {
                 let dir = unit(theta_r + k as f64 * std::f64::consts::TAU / cfg.rays as f64);
@@ -238,6 +275,28 @@ impl Observer {
             let rel = (p - area.min) / area.size();
             push(rel.x);
             push(rel.y);
+        }
+
+        if matches!(
+            cfg.layout,
+            ObservationLayout::Flagged | ObservationLayout::Guarded
+        ) {
+            for a in world.actions().actions() {
+                let v = a.speed * unit(uav.heading + a.rotation);
+                push(if step_enters_zone(world, v) { 1.0 } else { 0.0 });
+            }
+        }
+        if cfg.layout == ObservationLayout::Guarded {
+            let dt = world.config().world.dt;
+            for a in world.actions().actions() {
+                let v = a.speed * unit(uav.heading + a.rotation);
+                let mut clearance = cfg.radius;
+                for &(op, ov, radius) in &self.sensed {
+                    let (d, _) = closest_approach(op - p, ov - v, dt);
+                    clearance = clearance.min(d - uav.radius - radius);
+                }
+                push(clearance);
+            }
         }
     }
 }

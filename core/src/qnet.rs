@@ -456,7 +456,7 @@ impl PolicyFile {
                 ),
             ));
         }
-        let obs_len = observation_len(&self.env.sensing);
+        let obs_len = observation_len(&self.env);
         for (name, v) in [
             ("standardizer.mean", &self.standardizer.mean),
             ("standardizer.std", &self.standardizer.std),
@@ -567,6 +567,10 @@ impl QPolicy {
         };
         self.observer
             .observe_as(world, &self.env.sensing, self.noise, rng, &mut self.obs);
+        // The `flagged` layout has a flag per action of the world's action set: a world with
+        // another set than the policy's (its indices would not match anyway) must not change
+        // the network's input size.
+        self.obs.resize(self.standardizer.mean.len(), 0.0);
         self.standardizer.apply(&mut self.obs);
         &self.obs
     }

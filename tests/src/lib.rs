@@ -49,7 +49,7 @@ pub enum GoldenPolicy {
 pub fn random_policy_file(env: &EnvConfig, seed: u64) -> PolicyFile {
     use uav_core::rng::SeedableRng as _;
     let mut rng = WorldRng::seed_from_u64(seed);
-    let obs = observation_len(&env.sensing);
+    let obs = observation_len(env);
     let actions = ActionSet::new(&env.motion, env.world.dt).expect("valid actions");
     let sizes = [obs, 256, 256, actions.len()];
     let mut u = move |b: f32| {

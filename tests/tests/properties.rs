@@ -77,7 +77,7 @@ proptest! {
             w.step((i * 11 + seed as usize) % 35);
         }
         obs.observe(&w, &mut out);
-        prop_assert_eq!(out.len(), observation_len(&cfg.sensing));
+        prop_assert_eq!(out.len(), observation_len(&cfg));
         prop_assert_eq!(out.len(), if mapped { 69 } else { 59 });
         prop_assert!(out.iter().all(|x| x.is_finite()));
     }

@@ -288,6 +288,12 @@ pub enum LayoutArg {
     Paper,
     /// The paper's floats plus range readings and the absolute position.
     Mapped,
+    /// `mapped` plus one zone flag per action: whether its step enters a no-fly zone or
+    /// leaves the area (beyond the paper).
+    Flagged,
+    /// `flagged` plus one clearance per action to the UAVs in the neighbour slots over the
+    /// next step (the shield's clearance, beyond the paper).
+    Guarded,
 }
 
 /// `trainer-cli train`. Flags left out keep the paper's / SPEC.md's values.

@@ -167,6 +167,15 @@ pub enum ObservationLayout {
     /// The paper's floats plus range readings to the nearest no-fly zone or area edge and the
     /// absolute position / area size, so that a policy can locate the map.
     Mapped,
+    /// `Mapped` plus one flag per action (beyond the paper): 1 when the action's step would
+    /// end, or pass its midpoint, in a no-fly zone or outside the area (the shield's zone
+    /// test), so that a plain policy can learn to keep out of any map's zones.
+    Flagged,
+    /// `Flagged` plus one clearance per action (beyond the paper): the smallest gap to the
+    /// UAVs in the neighbour slots over the next step if it took the action and they kept
+    /// their sensed velocities, capped at the sensing radius (the shield's clearance, from the
+    /// state's own neighbours).
+    Guarded,
 }
 
 /// Scale of the received-power feature P^r_n in the observation.

@@ -28,7 +28,7 @@ fn observe(cfg: &EnvConfig, s: &Scenario) -> Vec<f32> {
     let w = World::new(cfg, s).unwrap();
     let mut out = Vec::new();
     Observer::new().observe(&w, &mut out);
-    assert_eq!(out.len(), observation_len(&cfg.sensing));
+    assert_eq!(out.len(), observation_len(cfg));
     out
 }
 
@@ -37,13 +37,24 @@ fn close(a: f32, b: f64) -> bool {
 }
 
 #[test]
-fn lengths_of_both_layouts() {
-    let mut cfg = SensingConfig::default();
+fn lengths_of_the_four_layouts() {
+    let mut cfg = EnvConfig::default();
     assert_eq!(observation_len(&cfg), 59);
     assert_eq!(feature_names(&cfg).len(), 59);
-    cfg.layout = ObservationLayout::Mapped;
+    cfg.sensing.layout = ObservationLayout::Mapped;
     assert_eq!(observation_len(&cfg), 69);
     assert_eq!(feature_names(&cfg).len(), 69);
+    cfg.sensing.layout = ObservationLayout::Flagged;
+    assert_eq!(observation_len(&cfg), 69 + 35);
+    assert_eq!(feature_names(&cfg).len(), 104);
+    assert_eq!(feature_names(&cfg)[69], "zone_flag0");
+    cfg.sensing.layout = ObservationLayout::Guarded;
+    assert_eq!(observation_len(&cfg), 69 + 2 * 35);
+    assert_eq!(feature_names(&cfg)[104], "clearance0");
+    assert_eq!(feature_names(&cfg).len(), observation_len(&cfg));
+    cfg.sensing.layout = ObservationLayout::Flagged;
+    cfg.motion.speeds.pop();
+    assert_eq!(observation_len(&cfg), 69 + 28, "one flag per action");
 }
 
 #[test]
@@ -180,6 +191,120 @@ fn mapped_layout_reads_ranges_and_position() {
     // North-east at 45°: the zone's left edge x = 30 is 5 away in x → 5·√2.
     assert!(close(rays[1], 5.0 * 2f64.sqrt()));
     assert!(close(o[67], 0.25) && close(o[68], 0.6));
+}
+
+#[test]
+fn flagged_layout_marks_the_actions_whose_step_enters_a_zone_or_leaves_the_area() {
+    // At (25, 60) heading east, towards the destination; a zone from x = 28 on. Straight on,
+    // 5 units a step ends at x = 30 (inside), 3.75 at 28.75 (inside), 2.5 at 27.5 (outside).
+    let mut s = scenario(Vec2::new(25.0, 60.0), Vec2::new(95.0, 60.0));
+    s.no_fly_zones = vec![Zone::Rect(Rect::new(
+        Vec2::new(28.0, 50.0),
+        Vec2::new(45.0, 70.0),
+    ))];
+    let mut cfg = EnvConfig::default();
+    cfg.sensing.layout = ObservationLayout::Flagged;
+    let o = observe(&cfg, &s);
+    assert_eq!(o.len(), 104);
+    let flags = &o[69..];
+    let w = World::new(&cfg, &s).unwrap();
+    let set = w.actions();
+    let straight = 3; // rotation index of 0 rad
+    assert_eq!(
+        flags[set.index_of(4, straight)],
+        1.0,
+        "5 units east ends at x = 30"
+    );
+    assert_eq!(
+        flags[set.index_of(3, straight)],
+        1.0,
+        "3.75 ends at x = 28.75"
+    );
+    assert_eq!(
+        flags[set.index_of(2, straight)],
+        0.0,
+        "2.5 ends at x = 27.5"
+    );
+    assert_eq!(
+        flags[set.index_of(0, straight)],
+        0.0,
+        "hovering stays outside"
+    );
+    // Turning 60° left at full speed ends at (27.5, 64.33): outside.
+    assert_eq!(flags[set.index_of(4, 6)], 0.0);
+    // The flags are the shield's zone test, action by action, and the first 69 floats are
+    // the mapped layout's.
+    let mut safety = Vec::new();
+    crate::shield::assess(&w, &mut safety);
+    for (f, a) in flags.iter().zip(&safety) {
+        assert_eq!(*f == 1.0, a.enters_zone);
+    }
+    cfg.sensing.layout = ObservationLayout::Mapped;
+    assert_eq!(&o[..69], observe(&cfg, &s).as_slice());
+}
+
+#[test]
+fn guarded_layout_holds_the_shields_clearance_per_action() {
+    // One UAV 6 ahead coming head-on at 2 units/s, one 8 to the left standing still, one
+    // beyond the sensing radius.
+    let mut s = scenario(Vec2::new(50.0, 50.0), Vec2::new(90.0, 50.0));
+    let other = |start: Vec2, destination: Vec2, speed: f64| OtherSpec {
+        start,
+        destination,
+        radius: 1.0,
+        preferred_speed: speed,
+    };
+    s.others = vec![
+        other(Vec2::new(56.0, 50.0), Vec2::new(10.0, 50.0), 2.0),
+        other(Vec2::new(50.0, 58.0), Vec2::new(50.0, 58.0), 0.0),
+        other(Vec2::new(80.0, 80.0), Vec2::new(90.0, 90.0), 2.0),
+    ];
+    let mut cfg = EnvConfig::default();
+    cfg.sensing.layout = ObservationLayout::Guarded;
+    let mut w = World::new(&cfg, &s).unwrap();
+    // One hovering step gives the others their velocities.
+    w.step(w.actions().index_of(0, 3));
+    let mut o = Vec::new();
+    Observer::new().observe(&w, &mut o);
+    assert_eq!(o.len(), 139);
+    let clearances = &o[104..];
+    let mut safety = Vec::new();
+    crate::shield::assess(&w, &mut safety);
+    for (i, (c, a)) in clearances.iter().zip(&safety).enumerate() {
+        let expected = a.clearance.min(cfg.sensing.radius);
+        assert!(
+            close(*c, expected),
+            "action {i}: {c} against the shield's {expected}"
+        );
+    }
+    // Flying straight at the head-on UAV closes the gap more than hovering does.
+    let set = w.actions();
+    assert!(clearances[set.index_of(4, 3)] < clearances[set.index_of(0, 3)]);
+    assert!(
+        clearances[set.index_of(4, 3)] < 0.0,
+        "full speed ahead is a contact"
+    );
+}
+
+#[test]
+fn flagged_layout_marks_steps_off_the_area() {
+    // At (3, 50) heading west, towards a destination near the area's west edge.
+    let s = scenario(Vec2::new(3.0, 50.0), Vec2::new(0.5, 50.0));
+    let mut cfg = EnvConfig::default();
+    cfg.sensing.layout = ObservationLayout::Flagged;
+    let o = observe(&cfg, &s);
+    let w = World::new(&cfg, &s).unwrap();
+    let set = w.actions();
+    assert_eq!(
+        o[69 + set.index_of(4, 3)],
+        1.0,
+        "5 units west ends at x = -2"
+    );
+    assert_eq!(
+        o[69 + set.index_of(1, 3)],
+        0.0,
+        "1.25 west ends at x = 1.75"
+    );
 }
 
 #[test]

@@ -5,7 +5,7 @@ use rand::RngExt;
 /// A policy file with random weights for `env`.
 fn random_file(env: &EnvConfig, seed: u64) -> PolicyFile {
     let mut rng = WorldRng::seed_from_u64(seed);
-    let obs = observation_len(&env.sensing);
+    let obs = observation_len(env);
     let actions = ActionSet::new(&env.motion, env.world.dt).unwrap();
     let sizes = [obs, 256, 256, actions.len()];
     let layers = sizes
@@ -253,6 +253,6 @@ fn a_workload_decided_whole_or_in_halves_chooses_the_same() {
     let whole = w.decide(&mut policy);
     let mut obs = Vec::new();
     w.observe(&mut policy, &mut obs);
-    assert_eq!(obs.len(), w.len() * observation_len(&env.sensing));
+    assert_eq!(obs.len(), w.len() * observation_len(&env));
     assert_eq!(w.forward(&mut policy, &obs), whole);
 }

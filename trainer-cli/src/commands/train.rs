@@ -64,6 +64,8 @@ fn config_from_args(a: &TrainArgs) -> Result<TrainConfig> {
     cfg.env.sensing.layout = match a.layout {
         LayoutArg::Paper => ObservationLayout::Paper,
         LayoutArg::Mapped => ObservationLayout::Mapped,
+        LayoutArg::Flagged => ObservationLayout::Flagged,
+        LayoutArg::Guarded => ObservationLayout::Guarded,
     };
     if let Some(b) = a.progress {
         cfg.env.reward.progress = b;

@@ -165,7 +165,7 @@ fn run(
     command: &str,
 ) -> Result<TrainOutcome> {
     let run = open_run_dir(runs, cfg, resume)?;
-    let obs_len = observation_len(&cfg.env.sensing);
+    let obs_len = observation_len(&cfg.env);
     let n_actions = ActionSet::new(&cfg.env.motion, cfg.env.world.dt)?.len();
 
     // A resumed run starts from its checkpoint; a fresh one from the seeded initialisation.
@@ -410,7 +410,7 @@ fn fly_episode(
     }
     let w = world.as_mut().expect("the world exists");
     let n_actions = w.actions().len();
-    let obs_len = observation_len(&cfg.env.sensing);
+    let obs_len = observation_len(&cfg.env);
     let mut explore = stream(derive_seed(cfg.seed, SEED_EXPLORE), e);
     let eps = cfg.epsilon(e);
     let mut reward = 0.0;

@@ -25,7 +25,7 @@ pub fn compute(
     samples: u64,
     seed: u64,
 ) -> Result<Standardizer> {
-    let n = observation_len(&env.sensing);
+    let n = observation_len(env);
     const CHUNK: u64 = 10_000;
     let chunks = samples.div_ceil(CHUNK);
     /// Per chunk: the sums, the sums of squares and the samples.
@@ -103,7 +103,7 @@ pub fn cached(
     let path = cache_dir.join(format!("stats-{}.json", d.hex()));
     if let Ok(text) = std::fs::read_to_string(&path)
         && let Ok(s) = serde_json::from_str::<Standardizer>(&text)
-        && s.mean.len() == observation_len(&env.sensing)
+        && s.mean.len() == observation_len(env)
     {
         return Ok(s);
     }

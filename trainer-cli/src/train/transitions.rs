@@ -69,7 +69,7 @@ pub(super) fn record(
 /// training-distribution missions of their own seeds; every step is recorded as the agent's
 /// are, the planner's action as the demonstrated one.
 pub(super) fn demonstrations(cfg: &TrainConfig, ctx: &mut Actor) -> Result<Replay> {
-    let obs_len = observation_len(&cfg.env.sensing);
+    let obs_len = observation_len(&cfg.env);
     let d = &cfg.demonstrations;
     // About 80 steps a mission (more with td_both).
     let per = if cfg.td_both && cfg.n_step > 1 { 2 } else { 1 };
