@@ -6,7 +6,7 @@
 use rand::RngExt;
 use serde::{Deserialize, Serialize};
 
-use crate::config::{GeneratorConfig, default_no_fly_zones};
+use crate::config::{GeneratorConfig, RandomZonesConfig, default_no_fly_zones};
 use crate::geometry::{Rect, Vec2, Zone};
 use crate::rng::WorldRng;
 
@@ -415,6 +415,14 @@ pub enum GenerateError {
         /// Its max.
         max: f64,
     },
+    /// A setting the generator cannot use.
+    #[error("generator.{field}: {message}")]
+    Invalid {
+        /// The field.
+        field: &'static str,
+        /// Why.
+        message: String,
+    },
 }
 
 const ATTEMPTS: usize = 10_000;
@@ -434,6 +442,19 @@ pub fn generate(cfg: &GeneratorConfig, rng: &mut WorldRng) -> Result<Scenario, G
     )?;
 
     let seed: u64 = rng.random();
+    // A random map replaces the fixed one for everything drawn after it.
+    let drawn;
+    let cfg = match &cfg.random_zones {
+        Some(rz) => {
+            drawn = GeneratorConfig {
+                no_fly_zones: random_zones(cfg, rz, rng)?,
+                random_zones: None,
+                ..cfg.clone()
+            };
+            &drawn
+        }
+        None => cfg,
+    };
     let free = |p: Vec2| !cfg.no_fly_zones.iter().any(|z| z.contains(p));
     let start = sample_where(rng, &cfg.departure, "the typical UAV's start", free)?;
     let destination = sample_where(rng, &cfg.landing, "the typical UAV's destination", free)?;
@@ -466,6 +487,72 @@ pub fn generate(cfg: &GeneratorConfig, rng: &mut WorldRng) -> Result<Scenario, G
         nodes,
         others,
     })
+}
+
+/// Draws the rectangular no-fly zones of a random map: `rz.count` of them inside the area,
+/// each at least `rz.gap` from the others and from the departure and landing areas.
+pub fn random_zones(
+    cfg: &GeneratorConfig,
+    rz: &RandomZonesConfig,
+    rng: &mut WorldRng,
+) -> Result<Vec<Zone>, GenerateError> {
+    check_range(
+        "random_zones.count",
+        rz.count.min as f64,
+        rz.count.max as f64,
+    )?;
+    check_range("random_zones.side", rz.side.min, rz.side.max)?;
+    let size = cfg.area.size();
+    if !(rz.side.min > 0.0 && rz.side.max < size.x.min(size.y)) {
+        return Err(GenerateError::Invalid {
+            field: "random_zones.side",
+            message: format!(
+                "sides must lie in (0, {}) (the area's smaller side), got {}..{}",
+                size.x.min(size.y),
+                rz.side.min,
+                rz.side.max
+            ),
+        });
+    }
+    if !(rz.gap >= 0.0 && rz.gap.is_finite()) {
+        return Err(GenerateError::Invalid {
+            field: "random_zones.gap",
+            message: format!("must be a finite number >= 0, got {}", rz.gap),
+        });
+    }
+    let n = rng.random_range(rz.count.min..=rz.count.max);
+    let mut zones: Vec<Rect> = Vec::with_capacity(n as usize);
+    // Whether two rectangles, one grown by the gap, overlap.
+    let near = |a: &Rect, b: &Rect| {
+        a.min.x < b.max.x + rz.gap
+            && b.min.x < a.max.x + rz.gap
+            && a.min.y < b.max.y + rz.gap
+            && b.min.y < a.max.y + rz.gap
+    };
+    for k in 0..n {
+        let mut placed = None;
+        for _ in 0..ATTEMPTS {
+            let w = uniform(rng, rz.side.min, rz.side.max);
+            let h = uniform(rng, rz.side.min, rz.side.max);
+            let min = uniform_in(
+                rng,
+                &Rect::new(cfg.area.min, cfg.area.max - Vec2::new(w, h)),
+            );
+            let r = Rect::new(min, min + Vec2::new(w, h));
+            if !near(&r, &cfg.departure)
+                && !near(&r, &cfg.landing)
+                && !zones.iter().any(|z| near(&r, z))
+            {
+                placed = Some(r);
+                break;
+            }
+        }
+        zones.push(placed.ok_or_else(|| GenerateError::Crowded {
+            what: format!("random no-fly zone {k}"),
+            attempts: ATTEMPTS,
+        })?);
+    }
+    Ok(zones.into_iter().map(Zone::Rect).collect())
 }
 
 /// Draws `count` other UAVs as [`generate`] does: radius and preferred speed from the

@@ -124,6 +124,11 @@ pub struct GeneratorArgs {
     /// SNR threshold T_s in dB.
     #[arg(long, default_value_t = -5.0, allow_hyphen_values = true)]
     pub snr_threshold: f64,
+    /// Random maps (beyond the paper): each scenario draws MIN to MAX rectangular no-fly zones
+    /// (sides 8 to 25, at least 5 apart and from the departure and landing areas) instead of
+    /// the fixed map.
+    #[arg(long, num_args = 2, value_names = ["MIN", "MAX"])]
+    pub random_zones: Option<Vec<u32>>,
 }
 
 impl GeneratorArgs {
@@ -141,6 +146,18 @@ impl GeneratorArgs {
             g.deadline_s = d;
         }
         g.snr_threshold_db = self.snr_threshold;
+        if let Some(n) = &self.random_zones {
+            anyhow::ensure!(
+                n[0] <= n[1] && n[1] <= 20,
+                "--random-zones: need MIN <= MAX <= 20, got {} {}",
+                n[0],
+                n[1]
+            );
+            g.random_zones = Some(uav_core::config::RandomZonesConfig {
+                count: Range::new(n[0], n[1]),
+                ..Default::default()
+            });
+        }
         anyhow::ensure!(
             g.nodes.min <= g.nodes.max,
             "--nodes: MIN {} is above MAX {}",

@@ -407,6 +407,34 @@ pub struct GeneratorConfig {
     pub clear_start_radius: f64,
     /// Other UAVs start at least the sum of their radii plus this margin apart. Default 1.
     pub separation_margin: f64,
+    /// Random maps (beyond the paper): when set, each scenario draws its own rectangular
+    /// no-fly zones instead of `no_fly_zones`. Default none (the fixed map).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub random_zones: Option<RandomZonesConfig>,
+}
+
+/// Rectangular no-fly zones drawn per scenario (beyond the paper), the kind of map a person
+/// draws in the app.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct RandomZonesConfig {
+    /// Number of zones. Default 1..=4.
+    pub count: Range<u32>,
+    /// Side lengths of a zone, drawn per side. Default 8..25.
+    pub side: Range<f64>,
+    /// Smallest gap between two zones, and between a zone and the departure or landing area.
+    /// Default 5.
+    pub gap: f64,
+}
+
+impl Default for RandomZonesConfig {
+    fn default() -> Self {
+        Self {
+            count: Range::new(1, 4),
+            side: Range::new(8.0, 25.0),
+            gap: 5.0,
+        }
+    }
 }
 
 /// The default map of SPEC.md: two rectangular no-fly zones.
@@ -435,6 +463,7 @@ impl Default for GeneratorConfig {
             preferred_speed: Range::new(1.0, 5.0),
             clear_start_radius: 10.0,
             separation_margin: 1.0,
+            random_zones: None,
         }
     }
 }

@@ -279,3 +279,96 @@ fn impossible_generation_is_an_error() {
         "generator.data: min 3 is above max 1"
     );
 }
+
+#[test]
+fn random_maps_draw_separate_rectangles_clear_of_departure_and_landing() {
+    let rz = crate::config::RandomZonesConfig::default();
+    let cfg = GeneratorConfig {
+        random_zones: Some(rz.clone()),
+        ..GeneratorConfig::default()
+    };
+    let mut counts = [0usize; 5];
+    let mut maps = Vec::new();
+    for seed in 0..200 {
+        let s = generate(&cfg, &mut WorldRng::seed_from_u64(seed)).unwrap();
+        let rects: Vec<Rect> = s
+            .no_fly_zones
+            .iter()
+            .map(|z| match z {
+                Zone::Rect(r) => *r,
+                other => panic!("a random zone is a rectangle, got {other:?}"),
+            })
+            .collect();
+        counts[rects.len()] += 1;
+        let apart = |a: &Rect, b: &Rect, gap: f64| {
+            a.min.x >= b.max.x + gap
+                || b.min.x >= a.max.x + gap
+                || a.min.y >= b.max.y + gap
+                || b.min.y >= a.max.y + gap
+        };
+        for (i, r) in rects.iter().enumerate() {
+            let side = r.size();
+            assert!((8.0..=25.0).contains(&side.x) && (8.0..=25.0).contains(&side.y));
+            assert!(cfg.area.contains(r.min) && cfg.area.contains(r.max));
+            assert!(apart(r, &cfg.departure, rz.gap) && apart(r, &cfg.landing, rz.gap));
+            for q in &rects[i + 1..] {
+                assert!(
+                    apart(r, q, rz.gap),
+                    "zones {r:?} and {q:?} closer than the gap"
+                );
+            }
+        }
+        // Nothing is placed inside a zone that must not be.
+        let inside = |p: Vec2| s.no_fly_zones.iter().any(|z| z.contains(p));
+        assert!(!inside(s.uav.start) && !inside(s.uav.destination));
+        assert!(
+            s.others
+                .iter()
+                .all(|o| !inside(o.start) && !inside(o.destination))
+        );
+        maps.push(s.no_fly_zones);
+    }
+    assert_eq!(counts[0], 0);
+    assert!(
+        counts[1..].iter().all(|&c| c > 20),
+        "1 to 4 zones: {counts:?}"
+    );
+    maps.dedup();
+    assert_eq!(maps.len(), 200, "every scenario has its own map");
+    // Same seed, same map; without random_zones the fixed map.
+    let a = generate(&cfg, &mut WorldRng::seed_from_u64(3)).unwrap();
+    assert_eq!(a, generate(&cfg, &mut WorldRng::seed_from_u64(3)).unwrap());
+    let fixed = generate(&GeneratorConfig::default(), &mut WorldRng::seed_from_u64(3)).unwrap();
+    assert_eq!(fixed.no_fly_zones, crate::config::default_no_fly_zones());
+}
+
+#[test]
+fn random_maps_with_impossible_sizes_are_errors() {
+    let mut rz = crate::config::RandomZonesConfig {
+        side: crate::config::Range::new(10.0, 150.0),
+        ..Default::default()
+    };
+    let cfg = |rz: &crate::config::RandomZonesConfig| GeneratorConfig {
+        random_zones: Some(rz.clone()),
+        ..GeneratorConfig::default()
+    };
+    let err = generate(&cfg(&rz), &mut WorldRng::seed_from_u64(1)).unwrap_err();
+    assert!(
+        err.to_string()
+            .starts_with("generator.random_zones.side: sides must lie in (0, 100)"),
+        "{err}"
+    );
+    rz.side = crate::config::Range::new(20.0, 10.0);
+    let err = generate(&cfg(&rz), &mut WorldRng::seed_from_u64(1)).unwrap_err();
+    assert_eq!(
+        err.to_string(),
+        "generator.random_zones.side: min 20 is above max 10"
+    );
+    rz = crate::config::RandomZonesConfig {
+        count: crate::config::Range::new(60, 60),
+        side: crate::config::Range::new(20.0, 25.0),
+        ..Default::default()
+    };
+    let err = generate(&cfg(&rz), &mut WorldRng::seed_from_u64(1)).unwrap_err();
+    assert!(matches!(err, GenerateError::Crowded { .. }), "{err}");
+}
