@@ -11,7 +11,7 @@ commit="${1:?usage: scripts/ship-policies.sh TRAIN_COMMIT}"
 BIN=target/release/trainer-cli
 [ -x "$BIN" ] || cargo build --release --locked -p trainer-cli
 mkdir -p static/policies
-SHIPPED="d3qn-s1 d3qn-s1-long d3qn-s2 d3qn-s3 dueling-s1 ddqn-s1 dqn-s1 d3qn-noca-s1 d3qn-s1-masked"
+SHIPPED="d3qn-s1 d3qn-s1-long d3qn-s1-flagged-long d3qn-s1-guarded-long d3qn-s2 d3qn-s3 dueling-s1 ddqn-s1 dqn-s1 d3qn-noca-s1 d3qn-s1-masked"
 DOCS_ONLY="d3qn-s1-seed2 d3qn-s1-seed3 d3qn-s1-masked-seed2 d3qn-s1-masked-seed3"
 # A shipped policy whose best run had another name (the variant chosen by validation SR).
 declare -A FROM=()
@@ -42,6 +42,8 @@ import json, os, sys
 labels = {
     "d3qn-s1": "D3QN, S1",
     "d3qn-s1-long": "D3QN, S1, the paper's 10 000 episodes",
+    "d3qn-s1-flagged-long": "D3QN, S1, 10 000 episodes, sees a zone flag per action",
+    "d3qn-s1-guarded-long": "D3QN, S1, 10 000 episodes, sees a zone flag and a clearance per action",
     "d3qn-s2": "D3QN, S2",
     "d3qn-s3": "D3QN, S3",
     "dueling-s1": "Dueling DQN, S1",

@@ -24,6 +24,9 @@ declare -A ARGS=(
   [d3qn-s1-flagged-long]="--algo d3qn --setting s1 --seed 1 --train-config docs/training/exp-a1-10.json --progress 0.5"
   # ... and with the `guarded` observation (zone flags and the shield's clearance per action).
   [d3qn-s1-guarded-long]="--algo d3qn --setting s1 --seed 1 --train-config docs/training/exp-a1-10.json --progress 0.5"
+  # The guarded observation with the planner's demonstrations (d3qn-s1-masked's recipe, flown
+  # and trained plain: no --shield-mask), 5 000 episodes.
+  [d3qn-s1-guarded-dqfd]="--algo d3qn --setting s1 --seed 1 --gamma 0.97 --train-config docs/training/exp-dqfd-a1-20.json --progress 0.5 --n-step 10 --td-both --demonstrations 500 --demo-share 0.5 --pretrain-steps 5000 --demo-margin 5 5 --validate 500 300"
   [dqn-s1-long]="--algo dqn --setting s1 --seed 1 --train-config docs/training/exp-a1-10.json --progress 0.5"
   [ddqn-s1-long]="--algo ddqn --setting s1 --seed 1 --train-config docs/training/exp-a1-10.json --progress 0.5"
   [dueling-s1-long]="--algo dueling --setting s1 --seed 1 --train-config docs/training/exp-a1-10.json --progress 0.5"
@@ -50,8 +53,10 @@ for name in "${ORDER[@]}"; do
   else
     length=$SHORT
     case $name in *-long) length=$LONG ;; esac
+    common=$COMMON
+    case $name in *-dqfd) length="--episodes 5000 --epsilon 0.1 0.01 4000"; common="" ;; esac
     layout=mapped
     case $name in *-flagged*) layout=flagged ;; *-guarded*) layout=guarded ;; esac
-    echo "$BIN train --name $name ${ARGS[$name]} --layout $layout $COMMON $length --quiet"
+    echo "$BIN train --name $name ${ARGS[$name]} --layout $layout $common $length --quiet"
   fi
 done | xargs -P 2 -I{} bash -c 'cmd="{}"; name=$(echo "$cmd" | sed -E "s/.*--name ([^ ]+).*/\1/"); echo "start $name: $cmd"; $cmd >>"runs/logs/$name.log" 2>&1 && echo "done $name" || echo "FAILED $name (see runs/logs/$name.log)"'

@@ -35,6 +35,8 @@ pub(super) fn shield(r: &mut Runner) -> Result<String> {
     for name in [
         "d3qn-s1",
         "d3qn-s1-long",
+        "d3qn-s1-flagged-long",
+        "d3qn-s1-guarded-long",
         "d3qn-s2",
         "d3qn-s3",
         "dueling-s1",
