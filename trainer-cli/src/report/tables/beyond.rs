@@ -24,6 +24,7 @@ pub(super) fn shield(r: &mut Runner) -> Result<String> {
         "CR shielded",
         "zone plain",
         "zone shielded",
+        "DR plain",
         "DR shielded",
     ]
     .iter()
@@ -96,6 +97,7 @@ pub(super) fn shield(r: &mut Runner) -> Result<String> {
                 cell(&shielded, Rate::Cr, None),
                 pct(plain.zone_rate),
                 pct(shielded.zone_rate),
+                pct(plain.dr),
                 pct(shielded.dr),
             ]);
             csv.push(csv_row(
