@@ -85,11 +85,11 @@ if os.path.exists("docs/training/policies.md"):
 runs = dict(pair.split("=", 1) for pair in os.environ.get("SHIP_FROM", "").split())
 only = os.environ.get("ONLY", "").split()
 for name in sys.argv[1:]:
-    if only and name not in only and name in old:
-        out += old[name]
+    if only and name not in only:
+        out += old.get(name, [])
         continue
     src = f"static/policies/{name}.json" if os.path.exists(f"static/policies/{name}.json") else f"runs/{runs.get(name, name)}/policy-best.json"
-    if not os.path.exists(src):
+    if not os.path.exists(src) or not os.path.exists(f"docs/training/{name}/eval.csv"):
         out += old.get(name, [])
         continue
     meta = json.load(open(src))["meta"]

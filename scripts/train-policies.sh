@@ -27,6 +27,7 @@ declare -A ARGS=(
   # The guarded observation with the planner's demonstrations (d3qn-s1-masked's recipe, flown
   # and trained plain: no --shield-mask), 5 000 episodes.
   [d3qn-s1-guarded-dqfd]="--algo d3qn --setting s1 --seed 1 --gamma 0.97 --train-config docs/training/exp-dqfd-a1-20-a2-50-a3-50.json --progress 0.5 --n-step 10 --td-both --demonstrations 500 --demo-share 0.5 --pretrain-steps 5000 --demo-margin 5 5 --validate 500 300"
+  [d3qn-s1-guarded-long-seed2]="--algo d3qn --setting s1 --seed 2 --train-config docs/training/exp-a1-10.json --progress 0.5"
   [dqn-s1-long]="--algo dqn --setting s1 --seed 1 --train-config docs/training/exp-a1-10.json --progress 0.5"
   [ddqn-s1-long]="--algo ddqn --setting s1 --seed 1 --train-config docs/training/exp-a1-10.json --progress 0.5"
   [dueling-s1-long]="--algo dueling --setting s1 --seed 1 --train-config docs/training/exp-a1-10.json --progress 0.5"
@@ -52,7 +53,7 @@ for name in "${ORDER[@]}"; do
     echo "$BIN train --name $name --resume --quiet"
   else
     length=$SHORT
-    case $name in *-long) length=$LONG ;; esac
+    case $name in *-long|*-long-seed*) length=$LONG ;; esac
     common=$COMMON
     case $name in *-dqfd) length="--episodes 5000 --epsilon 0.1 0.01 4000"; common="" ;; esac
     layout=mapped

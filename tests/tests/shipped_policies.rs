@@ -87,6 +87,18 @@ fn every_shipped_policy_loads_and_flies() {
             p.arrival_rate
         );
         assert!(p.sr >= 0.35, "{id}: SR {:.2}", p.sr);
+        let command = &file.meta["command"];
+        if command.contains("--layout flagged") || command.contains("--layout guarded") {
+            // They see the shield's zone test (docs/training/README.md; test seed, 5000
+            // missions: SR 92.7 and 97.1 %, zone entries 1.3 and 1.2 %): plain, they must keep
+            // out of zones, which the other plain policies do not (zone entries 8-22 %).
+            assert!(
+                p.sr >= 0.8 && p.zone_rate <= 0.06,
+                "{id} plain: SR {:.2}, zone entries {:.2}",
+                p.sr,
+                p.zone_rate
+            );
+        }
         assert!(
             s.sr >= 0.65 && s.cr <= 0.03 && s.dr >= 0.55,
             "{id} behind the shield: SR {:.2}, CR {:.2}, DR {:.2}",
