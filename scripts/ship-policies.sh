@@ -14,8 +14,8 @@ ONLY="$*"
 BIN=target/release/trainer-cli
 [ -x "$BIN" ] || cargo build --release --locked -p trainer-cli
 mkdir -p static/policies
-SHIPPED="d3qn-s1 d3qn-s1-long d3qn-s1-flagged-long d3qn-s1-guarded-long d3qn-s1-guarded-dqfd d3qn-s2 d3qn-s3 dueling-s1 ddqn-s1 dqn-s1 d3qn-noca-s1 d3qn-s1-masked"
-DOCS_ONLY="d3qn-s1-seed2 d3qn-s1-seed3 d3qn-s1-masked-seed2 d3qn-s1-masked-seed3"
+SHIPPED="d3qn-s1 d3qn-s1-long d3qn-s1-flagged-long d3qn-s1-guarded-long d3qn-s2 d3qn-s3 dueling-s1 ddqn-s1 dqn-s1 d3qn-noca-s1 d3qn-s1-masked"
+DOCS_ONLY="d3qn-s1-guarded-dqfd d3qn-s1-guarded-long-seed2 d3qn-s1-seed2 d3qn-s1-seed3 d3qn-s1-masked-seed2 d3qn-s1-masked-seed3"
 # A shipped policy whose best run had another name (the variant chosen by validation SR).
 declare -A FROM=()
 for pair in ${SHIP_FROM:-}; do FROM[${pair%%=*}]=${pair#*=}; done
@@ -40,8 +40,8 @@ PY
     echo "shipped $name";;
   esac
 done
-# The app flies the manifest's first entry by default: DEFAULT_POLICY (default d3qn-s1) goes first.
-DEFAULT_POLICY="${DEFAULT_POLICY:-d3qn-s1}" python3 - $SHIPPED <<'PY'
+# The app flies the manifest's first entry by default: DEFAULT_POLICY (default d3qn-s1-guarded-long) goes first.
+DEFAULT_POLICY="${DEFAULT_POLICY:-d3qn-s1-guarded-long}" python3 - $SHIPPED <<'PY'
 import json, os, sys
 labels = {
     "d3qn-s1": "D3QN, S1",
@@ -94,7 +94,7 @@ for name in sys.argv[1:]:
         continue
     meta = json.load(open(src))["meta"]
     out += [f"## {name}", "", f"- run: `{meta.get('run', 'runs/' + runs.get(name, name))}`", f"- command: `{meta['command']}`", f"- commit: {meta['commit'] if meta.get('commit', 'unknown') != 'unknown' else os.environ['SHIP_COMMIT']}",
-            f"- shipped: {'static/policies/' + name + '.json' if src.startswith('static') else 'not shipped (stability check)'}, the network after {meta['episodes']} episodes ({meta['updates']} gradient steps)",
+            f"- shipped: {'static/policies/' + name + '.json' if src.startswith('static') else 'not shipped (documented here only)'}, the network after {meta['episodes']} episodes ({meta['updates']} gradient steps)",
             f"- files: [metrics.csv]({name}/metrics.csv), [eval.csv]({name}/eval.csv), [config.json]({name}/config.json)", "",
             "| episode | SR | DR | CR | zone | timeout | mission time (s) |", "|---|---|---|---|---|---|---|"]
     with open(f"docs/training/{name}/eval.csv") as f:
