@@ -46,8 +46,8 @@ import json, os, sys
 labels = {
     "d3qn-s1": "D3QN, S1",
     "d3qn-s1-long": "D3QN, S1, the paper's 10 000 episodes",
-    "d3qn-s1-flagged-long": "D3QN, S1, 10 000 episodes, sees a zone flag per action",
-    "d3qn-s1-guarded-long": "D3QN, S1, 10 000 episodes, sees a zone flag and a clearance per action",
+    "d3qn-s1-flagged-long": "D3QN flagged, S1: sees each action's zone test (10 000 episodes)",
+    "d3qn-s1-guarded-long": "D3QN guarded, S1: sees each action's zone test and clearance (10 000 episodes)",
     "d3qn-s1-guarded-dqfd": "D3QN, S1, sees a zone flag and a clearance per action, learned from the planner's demonstrations",
     "d3qn-s2": "D3QN, S2",
     "d3qn-s3": "D3QN, S3",
