@@ -43,6 +43,9 @@ pub enum GoldenPolicy {
     Baseline(&'static str),
     /// A 59 → 256 → 256 → 35 network with seeded random weights (exercises the inference path).
     RandomNet(u64),
+    /// The same for the `guarded` observation (139 inputs: the per-action zone flags and
+    /// clearances).
+    RandomGuardedNet(u64),
 }
 
 /// A policy file with seeded random weights (and a non-trivial standardisation) for `env`.
@@ -168,6 +171,15 @@ pub fn golden_cases() -> Vec<GoldenCase> {
             index: 5,
         });
     }
+    cases.push(GoldenCase {
+        name: "qnet-random-guarded-net".into(),
+        policy: GoldenPolicy::RandomGuardedNet(6),
+        setting: Setting::S1,
+        world: OthersPreset::Calibrated,
+        generator: GeneratorConfig::default(),
+        seed: 2022,
+        index: 6,
+    });
     cases
 }
 
@@ -185,6 +197,14 @@ pub fn run_golden(case: &GoldenCase) -> (String, u32, Outcome) {
         GoldenPolicy::RandomNet(seed) => Box::new(
             QPolicy::from_file(&random_policy_file(&cfg, seed)).expect("a valid random policy"),
         ),
+        GoldenPolicy::RandomGuardedNet(seed) => {
+            let mut guarded = cfg.clone();
+            guarded.sensing.layout = uav_core::config::ObservationLayout::Guarded;
+            Box::new(
+                QPolicy::from_file(&random_policy_file(&guarded, seed))
+                    .expect("a valid random policy"),
+            )
+        }
     };
     let digest = episode_digest(&mut world, policy.as_mut());
     (digest.hex(), world.steps(), Outcome::of(&world))
@@ -201,7 +221,7 @@ pub fn golden_lines() -> Vec<String> {
         .collect()
 }
 
-/// The shipped d3qn-s1 policy file (the app's default).
+/// The shipped d3qn-s1 policy file (the decision benchmark's network).
 pub const SHIPPED_D3QN: &str = include_str!("../../static/policies/d3qn-s1.json");
 
 /// What the decision benchmark measured.
