@@ -28,6 +28,7 @@ declare -A ARGS=(
   # and trained plain: no --shield-mask), 5 000 episodes.
   [d3qn-s1-guarded-dqfd]="--algo d3qn --setting s1 --seed 1 --gamma 0.97 --train-config docs/training/exp-dqfd-a1-20-a2-50-a3-50.json --progress 0.5 --n-step 10 --td-both --demonstrations 500 --demo-share 0.5 --pretrain-steps 5000 --demo-margin 5 5 --validate 500 300"
   [d3qn-s1-guarded-long-seed2]="--algo d3qn --setting s1 --seed 2 --train-config docs/training/exp-a1-10.json --progress 0.5"
+  [d3qn-s1-guarded-long-seed3]="--algo d3qn --setting s1 --seed 3 --train-config docs/training/exp-a1-10.json --progress 0.5"
   # d3qn-s3's recipe with the guarded observation (2 000 episodes).
   [d3qn-s3-guarded]="--algo d3qn --setting s3 --seed 1 --train-config docs/training/exp-s3-progress2-timeout50-nonterminal.json --progress 2"
   [dqn-s1-long]="--algo dqn --setting s1 --seed 1 --train-config docs/training/exp-a1-10.json --progress 0.5"
