@@ -15,7 +15,7 @@ BIN=target/release/trainer-cli
 [ -x "$BIN" ] || cargo build --release --locked -p trainer-cli
 mkdir -p static/policies
 SHIPPED="d3qn-s1 d3qn-s1-long d3qn-s1-flagged-long d3qn-s1-guarded-long d3qn-s2 d3qn-s3 dueling-s1 ddqn-s1 dqn-s1 d3qn-noca-s1 d3qn-s1-masked"
-DOCS_ONLY="d3qn-s1-guarded-dqfd d3qn-s1-guarded-long-seed2 d3qn-s1-seed2 d3qn-s1-seed3 d3qn-s1-masked-seed2 d3qn-s1-masked-seed3"
+DOCS_ONLY="d3qn-s1-guarded-dqfd d3qn-s1-guarded-long-seed2 d3qn-s1-guarded-long-seed3 d3qn-s1-seed2 d3qn-s1-seed3 d3qn-s1-masked-seed2 d3qn-s1-masked-seed3"
 # A shipped policy whose best run had another name (the variant chosen by validation SR).
 declare -A FROM=()
 for pair in ${SHIP_FROM:-}; do FROM[${pair%%=*}]=${pair#*=}; done
