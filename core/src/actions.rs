@@ -4,6 +4,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::config::MotionConfig;
+use crate::geometry::{Vec2, unit};
 
 /// Index into an [`ActionSet`].
 pub type ActionIndex = usize;
@@ -15,6 +16,15 @@ pub struct Action {
     pub speed: f64,
     /// Rotation φ_r added to the heading, in radians.
     pub rotation: f64,
+}
+
+impl Action {
+    /// The velocity of a straight step taken with this action from `heading` (before the
+    /// new heading is wrapped): what the shield, the planner's zone test and the `flagged` /
+    /// `guarded` observations extrapolate.
+    pub fn velocity(&self, heading: f64) -> Vec2 {
+        self.speed * unit(heading + self.rotation)
+    }
 }
 
 /// Why a motion config cannot produce a valid action set.

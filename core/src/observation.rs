@@ -120,6 +120,8 @@ pub struct Observer {
     powers: Vec<f64>,
     /// The neighbour slots' sensed positions, velocities and radii (the `guarded` layout).
     sensed: Vec<(Vec2, Vec2, f64)>,
+    /// Each action's step velocity (the `flagged` and `guarded` layouts).
+    velocities: Vec<Vec2>,
 }
 
 impl Observer {
@@ -281,15 +283,21 @@ impl Observer {
             cfg.layout,
             ObservationLayout::Flagged | ObservationLayout::Guarded
         ) {
-            for a in world.actions().actions() {
-                let v = a.speed * unit(uav.heading + a.rotation);
+            self.velocities.clear();
+            self.velocities.extend(
+                world
+                    .actions()
+                    .actions()
+                    .iter()
+                    .map(|a| a.velocity(uav.heading)),
+            );
+            for &v in &self.velocities {
                 push(if step_enters_zone(world, v) { 1.0 } else { 0.0 });
             }
         }
         if cfg.layout == ObservationLayout::Guarded {
             let dt = world.config().world.dt;
-            for a in world.actions().actions() {
-                let v = a.speed * unit(uav.heading + a.rotation);
+            for &v in &self.velocities {
                 let mut clearance = cfg.radius;
                 for &(op, ov, radius) in &self.sensed {
                     let (d, _) = closest_approach(op - p, ov - v, dt);

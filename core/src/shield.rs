@@ -55,7 +55,7 @@ pub fn assess(world: &World, out: &mut Vec<ActionSafety>) {
     let dt = world.config().world.dt;
     let radius = world.config().sensing.radius;
     for a in world.actions().actions() {
-        let v = a.speed * unit(uav.heading + a.rotation);
+        let v = a.velocity(uav.heading);
         let mut clearance = f64::INFINITY;
         for o in world.others() {
             let rel = o.position - uav.position;

@@ -317,7 +317,7 @@ impl Planner {
     fn keep_out_of_zones(&mut self, world: &World) {
         let heading = world.uav().heading;
         for (score, a) in self.scores.iter_mut().zip(world.actions().actions()) {
-            if step_enters_zone(world, a.speed * unit(heading + a.rotation)) {
+            if step_enters_zone(world, a.velocity(heading)) {
                 *score -= ZONE_PENALTY;
             }
         }
