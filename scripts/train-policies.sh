@@ -27,6 +27,10 @@ declare -A ARGS=(
   # The guarded observation with the planner's demonstrations (d3qn-s1-masked's recipe, flown
   # and trained plain: no --shield-mask), 5 000 episodes.
   [d3qn-s1-guarded-dqfd]="--algo d3qn --setting s1 --seed 1 --gamma 0.97 --train-config docs/training/exp-dqfd-a1-20-a2-50-a3-50.json --progress 0.5 --n-step 10 --td-both --demonstrations 500 --demo-share 0.5 --pretrain-steps 5000 --demo-margin 5 5 --validate 500 300"
+  # The same recipe for 10 000 episodes (ε still 0.1 → 0.01 over the first 4 000): ran as a
+  # resume of d3qn-s1-guarded-dqfd's 5 000-episode checkpoint with --episodes 10000, which is
+  # the same run (the schedule does not depend on the length; resume is exact).
+  [d3qn-s1-guarded-dqfd-long]="--algo d3qn --setting s1 --seed 1 --gamma 0.97 --train-config docs/training/exp-dqfd-a1-20-a2-50-a3-50.json --progress 0.5 --n-step 10 --td-both --demonstrations 500 --demo-share 0.5 --pretrain-steps 5000 --demo-margin 5 5 --validate 500 300"
   [d3qn-s1-guarded-long-seed2]="--algo d3qn --setting s1 --seed 2 --train-config docs/training/exp-a1-10.json --progress 0.5"
   [d3qn-s1-guarded-long-seed3]="--algo d3qn --setting s1 --seed 3 --train-config docs/training/exp-a1-10.json --progress 0.5"
   # d3qn-s3's recipe with the guarded observation (2 000 episodes).
@@ -53,12 +57,15 @@ ORDER=(d3qn-s1 d3qn-s1-long dqn-s1 ddqn-s1 dueling-s1 d3qn-noca-s1 d3qn-s3 d3qn-
 for name in "${ORDER[@]}"; do
   [ -n "${ARGS[$name]:-}" ] || { echo "unknown run $name" >&2; exit 2; }
   if [ -f "runs/$name/checkpoint/actor.json" ]; then
-    echo "$BIN train --name $name --resume --quiet"
+    extend=""
+    case $name in *-dqfd-long) extend="--episodes 10000" ;; esac
+    echo "$BIN train --name $name --resume $extend --quiet"
   else
     length=$SHORT
     case $name in *-long|*-long-seed*) length=$LONG ;; esac
     common=$COMMON
-    case $name in *-dqfd) length="--episodes 5000 --epsilon 0.1 0.01 4000"; common="" ;; esac
+    case $name in *-dqfd) length="--episodes 5000 --epsilon 0.1 0.01 4000"; common="" ;;
+      *-dqfd-long) length="--episodes 10000 --epsilon 0.1 0.01 4000"; common="" ;; esac
     layout=mapped
     case $name in *-flagged*) layout=flagged ;; *-guarded*) layout=guarded ;; esac
     echo "$BIN train --name $name ${ARGS[$name]} --layout $layout $common $length --quiet"
