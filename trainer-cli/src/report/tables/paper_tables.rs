@@ -116,19 +116,38 @@ pub(super) fn by_others(r: &mut Runner) -> Result<String> {
     let mut md = String::new();
     let _ = writeln!(
         md,
-        "## By number of other UAVs J, settings S1, S2, S3 (paper Table IV; d3qn-s1/s2/s3 at their deadlines)\n"
+        "## By number of other UAVs J, settings S1, S2, S3 (paper Table IV; d3qn-s1/s2/s3 at their deadlines, and the best plain S1 policy beside the paper's S1 row)\n"
     );
     let mut header = vec!["".to_string(), "".to_string()];
     header.extend(paper::by_others::J.iter().map(|j| format!("J = {j}")));
     let mut rows = Vec::new();
     let mut csv = Vec::new();
-    for (si, setting) in Setting::ALL.iter().enumerate() {
-        let name = format!("d3qn-{setting}");
-        let Some(f) = r.learned(&name)? else {
-            md += &missing(&name);
+    // Each setting's own policy, then the best plain S1 policy (beyond the paper's state:
+    // the guarded observation), beside the paper's S1 row.
+    // (row label, policy, CSV key, the paper's row, setting)
+    let mut blocks: Vec<(String, String, String, usize, Setting)> = Setting::ALL
+        .iter()
+        .enumerate()
+        .map(|(si, s)| {
+            let up = s.to_string().to_uppercase();
+            (up, format!("d3qn-{s}"), s.to_string(), si, *s)
+        })
+        .collect();
+    let best = "d3qn-s1-guarded-long";
+    blocks.push((
+        format!("S1, {best} (beyond the paper)"),
+        best.into(),
+        best.into(),
+        0,
+        Setting::S1,
+    ));
+    for (label, name, key, si, setting) in &blocks {
+        let (si, setting) = (*si, *setting);
+        let Some(f) = r.learned(name)? else {
+            md += &missing(name);
             continue;
         };
-        let mut cr = vec![setting.to_string().to_uppercase(), "CR".to_string()];
+        let mut cr = vec![label.clone(), "CR".to_string()];
         let mut sr = vec!["".to_string(), "SR".to_string()];
         let mut dr = vec!["".to_string(), "DR".to_string()];
         for (k, &j) in paper::by_others::J.iter().enumerate() {
@@ -142,7 +161,7 @@ pub(super) fn by_others(r: &mut Runner) -> Result<String> {
             dr.push(cell(&s, Rate::Dr, Some(paper::by_others::DR[si][k])));
             csv.push(csv_row(
                 "by-others",
-                &format!("{setting} J={j}"),
+                &format!("{key} J={j}"),
                 &s,
                 paper::by_others::SR[si][k],
                 paper::by_others::CR[si][k],
