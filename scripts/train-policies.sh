@@ -31,6 +31,8 @@ declare -A ARGS=(
   # resume of d3qn-s1-guarded-dqfd's 5 000-episode checkpoint with --episodes 10000, which is
   # the same run (the schedule does not depend on the length; resume is exact).
   [d3qn-s1-guarded-dqfd-long]="--algo d3qn --setting s1 --seed 1 --gamma 0.97 --train-config docs/training/exp-dqfd-a1-20-a2-50-a3-50.json --progress 0.5 --n-step 10 --td-both --demonstrations 500 --demo-share 0.5 --pretrain-steps 5000 --demo-margin 5 5 --validate 500 300"
+  # The guarded DQfD recipe with a stronger deadline term (α4 2, against its timeouts), 5 000 episodes.
+  [d3qn-s1-guarded-dqfd-a4-2]="--algo d3qn --setting s1 --seed 1 --gamma 0.97 --train-config docs/training/exp-dqfd-a1-20-a2-50-a3-50-a4-2.json --progress 0.5 --n-step 10 --td-both --demonstrations 500 --demo-share 0.5 --pretrain-steps 5000 --demo-margin 5 5 --validate 500 300"
   [d3qn-s1-guarded-long-seed2]="--algo d3qn --setting s1 --seed 2 --train-config docs/training/exp-a1-10.json --progress 0.5"
   [d3qn-s1-guarded-long-seed3]="--algo d3qn --setting s1 --seed 3 --train-config docs/training/exp-a1-10.json --progress 0.5"
   # d3qn-s3's recipe with the guarded observation (2 000 episodes).
@@ -64,7 +66,7 @@ for name in "${ORDER[@]}"; do
     length=$SHORT
     case $name in *-long|*-long-seed*) length=$LONG ;; esac
     common=$COMMON
-    case $name in *-dqfd) length="--episodes 5000 --epsilon 0.1 0.01 4000"; common="" ;;
+    case $name in *-dqfd|*-dqfd-a4-2) length="--episodes 5000 --epsilon 0.1 0.01 4000"; common="" ;;
       *-dqfd-long) length="--episodes 10000 --epsilon 0.1 0.01 4000"; common="" ;; esac
     layout=mapped
     case $name in *-flagged*) layout=flagged ;; *-guarded*) layout=guarded ;; esac
