@@ -33,6 +33,8 @@ declare -A ARGS=(
   [d3qn-s1-guarded-dqfd-long]="--algo d3qn --setting s1 --seed 1 --gamma 0.97 --train-config docs/training/exp-dqfd-a1-20-a2-50-a3-50.json --progress 0.5 --n-step 10 --td-both --demonstrations 500 --demo-share 0.5 --pretrain-steps 5000 --demo-margin 5 5 --validate 500 300"
   # The guarded DQfD recipe with a stronger deadline term (α4 2, against its timeouts), 5 000 episodes.
   [d3qn-s1-guarded-dqfd-a4-2]="--algo d3qn --setting s1 --seed 1 --gamma 0.97 --train-config docs/training/exp-dqfd-a1-20-a2-50-a3-50-a4-2.json --progress 0.5 --n-step 10 --td-both --demonstrations 500 --demo-share 0.5 --pretrain-steps 5000 --demo-margin 5 5 --validate 500 300"
+  # ... for 10 000 episodes (ran as a resume of d3qn-s1-guarded-dqfd-a4-2's checkpoint, as above).
+  [d3qn-s1-guarded-dqfd-a4-2-long]="--algo d3qn --setting s1 --seed 1 --gamma 0.97 --train-config docs/training/exp-dqfd-a1-20-a2-50-a3-50-a4-2.json --progress 0.5 --n-step 10 --td-both --demonstrations 500 --demo-share 0.5 --pretrain-steps 5000 --demo-margin 5 5 --validate 500 300"
   [d3qn-s1-guarded-long-seed2]="--algo d3qn --setting s1 --seed 2 --train-config docs/training/exp-a1-10.json --progress 0.5"
   [d3qn-s1-guarded-long-seed3]="--algo d3qn --setting s1 --seed 3 --train-config docs/training/exp-a1-10.json --progress 0.5"
   # d3qn-s3's recipe with the guarded observation (2 000 episodes).
@@ -60,14 +62,14 @@ for name in "${ORDER[@]}"; do
   [ -n "${ARGS[$name]:-}" ] || { echo "unknown run $name" >&2; exit 2; }
   if [ -f "runs/$name/checkpoint/actor.json" ]; then
     extend=""
-    case $name in *-dqfd-long) extend="--episodes 10000" ;; esac
+    case $name in *-dqfd-long|*-dqfd-a4-2-long) extend="--episodes 10000" ;; esac
     echo "$BIN train --name $name --resume $extend --quiet"
   else
     length=$SHORT
     case $name in *-long|*-long-seed*) length=$LONG ;; esac
     common=$COMMON
     case $name in *-dqfd|*-dqfd-a4-2) length="--episodes 5000 --epsilon 0.1 0.01 4000"; common="" ;;
-      *-dqfd-long) length="--episodes 10000 --epsilon 0.1 0.01 4000"; common="" ;; esac
+      *-dqfd-long|*-dqfd-a4-2-long) length="--episodes 10000 --epsilon 0.1 0.01 4000"; common="" ;; esac
     layout=mapped
     case $name in *-flagged*) layout=flagged ;; *-guarded*) layout=guarded ;; esac
     echo "$BIN train --name $name ${ARGS[$name]} --layout $layout $common $length --quiet"
