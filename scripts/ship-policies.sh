@@ -14,8 +14,8 @@ ONLY="$*"
 BIN=target/release/trainer-cli
 [ -x "$BIN" ] || cargo build --release --locked -p trainer-cli
 mkdir -p static/policies
-SHIPPED="d3qn-s1 d3qn-s1-long d3qn-s1-flagged-long d3qn-s1-guarded-long d3qn-s2 d3qn-s3 dueling-s1 ddqn-s1 dqn-s1 d3qn-noca-s1 d3qn-s1-masked"
-DOCS_ONLY="d3qn-s1-guarded-dqfd d3qn-s1-guarded-long-seed2 d3qn-s1-guarded-long-seed3 d3qn-s1-seed2 d3qn-s1-seed3 d3qn-s1-masked-seed2 d3qn-s1-masked-seed3"
+SHIPPED="d3qn-s1 d3qn-s1-long d3qn-s1-flagged-long d3qn-s1-guarded-long d3qn-s1-guarded-dqfd-long d3qn-s2 d3qn-s3 dueling-s1 ddqn-s1 dqn-s1 d3qn-noca-s1 d3qn-s1-masked"
+DOCS_ONLY="d3qn-s1-guarded-dqfd d3qn-s1-guarded-dqfd-a4-2 d3qn-s1-guarded-dqfd-a4-2-long d3qn-s1-guarded-long-seed2 d3qn-s1-guarded-long-seed3 d3qn-s1-seed2 d3qn-s1-seed3 d3qn-s1-masked-seed2 d3qn-s1-masked-seed3"
 # A shipped policy whose best run had another name (the variant chosen by validation SR).
 declare -A FROM=()
 for pair in ${SHIP_FROM:-}; do FROM[${pair%%=*}]=${pair#*=}; done
@@ -35,6 +35,9 @@ p["meta"]["run"] = run
 if p["meta"].get("commit", "unknown") == "unknown":
     p["meta"]["commit"] = commit
 p["meta"]["selected"] = "best greedy validation SR (300 episodes, validation seed; never the test seed 2)"
+if "--resume" in p["meta"].get("command", ""):
+    name = dst.rsplit("/", 1)[-1][:-5]
+    p["meta"]["recipe"] = f"scripts/train-policies.sh {name} (the command above resumed the run; its full config: docs/training/{name}/config.json)"
 json.dump(p, open(dst, "w"), separators=(",", ":"))
 PY
     echo "shipped $name";;
@@ -49,6 +52,7 @@ labels = {
     "d3qn-s1-flagged-long": "D3QN flagged, S1: sees each action's zone test (10 000 episodes)",
     "d3qn-s1-guarded-long": "D3QN guarded, S1: sees each action's zone test and clearance (10 000 episodes)",
     "d3qn-s1-guarded-dqfd": "D3QN, S1, sees a zone flag and a clearance per action, learned from the planner's demonstrations",
+    "d3qn-s1-guarded-dqfd-long": "D3QN guarded + the planner's demonstrations, S1: collects all the data (10 000 episodes)",
     "d3qn-s2": "D3QN, S2",
     "d3qn-s3": "D3QN, S3",
     "dueling-s1": "Dueling DQN, S1",
@@ -93,7 +97,7 @@ for name in sys.argv[1:]:
         out += old.get(name, [])
         continue
     meta = json.load(open(src))["meta"]
-    out += [f"## {name}", "", f"- run: `{meta.get('run', 'runs/' + runs.get(name, name))}`", f"- command: `{meta['command']}`", f"- commit: {meta['commit'] if meta.get('commit', 'unknown') != 'unknown' else os.environ['SHIP_COMMIT']}",
+    out += [f"## {name}", "", f"- run: `{meta.get('run', 'runs/' + runs.get(name, name))}`", f"- command: `{meta['command']}`" + (f" (a resume; the recipe: `scripts/train-policies.sh {name}`, the full config below)" if "--resume" in meta["command"] else ""), f"- commit: {meta['commit'] if meta.get('commit', 'unknown') != 'unknown' else os.environ['SHIP_COMMIT']}",
             f"- shipped: {'static/policies/' + name + '.json' if src.startswith('static') else 'not shipped (documented here only)'}, the network after {meta['episodes']} episodes ({meta['updates']} gradient steps)",
             f"- files: [metrics.csv]({name}/metrics.csv), [eval.csv]({name}/eval.csv), [config.json]({name}/config.json)", "",
             "| episode | SR | DR | CR | zone | timeout | mission time (s) |", "|---|---|---|---|---|---|---|"]

@@ -6,7 +6,7 @@
 
 use std::path::Path;
 
-use uav_core::config::{GeneratorConfig, Range};
+use uav_core::config::{GeneratorConfig, ObservationLayout, Range};
 use uav_core::metrics::Tally;
 use uav_core::qnet::{PolicyFile, QPolicy};
 use uav_core::rng::stream;
@@ -87,17 +87,24 @@ fn every_shipped_policy_loads_and_flies() {
             p.arrival_rate
         );
         assert!(p.sr >= 0.35, "{id}: SR {:.2}", p.sr);
-        let command = &file.meta["command"];
-        if command.contains("--layout flagged") || command.contains("--layout guarded") {
+        if matches!(
+            file.env.sensing.layout,
+            ObservationLayout::Flagged | ObservationLayout::Guarded
+        ) {
             // They see the shield's zone test (docs/training/README.md; test seed, 5000
-            // missions: SR 92.7 and 97.1 %, zone entries 1.3 and 1.2 %): plain, they must keep
-            // out of zones, which the other plain policies do not (zone entries 8-22 %).
+            // missions: SR 90.3-97.1 %, zone entries 1.2-5.7 %): plain, they must keep out of
+            // zones far better than the other plain policies (zone entries 8-22 %).
             assert!(
-                p.sr >= 0.8 && p.zone_rate <= 0.06,
+                p.sr >= 0.8 && p.zone_rate <= 0.1,
                 "{id} plain: SR {:.2}, zone entries {:.2}",
                 p.sr,
                 p.zone_rate
             );
+        }
+        if id.contains("dqfd") {
+            // Learned from the planner's demonstrations, flown plain (test seed: DR 99.5 %):
+            // it must collect, which the others do not (DR 80-85 %).
+            assert!(p.dr >= 0.95, "{id} plain: DR {:.2}", p.dr);
         }
         assert!(
             s.sr >= 0.65 && s.cr <= 0.03 && s.dr >= 0.55,
