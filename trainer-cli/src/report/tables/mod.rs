@@ -79,7 +79,6 @@ struct Runner<'a> {
     opts: &'a Options,
     policies: Policies,
     bar: ProgressBar,
-    cells: u64,
 }
 
 /// A generator of the paper's randomisation with a deadline and ranges.
@@ -96,6 +95,22 @@ fn generator(
         others: Range::new(others.0, others.1),
         ..GeneratorConfig::default()
     }
+}
+
+/// The seed of a cell's sensing noise: `base` mixed with an FNV-1a hash of the cell's
+/// definition (the policy's id, the generator, the noise and the world of other UAVs).
+fn cell_seed(
+    base: u64,
+    id: &str,
+    g: &GeneratorConfig,
+    noise: SensingNoise,
+    others: &OthersConfig,
+) -> u64 {
+    let key = format!("{id}|{g:?}|{noise:?}|{others:?}");
+    let hash = key.bytes().fold(0xcbf2_9ce4_8422_2325_u64, |h, b| {
+        (h ^ u64::from(b)).wrapping_mul(0x0000_0100_0000_01b3)
+    });
+    derive_seed(base, hash)
 }
 
 impl Runner<'_> {
@@ -117,8 +132,9 @@ impl Runner<'_> {
         noise: SensingNoise,
         others: &OthersConfig,
     ) -> Result<Summary> {
-        self.cells += 1;
-        let seed = derive_seed(self.opts.seed, self.cells);
+        // The sensing noise's generator is seeded from what the cell is, not from how many
+        // cells ran before it: adding a table changes no other table.
+        let seed = cell_seed(self.opts.seed, &flier.id(), g, noise, others);
         let source = Source::Random {
             generator: g,
             seed: self.opts.seed,
@@ -145,7 +161,6 @@ pub fn run(opts: &Options, policies_dir: &Path, bar: ProgressBar) -> Result<Stri
         opts,
         policies: Policies::new(policies_dir),
         bar,
-        cells: 0,
     };
     let mut md = String::new();
     let _ = writeln!(
@@ -191,4 +206,49 @@ pub fn run(opts: &Options, policies_dir: &Path, bar: ProgressBar) -> Result<Stri
     }
     r.bar.finish_and_clear();
     Ok(md)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use uav_core::config::OthersPreset;
+
+    #[test]
+    fn a_cells_noise_seed_depends_on_the_cell_alone() {
+        let g = generator(200.0, (5, 10), (1.0, 3.0), (20, 20));
+        let others = OthersConfig::default();
+        let noise = SensingNoise {
+            position: 3.0,
+            velocity: 0.0,
+        };
+        let seed = |id: &str, g: &GeneratorConfig, n: SensingNoise, o: &OthersConfig| {
+            cell_seed(2, id, g, n, o)
+        };
+        let base = seed("d3qn-s3", &g, noise, &others);
+        assert_eq!(base, seed("d3qn-s3", &g, noise, &others), "a pure function");
+        assert_ne!(base, seed("d3qn-s2", &g, noise, &others));
+        assert_ne!(
+            base,
+            seed(
+                "d3qn-s3",
+                &generator(100.0, (5, 10), (1.0, 3.0), (20, 20)),
+                noise,
+                &others
+            )
+        );
+        let velocities = SensingNoise {
+            position: 0.0,
+            velocity: 3.0,
+        };
+        assert_ne!(base, seed("d3qn-s3", &g, velocities, &others));
+        assert_ne!(
+            base,
+            seed("d3qn-s3", &g, noise, &OthersPreset::NonCooperative.config())
+        );
+        assert_ne!(
+            base,
+            cell_seed(3, "d3qn-s3", &g, noise, &others),
+            "the test seed matters"
+        );
+    }
 }
