@@ -92,10 +92,10 @@ fn every_shipped_policy_loads_and_flies() {
             ObservationLayout::Flagged | ObservationLayout::Guarded
         ) {
             // They see the shield's zone test (docs/training/README.md; test seed, 5000
-            // missions: SR 90.3-97.1 %, zone entries 1.2-5.7 %): plain, they must keep out of
-            // zones far better than the other plain policies (zone entries 8-22 %).
+            // missions: SR 91.5-97.1 %, zone entries 1.2-2.8 %): plain, they must keep out of
+            // zones, which the other plain policies do not (zone entries 8-22 %).
             assert!(
-                p.sr >= 0.8 && p.zone_rate <= 0.1,
+                p.sr >= 0.8 && p.zone_rate <= 0.06,
                 "{id} plain: SR {:.2}, zone entries {:.2}",
                 p.sr,
                 p.zone_rate

@@ -8,6 +8,7 @@ use std::path::{Path, PathBuf};
 use anyhow::{Context, Result};
 use indicatif::ProgressBar;
 use uav_core::config::{GeneratorConfig, OthersConfig, Range};
+use uav_core::digest::Digest;
 use uav_core::metrics::Summary;
 use uav_core::observation::SensingNoise;
 use uav_core::policy::{Policy, PolicyChoice};
@@ -97,7 +98,7 @@ fn generator(
     }
 }
 
-/// The seed of a cell's sensing noise: `base` mixed with an FNV-1a hash of the cell's
+/// The seed of a cell's sensing noise: `base` mixed with the FNV-1a digest of the cell's
 /// definition (the policy's id, the generator, the noise and the world of other UAVs).
 fn cell_seed(
     base: u64,
@@ -106,11 +107,9 @@ fn cell_seed(
     noise: SensingNoise,
     others: &OthersConfig,
 ) -> u64 {
-    let key = format!("{id}|{g:?}|{noise:?}|{others:?}");
-    let hash = key.bytes().fold(0xcbf2_9ce4_8422_2325_u64, |h, b| {
-        (h ^ u64::from(b)).wrapping_mul(0x0000_0100_0000_01b3)
-    });
-    derive_seed(base, hash)
+    let mut key = Digest::default();
+    key.bytes(format!("{id}|{g:?}|{noise:?}|{others:?}").as_bytes());
+    derive_seed(base, key.value())
 }
 
 impl Runner<'_> {

@@ -124,13 +124,16 @@ pub(super) fn by_others(r: &mut Runner) -> Result<String> {
     let mut csv = Vec::new();
     // Each setting's own policy, then the best plain S1 policy (beyond the paper's state:
     // the guarded observation), beside the paper's S1 row.
-    // (row label, policy, CSV key, the paper's row, setting)
-    let mut blocks: Vec<(String, String, String, usize, Setting)> = Setting::ALL
+    // (row label, policy, CSV key, setting: its paper row and deadline)
+    let mut blocks: Vec<(String, String, String, Setting)> = Setting::ALL
         .iter()
-        .enumerate()
-        .map(|(si, s)| {
-            let up = s.to_string().to_uppercase();
-            (up, format!("d3qn-{s}"), s.to_string(), si, *s)
+        .map(|s| {
+            (
+                s.to_string().to_uppercase(),
+                format!("d3qn-{s}"),
+                s.to_string(),
+                *s,
+            )
         })
         .collect();
     let best = "d3qn-s1-guarded-long";
@@ -138,11 +141,14 @@ pub(super) fn by_others(r: &mut Runner) -> Result<String> {
         format!("S1, {best} (beyond the paper)"),
         best.into(),
         best.into(),
-        0,
         Setting::S1,
     ));
-    for (label, name, key, si, setting) in &blocks {
-        let (si, setting) = (*si, *setting);
+    for (label, name, key, setting) in &blocks {
+        let setting = *setting;
+        let si = Setting::ALL
+            .iter()
+            .position(|s| *s == setting)
+            .expect("a setting of Setting::ALL");
         let Some(f) = r.learned(name)? else {
             md += &missing(name);
             continue;
