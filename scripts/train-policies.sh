@@ -37,6 +37,12 @@ declare -A ARGS=(
   [d3qn-s1-guarded-dqfd-a4-2]="$DQFD docs/training/exp-dqfd-a1-20-a2-50-a3-50-a4-2.json"
   # ... for 10 000 episodes (ran as a resume of d3qn-s1-guarded-dqfd-a4-2's checkpoint, as above).
   [d3qn-s1-guarded-dqfd-a4-2-long]="$DQFD docs/training/exp-dqfd-a1-20-a2-50-a3-50-a4-2.json"
+  # The shipped DQfD recipe with the demonstrations' share decaying from 0.5 to 0.1 over 8 000
+  # of its 10 000 episodes (the agent's own experience takes over late in the run).
+  [d3qn-s1-guarded-dqfd-decay-long]="$DQFD docs/training/exp-dqfd-a1-20-a2-50-a3-50-a4-2.json --demo-share-decay 0.1 8000"
+  # The shipped DQfD recipe with a turn penalty (0.5 per radian of heading change: smooth
+  # flight, against its loitering), 10 000 episodes.
+  [d3qn-s1-guarded-dqfd-turn-long]="$DQFD docs/training/exp-dqfd-a1-20-a2-50-a3-50-a4-2-turn-0.5.json"
   [d3qn-s1-guarded-long-seed2]="--algo d3qn --setting s1 --seed 2 --train-config docs/training/exp-a1-10.json --progress 0.5"
   [d3qn-s1-guarded-long-seed3]="--algo d3qn --setting s1 --seed 3 --train-config docs/training/exp-a1-10.json --progress 0.5"
   # d3qn-s3's recipe with the guarded observation (2 000 episodes).

@@ -65,7 +65,10 @@ fn every_shipped_policy_loads_and_flies() {
             shielded.add(&evaluate(&env, &s, &mut behind).unwrap());
         }
         let (p, s) = (plain.summary(), shielded.summary());
-        if file.meta["command"].contains("--shield-mask") {
+        // The training facts the trainer writes into the file's meta (`demonstrations`,
+        // `shield_mask`), not the policy's name or its command (a resumed run's has no flags).
+        let learned_from_planner = file.meta.contains_key("demonstrations");
+        if file.meta.get("shield_mask").map(String::as_str) == Some("true") {
             // Trained behind the shield, meant to fly behind it (docs/training/README.md:
             // SR 99.0 %, DR 99.7 % on the test seed): it must collect, not only arrive.
             assert!(
@@ -101,7 +104,7 @@ fn every_shipped_policy_loads_and_flies() {
                 p.zone_rate
             );
         }
-        if id.contains("dqfd") {
+        if learned_from_planner {
             // Learned from the planner's demonstrations, flown plain (test seed: DR 99.5 %):
             // it must collect, which the others do not (DR 80-85 %).
             assert!(p.dr >= 0.95, "{id} plain: DR {:.2}", p.dr);

@@ -403,6 +403,10 @@ pub struct TrainArgs {
     /// Share of every minibatch drawn from the demonstrations (default 0.25).
     #[arg(long, requires = "demonstrations")]
     pub demo_share: Option<f64>,
+    /// Let the share decay linearly from --demo-share to END over EPISODES episodes (beyond
+    /// DQfD's fixed share: the agent's own experience takes over late in the run).
+    #[arg(long, num_args = 2, value_names = ["END", "EPISODES"], requires = "demonstrations")]
+    pub demo_share_decay: Option<Vec<f64>>,
     /// Gradient steps on the demonstrations alone before the first episode.
     #[arg(long, requires = "demonstrations")]
     pub pretrain_steps: Option<u64>,

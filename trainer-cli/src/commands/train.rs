@@ -124,6 +124,15 @@ fn config_from_args(a: &TrainArgs) -> Result<TrainConfig> {
     if let Some(v) = a.demo_share {
         cfg.demonstrations.share = v;
     }
+    if let Some(v) = &a.demo_share_decay {
+        anyhow::ensure!(
+            v[1] >= 0.0 && v[1].fract() == 0.0,
+            "--demo-share-decay: EPISODES must be a whole number >= 0, got {}",
+            v[1]
+        );
+        cfg.demonstrations.share_end = Some(v[0]);
+        cfg.demonstrations.share_episodes = v[1] as u64;
+    }
     if let Some(v) = a.pretrain_steps {
         cfg.demonstrations.pretrain_steps = v;
     }

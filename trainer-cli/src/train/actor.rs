@@ -48,6 +48,9 @@ pub(super) struct Actor<'a> {
     pub waited_s: f64,
     /// Time spent computing targets.
     pub targets_s: f64,
+    /// The share of demonstrations in the current episode's minibatches
+    /// ([`super::config::DemoConfig::share_at`]; set by the episode loop).
+    pub demo_share: f64,
 }
 
 impl<'a> Actor<'a> {
@@ -93,6 +96,7 @@ impl<'a> Actor<'a> {
             losses: Vec::new(),
             waited_s: 0.0,
             targets_s: 0.0,
+            demo_share: cfg.demonstrations.share_at(state.next_episode),
         })
     }
 
@@ -151,7 +155,7 @@ impl<'a> Actor<'a> {
         let from_demo = match demo {
             None => 0,
             Some(_) if replay.len() < self.cfg.learn_start => n,
-            Some(_) => ((self.cfg.demonstrations.share * n as f64).round() as usize).min(n),
+            Some(_) => ((self.demo_share * n as f64).round() as usize).min(n),
         };
         self.batch.clear();
         if let Some(d) = demo {

@@ -110,15 +110,22 @@ pub struct TrainConfig {
 /// Learning from the planner's demonstrations (Hester et al., "Deep Q-learning from
 /// Demonstrations", AAAI 2018): the planner's episodes fill a demonstration memory that is
 /// never overwritten; the network is pre-trained on it alone, then every minibatch holds a
-/// fixed share of demonstrations, on which a large-margin loss pulls the demonstrated action's
-/// Q value above every other action's by `margin`.
+/// fixed share of demonstrations (or one that decays linearly to `share_end`), on which a
+/// large-margin loss pulls the demonstrated action's Q value above every other action's by
+/// `margin`.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct DemoConfig {
     /// Planner episodes in the demonstration memory (0: no demonstrations). Default 0.
     pub episodes: u64,
-    /// Share of every minibatch drawn from the demonstrations. Default 0.25.
+    /// Share of every minibatch drawn from the demonstrations (at the first episode, when it
+    /// decays). Default 0.25.
     pub share: f64,
+    /// The share after `share_episodes` episodes of linear decay from `share` (beyond DQfD's
+    /// fixed share); none keeps `share` throughout. Default none.
+    pub share_end: Option<f64>,
+    /// Length of the share's decay in episodes. Default 0.
+    pub share_episodes: u64,
     /// Gradient steps on demonstrations alone before the first episode. Default 0.
     pub pretrain_steps: u64,
     /// The margin l(a_E, a) for a ≠ a_E. Default 0.8 (DQfD's).
@@ -127,11 +134,25 @@ pub struct DemoConfig {
     pub weight: f32,
 }
 
+impl DemoConfig {
+    /// The share of demonstrations in the minibatches of episode `e`: `share`, or its linear
+    /// decay to `share_end` over `share_episodes` episodes.
+    pub fn share_at(&self, e: u64) -> f64 {
+        match self.share_end {
+            None => self.share,
+            Some(end) if self.share_episodes == 0 || e >= self.share_episodes => end,
+            Some(end) => self.share + (end - self.share) * e as f64 / self.share_episodes as f64,
+        }
+    }
+}
+
 impl Default for DemoConfig {
     fn default() -> Self {
         Self {
             episodes: 0,
             share: 0.25,
+            share_end: None,
+            share_episodes: 0,
             pretrain_steps: 0,
             margin: 0.8,
             weight: 1.0,
@@ -255,6 +276,12 @@ impl TrainConfig {
             "demonstrations.share must be in [0, 1], got {}",
             d.share
         );
+        if let Some(end) = d.share_end {
+            anyhow::ensure!(
+                (0.0..=1.0).contains(&end),
+                "demonstrations.share_end must be in [0, 1], got {end}"
+            );
+        }
         anyhow::ensure!(
             d.margin.is_finite() && d.margin >= 0.0 && d.weight.is_finite() && d.weight >= 0.0,
             "demonstrations.margin and .weight must be finite and >= 0"

@@ -136,13 +136,25 @@ fn progress_bar(cfg: &TrainConfig, progress: bool, position: u64) -> ProgressBar
     bar
 }
 
-/// Provenance written into every exported policy file.
+/// Provenance written into every exported policy file, with the training facts a reader (or
+/// a test) needs beyond the file's environment: whether the network learned from the planner's
+/// demonstrations (`demonstrations`: their episodes) and behind the shield (`shield_mask`).
 fn policy_meta(
+    cfg: &TrainConfig,
     command: &str,
     episodes: u64,
     updates: u64,
 ) -> std::collections::BTreeMap<String, String> {
     let mut m = std::collections::BTreeMap::new();
+    if cfg.demonstrations.episodes > 0 {
+        m.insert(
+            "demonstrations".to_string(),
+            cfg.demonstrations.episodes.to_string(),
+        );
+    }
+    if cfg.shield_mask.is_some() {
+        m.insert("shield_mask".to_string(), "true".to_string());
+    }
     m.insert("command".to_string(), command.to_string());
     m.insert(
         "commit".to_string(),
@@ -226,7 +238,7 @@ fn run(
     // Validation every eval_every episodes and once more after the last one.
     while e <= cfg.episodes {
         if cfg.eval_every > 0 && (e % cfg.eval_every == 0 || e == cfg.episodes) {
-            let meta = policy_meta(command, e, ctx.requests_sent);
+            let meta = policy_meta(cfg, command, e, ctx.requests_sent);
             validate_and_keep_best(cfg, &run, &std_, &ctx, &mut actor, &mut evals, e, meta)?;
         }
         if e == cfg.episodes {
@@ -289,7 +301,7 @@ fn run(
         .join()
         .map_err(|_| anyhow::anyhow!("the learner thread panicked"))??;
     if !interrupted {
-        let meta = policy_meta(command, e, learner.steps());
+        let meta = policy_meta(cfg, command, e, learner.steps());
         std::fs::write(
             run.policy(),
             export(cfg, &std_, &learner.folded(), meta).to_json(),
@@ -343,7 +355,7 @@ fn checkpoint_and_export(
         cfg,
         std_,
         &net,
-        policy_meta(command, actor.next_episode, ctx.requests_sent),
+        policy_meta(cfg, command, actor.next_episode, ctx.requests_sent),
     );
     std::fs::write(run.policy(), file.to_json())?;
     Ok(())
@@ -413,6 +425,7 @@ fn fly_episode(
     let obs_len = observation_len(&cfg.env);
     let mut explore = stream(derive_seed(cfg.seed, SEED_EXPLORE), e);
     let eps = cfg.epsilon(e);
+    ctx.demo_share = cfg.demonstrations.share_at(e);
     let mut reward = 0.0;
     ctx.losses.clear();
     let mut s = Vec::with_capacity(obs_len);

@@ -159,6 +159,15 @@ fn training_behind_the_shield_explores_only_what_the_shield_allows() {
         zone_entries("nomask") > 0,
         "random flight never left the area"
     );
+    // The exported files say how they were trained.
+    let masked = read_policy(&runs.join("mask").join("policy.json"));
+    let unmasked = read_policy(&runs.join("nomask").join("policy.json"));
+    assert_eq!(
+        masked.meta.get("shield_mask").map(String::as_str),
+        Some("true")
+    );
+    assert!(!unmasked.meta.contains_key("shield_mask"));
+    assert!(!masked.meta.contains_key("demonstrations"));
     let _ = std::fs::remove_dir_all(&runs);
 }
 
@@ -198,4 +207,113 @@ fn validation_in_lockstep_equals_episodes_flown_one_by_one() {
         let got = export::validate(&cfg, &file).unwrap();
         assert_eq!(format!("{got:?}"), format!("{want:?}"), "{name}");
     }
+}
+
+#[test]
+fn the_demonstration_share_decays_linearly_then_holds() {
+    let fixed = DemoConfig {
+        share: 0.5,
+        ..DemoConfig::default()
+    };
+    assert_eq!(fixed.share_at(0), 0.5);
+    assert_eq!(fixed.share_at(9_999), 0.5);
+    let decaying = DemoConfig {
+        share: 0.5,
+        share_end: Some(0.1),
+        share_episodes: 8000,
+        ..DemoConfig::default()
+    };
+    assert_eq!(decaying.share_at(0), 0.5);
+    // Halfway: (0.5 + 0.1) / 2.
+    assert!((decaying.share_at(4000) - 0.3).abs() < 1e-12);
+    assert_eq!(decaying.share_at(8000), 0.1);
+    assert_eq!(decaying.share_at(10_000), 0.1);
+    // A decay of length 0 is the end share at once.
+    let at_once = DemoConfig {
+        share_episodes: 0,
+        ..decaying
+    };
+    assert_eq!(at_once.share_at(0), 0.1);
+    // Out-of-range end shares are refused by name.
+    let mut cfg = TrainConfig::new("share", Algo::D3qn, Setting::S1);
+    cfg.demonstrations.share_end = Some(1.5);
+    let err = cfg.validate().unwrap_err().to_string();
+    assert!(err.contains("share_end"), "{err}");
+}
+
+/// `tiny` learning from two planner episodes, with 10 pre-training steps and 3-step returns.
+fn tiny_dqfd(name: &str, episodes: u64, share_end: Option<f64>) -> TrainConfig {
+    let mut cfg = tiny(name, episodes);
+    cfg.demonstrations = DemoConfig {
+        episodes: 2,
+        share: 0.5,
+        share_end,
+        share_episodes: episodes,
+        pretrain_steps: 10,
+        margin: 0.8,
+        weight: 1.0,
+    };
+    cfg.n_step = 3;
+    cfg.td_both = true;
+    cfg
+}
+
+#[test]
+fn a_demonstration_run_resumes_exactly_and_its_file_says_it_learned_from_the_planner() {
+    let runs = temp_runs("dqfd");
+    train(
+        &tiny_dqfd("decay", 6, Some(0.0)),
+        &runs,
+        false,
+        no_stop(),
+        false,
+        "test",
+    )
+    .unwrap();
+    let stop = Arc::new(AtomicBool::new(true));
+    let part = train(
+        &tiny_dqfd("split", 6, Some(0.0)),
+        &runs,
+        false,
+        stop,
+        false,
+        "test",
+    )
+    .unwrap();
+    assert!(part.interrupted);
+    train(
+        &tiny_dqfd("split", 6, Some(0.0)),
+        &runs,
+        true,
+        no_stop(),
+        false,
+        "test",
+    )
+    .unwrap();
+    train(
+        &tiny_dqfd("fixed", 6, None),
+        &runs,
+        false,
+        no_stop(),
+        false,
+        "test",
+    )
+    .unwrap();
+    let decay = read_policy(&runs.join("decay/policy.json"));
+    let split = read_policy(&runs.join("split/policy.json"));
+    let fixed = read_policy(&runs.join("fixed/policy.json"));
+    assert!(
+        decay.layers == split.layers,
+        "resuming a decaying share changed the result"
+    );
+    assert!(
+        decay.layers != fixed.layers,
+        "the share's decay changed nothing"
+    );
+    assert_eq!(
+        decay.meta.get("demonstrations").map(String::as_str),
+        Some("2")
+    );
+    assert!(!decay.meta.contains_key("shield_mask"));
+    let _ = std::fs::remove_dir_all(&runs);
 }
