@@ -1,0 +1,36 @@
+// A screenshot of the app flying the default mission to its end at 20x, with one policy or two
+// side by side (the README's pictures), printing the outcome banners:
+//   node tests/e2e/shot.mjs URL OUT.png POLICY_A [POLICY_B]
+// POLICY_* is a value of the policy menus, e.g. d3qn-s1-guarded-long, d3qn-s1-masked+shield,
+// planner (docs/screenshots/app-masked.png: d3qn-s1-masked+shield planner).
+import { chromium } from "playwright-core";
+
+const [url, out, a, b] = process.argv.slice(2);
+if (!url || !out || !a) {
+  console.error("usage: node tests/e2e/shot.mjs URL OUT.png POLICY_A [POLICY_B]");
+  process.exit(2);
+}
+const browser = await chromium.launch({ executablePath: process.env.CHROMIUM ?? "/usr/bin/chromium", args: ["--no-sandbox", "--disable-gpu"] });
+try {
+  const page = await browser.newPage({ viewport: { width: 1400, height: 900 } });
+  const loaded = () => page.waitForFunction(() => document.querySelector("[data-testid=loading]") === null);
+  await page.goto(url);
+  await page.waitForSelector("[data-testid=map-0]");
+  await loaded();
+  await page.selectOption("[data-testid=policy-a]", a);
+  await loaded();
+  if (b) {
+    await page.check("[data-testid=compare]");
+    await page.selectOption("[data-testid=policy-b]", b);
+    await loaded();
+  }
+  await page.locator("input[type=range]").first().fill("20");
+  await page.click("[data-testid=play]");
+  const panes = b ? 2 : 1;
+  await page.waitForFunction((n) => document.querySelectorAll("[data-testid=outcome]").length === n, panes, { timeout: 60000 });
+  await page.waitForTimeout(500);
+  console.log((await page.locator("[data-testid=outcome]").allInnerTexts()).join("\n"));
+  await page.screenshot({ path: out });
+} finally {
+  await browser.close();
+}
