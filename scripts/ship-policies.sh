@@ -52,7 +52,6 @@ labels = {
     "d3qn-s1-flagged-long": "D3QN flagged, S1: sees each action's zone test (10 000 episodes)",
     "d3qn-s1-guarded-long": "D3QN guarded, S1: sees each action's zone test and clearance (10 000 episodes)",
     "d3qn-s1-guarded-dqfd": "D3QN, S1, sees a zone flag and a clearance per action, learned from the planner's demonstrations",
-    "d3qn-s1-guarded-dqfd-a4-2-long": "D3QN guarded + the planner's demonstrations, S1: collects all the data (10 000 episodes)",
     "d3qn-s1-guarded-dqfd-decay-long": "D3QN guarded + the planner's demonstrations, S1: collects all the data (10 000 episodes)",
     "d3qn-s2": "D3QN, S2",
     "d3qn-s3": "D3QN, S3",

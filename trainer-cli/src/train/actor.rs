@@ -48,9 +48,6 @@ pub(super) struct Actor<'a> {
     pub waited_s: f64,
     /// Time spent computing targets.
     pub targets_s: f64,
-    /// The share of demonstrations in the current episode's minibatches
-    /// ([`super::config::DemoConfig::share_at`]; set by the episode loop).
-    pub demo_share: f64,
 }
 
 impl<'a> Actor<'a> {
@@ -96,7 +93,6 @@ impl<'a> Actor<'a> {
             losses: Vec::new(),
             waited_s: 0.0,
             targets_s: 0.0,
-            demo_share: cfg.demonstrations.share_at(state.next_episode),
         })
     }
 
@@ -136,10 +132,11 @@ impl<'a> Actor<'a> {
     }
 
     /// Prepares and sends gradient step `requests_sent + 1`, acting two steps behind: the
-    /// network of step `requests_sent − 1` computes its targets. With demonstrations, a share
-    /// of the minibatch comes from them (all of it until the agent's memory holds
+    /// network of step `requests_sent − 1` computes its targets. With demonstrations (their
+    /// memory and the share of the minibatch drawn from it, [`super::DemoConfig::share_at`]),
+    /// that share comes from them (all of the minibatch until the agent's memory holds
     /// `learn_start` transitions).
-    pub fn request_update(&mut self, replay: &Replay, demo: Option<&Replay>) -> Result<()> {
+    pub fn request_update(&mut self, replay: &Replay, demo: Option<(&Replay, f64)>) -> Result<()> {
         let needed = self.requests_sent.saturating_sub(1);
         while self.current_version < needed {
             let p = self.next_published()?;
@@ -155,10 +152,10 @@ impl<'a> Actor<'a> {
         let from_demo = match demo {
             None => 0,
             Some(_) if replay.len() < self.cfg.learn_start => n,
-            Some(_) => ((self.demo_share * n as f64).round() as usize).min(n),
+            Some((_, share)) => ((share * n as f64).round() as usize).min(n),
         };
         self.batch.clear();
-        if let Some(d) = demo {
+        if let Some((d, _)) = demo {
             d.sample_append(from_demo, &mut self.sample_rng, &mut self.batch, true);
         }
         replay.sample_append(n - from_demo, &mut self.sample_rng, &mut self.batch, false);

@@ -332,7 +332,7 @@ fn demonstrations_and_pretraining(
     let demo = demonstrations(cfg, ctx)?;
     if actor.next_episode == 0 && ctx.requests_sent == 0 {
         for _ in 0..cfg.demonstrations.pretrain_steps {
-            ctx.request_update(replay, Some(&demo))?;
+            ctx.request_update(replay, Some((&demo, cfg.demonstrations.share_at(0))))?;
         }
     }
     Ok(Some(demo))
@@ -425,7 +425,7 @@ fn fly_episode(
     let obs_len = observation_len(&cfg.env);
     let mut explore = stream(derive_seed(cfg.seed, SEED_EXPLORE), e);
     let eps = cfg.epsilon(e);
-    ctx.demo_share = cfg.demonstrations.share_at(e);
+    let demo = demo.map(|d| (d, cfg.demonstrations.share_at(e)));
     let mut reward = 0.0;
     ctx.losses.clear();
     let mut s = Vec::with_capacity(obs_len);

@@ -261,44 +261,17 @@ fn tiny_dqfd(name: &str, episodes: u64, share_end: Option<f64>) -> TrainConfig {
 #[test]
 fn a_demonstration_run_resumes_exactly_and_its_file_says_it_learned_from_the_planner() {
     let runs = temp_runs("dqfd");
-    train(
-        &tiny_dqfd("decay", 6, Some(0.0)),
-        &runs,
-        false,
-        no_stop(),
-        false,
-        "test",
-    )
-    .unwrap();
+    let (decay, split) = (
+        tiny_dqfd("decay", 6, Some(0.0)),
+        tiny_dqfd("split", 6, Some(0.0)),
+    );
+    let fixed = tiny_dqfd("fixed", 6, None);
+    train(&decay, &runs, false, no_stop(), false, "test").unwrap();
     let stop = Arc::new(AtomicBool::new(true));
-    let part = train(
-        &tiny_dqfd("split", 6, Some(0.0)),
-        &runs,
-        false,
-        stop,
-        false,
-        "test",
-    )
-    .unwrap();
+    let part = train(&split, &runs, false, stop, false, "test").unwrap();
     assert!(part.interrupted);
-    train(
-        &tiny_dqfd("split", 6, Some(0.0)),
-        &runs,
-        true,
-        no_stop(),
-        false,
-        "test",
-    )
-    .unwrap();
-    train(
-        &tiny_dqfd("fixed", 6, None),
-        &runs,
-        false,
-        no_stop(),
-        false,
-        "test",
-    )
-    .unwrap();
+    train(&split, &runs, true, no_stop(), false, "test").unwrap();
+    train(&fixed, &runs, false, no_stop(), false, "test").unwrap();
     let decay = read_policy(&runs.join("decay/policy.json"));
     let split = read_policy(&runs.join("split/policy.json"));
     let fixed = read_policy(&runs.join("fixed/policy.json"));
