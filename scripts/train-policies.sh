@@ -12,7 +12,9 @@ BIN=target/release/trainer-cli
 mkdir -p runs/logs
 
 # The DQfD recipe of the guarded runs (their reward config follows it).
-DQFD="--algo d3qn --setting s1 --seed 1 --gamma 0.97 --progress 0.5 --n-step 10 --td-both --demonstrations 500 --demo-share 0.5 --pretrain-steps 5000 --demo-margin 5 5 --validate 500 300 --train-config"
+DQFD="--algo d3qn --setting s1 --gamma 0.97 --progress 0.5 --n-step 10 --td-both --demonstrations 500 --demo-share 0.5 --pretrain-steps 5000 --demo-margin 5 5 --validate 500 300 --train-config"
+# The shipped DQfD recipe (the demonstrations' share decaying 0.5 -> 0.1 over 8 000 episodes).
+DECAY="$DQFD docs/training/exp-dqfd-a1-20-a2-50-a3-50-a4-2.json --demo-share-decay 0.1 8000"
 # The recipe shared by every run (docs/training/README.md says why each value).
 COMMON="--gamma 0.95 --validate 500 300"
 # 2 000 episodes (ε 0.5 → 0.05 over 1 600) for every run but d3qn-s1-long: the paper's 10 000.
@@ -28,21 +30,24 @@ declare -A ARGS=(
   [d3qn-s1-guarded-long]="--algo d3qn --setting s1 --seed 1 --train-config docs/training/exp-a1-10.json --progress 0.5"
   # The guarded observation with the planner's demonstrations (d3qn-s1-masked's recipe, flown
   # and trained plain: no --shield-mask), 5 000 episodes.
-  [d3qn-s1-guarded-dqfd]="$DQFD docs/training/exp-dqfd-a1-20-a2-50-a3-50.json"
+  [d3qn-s1-guarded-dqfd]="--seed 1 $DQFD docs/training/exp-dqfd-a1-20-a2-50-a3-50.json"
   # The same recipe for 10 000 episodes (ε still 0.1 → 0.01 over the first 4 000): ran as a
   # resume of d3qn-s1-guarded-dqfd's 5 000-episode checkpoint with --episodes 10000, which is
   # the same run (the schedule does not depend on the length; resume is exact).
-  [d3qn-s1-guarded-dqfd-long]="$DQFD docs/training/exp-dqfd-a1-20-a2-50-a3-50.json"
+  [d3qn-s1-guarded-dqfd-long]="--seed 1 $DQFD docs/training/exp-dqfd-a1-20-a2-50-a3-50.json"
   # The guarded DQfD recipe with a stronger deadline term (α4 2, against its timeouts), 5 000 episodes.
-  [d3qn-s1-guarded-dqfd-a4-2]="$DQFD docs/training/exp-dqfd-a1-20-a2-50-a3-50-a4-2.json"
+  [d3qn-s1-guarded-dqfd-a4-2]="--seed 1 $DQFD docs/training/exp-dqfd-a1-20-a2-50-a3-50-a4-2.json"
   # ... for 10 000 episodes (ran as a resume of d3qn-s1-guarded-dqfd-a4-2's checkpoint, as above).
-  [d3qn-s1-guarded-dqfd-a4-2-long]="$DQFD docs/training/exp-dqfd-a1-20-a2-50-a3-50-a4-2.json"
+  [d3qn-s1-guarded-dqfd-a4-2-long]="--seed 1 $DQFD docs/training/exp-dqfd-a1-20-a2-50-a3-50-a4-2.json"
   # The shipped DQfD recipe with the demonstrations' share decaying from 0.5 to 0.1 over 8 000
   # of its 10 000 episodes (the agent's own experience takes over late in the run).
-  [d3qn-s1-guarded-dqfd-decay-long]="$DQFD docs/training/exp-dqfd-a1-20-a2-50-a3-50-a4-2.json --demo-share-decay 0.1 8000"
+  [d3qn-s1-guarded-dqfd-decay-long]="--seed 1 $DECAY"
+  # ... and its two other seeds (is the recipe's SR a property of the recipe or of seed 1?).
+  [d3qn-s1-guarded-dqfd-decay-long-seed2]="--seed 2 $DECAY"
+  [d3qn-s1-guarded-dqfd-decay-long-seed3]="--seed 3 $DECAY"
   # The shipped DQfD recipe with a turn penalty (0.5 per radian of heading change: smooth
   # flight, against its loitering), 10 000 episodes.
-  [d3qn-s1-guarded-dqfd-turn-long]="$DQFD docs/training/exp-dqfd-a1-20-a2-50-a3-50-a4-2-turn-0.5.json"
+  [d3qn-s1-guarded-dqfd-turn-long]="--seed 1 $DQFD docs/training/exp-dqfd-a1-20-a2-50-a3-50-a4-2-turn-0.5.json"
   [d3qn-s1-guarded-long-seed2]="--algo d3qn --setting s1 --seed 2 --train-config docs/training/exp-a1-10.json --progress 0.5"
   [d3qn-s1-guarded-long-seed3]="--algo d3qn --setting s1 --seed 3 --train-config docs/training/exp-a1-10.json --progress 0.5"
   # d3qn-s3's recipe with the guarded observation (2 000 episodes).
@@ -70,13 +75,13 @@ for name in "${ORDER[@]}"; do
   [ -n "${ARGS[$name]:-}" ] || { echo "unknown run $name" >&2; exit 2; }
   if [ -f "runs/$name/checkpoint/actor.json" ]; then
     extend=""
-    case $name in *-dqfd*-long) extend="--episodes 10000" ;; esac
+    case $name in *-dqfd*-long|*-dqfd*-long-seed*) extend="--episodes 10000" ;; esac
     echo "$BIN train --name $name --resume $extend --quiet"
   else
     length=$SHORT
     case $name in *-long|*-long-seed*) length=$LONG ;; esac
     common=$COMMON
-    case $name in *-dqfd*-long) length="--episodes 10000 --epsilon 0.1 0.01 4000"; common="" ;;
+    case $name in *-dqfd*-long|*-dqfd*-long-seed*) length="--episodes 10000 --epsilon 0.1 0.01 4000"; common="" ;;
       *-dqfd*) length="--episodes 5000 --epsilon 0.1 0.01 4000"; common="" ;; esac
     layout=mapped
     case $name in *-flagged*) layout=flagged ;; *-guarded*) layout=guarded ;; esac
