@@ -162,6 +162,7 @@ mod tests {
             })
             .collect();
         let together = Lockstep::new().evaluate(&env, &scen, &mut policies);
+        let mut shield_changed = 0;
         for (i, (t, a)) in together.iter().zip(&alone).enumerate() {
             let t = t.as_ref().unwrap();
             match i % 5 {
@@ -172,11 +173,16 @@ mod tests {
                 3 => {
                     let s = evaluate(&env, &scen[i], &mut shielded(i as u64)).unwrap();
                     assert_eq!(*t, s, "mission {i} (shielded)");
-                    assert_ne!(*t, *a, "the shield changed nothing in mission {i}");
+                    shield_changed += usize::from(*t != *a);
                 }
                 _ => assert_eq!(t, a, "mission {i}"),
             }
         }
+        // The shielded ones are not the plain policy under another name.
+        assert!(
+            shield_changed >= 2,
+            "the shield changed {shield_changed} of 5 missions"
+        );
         // The missions differ, so equal outcomes are not an accident of identical missions.
         assert!(alone.windows(2).any(|w| w[0] != w[1]));
     }

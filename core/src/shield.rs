@@ -11,7 +11,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::actions::ActionIndex;
-use crate::geometry::{Vec2, closest_approach, unit};
+use crate::geometry::{Vec2, closest_approach, first_time_within, unit};
 use crate::policy::Policy;
 use crate::qnet::QPolicy;
 use crate::world::World;
@@ -37,7 +37,8 @@ pub struct ActionSafety {
     /// Smallest gap between the typical UAV's disc and a sensed UAV's disc during the step
     /// (infinite when no UAV is sensed; negative means contact).
     pub clearance: f64,
-    /// Whether the step's midpoint or end point lies in a no-fly zone or outside the area.
+    /// Whether the step's midpoint or end point lies in a no-fly zone or outside the area
+    /// ([`step_enters_zone`]).
     pub enters_zone: bool,
 }
 
@@ -74,11 +75,20 @@ pub fn assess(world: &World, out: &mut Vec<ActionSafety>) {
 
 /// Whether flying at velocity `v` from the typical UAV's position for one step puts the step's
 /// midpoint or end point in a no-fly zone or outside the area: the shield's zone test (the
-/// planner scores its actions with it too).
+/// planner scores its actions with it, and the `flagged` and `guarded` observations carry it).
+/// A step whose path arrives (passes within the goal tolerance of p^D) ends where the world
+/// ends it: at p^D, the UAV hovering there from its arrival on, not past the landing area.
 pub fn step_enters_zone(world: &World, v: Vec2) -> bool {
-    let p = world.uav().position;
-    let dt = world.config().world.dt;
-    world.in_zone(p + v * dt) || world.in_zone(p + v * (0.5 * dt))
+    let uav = world.uav();
+    let p = uav.position;
+    let w = &world.config().world;
+    let dt = w.dt;
+    match first_time_within(p, v, uav.destination, w.goal_tolerance, dt) {
+        Some(arrive_at) => {
+            world.in_zone(uav.destination) || world.in_zone(p + v * (0.5 * dt).min(arrive_at))
+        }
+        None => world.in_zone(p + v * dt) || world.in_zone(p + v * (0.5 * dt)),
+    }
 }
 
 /// The shield's choice given the policy's scores (higher is better) and the actions' safety:
@@ -388,5 +398,49 @@ mod tests {
             }
         }
         assert!(narrowed > 100, "the shield narrowed only {narrowed} masks");
+    }
+
+    #[test]
+    fn the_zone_test_ends_an_arriving_step_where_the_world_does() {
+        use crate::config::EnvConfig;
+        use crate::geometry::Rect;
+        use crate::scenario::{Scenario, UavSpec, VERSION};
+        // Heading +x at 5/s from x = 96 towards p^D at x = 99.5 by the area's edge (x = 100):
+        // the straight step would end at x = 101, off the area, but the path is within the
+        // goal tolerance (1) at x = 98.5, so the world stops it at p^D, inside.
+        let scenario = |start: f64, destination: f64| Scenario {
+            version: VERSION,
+            seed: 1,
+            area: Rect::new(Vec2::ZERO, Vec2::splat(100.0)),
+            altitude: 50.0,
+            deadline_s: 100.0,
+            snr_threshold_db: -5.0,
+            no_fly_zones: vec![],
+            uav: UavSpec {
+                start: Vec2::new(start, 50.0),
+                heading: Some(0.0),
+                destination: Vec2::new(destination, 50.0),
+                radius: 1.0,
+            },
+            nodes: vec![],
+            others: vec![],
+        };
+        let v = Vec2::new(5.0, 0.0);
+        let full = |w: &World| w.actions().index_of(4, 3);
+        for (start, destination, enters) in [
+            (96.0, 99.5, false), // arrives: ends at p^D
+            (96.0, 50.0, true),  // p^D behind it: ends at x = 101, off the area
+            (98.0, 95.0, true),  // p^D passed long ago, x = 103
+        ] {
+            let mut w = World::new(&EnvConfig::default(), &scenario(start, destination)).unwrap();
+            // (96 -> 50 heads away from p^D: the scenario's heading is kept as given.)
+            assert_eq!(
+                step_enters_zone(&w, v),
+                enters,
+                "from x = {start} to {destination}"
+            );
+            let a = full(&w);
+            assert_eq!(w.step(a).entered_zone, enters, "the world's step agrees");
+        }
     }
 }

@@ -288,8 +288,9 @@ fn guarded_layout_holds_the_shields_clearance_per_action() {
 
 #[test]
 fn flagged_layout_marks_steps_off_the_area() {
-    // At (3, 50) heading west, towards a destination near the area's west edge.
-    let s = scenario(Vec2::new(3.0, 50.0), Vec2::new(0.5, 50.0));
+    // At (3, 50) heading west, 3 units from the area's west edge; the destination is north.
+    let mut s = scenario(Vec2::new(3.0, 50.0), Vec2::new(3.0, 90.0));
+    s.uav.heading = Some(std::f64::consts::PI);
     let mut cfg = EnvConfig::default();
     cfg.sensing.layout = ObservationLayout::Flagged;
     let o = observe(&cfg, &s);
@@ -304,6 +305,15 @@ fn flagged_layout_marks_steps_off_the_area() {
         o[69 + set.index_of(1, 3)],
         0.0,
         "1.25 west ends at x = 1.75"
+    );
+    // With the destination on that path by the edge, the full-speed step arrives at x = 1.5
+    // and the world stops it at p^D: not off the area.
+    let s = scenario(Vec2::new(3.0, 50.0), Vec2::new(0.5, 50.0));
+    let o = observe(&cfg, &s);
+    assert_eq!(
+        o[69 + set.index_of(4, 3)],
+        0.0,
+        "arriving at (0.5, 50) is not leaving the area"
     );
 }
 
