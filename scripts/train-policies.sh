@@ -45,6 +45,11 @@ declare -A ARGS=(
   # ... and its two other seeds (is the recipe's SR a property of the recipe or of seed 1?).
   [d3qn-s1-guarded-dqfd-decay-long-seed2]="--seed 2 $DECAY"
   [d3qn-s1-guarded-dqfd-decay-long-seed3]="--seed 3 $DECAY"
+  # The recipe run on to 14 000 episodes (the share stays at 0.1 after 8 000): ran as copies
+  # of the seed 1 and seed 2 runs resumed with --episodes 14000 (the same schedule; the zone
+  # test's arrival fix, 6b9d71b, landed between, so their last 4 000 episodes saw the fixed flags).
+  [d3qn-s1-guarded-dqfd-decay-14k]="--seed 1 $DECAY"
+  [d3qn-s1-guarded-dqfd-decay-14k-seed2]="--seed 2 $DECAY"
   # The shipped DQfD recipe with a turn penalty (0.5 per radian of heading change: smooth
   # flight, against its loitering), 10 000 episodes.
   [d3qn-s1-guarded-dqfd-turn-long]="--seed 1 $DQFD docs/training/exp-dqfd-a1-20-a2-50-a3-50-a4-2-turn-0.5.json"
@@ -75,13 +80,15 @@ for name in "${ORDER[@]}"; do
   [ -n "${ARGS[$name]:-}" ] || { echo "unknown run $name" >&2; exit 2; }
   if [ -f "runs/$name/checkpoint/actor.json" ]; then
     extend=""
-    case $name in *-dqfd*-long|*-dqfd*-long-seed*) extend="--episodes 10000" ;; esac
+    case $name in *-dqfd*-long|*-dqfd*-long-seed*) extend="--episodes 10000" ;;
+      *-dqfd-decay-14k*) extend="--episodes 14000" ;; esac
     echo "$BIN train --name $name --resume $extend --quiet"
   else
     length=$SHORT
     case $name in *-long|*-long-seed*) length=$LONG ;; esac
     common=$COMMON
     case $name in *-dqfd*-long|*-dqfd*-long-seed*) length="--episodes 10000 --epsilon 0.1 0.01 4000"; common="" ;;
+      *-dqfd-decay-14k*) length="--episodes 14000 --epsilon 0.1 0.01 4000"; common="" ;;
       *-dqfd*) length="--episodes 5000 --epsilon 0.1 0.01 4000"; common="" ;; esac
     layout=mapped
     case $name in *-flagged*) layout=flagged ;; *-guarded*) layout=guarded ;; esac
