@@ -426,21 +426,20 @@ mod tests {
             others: vec![],
         };
         let v = Vec2::new(5.0, 0.0);
-        let full = |w: &World| w.actions().index_of(4, 3);
         for (start, destination, enters) in [
-            (96.0, 99.5, false), // arrives: ends at p^D
+            (96.0, 99.5, false), // arrives at x = 98.5: ends at p^D
             (96.0, 50.0, true),  // p^D behind it: ends at x = 101, off the area
-            (98.0, 95.0, true),  // p^D passed long ago, x = 103
+            (98.0, 95.0, true),  // the midpoint, x = 100.5, is already off the area
         ] {
             let mut w = World::new(&EnvConfig::default(), &scenario(start, destination)).unwrap();
-            // (96 -> 50 heads away from p^D: the scenario's heading is kept as given.)
             assert_eq!(
                 step_enters_zone(&w, v),
                 enters,
                 "from x = {start} to {destination}"
             );
-            let a = full(&w);
-            assert_eq!(w.step(a).entered_zone, enters, "the world's step agrees");
+            let straight_at_full_speed = w.actions().index_of(4, 3);
+            let world_says = w.step(straight_at_full_speed).entered_zone;
+            assert_eq!(world_says, enters, "the world's step agrees");
         }
     }
 }
