@@ -637,5 +637,28 @@ pub fn sample_where(
     })
 }
 
+/// A test fixture: a mission over the 100 × 100 area with no zones, nodes or other UAVs, the
+/// UAV at `start` (heading towards `destination`, the generator's default) with radius 1.
+#[cfg(test)]
+pub(crate) fn open_scenario(start: Vec2, destination: Vec2) -> Scenario {
+    Scenario {
+        version: VERSION,
+        seed: 1,
+        area: Rect::new(Vec2::ZERO, Vec2::splat(100.0)),
+        altitude: 50.0,
+        deadline_s: 100.0,
+        snr_threshold_db: -5.0,
+        no_fly_zones: vec![],
+        uav: UavSpec {
+            start,
+            heading: None,
+            destination,
+            radius: 1.0,
+        },
+        nodes: vec![],
+        others: vec![],
+    }
+}
+
 #[cfg(test)]
 mod tests;

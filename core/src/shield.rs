@@ -403,27 +403,16 @@ mod tests {
     #[test]
     fn the_zone_test_ends_an_arriving_step_where_the_world_does() {
         use crate::config::EnvConfig;
-        use crate::geometry::Rect;
-        use crate::scenario::{Scenario, UavSpec, VERSION};
         // Heading +x at 5/s from x = 96 towards p^D at x = 99.5 by the area's edge (x = 100):
         // the straight step would end at x = 101, off the area, but the path is within the
         // goal tolerance (1) at x = 98.5, so the world stops it at p^D, inside.
-        let scenario = |start: f64, destination: f64| Scenario {
-            version: VERSION,
-            seed: 1,
-            area: Rect::new(Vec2::ZERO, Vec2::splat(100.0)),
-            altitude: 50.0,
-            deadline_s: 100.0,
-            snr_threshold_db: -5.0,
-            no_fly_zones: vec![],
-            uav: UavSpec {
-                start: Vec2::new(start, 50.0),
-                heading: Some(0.0),
-                destination: Vec2::new(destination, 50.0),
-                radius: 1.0,
-            },
-            nodes: vec![],
-            others: vec![],
+        let scenario = |start: f64, destination: f64| {
+            let mut s = crate::scenario::open_scenario(
+                Vec2::new(start, 50.0),
+                Vec2::new(destination, 50.0),
+            );
+            s.uav.heading = Some(0.0);
+            s
         };
         let v = Vec2::new(5.0, 0.0);
         for (start, destination, enters) in [

@@ -1,28 +1,8 @@
 use super::*;
 use crate::config::EnvConfig;
 use crate::geometry::{Rect, Zone};
-use crate::scenario::{NodeSpec, OtherSpec, Scenario, UavSpec, VERSION};
+use crate::scenario::{NodeSpec, OtherSpec, Scenario, open_scenario};
 use std::f64::consts::PI;
-
-fn scenario(start: Vec2, destination: Vec2) -> Scenario {
-    Scenario {
-        version: VERSION,
-        seed: 1,
-        area: Rect::new(Vec2::ZERO, Vec2::splat(100.0)),
-        altitude: 50.0,
-        deadline_s: 100.0,
-        snr_threshold_db: -5.0,
-        no_fly_zones: vec![],
-        uav: UavSpec {
-            start,
-            heading: None,
-            destination,
-            radius: 1.0,
-        },
-        nodes: vec![],
-        others: vec![],
-    }
-}
 
 fn observe(cfg: &EnvConfig, s: &Scenario) -> Vec<f32> {
     let w = World::new(cfg, s).unwrap();
@@ -59,7 +39,7 @@ fn lengths_of_the_four_layouts() {
 
 #[test]
 fn own_block_is_destination_aligned() {
-    let mut s = scenario(Vec2::new(10.0, 10.0), Vec2::new(10.0, 90.0));
+    let mut s = open_scenario(Vec2::new(10.0, 10.0), Vec2::new(10.0, 90.0));
     s.uav.heading = Some(0.0); // facing +x while the destination is straight up
     let o = observe(&EnvConfig::default(), &s);
     // Velocity 0 at rest; destination 80 ahead on the frame's x-axis; p̃gy = 0; a_g = 0.
@@ -73,7 +53,7 @@ fn own_block_is_destination_aligned() {
 
 #[test]
 fn neighbours_are_the_nearest_sensed_ones_rotated_into_the_frame() {
-    let mut s = scenario(Vec2::new(10.0, 10.0), Vec2::new(10.0, 90.0)); // frame x = world +y
+    let mut s = open_scenario(Vec2::new(10.0, 10.0), Vec2::new(10.0, 90.0)); // frame x = world +y
     s.others = vec![
         OtherSpec {
             start: Vec2::new(19.0, 10.0),
@@ -119,7 +99,7 @@ fn neighbours_are_the_nearest_sensed_ones_rotated_into_the_frame() {
 
 #[test]
 fn missing_neighbours_and_nodes_are_zero_padded() {
-    let mut s = scenario(Vec2::new(10.0, 10.0), Vec2::new(90.0, 10.0));
+    let mut s = open_scenario(Vec2::new(10.0, 10.0), Vec2::new(90.0, 10.0));
     s.nodes = vec![NodeSpec {
         position: Vec2::new(10.0, 30.0),
         data: 2.0,
@@ -131,7 +111,7 @@ fn missing_neighbours_and_nodes_are_zero_padded() {
 
 #[test]
 fn node_block_has_power_and_link() {
-    let mut s = scenario(Vec2::new(10.0, 10.0), Vec2::new(90.0, 10.0)); // frame = world
+    let mut s = open_scenario(Vec2::new(10.0, 10.0), Vec2::new(90.0, 10.0)); // frame = world
     s.nodes = vec![
         NodeSpec {
             position: Vec2::new(50.0, 10.0),
@@ -170,7 +150,7 @@ fn node_block_has_power_and_link() {
 
 #[test]
 fn mapped_layout_reads_ranges_and_position() {
-    let mut s = scenario(Vec2::new(25.0, 60.0), Vec2::new(95.0, 60.0)); // frame = world
+    let mut s = open_scenario(Vec2::new(25.0, 60.0), Vec2::new(95.0, 60.0)); // frame = world
     s.no_fly_zones = vec![Zone::Rect(Rect::new(
         Vec2::new(30.0, 55.0),
         Vec2::new(45.0, 75.0),
@@ -197,7 +177,7 @@ fn mapped_layout_reads_ranges_and_position() {
 fn flagged_layout_marks_the_actions_whose_step_enters_a_zone_or_leaves_the_area() {
     // At (25, 60) heading east, towards the destination; a zone from x = 28 on. Straight on,
     // 5 units a step ends at x = 30 (inside), 3.75 at 28.75 (inside), 2.5 at 27.5 (outside).
-    let mut s = scenario(Vec2::new(25.0, 60.0), Vec2::new(95.0, 60.0));
+    let mut s = open_scenario(Vec2::new(25.0, 60.0), Vec2::new(95.0, 60.0));
     s.no_fly_zones = vec![Zone::Rect(Rect::new(
         Vec2::new(28.0, 50.0),
         Vec2::new(45.0, 70.0),
@@ -247,7 +227,7 @@ fn flagged_layout_marks_the_actions_whose_step_enters_a_zone_or_leaves_the_area(
 fn guarded_layout_holds_the_shields_clearance_per_action() {
     // One UAV 6 ahead coming head-on at 2 units/s, one 8 to the left standing still, one
     // beyond the sensing radius.
-    let mut s = scenario(Vec2::new(50.0, 50.0), Vec2::new(90.0, 50.0));
+    let mut s = open_scenario(Vec2::new(50.0, 50.0), Vec2::new(90.0, 50.0));
     let other = |start: Vec2, destination: Vec2, speed: f64| OtherSpec {
         start,
         destination,
@@ -289,7 +269,7 @@ fn guarded_layout_holds_the_shields_clearance_per_action() {
 #[test]
 fn flagged_layout_marks_steps_off_the_area() {
     // At (3, 50) heading west, 3 units from the area's west edge; the destination is north.
-    let mut s = scenario(Vec2::new(3.0, 50.0), Vec2::new(3.0, 90.0));
+    let mut s = open_scenario(Vec2::new(3.0, 50.0), Vec2::new(3.0, 90.0));
     s.uav.heading = Some(std::f64::consts::PI);
     let mut cfg = EnvConfig::default();
     cfg.sensing.layout = ObservationLayout::Flagged;
@@ -308,7 +288,7 @@ fn flagged_layout_marks_steps_off_the_area() {
     );
     // With the destination on that path by the edge, the full-speed step arrives at x = 1.5
     // and the world stops it at p^D: not off the area.
-    let s = scenario(Vec2::new(3.0, 50.0), Vec2::new(0.5, 50.0));
+    let s = open_scenario(Vec2::new(3.0, 50.0), Vec2::new(0.5, 50.0));
     let o = observe(&cfg, &s);
     assert_eq!(
         o[69 + set.index_of(4, 3)],
@@ -319,7 +299,7 @@ fn flagged_layout_marks_steps_off_the_area() {
 
 #[test]
 fn sensing_noise_perturbs_only_neighbours() {
-    let mut s = scenario(Vec2::new(10.0, 10.0), Vec2::new(90.0, 10.0));
+    let mut s = open_scenario(Vec2::new(10.0, 10.0), Vec2::new(90.0, 10.0));
     s.others = vec![OtherSpec {
         start: Vec2::new(15.0, 10.0),
         destination: Vec2::new(50.0, 50.0),
@@ -353,7 +333,7 @@ fn sensing_noise_perturbs_only_neighbours() {
 
 #[test]
 fn blind_sensing_zero_fills_the_neighbour_slots() {
-    let mut s = scenario(Vec2::new(10.0, 10.0), Vec2::new(90.0, 10.0));
+    let mut s = open_scenario(Vec2::new(10.0, 10.0), Vec2::new(90.0, 10.0));
     s.others = vec![OtherSpec {
         start: Vec2::new(15.0, 10.0),
         destination: Vec2::new(50.0, 50.0),

@@ -1,28 +1,7 @@
 use super::*;
 use crate::actions::{Action, ActionIndex};
-use crate::scenario::{NodeSpec, OtherSpec, UavSpec, VERSION};
+use crate::scenario::{NodeSpec, OtherSpec, open_scenario};
 use std::f64::consts::PI;
-
-/// A scenario with no zones, the UAV at `start` heading along +x towards `destination`.
-fn open_scenario(start: Vec2, destination: Vec2) -> Scenario {
-    Scenario {
-        version: VERSION,
-        seed: 1,
-        area: Rect::new(Vec2::ZERO, Vec2::splat(100.0)),
-        altitude: 50.0,
-        deadline_s: 100.0,
-        snr_threshold_db: -5.0,
-        no_fly_zones: vec![],
-        uav: UavSpec {
-            start,
-            heading: None,
-            destination,
-            radius: 1.0,
-        },
-        nodes: vec![],
-        others: vec![],
-    }
-}
 
 fn world(s: &Scenario) -> World {
     World::new(&EnvConfig::default(), s).unwrap()
