@@ -8,6 +8,9 @@
 #   DEFAULT_POLICY=d3qn-s1-long scripts/ship-policies.sh ...      the app's default (first in the manifest)
 #   SHIP_FINAL='NAME ...' scripts/ship-policies.sh ...   ships those runs' final network (policy.json)
 #     instead of policy-best.json, where 2 000 validation missions preferred it (300 are noisy)
+# The ensembles (ENSEMBLE below) are built last from their members' files with `trainer-cli
+# ensemble`; a member that is not shipped on its own keeps its network (chosen as above) in
+# docs/training/NAME/policy.json (KEEP_NETWORK), so a machine without runs/ can rebuild them.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 commit="${1:?usage: scripts/ship-policies.sh TRAIN_COMMIT [NAME...]}"
@@ -17,22 +20,34 @@ BIN=target/release/trainer-cli
 # The whole workspace (`-p trainer-cli` alone resolves other features and rebuilds burn).
 [ -x "$BIN" ] || cargo build --release --workspace --all-targets --locked
 mkdir -p static/policies
-SHIPPED="d3qn-s1 d3qn-s1-long d3qn-s1-flagged-long d3qn-s1-guarded-long d3qn-s1-guarded-dqfd-decay-long-seed2 d3qn-s2 d3qn-s3 dueling-s1 ddqn-s1 dqn-s1 d3qn-noca-s1 d3qn-s1-masked"
+SHIPPED="d3qn-s1-guarded-dqfd-ensemble d3qn-s1 d3qn-s1-long d3qn-s1-flagged-long d3qn-s1-guarded-long d3qn-s1-guarded-dqfd-decay-long-seed2 d3qn-s2 d3qn-s3 dueling-s1 ddqn-s1 dqn-s1 d3qn-noca-s1 d3qn-s1-masked"
 DOCS_ONLY="d3qn-s1-guarded-dqfd d3qn-s1-guarded-dqfd-long d3qn-s1-guarded-dqfd-a4-2 d3qn-s1-guarded-dqfd-a4-2-long d3qn-s1-guarded-dqfd-turn-long d3qn-s1-guarded-dqfd-decay-long d3qn-s1-guarded-dqfd-decay-long-seed3 d3qn-s1-guarded-dqfd-decay-14k d3qn-s1-guarded-dqfd-decay-14k-seed2 d3qn-s1-guarded-long-seed2 d3qn-s1-guarded-long-seed3 d3qn-s1-seed2 d3qn-s1-seed3 d3qn-s1-masked-seed2 d3qn-s1-masked-seed3"
+# Documented runs whose network an ensemble uses (kept in docs/training/NAME/policy.json).
+# d3qn-s1-guarded-dqfd-decay-long's is the one shipped from 20c6f67 to e4d9d2e (its 9 000-episode
+# best validation; runs/ did not survive): `git show 20c6f67:static/policies/d3qn-s1-guarded-dqfd-decay-long.json`.
+KEEP_NETWORK="d3qn-s1-guarded-dqfd-decay-long-seed4"
+# Ensembles (beyond the paper): the mean Q of their members (trainer-cli ensemble), in this order.
+declare -A ENSEMBLE=(
+  [d3qn-s1-guarded-dqfd-ensemble]="docs/training/d3qn-s1-guarded-dqfd-decay-long/policy.json static/policies/d3qn-s1-guarded-dqfd-decay-long-seed2.json docs/training/d3qn-s1-guarded-dqfd-decay-long-seed4/policy.json"
+)
 # A shipped policy whose best run had another name (the variant chosen by validation SR).
 declare -A FROM=()
 for pair in ${SHIP_FROM:-}; do FROM[${pair%%=*}]=${pair#*=}; done
 for name in $SHIPPED $DOCS_ONLY; do
   if [ -n "$ONLY" ]; then case " $ONLY " in *" $name "*) ;; *) continue ;; esac; fi
+  [ -n "${ENSEMBLE[$name]:-}" ] && continue # built from its members below
   run="runs/${FROM[$name]:-$name}"
   [ -f "$run/policy-best.json" ] || { echo "skip $name: no $run/policy-best.json"; continue; }
   mkdir -p "docs/training/$name"
   cp "$run/metrics.csv" "$run/eval.csv" "$run/config.json" "docs/training/$name/"
   "$BIN" plot "$run" --out "docs/training/$name/curves" > /dev/null && rm -f "docs/training/$name/curves.svg"
-  case " $SHIPPED " in *" $name "*)
+  dst=""
+  case " $SHIPPED " in *" $name "*) dst="static/policies/$name.json" ;; esac
+  case " $KEEP_NETWORK " in *" $name "*) dst="docs/training/$name/policy.json" ;; esac
+  if [ -n "$dst" ]; then
     file=policy-best.json
     case " ${SHIP_FINAL:-} " in *" $name "*) file=policy.json ;; esac
-    python3 - "$run/$file" "static/policies/$name.json" "$commit" "$run" <<'PY'
+    python3 - "$run/$file" "$dst" "$commit" "$run" <<'PY'
 import json, sys
 src, dst, commit, run = sys.argv[1:]
 p = json.load(open(src))
@@ -48,13 +63,29 @@ if "--resume" in p["meta"].get("command", ""):
     p["meta"]["recipe"] = f"scripts/train-policies.sh {name} (the command above resumed the run; its full config: docs/training/{name}/config.json)"
 json.dump(p, open(dst, "w"), separators=(",", ":"))
 PY
-    echo "shipped $name";;
-  esac
+    echo "shipped $name to $dst"
+  fi
 done
-# The app flies the manifest's first entry by default: DEFAULT_POLICY (default d3qn-s1-guarded-long) goes first.
-DEFAULT_POLICY="${DEFAULT_POLICY:-d3qn-s1-guarded-long}" python3 - $SHIPPED <<'PY'
+for name in "${!ENSEMBLE[@]}"; do
+  if [ -n "$ONLY" ]; then case " $ONLY " in *" $name "*) ;; *) continue ;; esac; fi
+  # shellcheck disable=SC2086 # the member list splits into files
+  "$BIN" ensemble --name "$name" --out "static/policies/$name.json" ${ENSEMBLE[$name]}
+  python3 - "static/policies/$name.json" "$commit" <<'PY'
+import json, sys
+dst, commit = sys.argv[1:]
+p = json.load(open(dst))
+if p["meta"].get("commit", "unknown") == "unknown":
+    p["meta"]["commit"] = commit
+p["meta"]["recipe"] = "scripts/ship-policies.sh (ENSEMBLE): trainer-cli ensemble of the members listed below"
+json.dump(p, open(dst, "w"), separators=(",", ":"))
+PY
+  echo "shipped $name (an ensemble)"
+done
+# The app flies the manifest's first entry by default: DEFAULT_POLICY (default d3qn-s1-guarded-dqfd-ensemble) goes first.
+DEFAULT_POLICY="${DEFAULT_POLICY:-d3qn-s1-guarded-dqfd-ensemble}" python3 - $SHIPPED <<'PY'
 import json, os, sys
 labels = {
+    "d3qn-s1-guarded-dqfd-ensemble": "D3QN guarded + the planner's demonstrations, three seeds' mean Q, S1: the best plain policy",
     "d3qn-s1": "D3QN, S1",
     "d3qn-s1-long": "D3QN, S1, the paper's 10 000 episodes",
     "d3qn-s1-flagged-long": "D3QN flagged, S1: sees each action's zone test (10 000 episodes)",

@@ -45,6 +45,9 @@ declare -A ARGS=(
   # ... and its two other seeds (is the recipe's SR a property of the recipe or of seed 1?).
   [d3qn-s1-guarded-dqfd-decay-long-seed2]="--seed 2 $DECAY"
   [d3qn-s1-guarded-dqfd-decay-long-seed3]="--seed 3 $DECAY"
+  # A fourth seed, the first trained with the zone test's arrival fix (6b9d71b) from its
+  # first episode: a member for the ensemble (trainer-cli ensemble) and a candidate itself.
+  [d3qn-s1-guarded-dqfd-decay-long-seed4]="--seed 4 $DECAY"
   # The recipe run on to 14 000 episodes (the share stays at 0.1 after 8 000): ran as copies
   # of the seed 1 and seed 2 runs resumed with --episodes 14000 (the same schedule; the zone
   # test's arrival fix, 6b9d71b, landed between, so their last 4 000 episodes saw the fixed flags).

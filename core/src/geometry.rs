@@ -83,6 +83,27 @@ pub fn closest_approach(rel_pos: Vec2, rel_vel: Vec2, duration: f64) -> (f64, f6
     ((rel_pos + t * rel_vel).length(), t)
 }
 
+/// Smallest distance over `[0, duration]` between a point moving at `other_vel` (relative
+/// position `rel_pos` at time 0) and one flying at `own_vel` until `stop_at` and hovering
+/// from then on: the typical UAV's step when it arrives part way (the world's clearance, the
+/// shield's).
+pub fn closest_approach_stopping(
+    rel_pos: Vec2,
+    other_vel: Vec2,
+    own_vel: Vec2,
+    stop_at: f64,
+    duration: f64,
+) -> f64 {
+    let split = stop_at.clamp(0.0, duration);
+    let (mut d, _) = closest_approach(rel_pos, other_vel - own_vel, split);
+    if split < duration {
+        let rel_split = rel_pos + (other_vel - own_vel) * split;
+        let (hovering, _) = closest_approach(rel_split, other_vel, duration - split);
+        d = d.min(hovering);
+    }
+    d
+}
+
 /// First time in `[0, duration]` at which `p0 + t·v` is within `radius` of `target`, if any.
 pub fn first_time_within(
     p0: Vec2,

@@ -20,7 +20,10 @@ use crate::policy::Policy;
 use crate::rng::{SeedableRng, WorldRng};
 use crate::world::World;
 
+mod ensemble;
 mod packed;
+
+pub use ensemble::ensemble;
 
 pub use packed::BatchScratch;
 use packed::Packed;

@@ -11,7 +11,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::actions::ActionIndex;
-use crate::geometry::{Vec2, closest_approach, first_time_within, unit};
+use crate::geometry::{Vec2, closest_approach_stopping, first_time_within, unit};
 use crate::policy::Policy;
 use crate::qnet::QPolicy;
 use crate::world::World;
@@ -34,8 +34,10 @@ impl Default for ShieldConfig {
 /// How safe one action is over the next step.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ActionSafety {
-    /// Smallest gap between the typical UAV's disc and a sensed UAV's disc during the step
-    /// (infinite when no UAV is sensed; negative means contact).
+    /// Smallest gap between the typical UAV's disc and a sensed UAV's disc during the step,
+    /// the sensed UAV extrapolated at its current velocity and the typical UAV hovering from
+    /// its arrival on, as the world moves it (infinite when no UAV is sensed; negative means
+    /// contact).
     pub clearance: f64,
     /// Whether the step's midpoint or end point lies in a no-fly zone or outside the area
     /// ([`step_enters_zone`]).
@@ -53,17 +55,21 @@ impl ActionSafety {
 pub fn assess(world: &World, out: &mut Vec<ActionSafety>) {
     out.clear();
     let uav = world.uav();
-    let dt = world.config().world.dt;
+    let w = &world.config().world;
+    let dt = w.dt;
     let radius = world.config().sensing.radius;
     for a in world.actions().actions() {
         let v = a.velocity(uav.heading);
+        // A step that arrives stops where the world stops it: the UAV hovers from then on.
+        let move_time =
+            first_time_within(uav.position, v, uav.destination, w.goal_tolerance, dt).unwrap_or(dt);
         let mut clearance = f64::INFINITY;
         for o in world.others() {
             let rel = o.position - uav.position;
             if rel.length() > radius {
                 continue;
             }
-            let (d, _) = closest_approach(rel, o.velocity - v, dt);
+            let d = closest_approach_stopping(rel, o.velocity, v, move_time, dt);
             clearance = clearance.min(d - uav.radius - o.radius);
         }
         out.push(ActionSafety {
@@ -430,5 +436,46 @@ mod tests {
             let world_says = w.step(straight_at_full_speed).entered_zone;
             assert_eq!(world_says, enters, "the world's step agrees");
         }
+    }
+
+    #[test]
+    fn the_clearance_of_an_arriving_step_is_the_worlds() {
+        use crate::config::{EnvConfig, OthersConfig};
+        use crate::scenario::OtherSpec;
+        // Heading +x at 5/s from (50, 50) to p^D at (52, 50): within the goal tolerance (1)
+        // at x = 51 after 0.2 s, where the world stops the UAV. Another UAV hovers at
+        // (53.5, 50) (one ORCA update a step, blind to the typical UAV, no perturbation: it
+        // stays put for the step). Hovering at x = 51 the gap is 2.5 − 1 − 1 = 0.5; the
+        // straight step through to x = 55 would pass through it.
+        let mut s = crate::scenario::open_scenario(Vec2::new(50.0, 50.0), Vec2::new(52.0, 50.0));
+        s.uav.heading = Some(0.0);
+        s.others.push(OtherSpec {
+            start: Vec2::new(53.5, 50.0),
+            destination: Vec2::new(53.5, 50.0),
+            radius: 1.0,
+            preferred_speed: 3.0,
+        });
+        let cfg = EnvConfig {
+            others: OthersConfig {
+                orca_substeps: 1,
+                sense_typical: false,
+                perturbation: 0.0,
+                ..OthersConfig::default()
+            },
+            ..EnvConfig::default()
+        };
+        let mut w = World::new(&cfg, &s).unwrap();
+        let straight_at_full_speed = w.actions().index_of(4, 3);
+        let mut safety = Vec::new();
+        assess(&w, &mut safety);
+        let shield_says = safety[straight_at_full_speed].clearance;
+        assert!((shield_says - 0.5).abs() < 1e-9, "shield: {shield_says}");
+        let out = w.step(straight_at_full_speed);
+        assert!(out.arrived);
+        assert!(
+            (out.min_clearance - shield_says).abs() < 1e-9,
+            "world {} vs shield {shield_says}",
+            out.min_clearance
+        );
     }
 }

@@ -32,6 +32,9 @@ pub enum Command {
     Tables(TablesArgs),
     /// Draw a trajectory figure (like the paper's Figs. 6-8) of a scenario flown by a policy.
     Figure(FigureArgs),
+    /// Merge trained policy files of one layout into one policy that averages their Q values
+    /// (beyond the paper).
+    Ensemble(EnsembleArgs),
 }
 
 /// The policy to fly.
@@ -472,6 +475,20 @@ pub struct TablesArgs {
     /// Worker threads (default: all cores).
     #[arg(long)]
     pub threads: Option<usize>,
+}
+
+/// `trainer-cli ensemble`.
+#[derive(Debug, Args)]
+pub struct EnsembleArgs {
+    /// The member policy files (same algorithm, observation layout and action set).
+    #[arg(required = true)]
+    pub members: Vec<PathBuf>,
+    /// Name recorded in the new file.
+    #[arg(long)]
+    pub name: String,
+    /// Where to write the new policy file.
+    #[arg(long)]
+    pub out: PathBuf,
 }
 
 /// `trainer-cli figure`.

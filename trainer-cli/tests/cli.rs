@@ -292,3 +292,66 @@ fn the_shipped_paper_figure_scenarios_are_what_the_command_writes() {
     let t: serde_json::Value = serde_json::from_str(&out).unwrap();
     assert_eq!(t["scenario"]["others"].as_array().unwrap().len(), 20);
 }
+
+#[test]
+fn an_ensemble_of_policy_files_flies_and_a_mismatch_is_refused_by_field() {
+    let dir = temp_dir("ensemble");
+    let policies = concat!(env!("CARGO_MANIFEST_DIR"), "/../static/policies");
+    let (a, b) = (
+        format!("{policies}/d3qn-s1.json"),
+        format!("{policies}/d3qn-s1-long.json"),
+    );
+    let out = dir.join("pair.json");
+    let said = ok(&[
+        "ensemble",
+        "--name",
+        "pair",
+        "--out",
+        out.to_str().unwrap(),
+        &a,
+        &b,
+    ]);
+    assert!(said.contains("2 members"), "{said}");
+    let file: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
+    assert_eq!(file["name"], "pair");
+    assert!(
+        file["meta"]["command"]
+            .as_str()
+            .unwrap()
+            .contains("ensemble")
+    );
+    assert!(
+        file["meta"]["member.1"]
+            .as_str()
+            .unwrap()
+            .starts_with("d3qn-s1-long")
+    );
+    let report = eval_json(&[
+        "--policy",
+        "d3qn",
+        "--weights",
+        out.to_str().unwrap(),
+        "--random",
+        "20",
+        "--seed",
+        "2",
+    ]);
+    assert_eq!(report["episodes"], 20);
+
+    // d3qn-s1-guarded-long sees the guarded observation (139 floats), d3qn-s1 the paper's.
+    let guarded = format!("{policies}/d3qn-s1-guarded-long.json");
+    let refused = cli(&[
+        "ensemble",
+        "--name",
+        "mixed",
+        "--out",
+        dir.join("mixed.json").to_str().unwrap(),
+        &a,
+        &guarded,
+    ]);
+    assert!(!refused.status.success());
+    let err = String::from_utf8_lossy(&refused.stderr);
+    assert!(err.contains("members[1].env"), "{err}");
+    assert!(!dir.join("mixed.json").exists(), "nothing written on error");
+}

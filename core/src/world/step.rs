@@ -6,7 +6,7 @@ use rand::RngExt;
 use super::{StepOutcome, World};
 use crate::actions::{Action, ActionIndex};
 use crate::config::SensedVelocity;
-use crate::geometry::{Vec2, closest_approach, first_time_within, unit, wrap_angle};
+use crate::geometry::{Vec2, closest_approach_stopping, first_time_within, unit, wrap_angle};
 use crate::orca::{AgentState, OrcaParams};
 use crate::reward::{RewardTerms, StepFacts};
 use crate::scenario::sample_where;
@@ -240,15 +240,8 @@ impl World {
             let typ0 = p0 + velocity * t0.min(move_time);
             for (o, &v) in self.others.iter_mut().zip(&self.velocities_buf) {
                 // Closest approach over [t0, t0 + h], split where the typical UAV stops.
-                let rel0 = o.position - typ0;
-                let split = (move_time - t0).clamp(0.0, h);
-                let (d1, _) = closest_approach(rel0, v - velocity, split);
-                let mut d = d1;
-                if split < h {
-                    let rel_split = rel0 + (v - velocity) * split;
-                    let (d2, _) = closest_approach(rel_split, v, h - split);
-                    d = d.min(d2);
-                }
+                let d =
+                    closest_approach_stopping(o.position - typ0, v, velocity, move_time - t0, h);
                 min_clearance = min_clearance.min(d - r - o.radius);
                 o.velocity = v;
                 o.position += v * h;

@@ -1,5 +1,6 @@
 //! One module per subcommand.
 
+mod ensemble;
 mod eval;
 mod figure;
 mod plot;
@@ -28,6 +29,7 @@ pub fn run(cli: Cli) -> Result<()> {
         Command::Plot(a) => plot::run(a),
         Command::Tables(a) => tables::run(a),
         Command::Figure(a) => figure::run(a),
+        Command::Ensemble(a) => ensemble::run(a),
     }
 }
 
