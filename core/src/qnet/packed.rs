@@ -31,6 +31,23 @@ pub(super) struct Packed {
     pub(super) outputs: usize,
     weights: Vec<f32>,
     bias: Vec<f32>,
+    /// Per block, the inputs `lo..hi` outside which every weight of the block is exactly
+    /// zero: they are skipped (a trained layer's span is all its inputs; an ensemble's
+    /// block-diagonal layers, [`super::ensemble`], skip the other members' units). Adding
+    /// `x · 0` changes no sum but the sign of an exact zero, which neither ReLU nor the
+    /// next layer's list of non-zero inputs nor the argmax tells apart.
+    pub(super) spans: Vec<(u32, u32)>,
+}
+
+/// The entries of the sorted list `nonzero` within `lo..hi`.
+#[inline]
+fn within(nonzero: &[u32], (lo, hi): (u32, u32), inputs: usize) -> &[u32] {
+    if lo == 0 && hi as usize == inputs {
+        return nonzero;
+    }
+    let from = nonzero.partition_point(|&i| i < lo);
+    let to = nonzero.partition_point(|&i| i < hi);
+    &nonzero[from..to.max(from)]
 }
 
 /// Scratch buffers of a batched forward pass ([`super::QNet::forward_batch`]; without AVX
@@ -93,11 +110,25 @@ impl Packed {
                 weights[(b * d.inputs + i) * BLOCK + j] = d.weights[i * d.outputs + o];
             }
         }
+        let spans = (0..blocks)
+            .map(|b| {
+                let w = &weights[b * d.inputs * BLOCK..(b + 1) * d.inputs * BLOCK];
+                let used = |i: &usize| w[i * BLOCK..(i + 1) * BLOCK].iter().any(|&v| v != 0.0);
+                match (0..d.inputs).find(used) {
+                    Some(lo) => {
+                        let hi = (0..d.inputs).rev().find(used).unwrap_or(lo) + 1;
+                        (lo as u32, hi as u32)
+                    }
+                    None => (0, 0),
+                }
+            })
+            .collect();
         Self {
             inputs: d.inputs,
             outputs: d.outputs,
             weights,
             bias,
+            spans,
         }
     }
 
@@ -124,6 +155,7 @@ impl Packed {
         let blocks = self.bias.chunks_exact(BLOCK);
         let weights = self.weights.chunks_exact(self.inputs * BLOCK);
         for (b, (bias, w)) in blocks.zip(weights).enumerate() {
+            let nonzero = within(nonzero, self.spans[b], self.inputs);
             for (h, bias) in bias.chunks_exact(HALF).enumerate() {
                 let start = b * BLOCK + h * HALF;
                 if start >= self.outputs {
@@ -250,7 +282,7 @@ pub(super) fn single_forward_with(
 /// same bits.
 #[cfg(target_arch = "x86_64")]
 mod avx {
-    use super::{BLOCK, CHUNK, Packed};
+    use super::{BLOCK, CHUNK, Packed, within};
     use std::arch::x86_64::{__m256, _mm256_add_ps, _mm256_mul_ps, _mm256_set1_ps};
 
     const VECTORS: usize = BLOCK / 8;
@@ -292,7 +324,7 @@ mod avx {
         let weights = p.weights.chunks_exact(p.inputs * BLOCK);
         for (b, (bias, w)) in blocks.zip(weights).enumerate() {
             let mut acc = load_block(bias);
-            accumulate(&mut acc, w, x, nonzero);
+            accumulate(&mut acc, w, x, within(nonzero, p.spans[b], p.inputs));
             let start = b * BLOCK;
             let n = (p.outputs - start).min(BLOCK);
             let lanes: [f32; BLOCK] = bytemuck::cast(acc);
@@ -343,13 +375,14 @@ mod avx {
                         bounds[r * (chunks + 1) + c],
                         bounds[r * (chunks + 1) + c + 1],
                     );
-                    if from == to {
+                    let listed = within(&nonzero[from..to], p.spans[b], p.inputs);
+                    if listed.is_empty() {
                         continue;
                     }
                     let sums = &mut acc[r * BLOCK..(r + 1) * BLOCK];
                     let mut regs = load_block(sums);
                     let x = &a[r * p.inputs..(r + 1) * p.inputs];
-                    accumulate(&mut regs, w, x, &nonzero[from..to]);
+                    accumulate(&mut regs, w, x, listed);
                     let lanes: [f32; BLOCK] = bytemuck::cast(regs);
                     sums.copy_from_slice(&lanes);
                 }

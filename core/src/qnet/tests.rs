@@ -186,32 +186,47 @@ fn bad_files_get_errors_naming_the_problem() {
     assert!(PolicyFile::from_json(r#"{"format": "skyharvest-policy"}"#).is_err());
 }
 
-#[test]
-fn packed_forward_gives_the_bits_of_the_chained_layers() {
-    // Sizes that fill no block exactly (35 outputs, 40 hidden), more inputs than one chunk of
-    // the batched kernel (256), inputs with exact zeros, a negative zero and large magnitudes,
-    // so any change of summation order would show. Every kernel is checked: the one this CPU
-    // dispatches to (AVX on most x86-64), the 4-lane one (wasm's) and the batched one.
-    let mut rng = WorldRng::seed_from_u64(11);
-    let sizes = [59, 40, 256, 35];
-    let layers: Vec<Dense> = sizes
+/// Random layers of `sizes`, weights spanning seven orders of magnitude; `zero_outside(l, o)`
+/// gives, for layer `l`'s output `o`, the inputs outside which its weights are exactly zero.
+fn random_layers(
+    rng: &mut WorldRng,
+    sizes: &[usize],
+    zero_outside: impl Fn(usize, usize) -> std::ops::Range<usize>,
+) -> Vec<Dense> {
+    sizes
         .windows(2)
-        .map(|w| Dense {
-            inputs: w[0],
-            outputs: w[1],
-            weights: (0..w[0] * w[1])
+        .enumerate()
+        .map(|(l, w)| {
+            let mut weights: Vec<f32> = (0..w[0] * w[1])
                 .map(|_| rng.random_range(-1.0f32..1.0) * 10f32.powi(rng.random_range(-3..4)))
-                .collect(),
-            bias: (0..w[1]).map(|_| rng.random_range(-1.0..1.0)).collect(),
+                .collect();
+            for i in 0..w[0] {
+                for o in 0..w[1] {
+                    if !zero_outside(l, o).contains(&i) {
+                        weights[i * w[1] + o] = 0.0;
+                    }
+                }
+            }
+            Dense {
+                inputs: w[0],
+                outputs: w[1],
+                weights,
+                bias: (0..w[1]).map(|_| rng.random_range(-1.0..1.0)).collect(),
+            }
         })
-        .collect();
-    let net = QNet::new(layers);
+        .collect()
+}
+
+/// Every kernel against the chained layers, bit for bit: the one this CPU dispatches to (AVX
+/// on most x86-64), the 4-lane one (wasm's) and the batched one.
+fn check_packed_against_chained(net: &QNet, rng: &mut WorldRng) {
+    let (n, m) = (net.inputs(), net.outputs());
     let mut scratch = Scratch::default();
-    let (mut q, mut want) = (vec![0.0; 35], vec![0.0; 35]);
+    let (mut q, mut want) = (vec![0.0; m], vec![0.0; m]);
     let same = |a: &[f32], b: &[f32]| a.iter().zip(b).all(|(a, b)| a.to_bits() == b.to_bits());
     let (mut xs, mut wants) = (Vec::new(), Vec::new());
     for case in 0..200 {
-        let x: Vec<f32> = (0..59)
+        let x: Vec<f32> = (0..n)
             .map(|i| match (case + i) % 7 {
                 0 => 0.0,
                 1 => -0.0,
@@ -234,11 +249,51 @@ fn packed_forward_gives_the_bits_of_the_chained_layers() {
     }
     let mut batch = BatchScratch::default();
     for rows in [1, 2, 7, 200] {
-        let mut qs = vec![0.0; rows * 35];
-        net.forward_batch(&xs[..rows * 59], &mut batch, &mut qs);
-        assert!(same(&qs, &wants[..rows * 35]), "a batch of {rows}");
+        let mut qs = vec![0.0; rows * m];
+        net.forward_batch(&xs[..rows * n], &mut batch, &mut qs);
+        assert!(same(&qs, &wants[..rows * m]), "a batch of {rows}");
     }
     net.forward_batch(&[], &mut batch, &mut []);
+}
+
+#[test]
+fn packed_forward_gives_the_bits_of_the_chained_layers() {
+    // Sizes that fill no block exactly (35 outputs, 40 hidden), more inputs than one chunk of
+    // the batched kernel (256), inputs with exact zeros, a negative zero and large magnitudes,
+    // so any change of summation order would show.
+    let mut rng = WorldRng::seed_from_u64(11);
+    let net = QNet::new(random_layers(&mut rng, &[59, 40, 256, 35], |l, _| {
+        0..[59, 40, 256][l]
+    }));
+    check_packed_against_chained(&net, &mut rng);
+}
+
+#[test]
+fn packed_forward_skips_the_zero_weights_of_block_diagonal_layers_keeping_the_bits() {
+    // An ensemble's shape (block-diagonal hidden layers): the 256 outputs of the second layer
+    // see 10 of the 40 hidden units each, a block's worth (64) the same 10 but one block
+    // straddling two members; the last layer reads only the middle of its inputs; some
+    // spans are empty (an output with all-zero weights).
+    let mut rng = WorldRng::seed_from_u64(12);
+    let net = QNet::new(random_layers(
+        &mut rng,
+        &[59, 40, 256, 35],
+        |l, o| match l {
+            0 => 0..59,
+            1 if o >= 250 => 0..0,
+            1 => (o / 60) * 10..(o / 60) * 10 + 10,
+            _ => 100..200,
+        },
+    ));
+    let spans = &net.packed[1].spans;
+    assert_eq!(spans[0], (0, 20), "outputs 0..64 read hidden units 0..20");
+    assert_eq!(net.packed[2].spans, [(100, 200)]);
+    assert_eq!(
+        net.packed[0].spans,
+        [(0, 59)],
+        "a dense layer's span is all its inputs"
+    );
+    check_packed_against_chained(&net, &mut rng);
 }
 
 #[test]
