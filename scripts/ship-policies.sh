@@ -21,7 +21,7 @@ BIN=target/release/trainer-cli
 [ -x "$BIN" ] || cargo build --release --workspace --all-targets --locked
 mkdir -p static/policies
 SHIPPED="d3qn-s1-guarded-dqfd-ensemble d3qn-s1 d3qn-s1-long d3qn-s1-flagged-long d3qn-s1-guarded-long d3qn-s1-guarded-dqfd-decay-long-seed2 d3qn-s2 d3qn-s3 dueling-s1 ddqn-s1 dqn-s1 d3qn-noca-s1 d3qn-s1-masked"
-DOCS_ONLY="d3qn-s1-guarded-dqfd d3qn-s1-guarded-dqfd-long d3qn-s1-guarded-dqfd-a4-2 d3qn-s1-guarded-dqfd-a4-2-long d3qn-s1-guarded-dqfd-turn-long d3qn-s1-guarded-dqfd-decay-long d3qn-s1-guarded-dqfd-decay-long-seed3 d3qn-s1-guarded-dqfd-decay-14k d3qn-s1-guarded-dqfd-decay-14k-seed2 d3qn-s1-guarded-long-seed2 d3qn-s1-guarded-long-seed3 d3qn-s1-seed2 d3qn-s1-seed3 d3qn-s1-masked-seed2 d3qn-s1-masked-seed3"
+DOCS_ONLY="d3qn-s1-guarded-dqfd-decay-long-seed4 d3qn-s1-guarded-dqfd d3qn-s1-guarded-dqfd-long d3qn-s1-guarded-dqfd-a4-2 d3qn-s1-guarded-dqfd-a4-2-long d3qn-s1-guarded-dqfd-turn-long d3qn-s1-guarded-dqfd-decay-long d3qn-s1-guarded-dqfd-decay-long-seed3 d3qn-s1-guarded-dqfd-decay-14k d3qn-s1-guarded-dqfd-decay-14k-seed2 d3qn-s1-guarded-long-seed2 d3qn-s1-guarded-long-seed3 d3qn-s1-seed2 d3qn-s1-seed3 d3qn-s1-masked-seed2 d3qn-s1-masked-seed3"
 # Documented runs whose network an ensemble uses (kept in docs/training/NAME/policy.json).
 # d3qn-s1-guarded-dqfd-decay-long's is the one shipped from 20c6f67 to e4d9d2e (its 9 000-episode
 # best validation; runs/ did not survive): `git show 20c6f67:static/policies/d3qn-s1-guarded-dqfd-decay-long.json`.
@@ -76,7 +76,7 @@ dst, commit = sys.argv[1:]
 p = json.load(open(dst))
 if p["meta"].get("commit", "unknown") == "unknown":
     p["meta"]["commit"] = commit
-p["meta"]["recipe"] = "scripts/ship-policies.sh (ENSEMBLE): trainer-cli ensemble of the members listed below"
+p["meta"]["recipe"] = "scripts/ship-policies.sh (ENSEMBLE): trainer-cli ensemble of the files in `command`, described in member.K"
 json.dump(p, open(dst, "w"), separators=(",", ":"))
 PY
   echo "shipped $name (an ensemble)"
@@ -85,7 +85,7 @@ done
 DEFAULT_POLICY="${DEFAULT_POLICY:-d3qn-s1-guarded-dqfd-ensemble}" python3 - $SHIPPED <<'PY'
 import json, os, sys
 labels = {
-    "d3qn-s1-guarded-dqfd-ensemble": "D3QN guarded + the planner's demonstrations, three seeds' mean Q, S1: the best plain policy",
+    "d3qn-s1-guarded-dqfd-ensemble": "D3QN guarded + the planner's demonstrations, the mean Q of three seeds, S1: the best plain policy",
     "d3qn-s1": "D3QN, S1",
     "d3qn-s1-long": "D3QN, S1, the paper's 10 000 episodes",
     "d3qn-s1-flagged-long": "D3QN flagged, S1: sees each action's zone test (10 000 episodes)",

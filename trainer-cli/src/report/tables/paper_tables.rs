@@ -122,8 +122,9 @@ pub(super) fn by_others(r: &mut Runner) -> Result<String> {
     header.extend(paper::by_others::J.iter().map(|j| format!("J = {j}")));
     let mut rows = Vec::new();
     let mut csv = Vec::new();
-    // Each setting's own policy, then the best plain S1 policy (beyond the paper's state:
-    // the guarded observation), beside the paper's S1 row.
+    // Each setting's own policy, then the best plain S1 policy (beyond the paper: the
+    // guarded observation, the planner's demonstrations, three networks' mean Q), beside the
+    // paper's S1 row.
     // (row label, policy, CSV key, setting: its paper row and deadline)
     let mut blocks: Vec<(String, String, String, Setting)> = Setting::ALL
         .iter()
@@ -136,7 +137,7 @@ pub(super) fn by_others(r: &mut Runner) -> Result<String> {
             )
         })
         .collect();
-    let best = "d3qn-s1-guarded-long";
+    let best = "d3qn-s1-guarded-dqfd-ensemble";
     blocks.push((
         format!("S1, {best} (beyond the paper)"),
         best.into(),
