@@ -147,6 +147,6 @@ for name in sys.argv[1:]:
             pct = lambda k: "" if row[k] == "NaN" else f"{100 * float(row[k]):.1f}"
             out.append(f"| {row['episode']} | {pct('sr')} | {pct('dr')} | {pct('cr')} | {pct('zone_rate')} | {pct('timeout_rate')} | {row['mission_time_s']} |")
     out += ["", f"![{name} training curves]({name}/curves.png)", ""]
-open("docs/training/policies.md", "w").write("\n".join(out) + "\n")
+open("docs/training/policies.md", "w").write("\n".join(out).rstrip("\n") + "\n")
 print("wrote docs/training/policies.md")
 PY
