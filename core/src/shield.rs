@@ -61,8 +61,8 @@ pub fn assess(world: &World, out: &mut Vec<ActionSafety>) {
     for a in world.actions().actions() {
         let v = a.velocity(uav.heading);
         // A step that arrives stops where the world stops it: the UAV hovers from then on.
-        let move_time =
-            first_time_within(uav.position, v, uav.destination, w.goal_tolerance, dt).unwrap_or(dt);
+        let arrive_at = step_arrival(world, v);
+        let move_time = arrive_at.unwrap_or(dt);
         let mut clearance = f64::INFINITY;
         for o in world.others() {
             let rel = o.position - uav.position;
@@ -74,7 +74,7 @@ pub fn assess(world: &World, out: &mut Vec<ActionSafety>) {
         }
         out.push(ActionSafety {
             clearance,
-            enters_zone: step_enters_zone(world, v),
+            enters_zone: enters_zone_arriving(world, v, arrive_at),
         });
     }
 }
@@ -85,13 +85,25 @@ pub fn assess(world: &World, out: &mut Vec<ActionSafety>) {
 /// A step whose path arrives (passes within the goal tolerance of p^D) ends where the world
 /// ends it: at p^D, the UAV hovering there from its arrival on, not past the landing area.
 pub fn step_enters_zone(world: &World, v: Vec2) -> bool {
+    enters_zone_arriving(world, v, step_arrival(world, v))
+}
+
+/// When, within the next step at velocity `v`, the typical UAV's path comes within the goal
+/// tolerance of p^D (where the world stops it), if it does: the world's own arrival test.
+fn step_arrival(world: &World, v: Vec2) -> Option<f64> {
     let uav = world.uav();
-    let p = uav.position;
     let w = &world.config().world;
-    let dt = w.dt;
-    match first_time_within(p, v, uav.destination, w.goal_tolerance, dt) {
+    first_time_within(uav.position, v, uav.destination, w.goal_tolerance, w.dt)
+}
+
+/// [`step_enters_zone`] for a step whose arrival time, [`step_arrival`], is known.
+fn enters_zone_arriving(world: &World, v: Vec2, arrival: Option<f64>) -> bool {
+    let p = world.uav().position;
+    let dt = world.config().world.dt;
+    match arrival {
         Some(arrive_at) => {
-            world.in_zone(uav.destination) || world.in_zone(p + v * (0.5 * dt).min(arrive_at))
+            world.in_zone(world.uav().destination)
+                || world.in_zone(p + v * (0.5 * dt).min(arrive_at))
         }
         None => world.in_zone(p + v * dt) || world.in_zone(p + v * (0.5 * dt)),
     }

@@ -12,7 +12,7 @@
 //! The ensemble's Q values equal the mean of its members' up to f32 rounding (tested), not
 //! bit for bit: it is a policy of its own, evaluated as such.
 
-use super::{Dense, PolicyError, PolicyFile, QNet, Standardizer};
+use super::{Dense, LayerFile, PolicyError, PolicyFile, Standardizer};
 
 /// The mean of `members`' Q values as one policy file named `name`. The members must share
 /// the algorithm, the environment config (observation layout, action set), the trained
@@ -157,7 +157,7 @@ pub fn ensemble(name: &str, members: &[PolicyFile]) -> Result<PolicyFile, Policy
             mean: vec![0.0; inputs],
             std: vec![1.0; inputs],
         },
-        layers: QNet::new(layers).to_layer_files(),
+        layers: layers.iter().map(LayerFile::from_dense).collect(),
         meta,
     };
     file.network()?;

@@ -47,7 +47,7 @@ fn within(nonzero: &[u32], (lo, hi): (u32, u32), inputs: usize) -> &[u32] {
     }
     let from = nonzero.partition_point(|&i| i < lo);
     let to = nonzero.partition_point(|&i| i < hi);
-    &nonzero[from..to.max(from)]
+    &nonzero[from..to]
 }
 
 /// Scratch buffers of a batched forward pass ([`super::QNet::forward_batch`]; without AVX

@@ -10,7 +10,7 @@ use crate::cli::{LayoutArg, TrainArgs};
 use crate::train::{self, TrainConfig};
 
 pub fn run(args: TrainArgs) -> Result<()> {
-    let command = std::env::args().collect::<Vec<_>>().join(" ");
+    let command = crate::command_line();
     let cfg = if args.resume {
         let path = args.runs.join(&args.name).join("config.json");
         let text = std::fs::read_to_string(&path)

@@ -156,12 +156,7 @@ fn policy_meta(
         m.insert("shield_mask".to_string(), "true".to_string());
     }
     m.insert("command".to_string(), command.to_string());
-    m.insert(
-        "commit".to_string(),
-        option_env!("SKYHARVEST_COMMIT")
-            .unwrap_or("unknown")
-            .to_string(),
-    );
+    m.insert("commit".to_string(), crate::build_commit().to_string());
     m.insert("episodes".to_string(), episodes.to_string());
     m.insert("updates".to_string(), updates.to_string());
     m
