@@ -35,6 +35,9 @@ pub enum Command {
     /// Merge trained policy files of one layout into one policy that averages their Q values
     /// (beyond the paper).
     Ensemble(EnsembleArgs),
+    /// Train one network of the paper's shape to decide as a teacher policy (an ensemble)
+    /// does: policy distillation with DAgger rounds (beyond the paper).
+    Distil(DistilArgs),
 }
 
 /// The policy to fly.
@@ -489,6 +492,57 @@ pub struct EnsembleArgs {
     /// Where to write the new policy file.
     #[arg(long)]
     pub out: PathBuf,
+}
+
+/// `trainer-cli distil`.
+#[derive(Debug, Args)]
+pub struct DistilArgs {
+    /// The teacher policy file (usually an ensemble).
+    pub teacher: PathBuf,
+    /// Name recorded in the student's file (and its folder under --runs).
+    #[arg(long)]
+    pub name: String,
+    /// Where to write the student's policy file (the last round's network).
+    #[arg(long)]
+    pub out: PathBuf,
+    /// Folder of the runs: RUNS/NAME gets each round's network and distil.csv.
+    #[arg(long, default_value = "runs")]
+    pub runs: PathBuf,
+    /// Seed of the data missions and the student's initial weights (never use the test
+    /// seed 2).
+    #[arg(long, default_value_t = 11)]
+    pub seed: u64,
+    /// Rounds of data collection (round 0 flown by the teacher, the rest by the student).
+    #[arg(long, default_value_t = 5)]
+    pub rounds: u32,
+    /// Missions flown in each round.
+    #[arg(long, default_value_t = 1000)]
+    pub missions: u64,
+    /// Share of random actions while collecting.
+    #[arg(long, default_value_t = 0.05)]
+    pub epsilon: f64,
+    /// Passes over the data after each round.
+    #[arg(long, default_value_t = 3)]
+    pub epochs: u32,
+    /// Minibatch size.
+    #[arg(long, default_value_t = 256)]
+    pub batch: usize,
+    /// Adam learning rate.
+    #[arg(long, default_value_t = 3e-4)]
+    pub lr: f64,
+    /// Hidden layer widths of the student.
+    #[arg(long, num_args = 1.., default_values_t = [256usize, 256])]
+    pub hidden: Vec<usize>,
+    /// Greedy validation missions after each round (the trainer's validation seed).
+    #[arg(long, default_value_t = 300)]
+    pub validate: u64,
+    /// Weight of the ranking loss (each observation's values centred, in units of their
+    /// spread) beside the loss on the values; 0 regresses on the values alone.
+    #[arg(long, default_value_t = 1.0)]
+    pub ranking: f64,
+    /// The data missions' randomisation (the teacher's setting's deadline).
+    #[command(flatten)]
+    pub generator: GeneratorArgs,
 }
 
 /// `trainer-cli figure`.

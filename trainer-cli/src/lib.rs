@@ -3,6 +3,7 @@
 
 pub mod cli;
 pub mod commands;
+pub mod distil;
 pub mod evaluate;
 pub mod io;
 pub mod policies;

@@ -1,5 +1,6 @@
 //! One module per subcommand.
 
+mod distil;
 mod ensemble;
 mod eval;
 mod figure;
@@ -30,6 +31,7 @@ pub fn run(cli: Cli) -> Result<()> {
         Command::Tables(a) => tables::run(a),
         Command::Figure(a) => figure::run(a),
         Command::Ensemble(a) => ensemble::run(a),
+        Command::Distil(a) => distil::run(a),
     }
 }
 

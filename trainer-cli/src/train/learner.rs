@@ -157,6 +157,40 @@ impl Learner {
         loss_value
     }
 
+    /// One step of regression onto every action's value: `states` `[batch × inputs]`,
+    /// `targets` `[batch × actions]` (row-major, a teacher's Q values), loss the mean over
+    /// rows and actions of the squared difference d (policy distillation's Q regression),
+    /// plus `advantage_weight` times the mean squared difference of the values centred per
+    /// row (d − mean_a d: how the actions rank, which a loss dominated by the values' level
+    /// learns last). Returns the loss.
+    pub fn step_regress(&mut self, states: &[f32], targets: &[f32], advantage_weight: f32) -> f32 {
+        let model = self.model.take().expect("the model is present");
+        let n_actions = model.actions();
+        let n = targets.len() / n_actions;
+        debug_assert_eq!(targets.len(), n * n_actions);
+        let x = QNetwork::input(states, n, &self.device); // [inputs, n]
+        let y = QNetwork::input(targets, n, &self.device); // [actions, n]
+        let q = model.forward(x);
+        let diff = q - y;
+        let centred = diff.clone() - diff.clone().mean_dim(0);
+        let ranking = centred.powi_scalar(2).mean().mul_scalar(advantage_weight);
+        let loss = ranking
+            + match self.cfg.loss {
+                Loss::Mse => diff.powi_scalar(2).mean(),
+                Loss::Huber => {
+                    let abs = diff.abs();
+                    let quadratic = abs.clone().clamp_max(1.0);
+                    let linear = abs - quadratic.clone();
+                    (quadratic.powi_scalar(2).mul_scalar(0.5) + linear).mean()
+                }
+            };
+        let loss_value = values(loss.clone())[0];
+        let grads = GradientsParams::from_grads(loss.backward(), &model);
+        self.model = Some(self.optim.step(self.cfg.lr, model, grads));
+        self.steps += 1;
+        loss_value
+    }
+
     /// The current network folded for inference.
     pub fn folded(&self) -> QNet {
         self.model().fold()

@@ -13,7 +13,7 @@ mod actor;
 pub mod burn_qnet;
 pub mod checkpoint;
 pub mod config;
-mod export;
+pub(crate) mod export;
 pub mod learner;
 pub mod metrics;
 pub mod net;

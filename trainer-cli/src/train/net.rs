@@ -183,6 +183,11 @@ impl QNetwork {
         }
     }
 
+    /// Number of actions (outputs).
+    pub fn actions(&self) -> usize {
+        self.advantage.weight.val().dims()[0]
+    }
+
     /// Row-major observations `[batch × inputs]` as the feature-major input `[inputs, batch]`.
     pub fn input(states: &[f32], batch: usize, device: &Device) -> Tensor<2> {
         let inputs = states.len() / batch;

@@ -1,0 +1,707 @@
+//! `trainer-cli distil` (beyond the paper): one network of the paper's shape trained to decide
+//! as a teacher policy does, typically an ensemble ([`uav_core::qnet::ensemble`]) whose
+//! decisions cost several networks' inference.
+//!
+//! Policy distillation (Rusu et al., ICLR 2016) with DAgger's data aggregation (Ross, Gordon
+//! and Bagnell, AISTATS 2011): round 0 flies missions with the teacher, records each observation
+//! with the teacher's Q values and fits the student to them (regression on every action's
+//! value); every later round flies new missions with the *student* (so the data holds the
+//! states the student's own mistakes lead to), labels them with the teacher again, adds them
+//! to the data and goes on fitting. A share ε of the actions is random in every round. Missions
+//! are drawn from `stream(seed, k)` with a running index `k`, so no two rounds fly the same
+//! scenario and the validation seed is never touched by the data; the run is deterministic
+//! (missions are collected in parallel but stored in order, and the student is trained on one
+//! thread).
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+
+use anyhow::{Context, Result};
+use rand::RngExt;
+use rayon::prelude::*;
+use uav_core::EnvConfig;
+use uav_core::config::GeneratorConfig;
+use uav_core::metrics::{Summary, Tally};
+use uav_core::observation::{Observer, SensingNoise};
+use uav_core::policy::PolicyChoice;
+use uav_core::qnet::{FORMAT, FORMAT_VERSION, PolicyFile, QNet, Scratch, Standardizer, argmax};
+use uav_core::rng::{SeedableRng, WorldRng, stream};
+use uav_core::scenario::generate;
+use uav_core::trajectory::Outcome;
+use uav_core::world::World;
+
+use crate::evaluate::{Source, summary};
+use crate::train::export::VALIDATION_SEED;
+use crate::train::learner::{Learner, LearnerConfig, Loss};
+use crate::train::net::QNetwork;
+
+/// Features whose σ in the data is below this are constant: σ = 1 (as in the training
+/// statistics).
+const MIN_STD: f64 = 1e-6;
+
+/// A distillation run's settings.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct DistilConfig {
+    /// Name of the student (its policy file's `name`).
+    pub name: String,
+    /// Seed of the missions flown for data and of the student's initial weights. Default 11
+    /// (neither the test seed 2 nor a validation seed).
+    pub seed: u64,
+    /// The missions flown for data (the teacher's training distribution, usually).
+    pub generator: GeneratorConfig,
+    /// Rounds of data collection: round 0 flown by the teacher, the others by the student.
+    /// Default 5.
+    pub rounds: u32,
+    /// Missions flown in each round. Default 1 000.
+    pub missions: u64,
+    /// Share of random actions while collecting. Default 0.05.
+    pub epsilon: f64,
+    /// Passes over the data gathered so far after each round. Default 3.
+    pub epochs: u32,
+    /// Minibatch size. Default 256.
+    pub batch: usize,
+    /// Adam learning rate. Default 3e-4.
+    pub lr: f64,
+    /// Hidden widths of the student. Default the paper's [256, 256].
+    pub hidden: Vec<usize>,
+    /// Greedy validation missions after each round (the trainer's validation seed). Default
+    /// 300.
+    pub validate: u64,
+    /// Weight of the ranking loss (the values centred per observation, each in units of its
+    /// own spread in round 0's data) beside the loss on the values. Default 1.
+    pub ranking: f64,
+}
+
+impl DistilConfig {
+    /// The defaults above for a student `name` and a generator.
+    pub fn new(name: &str, generator: GeneratorConfig) -> Self {
+        Self {
+            name: name.to_string(),
+            seed: 11,
+            generator,
+            rounds: 5,
+            missions: 1000,
+            epsilon: 0.05,
+            epochs: 3,
+            batch: 256,
+            lr: 3e-4,
+            hidden: vec![256, 256],
+            validate: 300,
+            ranking: 1.0,
+        }
+    }
+
+    /// Checks the settings, naming the field that is wrong.
+    pub fn validate(&self) -> Result<()> {
+        anyhow::ensure!(self.rounds >= 1, "rounds: need at least 1");
+        anyhow::ensure!(self.missions >= 1, "missions: need at least 1 a round");
+        anyhow::ensure!(
+            (0.0..=1.0).contains(&self.epsilon),
+            "epsilon: must be in [0, 1], got {}",
+            self.epsilon
+        );
+        anyhow::ensure!(self.epochs >= 1, "epochs: need at least 1");
+        anyhow::ensure!(
+            self.ranking.is_finite() && self.ranking >= 0.0,
+            "ranking: must be >= 0, got {}",
+            self.ranking
+        );
+        anyhow::ensure!(self.batch >= 2, "batch: need at least 2 (BatchNorm)");
+        anyhow::ensure!(
+            self.lr.is_finite() && self.lr > 0.0,
+            "lr: must be positive, got {}",
+            self.lr
+        );
+        anyhow::ensure!(
+            !self.hidden.is_empty() && self.hidden.iter().all(|&h| h > 0),
+            "hidden: need at least one layer, every width > 0"
+        );
+        Ok(())
+    }
+}
+
+/// The teacher: a network and how it sees the world.
+struct Teacher {
+    net: QNet,
+    standardizer: Standardizer,
+}
+
+/// The student as it flies between rounds.
+struct Student {
+    net: QNet,
+    standardizer: Standardizer,
+}
+
+/// Observations and the teacher's Q values, row-major.
+#[derive(Default)]
+struct Data {
+    obs: Vec<f32>,
+    q: Vec<f32>,
+}
+
+/// What one mission of a round gave.
+struct Flight {
+    data: Data,
+    outcome: Outcome,
+    /// Decisions where the driver was the student and chose the teacher's greedy action.
+    agreed: u64,
+    /// Decisions of the student.
+    decided: u64,
+    /// Sum over the student's decisions of the teacher's value lost by them:
+    /// max_a Q_T(s, a) − Q_T(s, a_student).
+    regret: f64,
+    /// The same for a uniformly random action: max_a Q_T − mean_a Q_T.
+    random_regret: f64,
+}
+
+/// One round's figures (a row of `distil.csv`).
+#[derive(Clone, Debug)]
+pub struct RoundReport {
+    /// Round index.
+    pub round: u32,
+    /// `teacher` or `student`.
+    pub driver: &'static str,
+    /// Observations added this round.
+    pub added: usize,
+    /// Observations in the data after it.
+    pub total: usize,
+    /// SR of the missions flown for data (with ε-random actions).
+    pub collect_sr: f64,
+    /// Share of the student's decisions (while collecting) equal to the teacher's greedy
+    /// action; NaN in round 0.
+    pub agreement: f64,
+    /// Mean teacher value the student's decisions lost (max_a Q_T − Q_T of its action) while
+    /// collecting; NaN in round 0.
+    pub regret: f64,
+    /// The same for uniformly random actions in the same states.
+    pub random_regret: f64,
+    /// Mean loss of the round's last epoch.
+    pub loss: f64,
+    /// Greedy validation of the student after the round.
+    pub val_sr: f64,
+    /// Its DR.
+    pub val_dr: f64,
+    /// Its CR.
+    pub val_cr: f64,
+    /// Its zone-entry rate.
+    pub val_zone: f64,
+}
+
+impl RoundReport {
+    /// The header of `distil.csv`.
+    pub const CSV_HEADER: &'static str = "round,driver,added,total,collect_sr,agreement,regret,random_regret,loss,val_sr,val_dr,val_cr,val_zone";
+
+    /// This report as a row of `distil.csv`.
+    pub fn csv_row(&self) -> String {
+        format!(
+            "{},{},{},{},{:.4},{:.4},{:.4},{:.4},{:.6},{:.4},{:.4},{:.4},{:.4}",
+            self.round,
+            self.driver,
+            self.added,
+            self.total,
+            self.collect_sr,
+            self.agreement,
+            self.regret,
+            self.random_regret,
+            self.loss,
+            self.val_sr,
+            self.val_dr,
+            self.val_cr,
+            self.val_zone
+        )
+    }
+}
+
+/// Flies one mission for data.
+#[allow(clippy::too_many_arguments)]
+fn fly(
+    env: &EnvConfig,
+    cfg: &DistilConfig,
+    teacher: &Teacher,
+    student: Option<&Student>,
+    k: u64,
+) -> Result<Flight> {
+    let mut rng = stream(cfg.seed, k);
+    let scenario = generate(&cfg.generator, &mut rng).context("cannot generate a scenario")?;
+    let mut world = World::new(env, &scenario).context("cannot build a world")?;
+    let inputs = teacher.standardizer.mean.len();
+    let n_actions = world.actions().len();
+    let mut observer = Observer::new();
+    let (mut raw, mut x) = (Vec::new(), Vec::new());
+    let mut scratch = Scratch::default();
+    let (mut qt, mut qs) = (vec![0.0f32; n_actions], vec![0.0f32; n_actions]);
+    let mut data = Data::default();
+    let (mut agreed, mut decided) = (0, 0);
+    let (mut regret, mut random_regret) = (0.0f64, 0.0f64);
+    while !world.is_done() {
+        observer.observe_as(
+            &world,
+            &env.sensing,
+            SensingNoise::default(),
+            None,
+            &mut raw,
+        );
+        raw.resize(inputs, 0.0);
+        x.clone_from(&raw);
+        teacher.standardizer.apply(&mut x);
+        teacher.net.forward(&x, &mut scratch, &mut qt);
+        data.obs.extend_from_slice(&raw);
+        data.q.extend_from_slice(&qt);
+        let greedy = match student {
+            Some(s) => {
+                x.clone_from(&raw);
+                s.standardizer.apply(&mut x);
+                s.net.forward(&x, &mut scratch, &mut qs);
+                let a = argmax(&qs);
+                let best = qt[argmax(&qt)];
+                decided += 1;
+                agreed += u64::from(a == argmax(&qt));
+                regret += f64::from(best - qt[a]);
+                random_regret += f64::from(best)
+                    - qt.iter().map(|&v| f64::from(v)).sum::<f64>() / n_actions as f64;
+                a
+            }
+            None => argmax(&qt),
+        };
+        let action = if rng.random::<f64>() < cfg.epsilon {
+            rng.random_range(0..n_actions)
+        } else {
+            greedy
+        };
+        world.step(action);
+    }
+    Ok(Flight {
+        data,
+        outcome: Outcome::of(&world),
+        agreed,
+        decided,
+        regret,
+        random_regret,
+    })
+}
+
+/// μ and σ of the observations in `obs` (rows of `inputs`).
+fn standardizer_of(obs: &[f32], inputs: usize) -> Standardizer {
+    let rows = obs.len() / inputs;
+    let mut sum = vec![0.0f64; inputs];
+    let mut sq = vec![0.0f64; inputs];
+    for row in obs.chunks_exact(inputs) {
+        for (k, &v) in row.iter().enumerate() {
+            sum[k] += f64::from(v);
+            sq[k] += f64::from(v) * f64::from(v);
+        }
+    }
+    let n = rows.max(1) as f64;
+    let mean: Vec<f64> = sum.iter().map(|s| s / n).collect();
+    let std = sq
+        .iter()
+        .zip(&mean)
+        .map(|(q, m)| {
+            let s = (q / n - m * m).max(0.0).sqrt();
+            if s < MIN_STD { 1.0 } else { s as f32 }
+        })
+        .collect();
+    Standardizer {
+        mean: mean.iter().map(|&m| m as f32).collect(),
+        std,
+    }
+}
+
+/// Mean and spread (σ, at least 1e-3) of the values in `q`.
+fn scale_of(q: &[f32]) -> (f32, f32) {
+    let n = q.len().max(1) as f64;
+    let mean = q.iter().map(|&v| f64::from(v)).sum::<f64>() / n;
+    let var = q
+        .iter()
+        .map(|&v| (f64::from(v) - mean).powi(2))
+        .sum::<f64>()
+        / n;
+    (mean as f32, (var.sqrt() as f32).max(1e-3))
+}
+
+/// Spread (root mean square, at least 1e-3) of the values centred per row of `n` actions.
+fn centred_spread(q: &[f32], n: usize) -> f32 {
+    let mut sum = 0.0f64;
+    for row in q.chunks_exact(n) {
+        let mean = row.iter().map(|&v| f64::from(v)).sum::<f64>() / n as f64;
+        sum += row
+            .iter()
+            .map(|&v| (f64::from(v) - mean).powi(2))
+            .sum::<f64>();
+    }
+    ((sum / q.len().max(1) as f64).sqrt() as f32).max(1e-3)
+}
+
+/// `net` with its outputs mapped back from the scaled targets: Q = scale · y + shift.
+fn unscaled(net: QNet, shift: f32, scale: f32) -> QNet {
+    let mut layers = net.layers().to_vec();
+    if let Some(last) = layers.last_mut() {
+        last.weights.iter_mut().for_each(|w| *w *= scale);
+        last.bias.iter_mut().for_each(|b| *b = *b * scale + shift);
+    }
+    QNet::new(layers)
+}
+
+/// The student's policy file.
+fn export(
+    cfg: &DistilConfig,
+    teacher: &PolicyFile,
+    student: &Student,
+    mut meta: BTreeMap<String, String>,
+) -> PolicyFile {
+    meta.insert(
+        "distilled_from".into(),
+        format!(
+            "{} ({} rounds of {} missions, epsilon {}, {} epochs a round)",
+            teacher.name, cfg.rounds, cfg.missions, cfg.epsilon, cfg.epochs
+        ),
+    );
+    // Training facts that hold for the teacher hold for what imitates it.
+    if let Some(d) = teacher.meta.get("demonstrations") {
+        meta.insert("demonstrations".into(), d.clone());
+    }
+    PolicyFile {
+        format: FORMAT.into(),
+        version: FORMAT_VERSION,
+        name: cfg.name.clone(),
+        algo: teacher.algo,
+        setting: teacher.setting,
+        seed: cfg.seed,
+        env: teacher.env.clone(),
+        trained_zones: teacher.trained_zones.clone(),
+        actions: teacher.actions.clone(),
+        standardizer: student.standardizer.clone(),
+        layers: student.net.to_layer_files(),
+        meta,
+    }
+}
+
+/// Greedy validation of a policy file on `missions` of the trainer's validation seed.
+fn validate(
+    env: &EnvConfig,
+    generator: &GeneratorConfig,
+    file: &PolicyFile,
+    missions: u64,
+) -> Result<Summary> {
+    let choice = PolicyChoice::learned(file.name.clone(), Arc::new(file.clone()))?;
+    let source = Source::Random {
+        generator,
+        seed: VALIDATION_SEED,
+        episodes: missions,
+    };
+    summary(
+        &source,
+        env,
+        &|_| choice.build(),
+        &indicatif::ProgressBar::hidden(),
+    )
+}
+
+/// `cfg.epochs` passes over the standardised observations `xs` and their targets `q` in
+/// shuffled minibatches, the ranking loss weighted by `ranking`; returns the mean loss of the
+/// last pass.
+#[allow(clippy::too_many_arguments)]
+fn fit(
+    learner: &mut Learner,
+    xs: &[f32],
+    q: &[f32],
+    inputs: usize,
+    n_actions: usize,
+    ranking: f32,
+    cfg: &DistilConfig,
+    rng: &mut WorldRng,
+) -> f64 {
+    let rows = q.len() / n_actions;
+    let mut order: Vec<usize> = (0..rows).collect();
+    let (mut bx, mut by) = (Vec::new(), Vec::new());
+    let mut loss = f64::NAN;
+    for _ in 0..cfg.epochs {
+        // Fisher-Yates with the run's generator.
+        for i in (1..rows).rev() {
+            let j = rng.random_range(0..=i);
+            order.swap(i, j);
+        }
+        let (mut sum, mut steps) = (0.0f64, 0u64);
+        for chunk in order.chunks_exact(cfg.batch) {
+            bx.clear();
+            by.clear();
+            for &r in chunk {
+                bx.extend_from_slice(&xs[r * inputs..(r + 1) * inputs]);
+                by.extend_from_slice(&q[r * n_actions..(r + 1) * n_actions]);
+            }
+            sum += f64::from(learner.step_regress(&bx, &by, ranking));
+            steps += 1;
+        }
+        loss = sum / steps.max(1) as f64;
+    }
+    loss
+}
+
+/// What a run produced.
+pub struct DistilOutcome {
+    /// The student after the last round.
+    pub policy: PolicyFile,
+    /// One report a round.
+    pub rounds: Vec<RoundReport>,
+}
+
+/// Distils `teacher` into a new network. Writes each round's student to
+/// `dir/round-K.json` and the round reports to `dir/distil.csv` when `dir` is given;
+/// `report` is called after every round.
+pub fn distil(
+    cfg: &DistilConfig,
+    teacher: &PolicyFile,
+    dir: Option<&Path>,
+    meta: BTreeMap<String, String>,
+    report: &mut dyn FnMut(&RoundReport),
+) -> Result<DistilOutcome> {
+    cfg.validate()?;
+    let t = Teacher {
+        net: teacher.network().context("the teacher's network")?,
+        standardizer: teacher.standardizer.clone(),
+    };
+    let env = teacher.env.for_evaluation();
+    let inputs = t.standardizer.mean.len();
+    let n_actions = t.net.outputs();
+    let device = burn::tensor::Device::flex().autodiff();
+    let mut init_rng = WorldRng::seed_from_u64(cfg.seed);
+    let model = QNetwork::new(
+        inputs,
+        &cfg.hidden,
+        n_actions,
+        teacher.algo.dueling(),
+        &mut init_rng,
+        &device,
+    );
+    let mut learner = Learner::new(
+        model,
+        &device,
+        LearnerConfig {
+            lr: cfg.lr,
+            l2: 0.0,
+            adam_epsilon: 1e-8,
+            loss: Loss::Mse,
+            expert_margin: 0.0,
+            expert_weight: 0.0,
+        },
+    );
+    let mut shuffle_rng = stream(cfg.seed ^ 0xd157_111, 0);
+    let mut data = Data::default();
+    let mut student: Option<Student> = None;
+    let mut standardizer: Option<Standardizer> = None;
+    let mut target_scale: Option<(f32, f32, f32)> = None;
+    let mut reports = Vec::new();
+    if let Some(d) = dir {
+        std::fs::create_dir_all(d).with_context(|| format!("cannot create {}", d.display()))?;
+    }
+    let csv_path = dir.map(|d| d.join("distil.csv"));
+    if let Some(p) = &csv_path {
+        std::fs::write(p, format!("{}\n", RoundReport::CSV_HEADER))
+            .with_context(|| format!("cannot write {}", p.display()))?;
+    }
+    let mut last: Option<PolicyFile> = None;
+    for round in 0..cfg.rounds {
+        let first = u64::from(round) * cfg.missions;
+        let flights: Vec<Flight> = (first..first + cfg.missions)
+            .into_par_iter()
+            .map(|k| {
+                fly(&env, cfg, &t, student.as_ref(), k).with_context(|| format!("mission {k}"))
+            })
+            .collect::<Result<_>>()?;
+        let mut tally = Tally::default();
+        let (mut agreed, mut decided, mut added) = (0u64, 0u64, 0usize);
+        let (mut regret, mut random_regret) = (0.0f64, 0.0f64);
+        for f in flights {
+            tally.add(&f.outcome);
+            agreed += f.agreed;
+            decided += f.decided;
+            regret += f.regret;
+            random_regret += f.random_regret;
+            added += f.data.q.len() / n_actions;
+            data.obs.extend_from_slice(&f.data.obs);
+            data.q.extend_from_slice(&f.data.q);
+        }
+        let std_ = standardizer
+            .get_or_insert_with(|| standardizer_of(&data.obs, inputs))
+            .clone();
+        // The teacher's values are in reward units (hundreds): the student fits them shifted
+        // and scaled to unit spread, and the scale is folded back into its output layer.
+        let (shift, scale, ranking) = *target_scale.get_or_insert_with(|| {
+            let (shift, scale) = scale_of(&data.q);
+            let spread = centred_spread(&data.q, n_actions);
+            (
+                shift,
+                scale,
+                (cfg.ranking * f64::from(scale / spread).powi(2)) as f32,
+            )
+        });
+        let rows = data.q.len() / n_actions;
+        anyhow::ensure!(
+            rows >= cfg.batch,
+            "round {round}: {rows} observations is less than one batch"
+        );
+        // Standardised copies of the data (the standardiser is fixed after round 0).
+        let mut xs = data.obs.clone();
+        for row in xs.chunks_exact_mut(inputs) {
+            std_.apply(row);
+        }
+        let ys: Vec<f32> = data.q.iter().map(|&q| (q - shift) / scale).collect();
+        let loss = crate::train::on_own_pool(|| {
+            fit(
+                &mut learner,
+                &xs,
+                &ys,
+                inputs,
+                n_actions,
+                ranking,
+                cfg,
+                &mut shuffle_rng,
+            )
+        });
+        let s = Student {
+            net: unscaled(learner.folded(), shift, scale),
+            standardizer: std_,
+        };
+        let file = export(cfg, teacher, &s, meta.clone());
+        let val = validate(&env, &cfg.generator, &file, cfg.validate)?;
+        let collected = tally.summary();
+        let per_decision = |x: f64| {
+            if decided > 0 {
+                x / decided as f64
+            } else {
+                f64::NAN
+            }
+        };
+        let r = RoundReport {
+            round,
+            driver: if student.is_some() {
+                "student"
+            } else {
+                "teacher"
+            },
+            added,
+            total: rows,
+            collect_sr: collected.sr,
+            agreement: per_decision(agreed as f64),
+            regret: per_decision(regret),
+            random_regret: per_decision(random_regret),
+            loss,
+            val_sr: val.sr,
+            val_dr: val.dr,
+            val_cr: val.cr,
+            val_zone: val.zone_rate,
+        };
+        if let Some(d) = dir {
+            let path: PathBuf = d.join(format!("round-{round}.json"));
+            std::fs::write(&path, file.to_json())
+                .with_context(|| format!("cannot write {}", path.display()))?;
+        }
+        if let Some(p) = &csv_path {
+            use std::io::Write;
+            let mut f = std::fs::OpenOptions::new()
+                .append(true)
+                .open(p)
+                .with_context(|| format!("cannot append to {}", p.display()))?;
+            writeln!(f, "{}", r.csv_row())?;
+        }
+        report(&r);
+        reports.push(r);
+        student = Some(s);
+        last = Some(file);
+    }
+    Ok(DistilOutcome {
+        policy: last.expect("at least one round"),
+        rounds: reports,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_standardiser_of_the_data_maps_it_to_zero_mean_unit_spread() {
+        let obs = [1.0f32, 5.0, 3.0, 5.0, 2.0, 5.0];
+        let s = standardizer_of(&obs, 2);
+        assert!((s.mean[0] - 2.0).abs() < 1e-6);
+        assert!((s.std[0] - (2.0f32 / 3.0).sqrt()).abs() < 1e-6);
+        // A constant feature keeps σ = 1 (maps to 0).
+        assert_eq!((s.mean[1], s.std[1]), (5.0, 1.0));
+    }
+
+    #[test]
+    fn the_output_scale_is_folded_into_the_last_layer() {
+        use uav_core::qnet::Dense;
+        let net = QNet::new(vec![Dense {
+            inputs: 2,
+            outputs: 2,
+            weights: vec![1.0, 2.0, 3.0, 4.0],
+            bias: vec![0.5, -0.5],
+        }]);
+        let back = unscaled(net.clone(), 10.0, 3.0);
+        let (mut s1, mut y, mut q) = (Scratch::default(), [0.0f32; 2], [0.0f32; 2]);
+        net.forward(&[1.0, -2.0], &mut s1, &mut y);
+        back.forward(&[1.0, -2.0], &mut s1, &mut q);
+        for k in 0..2 {
+            assert!((q[k] - (3.0 * y[k] + 10.0)).abs() < 1e-5, "{q:?} vs {y:?}");
+        }
+        let (m, s) = scale_of(&[1.0, 3.0, 1.0, 3.0]);
+        assert_eq!((m, s), (2.0, 1.0));
+        // Rows (1, 3) and (5, 5): centred (−1, 1) and (0, 0), RMS √(2/4).
+        assert!((centred_spread(&[1.0, 3.0, 5.0, 5.0], 2) - 0.5f32.sqrt()).abs() < 1e-6);
+    }
+
+    #[test]
+    fn a_short_run_learns_the_teachers_decisions_and_is_deterministic() {
+        let teacher =
+            PolicyFile::from_json(include_str!("../../static/policies/d3qn-s1.json")).unwrap();
+        let mut cfg = DistilConfig::new("student", GeneratorConfig::default());
+        cfg.rounds = 2;
+        cfg.missions = 64;
+        cfg.epochs = 20;
+        cfg.batch = 64;
+        cfg.lr = 1e-3;
+        cfg.hidden = vec![64, 64];
+        cfg.validate = 4;
+        let mut meta = BTreeMap::new();
+        meta.insert("command".to_string(), "test".to_string());
+        let run = || distil(&cfg, &teacher, None, meta.clone(), &mut |_| {}).unwrap();
+        let a = run();
+        assert_eq!(a.rounds.len(), 2);
+        assert_eq!(a.rounds[0].driver, "teacher");
+        assert!(a.rounds[0].agreement.is_nan());
+        // Round 1 is flown by the student fitted to round 0 (4 000 observations): its
+        // decisions lose less of the teacher's value than random ones would in the same states
+        // (an untrained student's ratio is about 1; this one's 0.69).
+        let (regret, random) = (a.rounds[1].regret, a.rounds[1].random_regret);
+        assert!(
+            regret < 0.8 * random,
+            "regret {regret} against random {random}"
+        );
+        assert!(a.rounds[1].total > a.rounds[0].total);
+        // The student's file: the teacher's world and action set, the student's own shape.
+        let p = PolicyFile::from_json(&a.policy.to_json()).expect("the student's file loads");
+        assert_eq!(p.env, teacher.env);
+        assert_eq!(p.actions, teacher.actions);
+        assert_eq!(p.name, "student");
+        assert_eq!(p.layers[0].outputs, 64);
+        assert!(p.meta["distilled_from"].starts_with("d3qn-s1 (2 rounds of 64 missions"));
+        // Same settings, same student.
+        assert_eq!(run().policy, a.policy);
+    }
+
+    #[test]
+    fn bad_settings_name_the_field() {
+        let g = GeneratorConfig::default();
+        let mut c = DistilConfig::new("x", g.clone());
+        c.epsilon = 1.5;
+        assert!(c.validate().unwrap_err().to_string().starts_with("epsilon"));
+        let mut c = DistilConfig::new("x", g.clone());
+        c.rounds = 0;
+        assert!(c.validate().unwrap_err().to_string().starts_with("rounds"));
+        let mut c = DistilConfig::new("x", g);
+        c.hidden = vec![];
+        assert!(c.validate().unwrap_err().to_string().starts_with("hidden"));
+    }
+}
