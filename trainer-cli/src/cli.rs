@@ -540,6 +540,10 @@ pub struct DistilArgs {
     /// spread) beside the loss on the values; 0 regresses on the values alone.
     #[arg(long, default_value_t = 1.0)]
     pub ranking: f64,
+    /// Distil the teacher as it flies behind the safety shield (its refused actions labelled
+    /// below its allowed ones) into a student that flies without it.
+    #[arg(long)]
+    pub shielded_teacher: bool,
     /// The data missions' randomisation (the teacher's setting's deadline).
     #[command(flatten)]
     pub generator: GeneratorArgs,

@@ -28,6 +28,7 @@ use uav_core::policy::PolicyChoice;
 use uav_core::qnet::{FORMAT, FORMAT_VERSION, PolicyFile, QNet, Scratch, Standardizer, argmax};
 use uav_core::rng::{SeedableRng, WorldRng, stream};
 use uav_core::scenario::generate;
+use uav_core::shield::{ShieldConfig, action_mask, in_mask};
 use uav_core::trajectory::Outcome;
 use uav_core::world::World;
 
@@ -68,6 +69,11 @@ pub struct DistilConfig {
     /// Greedy validation missions after each round (the trainer's validation seed). Default
     /// 300.
     pub validate: u64,
+    /// Distil the teacher as it flies behind this shield (its refused actions labelled below
+    /// its allowed ones) into a student meant to fly without it. Default none.
+    pub shield: Option<ShieldConfig>,
+    /// How far below the worst allowed action a refused one is labelled (Q units). Default 5.
+    pub shield_gap: f32,
     /// Weight of the ranking loss (the values centred per observation, each in units of its
     /// own spread in round 0's data) beside the loss on the values. Default 1.
     pub ranking: f64,
@@ -89,6 +95,8 @@ impl DistilConfig {
             hidden: vec![256, 256],
             validate: 300,
             ranking: 1.0,
+            shield: None,
+            shield_gap: 5.0,
         }
     }
 
@@ -102,6 +110,11 @@ impl DistilConfig {
             self.epsilon
         );
         anyhow::ensure!(self.epochs >= 1, "epochs: need at least 1");
+        anyhow::ensure!(
+            self.shield_gap.is_finite() && self.shield_gap > 0.0,
+            "shield_gap: must be positive, got {}",
+            self.shield_gap
+        );
         anyhow::ensure!(
             self.ranking.is_finite() && self.ranking >= 0.0,
             "ranking: must be >= 0, got {}",
@@ -234,6 +247,7 @@ fn fly(
     let mut data = Data::default();
     let (mut agreed, mut decided) = (0, 0);
     let (mut regret, mut random_regret) = (0.0f64, 0.0f64);
+    let mut safety = Vec::new();
     while !world.is_done() {
         observer.observe_as(
             &world,
@@ -246,6 +260,13 @@ fn fly(
         x.clone_from(&raw);
         teacher.standardizer.apply(&mut x);
         teacher.net.forward(&x, &mut scratch, &mut qt);
+        if let Some(shield) = &cfg.shield {
+            below_refused(
+                &mut qt,
+                action_mask(&world, shield, &mut safety),
+                cfg.shield_gap,
+            );
+        }
         data.obs.extend_from_slice(&raw);
         data.q.extend_from_slice(&qt);
         let greedy = match student {
@@ -279,6 +300,24 @@ fn fly(
         regret,
         random_regret,
     })
+}
+
+/// The teacher behind the shield: every action outside `mask` is valued at least `gap` below
+/// the worst allowed one, so the values' argmax is the shield's choice (the best allowed action)
+/// and the allowed actions keep their values.
+fn below_refused(q: &mut [f32], mask: u64, gap: f32) {
+    let floor = q
+        .iter()
+        .enumerate()
+        .filter(|&(i, _)| in_mask(mask, i))
+        .map(|(_, &v)| v)
+        .fold(f32::INFINITY, f32::min)
+        - gap;
+    for (i, v) in q.iter_mut().enumerate() {
+        if !in_mask(mask, i) {
+            *v = v.min(floor);
+        }
+    }
 }
 
 /// μ and σ of the observations in `obs` (rows of `inputs`).
@@ -353,8 +392,17 @@ fn export(
     meta.insert(
         "distilled_from".into(),
         format!(
-            "{} ({} rounds of {} missions, epsilon {}, {} epochs a round)",
-            teacher.name, cfg.rounds, cfg.missions, cfg.epsilon, cfg.epochs
+            "{}{} ({} rounds of {} missions, epsilon {}, {} epochs a round)",
+            teacher.name,
+            if cfg.shield.is_some() {
+                " behind the shield"
+            } else {
+                ""
+            },
+            cfg.rounds,
+            cfg.missions,
+            cfg.epsilon,
+            cfg.epochs
         ),
     );
     // Training facts that hold for the teacher hold for what imitates it.
@@ -689,6 +737,19 @@ mod tests {
         assert!(p.meta["distilled_from"].starts_with("d3qn-s1 (2 rounds of 64 missions"));
         // Same settings, same student.
         assert_eq!(run().policy, a.policy);
+    }
+
+    #[test]
+    fn refused_actions_are_labelled_below_the_allowed_ones() {
+        // Actions 0 and 2 allowed: 1 (the teacher's favourite) and 3 go below min(4, 2) − 5.
+        let mut q = [4.0f32, 9.0, 2.0, -10.0];
+        below_refused(&mut q, 0b0101, 5.0);
+        assert_eq!(q, [4.0, -3.0, 2.0, -10.0]);
+        assert_eq!(argmax(&q), 0);
+        assert_eq!(
+            argmax(&q),
+            uav_core::shield::argmax_masked(&[4.0, 9.0, 2.0, -10.0], 0b0101)
+        );
     }
 
     #[test]

@@ -25,6 +25,9 @@ pub fn run(args: DistilArgs) -> Result<()> {
     cfg.hidden = args.hidden.clone();
     cfg.validate = args.validate;
     cfg.ranking = args.ranking;
+    if args.shielded_teacher {
+        cfg.shield = Some(uav_core::shield::ShieldConfig::default());
+    }
     let mut meta = BTreeMap::new();
     meta.insert("command".to_string(), crate::command_line());
     meta.insert("commit".to_string(), crate::build_commit().to_string());
