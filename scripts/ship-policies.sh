@@ -20,8 +20,8 @@ BIN=target/release/trainer-cli
 # The whole workspace (`-p trainer-cli` alone resolves other features and rebuilds burn).
 [ -x "$BIN" ] || cargo build --release --workspace --all-targets --locked
 mkdir -p static/policies
-SHIPPED="d3qn-s1-guarded-dqfd-ensemble d3qn-s1 d3qn-s1-long d3qn-s1-flagged-long d3qn-s1-guarded-long d3qn-s1-guarded-dqfd-decay-long-seed2 d3qn-s2 d3qn-s3 dueling-s1 ddqn-s1 dqn-s1 d3qn-noca-s1 d3qn-s1-masked"
-DOCS_ONLY="d3qn-s1-guarded-dqfd-decay-long-seed4 d3qn-s1-guarded-dqfd d3qn-s1-guarded-dqfd-long d3qn-s1-guarded-dqfd-a4-2 d3qn-s1-guarded-dqfd-a4-2-long d3qn-s1-guarded-dqfd-turn-long d3qn-s1-guarded-dqfd-decay-long d3qn-s1-guarded-dqfd-decay-long-seed3 d3qn-s1-guarded-dqfd-decay-14k d3qn-s1-guarded-dqfd-decay-14k-seed2 d3qn-s1-guarded-long-seed2 d3qn-s1-guarded-long-seed3 d3qn-s1-seed2 d3qn-s1-seed3 d3qn-s1-masked-seed2 d3qn-s1-masked-seed3"
+SHIPPED="d3qn-s1-distilled d3qn-s1-guarded-dqfd-ensemble d3qn-s1 d3qn-s1-long d3qn-s1-flagged-long d3qn-s1-guarded-long d3qn-s1-guarded-dqfd-decay-long-seed2 d3qn-s2 d3qn-s3 dueling-s1 ddqn-s1 dqn-s1 d3qn-noca-s1 d3qn-s1-masked"
+DOCS_ONLY="d3qn-s1-distilled-seed12 d3qn-s1-distilled-seed13 d3qn-s1-distilled-plain-teacher d3qn-s1-distilled-no-ranking d3qn-s1-distilled-no-ranking-j20 d3qn-s1-guarded-dqfd-decay-long-seed4 d3qn-s1-guarded-dqfd d3qn-s1-guarded-dqfd-long d3qn-s1-guarded-dqfd-a4-2 d3qn-s1-guarded-dqfd-a4-2-long d3qn-s1-guarded-dqfd-turn-long d3qn-s1-guarded-dqfd-decay-long d3qn-s1-guarded-dqfd-decay-long-seed3 d3qn-s1-guarded-dqfd-decay-14k d3qn-s1-guarded-dqfd-decay-14k-seed2 d3qn-s1-guarded-long-seed2 d3qn-s1-guarded-long-seed3 d3qn-s1-seed2 d3qn-s1-seed3 d3qn-s1-masked-seed2 d3qn-s1-masked-seed3"
 # Documented runs whose network an ensemble uses (kept in docs/training/NAME/policy.json).
 # d3qn-s1-guarded-dqfd-decay-long's is the one shipped from 20c6f67 to e4d9d2e (its 9 000-episode
 # best validation; runs/ did not survive): `git show 20c6f67:static/policies/d3qn-s1-guarded-dqfd-decay-long.json`.
@@ -30,12 +30,46 @@ KEEP_NETWORK="d3qn-s1-guarded-dqfd-decay-long-seed4"
 declare -A ENSEMBLE=(
   [d3qn-s1-guarded-dqfd-ensemble]="docs/training/d3qn-s1-guarded-dqfd-decay-long/policy.json static/policies/d3qn-s1-guarded-dqfd-decay-long-seed2.json docs/training/d3qn-s1-guarded-dqfd-decay-long-seed4/policy.json"
 )
+# Distilled students (scripts/distil-policies.sh, beyond the paper): NAME -> "RUN_DIR ROUND", the
+# round whose network 5 000 validation missions chose (best SR at J 2-10; never the test seed).
+# A shipped one's file is that round's network; the others keep their distil.csv only.
+declare -A DISTILLED=(
+  [d3qn-s1-distilled]="runs/distil-d 4"
+  [d3qn-s1-distilled-seed12]="runs/d3qn-s1-distilled-seed12 ROUND12"
+  [d3qn-s1-distilled-seed13]="runs/d3qn-s1-distilled-seed13 ROUND13"
+  [d3qn-s1-distilled-plain-teacher]="runs/distil-c 6"
+  [d3qn-s1-distilled-no-ranking]="runs/distil-a 8"
+  [d3qn-s1-distilled-no-ranking-j20]="runs/distil-b 6"
+)
 # A shipped policy whose best run had another name (the variant chosen by validation SR).
 declare -A FROM=()
 for pair in ${SHIP_FROM:-}; do FROM[${pair%%=*}]=${pair#*=}; done
 for name in $SHIPPED $DOCS_ONLY; do
   if [ -n "$ONLY" ]; then case " $ONLY " in *" $name "*) ;; *) continue ;; esac; fi
   [ -n "${ENSEMBLE[$name]:-}" ] && continue # built from its members below
+  if [ -n "${DISTILLED[$name]:-}" ]; then
+    read -r run round <<< "${DISTILLED[$name]}"
+    [ -f "$run/round-$round.json" ] || { echo "skip $name: no $run/round-$round.json"; continue; }
+    mkdir -p "docs/training/$name"
+    cp "$run/distil.csv" "docs/training/$name/"
+    case " $SHIPPED " in *" $name "*)
+      python3 - "$run/round-$round.json" "static/policies/$name.json" "$commit" "$run" "$name" "$round" <<'PY'
+import json, sys
+src, dst, commit, run, name, round_ = sys.argv[1:]
+p = json.load(open(src))
+p["name"] = name
+p["meta"]["run"] = run
+p["meta"]["round"] = round_
+if p["meta"].get("commit", "unknown") == "unknown":
+    p["meta"]["commit"] = commit
+p["meta"]["selected"] = f"round {round_}: the best SR at J 2-10 on 5 000 missions of the validation seed among rounds 4-9 (never the test seed 2)"
+p["meta"]["recipe"] = f"scripts/distil-policies.sh {name} (ran as {run}, same flags)"
+json.dump(p, open(dst, "w"), separators=(",", ":"))
+PY
+      echo "shipped $name (distilled, round $round of $run)" ;;
+    esac
+    continue
+  fi
   run="runs/${FROM[$name]:-$name}"
   [ -f "$run/policy-best.json" ] || { echo "skip $name: no $run/policy-best.json"; continue; }
   mkdir -p "docs/training/$name"
@@ -81,11 +115,12 @@ json.dump(p, open(dst, "w"), separators=(",", ":"))
 PY
   echo "shipped $name (an ensemble)"
 done
-# The app flies the manifest's first entry by default: DEFAULT_POLICY (default d3qn-s1-guarded-dqfd-ensemble) goes first.
-DEFAULT_POLICY="${DEFAULT_POLICY:-d3qn-s1-guarded-dqfd-ensemble}" python3 - $SHIPPED <<'PY'
+# The app flies the manifest's first entry by default: DEFAULT_POLICY (default d3qn-s1-distilled) goes first.
+DEFAULT_POLICY="${DEFAULT_POLICY:-d3qn-s1-distilled}" python3 - $SHIPPED <<'PY'
 import json, os, sys
 labels = {
-    "d3qn-s1-guarded-dqfd-ensemble": "D3QN guarded + the planner's demonstrations, the mean Q of three seeds, S1: the best plain policy",
+    "d3qn-s1-distilled": "D3QN guarded, one network distilled from the ensemble flying behind the shield, S1: the best plain policy",
+    "d3qn-s1-guarded-dqfd-ensemble": "D3QN guarded + the planner's demonstrations, the mean Q of three seeds, S1",
     "d3qn-s1": "D3QN, S1",
     "d3qn-s1-long": "D3QN, S1, the paper's 10 000 episodes",
     "d3qn-s1-flagged-long": "D3QN flagged, S1: sees each action's zone test (10 000 episodes)",
@@ -130,6 +165,20 @@ only = os.environ.get("ONLY", "").split()
 for name in sys.argv[1:]:
     if only and name not in only:
         out += old.get(name, [])
+        continue
+    if os.path.exists(f"docs/training/{name}/distil.csv"):
+        shipped = os.path.exists(f"static/policies/{name}.json")
+        out += [f"## {name}", "", f"- recipe: `scripts/distil-policies.sh {name}` (`trainer-cli distil`, beyond the paper; docs/training/README.md)",
+                f"- shipped: {'static/policies/' + name + '.json, ' + json.load(open(f'static/policies/{name}.json'))['meta']['selected'] if shipped else 'not shipped (documented here only)'}",
+                f"- files: [distil.csv]({name}/distil.csv)", "",
+                "Validation after each round: greedy, 500 missions of the trainer's validation seed, on the run's own missions.", "",
+                "| round | flown by | observations | agreement | regret (random) | loss | SR | DR | CR | zone |", "|---|---|---|---|---|---|---|---|---|---|"]
+        with open(f"docs/training/{name}/distil.csv") as f:
+            for row in csv.DictReader(f):
+                pct = lambda k: "" if row.get(k, "NaN") in ("NaN", "") else f"{100 * float(row[k]):.1f}"
+                regret = "" if row.get("regret", "NaN") in ("NaN", "") else f"{float(row['regret']):.2f} ({float(row['random_regret']):.2f})"
+                out.append(f"| {row['round']} | {row['driver']} | {row['total']} | {pct('agreement')} | {regret} | {float(row['loss']):.4f} | {pct('val_sr')} | {pct('val_dr')} | {pct('val_cr')} | {pct('val_zone')} |")
+        out.append("")
         continue
     src = f"static/policies/{name}.json" if os.path.exists(f"static/policies/{name}.json") else f"runs/{runs.get(name, name)}/policy-best.json"
     if not os.path.exists(src) or not os.path.exists(f"docs/training/{name}/eval.csv"):

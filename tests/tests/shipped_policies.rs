@@ -104,6 +104,17 @@ fn every_shipped_policy_loads_and_flies() {
                 p.zone_rate
             );
         }
+        if file.meta.contains_key("distilled_from") {
+            // One network distilled from the ensemble flying behind the shield (test seed,
+            // 5 000 missions: SR 99.2 %, CR 0.3 %, plain): it must beat the paper's D3QN row
+            // (SR 94.1 %, CR 3.5 %) on these 100 missions too.
+            assert!(
+                p.sr >= 0.94 && p.cr <= 0.035,
+                "{id} plain: SR {:.2}, CR {:.2}",
+                p.sr,
+                p.cr
+            );
+        }
         if learned_from_planner {
             // Learned from the planner's demonstrations, flown plain (test seed: DR 99.5 %):
             // it must collect, which the others do not (DR 80-85 %).

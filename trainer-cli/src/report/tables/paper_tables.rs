@@ -122,7 +122,8 @@ pub(super) fn by_others(r: &mut Runner) -> Result<String> {
     header.extend(paper::by_others::J.iter().map(|j| format!("J = {j}")));
     let mut rows = Vec::new();
     let mut csv = Vec::new();
-    // Each setting's own policy, then the best plain S1 policy (beyond the paper: the
+    // Each setting's own policy, then the best plain S1 policies (beyond the paper): one network
+    // distilled from the ensemble flying behind the shield, and the ensemble itself (the
     // guarded observation, the planner's demonstrations, three networks' mean Q), beside the
     // paper's S1 row.
     // (row label, policy, CSV key, setting: its paper row and deadline)
@@ -137,13 +138,14 @@ pub(super) fn by_others(r: &mut Runner) -> Result<String> {
             )
         })
         .collect();
-    let best = "d3qn-s1-guarded-dqfd-ensemble";
-    blocks.push((
-        format!("S1, {best} (beyond the paper)"),
-        best.into(),
-        best.into(),
-        Setting::S1,
-    ));
+    for best in ["d3qn-s1-distilled", "d3qn-s1-guarded-dqfd-ensemble"] {
+        blocks.push((
+            format!("S1, {best} (beyond the paper)"),
+            best.into(),
+            best.into(),
+            Setting::S1,
+        ));
+    }
     for (label, name, key, setting) in &blocks {
         let setting = *setting;
         let si = Setting::ALL

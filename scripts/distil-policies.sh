@@ -1,0 +1,48 @@
+#!/usr/bin/env bash
+# Distils the shipped ensemble into single networks of the paper's shape (`trainer-cli
+# distil`, beyond the paper), two at a time. Each run writes runs/NAME/round-K.json (one
+# network a round), runs/NAME/distil.csv and runs/NAME/student.json (the last round); a run
+# takes 8-10 minutes with another beside it. scripts/ship-policies.sh then ships the round
+# that 5 000 validation missions chose (DISTILLED there). Logs: runs/logs/NAME.log.
+# Usage: scripts/distil-policies.sh [NAME...]   (default: all)
+set -euo pipefail
+cd "$(dirname "$0")/.."
+BIN=target/release/trainer-cli
+# The whole workspace (`-p trainer-cli` alone resolves other features and rebuilds burn).
+[ -x "$BIN" ] || cargo build --release --workspace --all-targets --locked
+mkdir -p runs/logs
+TEACHER=static/policies/d3qn-s1-guarded-dqfd-ensemble.json
+# Ten rounds of 2 000 missions (round 0 flown by the teacher), 5 % random actions, four passes
+# over the data after each round, the ranking loss at weight 1.
+COMMON="--rounds 10 --missions 2000 --epsilon 0.05 --epochs 4 --ranking 1 --validate 500"
+declare -A ARGS=(
+  # Shipped: the ensemble as it flies behind the shield, on missions with J 2-20 (its refused
+  # actions labelled below its allowed ones): a plain student that learned where the shield
+  # would have refused. Ran as runs/distil-d (same flags).
+  [d3qn-s1-distilled]="--seed 11 $COMMON --shielded-teacher --others 2 20"
+  # Two more seeds of the same recipe (data missions and initial weights).
+  [d3qn-s1-distilled-seed12]="--seed 12 $COMMON --shielded-teacher --others 2 20"
+  [d3qn-s1-distilled-seed13]="--seed 13 $COMMON --shielded-teacher --others 2 20"
+  # Ablations (documented, not shipped): the ensemble as it flies plain, J 2-10 (ran as
+  # runs/distil-c); the same without the ranking loss (runs/distil-a), and on J 2-20
+  # (runs/distil-b). Those two ran before the ranking loss existed: --ranking 0 is that code.
+  [d3qn-s1-distilled-plain-teacher]="--seed 11 $COMMON"
+  [d3qn-s1-distilled-no-ranking]="--seed 11 $COMMON --ranking 0"
+  [d3qn-s1-distilled-no-ranking-j20]="--seed 11 $COMMON --ranking 0 --others 2 20"
+)
+ORDER="d3qn-s1-distilled d3qn-s1-distilled-plain-teacher d3qn-s1-distilled-seed12 d3qn-s1-distilled-seed13 d3qn-s1-distilled-no-ranking d3qn-s1-distilled-no-ranking-j20"
+names="${*:-$ORDER}"
+run() {
+  local name=$1
+  [ -n "${ARGS[$name]:-}" ] || { echo "unknown distillation: $name" >&2; return 1; }
+  # shellcheck disable=SC2086 # the flags split into words
+  "$BIN" distil "$TEACHER" --name "$name" --out "runs/$name/student.json" ${ARGS[$name]} > "runs/logs/$name.log" 2>&1 \
+    && echo "done $name" || echo "FAILED $name (runs/logs/$name.log)"
+}
+set -- $names
+while [ $# -gt 0 ]; do
+  run "$1" &
+  if [ $# -gt 1 ]; then run "$2" & shift; fi
+  shift
+  wait
+done
