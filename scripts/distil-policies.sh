@@ -3,7 +3,7 @@
 # distil`, beyond the paper), two at a time. Each run writes runs/NAME/round-K.json (one
 # network a round), runs/NAME/distil.csv and runs/NAME/student.json (the last round); a run
 # takes 8-10 minutes with another beside it. scripts/ship-policies.sh then ships the round
-# that 5 000 validation missions chose (DISTILLED there). Logs: runs/logs/NAME.log.
+# that 5 000 validation missions chose among the three seeds (DISTILLED there). Logs: runs/logs/NAME.log.
 # Usage: scripts/distil-policies.sh [NAME...]   (default: all)
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -16,11 +16,12 @@ TEACHER=static/policies/d3qn-s1-guarded-dqfd-ensemble.json
 # over the data after each round, the ranking loss at weight 1.
 COMMON="--rounds 10 --missions 2000 --epsilon 0.05 --epochs 4 --ranking 1 --validate 500"
 declare -A ARGS=(
-  # Shipped: the ensemble as it flies behind the shield, on missions with J 2-20 (its refused
-  # actions labelled below its allowed ones): a plain student that learned where the shield
-  # would have refused. Ran as runs/distil-d (same flags).
-  [d3qn-s1-distilled]="--seed 11 $COMMON --shielded-teacher --others 2 20"
-  # Two more seeds of the same recipe (data missions and initial weights).
+  # The shipped recipe: the ensemble as it flies behind the shield, on missions with J 2-20
+  # (its refused actions labelled below its allowed ones): a plain student that learned where
+  # the shield would have refused. Three seeds (data missions and initial weights); seed 11 ran
+  # as runs/distil-d (same flags). d3qn-s1-distilled is the best round of the three
+  # (DISTILLED in scripts/ship-policies.sh).
+  [d3qn-s1-distilled-seed11]="--seed 11 $COMMON --shielded-teacher --others 2 20"
   [d3qn-s1-distilled-seed12]="--seed 12 $COMMON --shielded-teacher --others 2 20"
   [d3qn-s1-distilled-seed13]="--seed 13 $COMMON --shielded-teacher --others 2 20"
   # Ablations (documented, not shipped): the ensemble as it flies plain, J 2-10 (ran as
@@ -30,7 +31,7 @@ declare -A ARGS=(
   [d3qn-s1-distilled-no-ranking]="--seed 11 $COMMON --ranking 0"
   [d3qn-s1-distilled-no-ranking-j20]="--seed 11 $COMMON --ranking 0 --others 2 20"
 )
-ORDER="d3qn-s1-distilled d3qn-s1-distilled-plain-teacher d3qn-s1-distilled-seed12 d3qn-s1-distilled-seed13 d3qn-s1-distilled-no-ranking d3qn-s1-distilled-no-ranking-j20"
+ORDER="d3qn-s1-distilled-seed11 d3qn-s1-distilled-plain-teacher d3qn-s1-distilled-seed12 d3qn-s1-distilled-seed13 d3qn-s1-distilled-no-ranking d3qn-s1-distilled-no-ranking-j20"
 names="${*:-$ORDER}"
 run() {
   local name=$1

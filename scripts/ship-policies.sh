@@ -21,7 +21,7 @@ BIN=target/release/trainer-cli
 [ -x "$BIN" ] || cargo build --release --workspace --all-targets --locked
 mkdir -p static/policies
 SHIPPED="d3qn-s1-distilled d3qn-s1-guarded-dqfd-ensemble d3qn-s1 d3qn-s1-long d3qn-s1-flagged-long d3qn-s1-guarded-long d3qn-s1-guarded-dqfd-decay-long-seed2 d3qn-s2 d3qn-s3 dueling-s1 ddqn-s1 dqn-s1 d3qn-noca-s1 d3qn-s1-masked"
-DOCS_ONLY="d3qn-s1-distilled-seed12 d3qn-s1-distilled-seed13 d3qn-s1-distilled-plain-teacher d3qn-s1-distilled-no-ranking d3qn-s1-distilled-no-ranking-j20 d3qn-s1-guarded-dqfd-decay-long-seed4 d3qn-s1-guarded-dqfd d3qn-s1-guarded-dqfd-long d3qn-s1-guarded-dqfd-a4-2 d3qn-s1-guarded-dqfd-a4-2-long d3qn-s1-guarded-dqfd-turn-long d3qn-s1-guarded-dqfd-decay-long d3qn-s1-guarded-dqfd-decay-long-seed3 d3qn-s1-guarded-dqfd-decay-14k d3qn-s1-guarded-dqfd-decay-14k-seed2 d3qn-s1-guarded-long-seed2 d3qn-s1-guarded-long-seed3 d3qn-s1-seed2 d3qn-s1-seed3 d3qn-s1-masked-seed2 d3qn-s1-masked-seed3"
+DOCS_ONLY="d3qn-s1-distilled-seed11 d3qn-s1-distilled-seed12 d3qn-s1-distilled-plain-teacher d3qn-s1-distilled-no-ranking d3qn-s1-distilled-no-ranking-j20 d3qn-s1-guarded-dqfd-decay-long-seed4 d3qn-s1-guarded-dqfd d3qn-s1-guarded-dqfd-long d3qn-s1-guarded-dqfd-a4-2 d3qn-s1-guarded-dqfd-a4-2-long d3qn-s1-guarded-dqfd-turn-long d3qn-s1-guarded-dqfd-decay-long d3qn-s1-guarded-dqfd-decay-long-seed3 d3qn-s1-guarded-dqfd-decay-14k d3qn-s1-guarded-dqfd-decay-14k-seed2 d3qn-s1-guarded-long-seed2 d3qn-s1-guarded-long-seed3 d3qn-s1-seed2 d3qn-s1-seed3 d3qn-s1-masked-seed2 d3qn-s1-masked-seed3"
 # Documented runs whose network an ensemble uses (kept in docs/training/NAME/policy.json).
 # d3qn-s1-guarded-dqfd-decay-long's is the one shipped from 20c6f67 to e4d9d2e (its 9 000-episode
 # best validation; runs/ did not survive): `git show 20c6f67:static/policies/d3qn-s1-guarded-dqfd-decay-long.json`.
@@ -30,13 +30,15 @@ KEEP_NETWORK="d3qn-s1-guarded-dqfd-decay-long-seed4"
 declare -A ENSEMBLE=(
   [d3qn-s1-guarded-dqfd-ensemble]="docs/training/d3qn-s1-guarded-dqfd-decay-long/policy.json static/policies/d3qn-s1-guarded-dqfd-decay-long-seed2.json docs/training/d3qn-s1-guarded-dqfd-decay-long-seed4/policy.json"
 )
-# Distilled students (scripts/distil-policies.sh, beyond the paper): NAME -> "RUN_DIR ROUND", the
-# round whose network 5 000 validation missions chose (best SR at J 2-10; never the test seed).
-# A shipped one's file is that round's network; the others keep their distil.csv only.
+# Distilled students (scripts/distil-policies.sh, beyond the paper): NAME -> "RUN_DIR ROUND RECIPE",
+# the round whose network 5 000 validation missions chose (best SR at J 2-10 among rounds 4-9;
+# never the test seed). d3qn-s1-distilled is the best of its recipe's three seeds (seed 13's
+# round 4: 99.38 %; seed 11's round 4 99.24, seed 12's round 6 99.10). A shipped one's file is
+# that round's network; the others keep their distil.csv only.
 declare -A DISTILLED=(
-  [d3qn-s1-distilled]="runs/distil-d 4"
-  [d3qn-s1-distilled-seed12]="runs/d3qn-s1-distilled-seed12 ROUND12"
-  [d3qn-s1-distilled-seed13]="runs/d3qn-s1-distilled-seed13 ROUND13"
+  [d3qn-s1-distilled]="runs/d3qn-s1-distilled-seed13 4 d3qn-s1-distilled-seed13"
+  [d3qn-s1-distilled-seed11]="runs/distil-d 4"
+  [d3qn-s1-distilled-seed12]="runs/d3qn-s1-distilled-seed12 6"
   [d3qn-s1-distilled-plain-teacher]="runs/distil-c 6"
   [d3qn-s1-distilled-no-ranking]="runs/distil-a 8"
   [d3qn-s1-distilled-no-ranking-j20]="runs/distil-b 6"
@@ -48,22 +50,22 @@ for name in $SHIPPED $DOCS_ONLY; do
   if [ -n "$ONLY" ]; then case " $ONLY " in *" $name "*) ;; *) continue ;; esac; fi
   [ -n "${ENSEMBLE[$name]:-}" ] && continue # built from its members below
   if [ -n "${DISTILLED[$name]:-}" ]; then
-    read -r run round <<< "${DISTILLED[$name]}"
+    read -r run round recipe <<< "${DISTILLED[$name]}"
     [ -f "$run/round-$round.json" ] || { echo "skip $name: no $run/round-$round.json"; continue; }
     mkdir -p "docs/training/$name"
     cp "$run/distil.csv" "docs/training/$name/"
     case " $SHIPPED " in *" $name "*)
-      python3 - "$run/round-$round.json" "static/policies/$name.json" "$commit" "$run" "$name" "$round" <<'PY'
+      python3 - "$run/round-$round.json" "static/policies/$name.json" "$commit" "$run" "$name" "$round" "${recipe:-$name}" <<'PY'
 import json, sys
-src, dst, commit, run, name, round_ = sys.argv[1:]
+src, dst, commit, run, name, round_, recipe = sys.argv[1:]
 p = json.load(open(src))
 p["name"] = name
 p["meta"]["run"] = run
 p["meta"]["round"] = round_
 if p["meta"].get("commit", "unknown") == "unknown":
     p["meta"]["commit"] = commit
-p["meta"]["selected"] = f"round {round_}: the best SR at J 2-10 on 5 000 missions of the validation seed among rounds 4-9 (never the test seed 2)"
-p["meta"]["recipe"] = f"scripts/distil-policies.sh {name} (ran as {run}, same flags)"
+p["meta"]["selected"] = f"round {round_} of {recipe}: the best SR at J 2-10 on 5 000 missions of the validation seed among rounds 4-9 of the recipe's three seeds (never the test seed 2)"
+p["meta"]["recipe"] = f"scripts/distil-policies.sh {recipe}"
 json.dump(p, open(dst, "w"), separators=(",", ":"))
 PY
       echo "shipped $name (distilled, round $round of $run)" ;;
