@@ -534,7 +534,7 @@ pub fn distil(
             expert_weight: 0.0,
         },
     );
-    let mut shuffle_rng = stream(cfg.seed ^ 0xd157_111, 0);
+    let mut shuffle_rng = stream(cfg.seed ^ 0x0d15_7111, 0);
     let mut data = Data::default();
     let mut student: Option<Student> = None;
     let mut standardizer: Option<Standardizer> = None;
