@@ -544,6 +544,10 @@ pub struct DistilArgs {
     /// below its allowed ones) into a student that flies without it.
     #[arg(long)]
     pub shielded_teacher: bool,
+    /// A student that does not sense the other UAVs (as `train --no-collision-avoidance`):
+    /// the teacher's paths without its avoidance.
+    #[arg(long)]
+    pub blind: bool,
     /// The data missions' randomisation (the teacher's setting's deadline).
     #[command(flatten)]
     pub generator: GeneratorArgs,

@@ -21,7 +21,7 @@ use anyhow::{Context, Result};
 use rand::RngExt;
 use rayon::prelude::*;
 use uav_core::EnvConfig;
-use uav_core::config::GeneratorConfig;
+use uav_core::config::{GeneratorConfig, SensingConfig};
 use uav_core::metrics::{Summary, Tally};
 use uav_core::observation::{Observer, SensingNoise};
 use uav_core::policy::PolicyChoice;
@@ -74,6 +74,11 @@ pub struct DistilConfig {
     pub shield: Option<ShieldConfig>,
     /// How far below the worst allowed action a refused one is labelled (Q units). Default 5.
     pub shield_gap: f32,
+    /// A student that does not sense the other UAVs (their slots empty, the collision term
+    /// α2 0 in its file, as `train --no-collision-avoidance` does): the teacher's decisions as
+    /// far as they can be told without seeing anyone, i.e. its paths without its avoidance.
+    /// Default false.
+    pub blind: bool,
     /// Weight of the ranking loss (the values centred per observation, each in units of its
     /// own spread in round 0's data) beside the loss on the values. Default 1.
     pub ranking: f64,
@@ -97,6 +102,7 @@ impl DistilConfig {
             ranking: 1.0,
             shield: None,
             shield_gap: 5.0,
+            blind: false,
         }
     }
 
@@ -230,6 +236,7 @@ impl RoundReport {
 #[allow(clippy::too_many_arguments)]
 fn fly(
     env: &EnvConfig,
+    student_sensing: &SensingConfig,
     cfg: &DistilConfig,
     teacher: &Teacher,
     student: Option<&Student>,
@@ -241,7 +248,7 @@ fn fly(
     let inputs = teacher.standardizer.mean.len();
     let n_actions = world.actions().len();
     let mut observer = Observer::new();
-    let (mut raw, mut x) = (Vec::new(), Vec::new());
+    let (mut raw, mut own, mut x) = (Vec::new(), Vec::new(), Vec::new());
     let mut scratch = Scratch::default();
     let (mut qt, mut qs) = (vec![0.0f32; n_actions], vec![0.0f32; n_actions]);
     let mut data = Data::default();
@@ -267,11 +274,25 @@ fn fly(
                 cfg.shield_gap,
             );
         }
-        data.obs.extend_from_slice(&raw);
+        // What the student sees: the teacher's observation, unless it is blind to the others.
+        let seen = if cfg.blind {
+            observer.observe_as(
+                &world,
+                student_sensing,
+                SensingNoise::default(),
+                None,
+                &mut own,
+            );
+            own.resize(inputs, 0.0);
+            &own
+        } else {
+            &raw
+        };
+        data.obs.extend_from_slice(seen);
         data.q.extend_from_slice(&qt);
         let greedy = match student {
             Some(s) => {
-                x.clone_from(&raw);
+                x.clone_from(seen);
                 s.standardizer.apply(&mut x);
                 s.net.forward(&x, &mut scratch, &mut qs);
                 let a = argmax(&qs);
@@ -382,6 +403,17 @@ fn unscaled(net: QNet, shift: f32, scale: f32) -> QNet {
     QNet::new(layers)
 }
 
+/// The environment the student is trained for: the teacher's, blind to the others with
+/// [`DistilConfig::blind`].
+fn student_env(cfg: &DistilConfig, teacher: &PolicyFile) -> EnvConfig {
+    let mut env = teacher.env.clone();
+    if cfg.blind {
+        env.sensing.sense_others = false;
+        env.reward.alpha2 = 0.0;
+    }
+    env
+}
+
 /// The student's policy file.
 fn export(
     cfg: &DistilConfig,
@@ -392,10 +424,15 @@ fn export(
     meta.insert(
         "distilled_from".into(),
         format!(
-            "{}{} ({} rounds of {} missions, epsilon {}, {} epochs a round)",
+            "{}{}{} ({} rounds of {} missions, epsilon {}, {} epochs a round)",
             teacher.name,
             if cfg.shield.is_some() {
                 " behind the shield"
+            } else {
+                ""
+            },
+            if cfg.blind {
+                ", the student blind to the other UAVs"
             } else {
                 ""
             },
@@ -416,7 +453,7 @@ fn export(
         algo: teacher.algo,
         setting: teacher.setting,
         seed: cfg.seed,
-        env: teacher.env.clone(),
+        env: student_env(cfg, teacher),
         trained_zones: teacher.trained_zones.clone(),
         actions: teacher.actions.clone(),
         standardizer: student.standardizer.clone(),
@@ -510,6 +547,7 @@ pub fn distil(
         standardizer: teacher.standardizer.clone(),
     };
     let env = teacher.env.for_evaluation();
+    let student_sensing = student_env(cfg, teacher).sensing;
     let inputs = t.standardizer.mean.len();
     let n_actions = t.net.outputs();
     let device = burn::tensor::Device::flex().autodiff();
@@ -554,7 +592,8 @@ pub fn distil(
         let flights: Vec<Flight> = (first..first + cfg.missions)
             .into_par_iter()
             .map(|k| {
-                fly(&env, cfg, &t, student.as_ref(), k).with_context(|| format!("mission {k}"))
+                fly(&env, &student_sensing, cfg, &t, student.as_ref(), k)
+                    .with_context(|| format!("mission {k}"))
             })
             .collect::<Result<_>>()?;
         let mut tally = Tally::default();
@@ -737,6 +776,45 @@ mod tests {
         assert!(p.meta["distilled_from"].starts_with("d3qn-s1 (2 rounds of 64 missions"));
         // Same settings, same student.
         assert_eq!(run().policy, a.policy);
+    }
+
+    #[test]
+    fn a_blind_student_sees_no_other_uav_and_says_so() {
+        let teacher =
+            PolicyFile::from_json(include_str!("../../static/policies/d3qn-s1.json")).unwrap();
+        let mut cfg = DistilConfig::new("blind", GeneratorConfig::default());
+        cfg.rounds = 1;
+        cfg.missions = 4;
+        cfg.epochs = 1;
+        cfg.batch = 32;
+        cfg.hidden = vec![16, 16];
+        cfg.validate = 2;
+        cfg.blind = true;
+        let out = distil(&cfg, &teacher, None, BTreeMap::new(), &mut |_| {}).unwrap();
+        let p = out.policy;
+        assert!(teacher.env.sensing.sense_others);
+        assert!(!p.env.sensing.sense_others);
+        assert_eq!(p.env.reward.alpha2, 0.0);
+        assert_eq!(p.env.others, teacher.env.others);
+        assert!(p.meta["distilled_from"].contains("blind to the other UAVs"));
+        // With another UAV 4 away, its observation is that of an empty sky; the teacher's is
+        // not.
+        let env = p.env.for_evaluation();
+        let mut s = generate(&GeneratorConfig::default(), &mut stream(3, 0)).unwrap();
+        s.others[0].start = s.uav.start + uav_core::geometry::Vec2::new(4.0, 4.0);
+        let mut alone = s.clone();
+        alone.others.clear();
+        let look = |scenario: &uav_core::scenario::Scenario, sensing: &SensingConfig| {
+            let w = World::new(&env, scenario).unwrap();
+            let mut out = Vec::new();
+            Observer::new().observe_as(&w, sensing, SensingNoise::default(), None, &mut out);
+            out
+        };
+        assert_eq!(look(&s, &p.env.sensing), look(&alone, &p.env.sensing));
+        assert_ne!(
+            look(&s, &teacher.env.sensing),
+            look(&alone, &teacher.env.sensing)
+        );
     }
 
     #[test]

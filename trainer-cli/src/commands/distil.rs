@@ -25,6 +25,7 @@ pub fn run(args: DistilArgs) -> Result<()> {
     cfg.hidden = args.hidden.clone();
     cfg.validate = args.validate;
     cfg.ranking = args.ranking;
+    cfg.blind = args.blind;
     if args.shielded_teacher {
         cfg.shield = Some(uav_core::shield::ShieldConfig::default());
     }
