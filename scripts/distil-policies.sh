@@ -24,6 +24,11 @@ declare -A ARGS=(
   [d3qn-s1-distilled-seed11]="--seed 11 $COMMON --shielded-teacher --others 2 20"
   [d3qn-s1-distilled-seed12]="--seed 12 $COMMON --shielded-teacher --others 2 20"
   [d3qn-s1-distilled-seed13]="--seed 13 $COMMON --shielded-teacher --others 2 20"
+  # The shipped recipe's student blind to the other UAVs (beyond the paper's "without collision
+  # avoidance" baseline: the same paths without the avoidance), seed 13 as d3qn-s1-distilled;
+  # and the same with the teacher flying plain (documented only).
+  [d3qn-noca-s1-distilled]="--seed 13 $COMMON --shielded-teacher --others 2 20 --blind"
+  [d3qn-noca-s1-distilled-plain-teacher]="--seed 13 $COMMON --others 2 20 --blind"
   # Ablations (documented, not shipped): the ensemble as it flies plain, J 2-10 (ran as
   # runs/distil-c); the same without the ranking loss (runs/distil-a), and on J 2-20
   # (runs/distil-b). Those two ran before the ranking loss existed: --ranking 0 is that code.
@@ -31,7 +36,7 @@ declare -A ARGS=(
   [d3qn-s1-distilled-no-ranking]="--seed 11 $COMMON --ranking 0"
   [d3qn-s1-distilled-no-ranking-j20]="--seed 11 $COMMON --ranking 0 --others 2 20"
 )
-ORDER="d3qn-s1-distilled-seed11 d3qn-s1-distilled-plain-teacher d3qn-s1-distilled-seed12 d3qn-s1-distilled-seed13 d3qn-s1-distilled-no-ranking d3qn-s1-distilled-no-ranking-j20"
+ORDER="d3qn-s1-distilled-seed11 d3qn-s1-distilled-plain-teacher d3qn-s1-distilled-seed12 d3qn-s1-distilled-seed13 d3qn-noca-s1-distilled d3qn-noca-s1-distilled-plain-teacher d3qn-s1-distilled-no-ranking d3qn-s1-distilled-no-ranking-j20"
 names="${*:-$ORDER}"
 run() {
   local name=$1

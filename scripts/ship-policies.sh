@@ -20,8 +20,8 @@ BIN=target/release/trainer-cli
 # The whole workspace (`-p trainer-cli` alone resolves other features and rebuilds burn).
 [ -x "$BIN" ] || cargo build --release --workspace --all-targets --locked
 mkdir -p static/policies
-SHIPPED="d3qn-s1-distilled d3qn-s1-guarded-dqfd-ensemble d3qn-s1 d3qn-s1-long d3qn-s1-flagged-long d3qn-s1-guarded-long d3qn-s1-guarded-dqfd-decay-long-seed2 d3qn-s2 d3qn-s3 dueling-s1 ddqn-s1 dqn-s1 d3qn-noca-s1 d3qn-s1-masked"
-DOCS_ONLY="d3qn-s1-distilled-seed11 d3qn-s1-distilled-seed12 d3qn-s1-distilled-plain-teacher d3qn-s1-distilled-no-ranking d3qn-s1-distilled-no-ranking-j20 d3qn-s1-guarded-dqfd-decay-long-seed4 d3qn-s1-guarded-dqfd d3qn-s1-guarded-dqfd-long d3qn-s1-guarded-dqfd-a4-2 d3qn-s1-guarded-dqfd-a4-2-long d3qn-s1-guarded-dqfd-turn-long d3qn-s1-guarded-dqfd-decay-long d3qn-s1-guarded-dqfd-decay-long-seed3 d3qn-s1-guarded-dqfd-decay-14k d3qn-s1-guarded-dqfd-decay-14k-seed2 d3qn-s1-guarded-long-seed2 d3qn-s1-guarded-long-seed3 d3qn-s1-seed2 d3qn-s1-seed3 d3qn-s1-masked-seed2 d3qn-s1-masked-seed3"
+SHIPPED="d3qn-s1-distilled d3qn-s1-guarded-dqfd-ensemble d3qn-noca-s1-distilled d3qn-s1 d3qn-s1-long d3qn-s1-flagged-long d3qn-s1-guarded-long d3qn-s1-guarded-dqfd-decay-long-seed2 d3qn-s2 d3qn-s3 dueling-s1 ddqn-s1 dqn-s1 d3qn-noca-s1 d3qn-s1-masked"
+DOCS_ONLY="d3qn-s1-distilled-seed11 d3qn-s1-distilled-seed12 d3qn-noca-s1-distilled-plain-teacher d3qn-s1-distilled-plain-teacher d3qn-s1-distilled-no-ranking d3qn-s1-distilled-no-ranking-j20 d3qn-s1-guarded-dqfd-decay-long-seed4 d3qn-s1-guarded-dqfd d3qn-s1-guarded-dqfd-long d3qn-s1-guarded-dqfd-a4-2 d3qn-s1-guarded-dqfd-a4-2-long d3qn-s1-guarded-dqfd-turn-long d3qn-s1-guarded-dqfd-decay-long d3qn-s1-guarded-dqfd-decay-long-seed3 d3qn-s1-guarded-dqfd-decay-14k d3qn-s1-guarded-dqfd-decay-14k-seed2 d3qn-s1-guarded-long-seed2 d3qn-s1-guarded-long-seed3 d3qn-s1-seed2 d3qn-s1-seed3 d3qn-s1-masked-seed2 d3qn-s1-masked-seed3"
 # Documented runs whose network an ensemble uses (kept in docs/training/NAME/policy.json).
 # d3qn-s1-guarded-dqfd-decay-long's is the one shipped from 20c6f67 to e4d9d2e (its 9 000-episode
 # best validation; runs/ did not survive): `git show 20c6f67:static/policies/d3qn-s1-guarded-dqfd-decay-long.json`.
@@ -39,6 +39,8 @@ declare -A DISTILLED=(
   [d3qn-s1-distilled]="runs/d3qn-s1-distilled-seed13 4 d3qn-s1-distilled-seed13"
   [d3qn-s1-distilled-seed11]="runs/distil-d 4"
   [d3qn-s1-distilled-seed12]="runs/d3qn-s1-distilled-seed12 6"
+  [d3qn-noca-s1-distilled]="runs/d3qn-noca-s1-distilled 7"
+  [d3qn-noca-s1-distilled-plain-teacher]="runs/d3qn-noca-s1-distilled-plain-teacher 8"
   [d3qn-s1-distilled-plain-teacher]="runs/distil-c 6"
   [d3qn-s1-distilled-no-ranking]="runs/distil-a 8"
   [d3qn-s1-distilled-no-ranking-j20]="runs/distil-b 6"
@@ -64,7 +66,8 @@ p["meta"]["run"] = run
 p["meta"]["round"] = round_
 if p["meta"].get("commit", "unknown") == "unknown":
     p["meta"]["commit"] = commit
-p["meta"]["selected"] = f"round {round_} of {recipe}: the best SR at J 2-10 on 5 000 missions of the validation seed among rounds 4-9 of the recipe's three seeds (never the test seed 2)"
+among = "rounds 4-9 of the recipe's three seeds" if recipe != name else "its rounds 4-9"
+p["meta"]["selected"] = f"round {round_} of {recipe}: the best SR at J 2-10 on 5 000 missions of the validation seed among {among} (never the test seed 2)"
 p["meta"]["recipe"] = f"scripts/distil-policies.sh {recipe}"
 json.dump(p, open(dst, "w"), separators=(",", ":"))
 PY
@@ -123,6 +126,7 @@ import json, os, sys
 labels = {
     "d3qn-s1-distilled": "D3QN guarded, one network distilled from the ensemble flying behind the shield, S1: the best plain policy",
     "d3qn-s1-guarded-dqfd-ensemble": "D3QN guarded + the planner's demonstrations, the mean Q of three seeds, S1",
+    "d3qn-noca-s1-distilled": "D3QN distilled blind to the other UAVs, S1: the no-collision-avoidance baseline",
     "d3qn-s1": "D3QN, S1",
     "d3qn-s1-long": "D3QN, S1, the paper's 10 000 episodes",
     "d3qn-s1-flagged-long": "D3QN flagged, S1: sees each action's zone test (10 000 episodes)",

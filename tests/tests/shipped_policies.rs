@@ -104,7 +104,7 @@ fn every_shipped_policy_loads_and_flies() {
                 p.zone_rate
             );
         }
-        if file.meta.contains_key("distilled_from") {
+        if file.meta.contains_key("distilled_from") && file.env.sensing.sense_others {
             // One network distilled from the ensemble flying behind the shield (test seed,
             // 5 000 missions: SR 99.2 %, CR 0.3 %, plain): it must beat the paper's D3QN row
             // (SR 94.1 %, CR 3.5 %) on these 100 missions too.
@@ -112,6 +112,17 @@ fn every_shipped_policy_loads_and_flies() {
                 p.sr >= 0.94 && p.cr <= 0.035,
                 "{id} plain: SR {:.2}, CR {:.2}",
                 p.sr,
+                p.cr
+            );
+        }
+        if file.meta.contains_key("distilled_from") && !file.env.sensing.sense_others {
+            // Distilled blind to the other UAVs (the no-collision-avoidance baseline at the
+            // distilled network's level): it lands and collects like its sighted twin, and
+            // collides far more often.
+            assert!(
+                p.arrival_rate >= 0.9 && p.cr >= 0.02,
+                "{id} plain: arrivals {:.2}, CR {:.2}",
+                p.arrival_rate,
                 p.cr
             );
         }

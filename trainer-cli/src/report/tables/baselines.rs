@@ -91,6 +91,47 @@ pub(super) fn baselines(r: &mut Runner) -> Result<String> {
     } else {
         md += &missing("d3qn-s1");
     }
+    // Beyond the paper: the distilled network and its twin distilled blind to the other UAVs
+    // (the same teacher and missions): the paper's comparison with and without collision
+    // avoidance, at the level of the best plain policy.
+    for (name, label, paper_cr) in [
+        (
+            "d3qn-noca-s1-distilled",
+            "D3QN distilled, blind to the other UAVs (beyond the paper: d3qn-noca-s1-distilled)",
+            paper::baselines::CR_J20.1,
+        ),
+        (
+            "d3qn-s1-distilled",
+            "D3QN distilled (beyond the paper: d3qn-s1-distilled)",
+            paper::baselines::CR_J20.2,
+        ),
+    ] {
+        let Some(f) = r.learned(name)? else {
+            md += &missing(name);
+            continue;
+        };
+        let t0 = r.cell(&f, &g0, SensingNoise::default())?;
+        let s20 = r.cell(&f, &g20, SensingNoise::default())?;
+        rows.push(vec![
+            label.into(),
+            format!("{:.2}", t0.mission_time_s),
+            cell(&s20, Rate::Cr, Some(paper_cr)),
+        ]);
+        csv.push(csv_row(
+            "baselines",
+            &format!("{name} J=0"),
+            &t0,
+            f64::NAN,
+            f64::NAN,
+        ));
+        csv.push(csv_row(
+            "baselines",
+            &format!("{name} J=20"),
+            &s20,
+            f64::NAN,
+            paper_cr,
+        ));
+    }
     let planner = PolicyChoice::planner();
     let p0 = r.cell(&planner, &g0, SensingNoise::default())?;
     let p20 = r.cell(&planner, &g20, SensingNoise::default())?;
@@ -117,7 +158,13 @@ pub(super) fn baselines(r: &mut Runner) -> Result<String> {
     // Fig. 9: CR against J with and without collision avoidance in training.
     let js: Vec<u32> = (1..=10).map(|k| 2 * k).collect();
     let mut curves: Vec<(String, Vec<(f64, f64)>)> = Vec::new();
-    for name in ["d3qn-s1", "d3qn-s2", "d3qn-noca-s1"] {
+    for name in [
+        "d3qn-s1",
+        "d3qn-s2",
+        "d3qn-noca-s1",
+        "d3qn-s1-distilled",
+        "d3qn-noca-s1-distilled",
+    ] {
         let Some(f) = r.learned(name)? else { continue };
         let setting = f.setting().unwrap_or(Setting::S1);
         let mut pts = Vec::new();
@@ -164,6 +211,8 @@ impl Chart for CrAgainstJ<'_> {
             RGBColor(31, 42, 107),
             RGBColor(44, 160, 44),
             RGBColor(192, 57, 43),
+            RGBColor(23, 190, 207),
+            RGBColor(230, 126, 34),
         ];
         root.fill(&WHITE).map_err(err)?;
         let mut chart = ChartBuilder::on(root)

@@ -41,6 +41,7 @@ pub(super) fn shield(r: &mut Runner) -> Result<String> {
         "d3qn-s1-guarded-dqfd-decay-long-seed2",
         "d3qn-s1-guarded-dqfd-ensemble",
         "d3qn-s1-distilled",
+        "d3qn-noca-s1-distilled",
         "d3qn-s2",
         "d3qn-s3",
         "dueling-s1",
