@@ -355,3 +355,93 @@ fn an_ensemble_of_policy_files_flies_and_a_mismatch_is_refused_by_field() {
     assert!(err.contains("members[1].env"), "{err}");
     assert!(!dir.join("mixed.json").exists(), "nothing written on error");
 }
+
+#[test]
+fn a_distilled_student_is_written_flies_and_bad_settings_are_refused_by_field() {
+    let dir = temp_dir("distil");
+    let teacher = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../static/policies/d3qn-s1.json"
+    );
+    let out = dir.join("student.json");
+    let runs = dir.join("runs");
+    let small = [
+        "--rounds",
+        "2",
+        "--missions",
+        "8",
+        "--epochs",
+        "1",
+        "--batch",
+        "32",
+        "--hidden",
+        "16",
+        "16",
+        "--validate",
+        "4",
+    ];
+    let mut args = vec![
+        "distil",
+        teacher,
+        "--name",
+        "tiny",
+        "--out",
+        out.to_str().unwrap(),
+        "--runs",
+        runs.to_str().unwrap(),
+    ];
+    args.extend_from_slice(&small);
+    let said = ok(&args);
+    assert!(said.contains("round 1 (student)"), "{said}");
+    let file: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
+    assert_eq!(file["name"], "tiny");
+    assert!(file["meta"]["command"].as_str().unwrap().contains("distil"));
+    assert!(runs.join("tiny/round-0.json").exists() && runs.join("tiny/round-1.json").exists());
+    let csv = std::fs::read_to_string(runs.join("tiny/distil.csv")).unwrap();
+    assert_eq!(csv.lines().count(), 3, "{csv}");
+    assert!(csv.lines().next().unwrap().starts_with("round,driver,"));
+    let report = eval_json(&[
+        "--policy",
+        "d3qn",
+        "--weights",
+        out.to_str().unwrap(),
+        "--random",
+        "10",
+        "--seed",
+        "2",
+    ]);
+    assert_eq!(report["episodes"], 10);
+
+    // A share of random actions above 1: refused, naming the setting, nothing written.
+    let bad = dir.join("bad.json");
+    let mut args = vec![
+        "distil",
+        teacher,
+        "--name",
+        "bad",
+        "--out",
+        bad.to_str().unwrap(),
+        "--runs",
+        runs.to_str().unwrap(),
+        "--epsilon",
+        "1.5",
+    ];
+    args.extend_from_slice(&small);
+    let refused = cli(&args);
+    assert!(!refused.status.success());
+    let err = String::from_utf8_lossy(&refused.stderr);
+    assert!(err.contains("epsilon"), "{err}");
+    assert!(!bad.exists(), "nothing written on error");
+    // A teacher that is not a policy file.
+    let refused = cli(&[
+        "distil",
+        "Cargo.toml",
+        "--name",
+        "x",
+        "--out",
+        bad.to_str().unwrap(),
+    ]);
+    assert!(!refused.status.success());
+    assert!(String::from_utf8_lossy(&refused.stderr).contains("not a valid policy file"));
+}

@@ -21,6 +21,20 @@ pub enum Loss {
     Huber,
 }
 
+/// The mean of `loss` over the differences `diff` between predictions and targets.
+fn mean_loss(diff: Tensor<2>, loss: Loss) -> Tensor<1> {
+    match loss {
+        Loss::Mse => diff.powi_scalar(2).mean(),
+        Loss::Huber => {
+            // 0.5 d² for |d| ≤ 1, |d| − 0.5 beyond.
+            let abs = diff.abs();
+            let quadratic = abs.clone().clamp_max(1.0);
+            let linear = abs - quadratic.clone();
+            (quadratic.powi_scalar(2).mul_scalar(0.5) + linear).mean()
+        }
+    }
+}
+
 /// Optimiser settings.
 #[derive(Clone, Copy, Debug)]
 pub struct LearnerConfig {
@@ -121,17 +135,7 @@ impl Learner {
         let model = self.model.take().expect("the model is present");
         let q = model.forward(x); // [actions, n]
         let q_sa = q.clone().gather(0, a); // [1, n]
-        let diff = q_sa.clone() - y;
-        let loss = match self.cfg.loss {
-            Loss::Mse => diff.clone().powi_scalar(2).mean(),
-            Loss::Huber => {
-                // 0.5 d² for |d| ≤ 1, |d| − 0.5 beyond.
-                let abs = diff.clone().abs();
-                let quadratic = abs.clone().clamp_max(1.0);
-                let linear = abs - quadratic.clone();
-                (quadratic.powi_scalar(2).mul_scalar(0.5) + linear).mean()
-            }
-        };
+        let loss = mean_loss(q_sa.clone() - y, self.cfg.loss);
         let demos = expert.iter().filter(|&&e| e > 0.0).count();
         let loss = if demos > 0 && self.cfg.expert_weight > 0.0 {
             // margins[a, i] = l for a ≠ a_E(i), 0 for a = a_E(i).
@@ -174,16 +178,7 @@ impl Learner {
         let diff = q - y;
         let centred = diff.clone() - diff.clone().mean_dim(0);
         let ranking = centred.powi_scalar(2).mean().mul_scalar(advantage_weight);
-        let loss = ranking
-            + match self.cfg.loss {
-                Loss::Mse => diff.powi_scalar(2).mean(),
-                Loss::Huber => {
-                    let abs = diff.abs();
-                    let quadratic = abs.clone().clamp_max(1.0);
-                    let linear = abs - quadratic.clone();
-                    (quadratic.powi_scalar(2).mul_scalar(0.5) + linear).mean()
-                }
-            };
+        let loss = ranking + mean_loss(diff, self.cfg.loss);
         let loss_value = values(loss.clone())[0];
         let grads = GradientsParams::from_grads(loss.backward(), &model);
         self.model = Some(self.optim.step(self.cfg.lr, model, grads));
