@@ -36,10 +36,7 @@ use crate::evaluate::{Source, summary};
 use crate::train::export::VALIDATION_SEED;
 use crate::train::learner::{Learner, LearnerConfig, Loss};
 use crate::train::net::QNetwork;
-
-/// Features whose σ in the data is below this are constant: σ = 1 (as in the training
-/// statistics).
-const MIN_STD: f64 = 1e-6;
+use crate::train::stats::from_sums;
 
 /// A distillation run's settings.
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]
@@ -152,7 +149,8 @@ struct Student {
     standardizer: Standardizer,
 }
 
-/// Observations and the teacher's Q values, row-major.
+/// Observations and the teacher's Q values, row-major: as flown in a [`Flight`]; standardised
+/// and scaled in the run's aggregate.
 #[derive(Default)]
 struct Data {
     obs: Vec<f32>,
@@ -343,7 +341,6 @@ fn below_refused(q: &mut [f32], mask: u64, gap: f32) {
 
 /// μ and σ of the observations in `obs` (rows of `inputs`).
 fn standardizer_of(obs: &[f32], inputs: usize) -> Standardizer {
-    let rows = obs.len() / inputs;
     let mut sum = vec![0.0f64; inputs];
     let mut sq = vec![0.0f64; inputs];
     for row in obs.chunks_exact(inputs) {
@@ -352,20 +349,7 @@ fn standardizer_of(obs: &[f32], inputs: usize) -> Standardizer {
             sq[k] += f64::from(v) * f64::from(v);
         }
     }
-    let n = rows.max(1) as f64;
-    let mean: Vec<f64> = sum.iter().map(|s| s / n).collect();
-    let std = sq
-        .iter()
-        .zip(&mean)
-        .map(|(q, m)| {
-            let s = (q / n - m * m).max(0.0).sqrt();
-            if s < MIN_STD { 1.0 } else { s as f32 }
-        })
-        .collect();
-    Standardizer {
-        mean: mean.iter().map(|&m| m as f32).collect(),
-        std,
-    }
+    from_sums(&sum, &sq, (obs.len() / inputs).max(1) as u64)
 }
 
 /// Mean and spread (σ, at least 1e-3) of the values in `q`.
@@ -597,48 +581,51 @@ pub fn distil(
             })
             .collect::<Result<_>>()?;
         let mut tally = Tally::default();
-        let (mut agreed, mut decided, mut added) = (0u64, 0u64, 0usize);
+        let (mut agreed, mut decided) = (0u64, 0u64);
         let (mut regret, mut random_regret) = (0.0f64, 0.0f64);
+        let mut fresh = Data::default();
         for f in flights {
             tally.add(&f.outcome);
             agreed += f.agreed;
             decided += f.decided;
             regret += f.regret;
             random_regret += f.random_regret;
-            added += f.data.q.len() / n_actions;
-            data.obs.extend_from_slice(&f.data.obs);
-            data.q.extend_from_slice(&f.data.q);
+            fresh.obs.extend_from_slice(&f.data.obs);
+            fresh.q.extend_from_slice(&f.data.q);
         }
+        let added = fresh.q.len() / n_actions;
+        // Both fixed by round 0's data.
         let std_ = standardizer
-            .get_or_insert_with(|| standardizer_of(&data.obs, inputs))
+            .get_or_insert_with(|| standardizer_of(&fresh.obs, inputs))
             .clone();
         // The teacher's values are in reward units (hundreds): the student fits them shifted
         // and scaled to unit spread, and the scale is folded back into its output layer.
         let (shift, scale, ranking) = *target_scale.get_or_insert_with(|| {
-            let (shift, scale) = scale_of(&data.q);
-            let spread = centred_spread(&data.q, n_actions);
+            let (shift, scale) = scale_of(&fresh.q);
+            let spread = centred_spread(&fresh.q, n_actions);
             (
                 shift,
                 scale,
                 (cfg.ranking * f64::from(scale / spread).powi(2)) as f32,
             )
         });
+        // The round's data joins the rest standardised and scaled, as the student fits it.
+        for row in fresh.obs.chunks_exact_mut(inputs) {
+            std_.apply(row);
+        }
+        fresh.q.iter_mut().for_each(|q| *q = (*q - shift) / scale);
+        data.obs.append(&mut fresh.obs);
+        data.q.append(&mut fresh.q);
         let rows = data.q.len() / n_actions;
         anyhow::ensure!(
             rows >= cfg.batch,
             "round {round}: {rows} observations is less than one batch"
         );
-        // Standardised copies of the data (the standardiser is fixed after round 0).
-        let mut xs = data.obs.clone();
-        for row in xs.chunks_exact_mut(inputs) {
-            std_.apply(row);
-        }
-        let ys: Vec<f32> = data.q.iter().map(|&q| (q - shift) / scale).collect();
         let loss = crate::train::on_own_pool(|| {
             fit(
                 &mut learner,
-                &xs,
-                &ys,
+                &data.obs,
+                &data.q,
                 inputs,
                 n_actions,
                 ranking,

@@ -74,19 +74,25 @@ pub fn compute(
         count += c;
     }
     anyhow::ensure!(count > 1, "too few samples for the statistics");
+    Ok(from_sums(&sum, &sq, count))
+}
+
+/// μ and σ per feature from the sums `sum` and sums of squares `sq` of `count` samples;
+/// features whose σ is below [`MIN_STD`] get σ = 1.
+pub fn from_sums(sum: &[f64], sq: &[f64], count: u64) -> Standardizer {
     let mean: Vec<f64> = sum.iter().map(|s| s / count as f64).collect();
     let std: Vec<f64> = sq
         .iter()
         .zip(&mean)
         .map(|(q, m)| (q / count as f64 - m * m).max(0.0).sqrt())
         .collect();
-    Ok(Standardizer {
+    Standardizer {
         mean: mean.iter().map(|&m| m as f32).collect(),
         std: std
             .iter()
             .map(|&s| if s < MIN_STD { 1.0 } else { s as f32 })
             .collect(),
-    })
+    }
 }
 
 /// [`compute`], cached as JSON under `cache_dir` by a digest of everything it depends on.

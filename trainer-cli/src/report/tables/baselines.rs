@@ -18,7 +18,6 @@ use crate::report::paper;
 pub(super) fn baselines(r: &mut Runner) -> Result<String> {
     let mut md = String::from("## Baselines (paper IV-F and Fig. 9)\n\n");
     let waypoints = PolicyChoice::plain(PolicyKind::Waypoints);
-    let d3qn = r.learned("d3qn-s1")?;
     let noca = r.learned("d3qn-noca-s1")?;
     // Mission time with no other UAVs, both at S1's T_t = 100 s: the deadline d3qn-s1 was
     // trained with (a learned policy sees the time left, so a longer deadline lies outside its
@@ -68,41 +67,30 @@ pub(super) fn baselines(r: &mut Runner) -> Result<String> {
     } else {
         md += &missing("d3qn-noca-s1");
     }
-    if let Some(f) = &d3qn {
-        let t0 = r.cell(f, &g0, SensingNoise::default())?;
-        let s20 = r.cell(f, &g20, SensingNoise::default())?;
-        rows.push(vec![
-            "D3QN (d3qn-s1)".into(),
-            format!(
-                "{:.2} ({})",
-                t0.mission_time_s,
-                paper::baselines::MISSION_TIME_J0.1
-            ),
-            cell(&s20, Rate::Cr, Some(paper::baselines::CR_J20.2)),
-        ]);
-        csv.push(csv_row("baselines", "d3qn J=0", &t0, f64::NAN, f64::NAN));
-        csv.push(csv_row(
-            "baselines",
-            "d3qn J=20",
-            &s20,
-            f64::NAN,
+    // d3qn-s1; beyond the paper, the distilled network and its twin distilled blind to the
+    // other UAVs (the same teacher and missions): the paper's comparison with and without
+    // collision avoidance, at the level of the best plain policy.
+    // (policy, CSV key, row label, the paper's mission time at J = 0, its CR at J = 20)
+    for (name, key, label, paper_time, paper_cr) in [
+        (
+            "d3qn-s1",
+            "d3qn",
+            "D3QN (d3qn-s1)",
+            Some(paper::baselines::MISSION_TIME_J0.1),
             paper::baselines::CR_J20.2,
-        ));
-    } else {
-        md += &missing("d3qn-s1");
-    }
-    // Beyond the paper: the distilled network and its twin distilled blind to the other UAVs
-    // (the same teacher and missions): the paper's comparison with and without collision
-    // avoidance, at the level of the best plain policy.
-    for (name, label, paper_cr) in [
+        ),
         (
             "d3qn-noca-s1-distilled",
+            "d3qn-noca-s1-distilled",
             "D3QN distilled, blind to the other UAVs (beyond the paper: d3qn-noca-s1-distilled)",
+            None,
             paper::baselines::CR_J20.1,
         ),
         (
             "d3qn-s1-distilled",
+            "d3qn-s1-distilled",
             "D3QN distilled (beyond the paper: d3qn-s1-distilled)",
+            None,
             paper::baselines::CR_J20.2,
         ),
     ] {
@@ -112,21 +100,25 @@ pub(super) fn baselines(r: &mut Runner) -> Result<String> {
         };
         let t0 = r.cell(&f, &g0, SensingNoise::default())?;
         let s20 = r.cell(&f, &g20, SensingNoise::default())?;
+        let time = match paper_time {
+            Some(p) => format!("{:.2} ({p})", t0.mission_time_s),
+            None => format!("{:.2}", t0.mission_time_s),
+        };
         rows.push(vec![
             label.into(),
-            format!("{:.2}", t0.mission_time_s),
+            time,
             cell(&s20, Rate::Cr, Some(paper_cr)),
         ]);
         csv.push(csv_row(
             "baselines",
-            &format!("{name} J=0"),
+            &format!("{key} J=0"),
             &t0,
             f64::NAN,
             f64::NAN,
         ));
         csv.push(csv_row(
             "baselines",
-            &format!("{name} J=20"),
+            &format!("{key} J=20"),
             &s20,
             f64::NAN,
             paper_cr,
