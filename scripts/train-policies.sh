@@ -3,6 +3,7 @@
 # (each run is an actor and a learner thread; two runs keep both cores busy through the
 # actors' waits). A run that has a checkpoint resumes. Logs: runs/logs/NAME.log.
 # Usage: scripts/train-policies.sh [NAME...]   (default: all, in priority order)
+#        PARALLEL=3 scripts/train-policies.sh A B C   (three at once: about 1.5x a pair's time each)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 # The whole workspace, as scripts/test.sh builds it: `-p trainer-cli` alone resolves other
@@ -48,6 +49,11 @@ declare -A ARGS=(
   # A fourth seed, the first trained with the zone test's arrival fix (6b9d71b) from its
   # first episode: a member for the ensemble (trainer-cli ensemble) and a candidate itself.
   [d3qn-s1-guarded-dqfd-decay-long-seed4]="--seed 4 $DECAY"
+  # Table VI at the shipped recipe: the other three algorithms with d3qn-s1-guarded-dqfd-decay-long's
+  # flags and seed (only --algo differs), 10 000 episodes.
+  [dueling-s1-guarded-dqfd-decay-long]="--seed 1 ${DECAY/--algo d3qn/--algo dueling}"
+  [ddqn-s1-guarded-dqfd-decay-long]="--seed 1 ${DECAY/--algo d3qn/--algo ddqn}"
+  [dqn-s1-guarded-dqfd-decay-long]="--seed 1 ${DECAY/--algo d3qn/--algo dqn}"
   # The recipe run on to 14 000 episodes (the share stays at 0.1 after 8 000): ran as copies
   # of the seed 1 and seed 2 runs resumed with --episodes 14000 (the same schedule; the zone
   # test's arrival fix, 6b9d71b, landed between, so their last 4 000 episodes saw the fixed flags).
@@ -97,4 +103,4 @@ for name in "${ORDER[@]}"; do
     case $name in *-flagged*) layout=flagged ;; *-guarded*) layout=guarded ;; esac
     echo "$BIN train --name $name ${ARGS[$name]} --layout $layout $common $length --quiet"
   fi
-done | xargs -P 2 -I{} bash -c 'cmd="{}"; name=$(echo "$cmd" | sed -E "s/.*--name ([^ ]+).*/\1/"); echo "start $name: $cmd"; $cmd >>"runs/logs/$name.log" 2>&1 && echo "done $name" || echo "FAILED $name (see runs/logs/$name.log)"'
+done | xargs -P "${PARALLEL:-2}" -I{} bash -c 'cmd="{}"; name=$(echo "$cmd" | sed -E "s/.*--name ([^ ]+).*/\1/"); echo "start $name: $cmd"; $cmd >>"runs/logs/$name.log" 2>&1 && echo "done $name" || echo "FAILED $name (see runs/logs/$name.log)"'
