@@ -243,7 +243,17 @@ pub(super) fn noise(r: &mut Runner) -> Result<String> {
     Ok(md)
 }
 
-/// Table VI: the four algorithms in S1, and the planner beyond the paper.
+/// The shipped recipe's four algorithms (beyond the paper's recipe: the guarded observation and
+/// the planner's demonstrations, 10 000 episodes; the same flags and seed, only `--algo` differs).
+const RECIPE_ALGORITHMS: [&str; 4] = [
+    "d3qn-s1-guarded-dqfd-decay-long",
+    "dueling-s1-guarded-dqfd-decay-long",
+    "ddqn-s1-guarded-dqfd-decay-long",
+    "dqn-s1-guarded-dqfd-decay-long",
+];
+
+/// Table VI: the four algorithms in S1 (the paper's recipe, then the shipped recipe), and the
+/// planner beyond the paper.
 pub(super) fn algorithms(r: &mut Runner) -> Result<String> {
     let mut md = String::new();
     let _ = writeln!(
@@ -256,34 +266,41 @@ pub(super) fn algorithms(r: &mut Runner) -> Result<String> {
         .collect();
     let mut rows = Vec::new();
     let mut csv = Vec::new();
-    for (k, (name, label)) in ["d3qn-s1", "dueling-s1", "ddqn-s1", "dqn-s1"]
-        .iter()
-        .zip(paper::algorithms::NAMES)
-        .enumerate()
-    {
-        let Some(f) = r.learned(name)? else {
-            md += &missing(name);
-            continue;
-        };
-        let s = r.cell(
-            &f,
-            &generator(100.0, (5, 10), (1.0, 3.0), (2, 10)),
-            SensingNoise::default(),
-        )?;
-        rows.push(vec![
-            label.to_string(),
-            cell(&s, Rate::Sr, Some(paper::algorithms::SR[k])),
-            cell(&s, Rate::Dr, Some(paper::algorithms::DR[k])),
-            cell(&s, Rate::Dsr, Some(paper::algorithms::DSR[k])),
-            cell(&s, Rate::Cr, Some(paper::algorithms::CR[k])),
-        ]);
-        csv.push(csv_row(
-            "algorithms",
-            label,
-            &s,
-            paper::algorithms::SR[k],
-            paper::algorithms::CR[k],
-        ));
+    let blocks: [([&str; 4], &str); 2] = [
+        (["d3qn-s1", "dueling-s1", "ddqn-s1", "dqn-s1"], ""),
+        (
+            RECIPE_ALGORITHMS,
+            ", shipped recipe (beyond the paper: guarded + DQfD, 10 000 episodes)",
+        ),
+    ];
+    for (names, suffix) in blocks {
+        for (k, (name, label)) in names.iter().zip(paper::algorithms::NAMES).enumerate() {
+            let Some(f) = r.learned(name)? else {
+                md += &missing(name);
+                continue;
+            };
+            let s = r.cell(
+                &f,
+                &generator(100.0, (5, 10), (1.0, 3.0), (2, 10)),
+                SensingNoise::default(),
+            )?;
+            rows.push(vec![
+                format!("{label}{suffix}"),
+                cell(&s, Rate::Sr, Some(paper::algorithms::SR[k])),
+                cell(&s, Rate::Dr, Some(paper::algorithms::DR[k])),
+                cell(&s, Rate::Dsr, Some(paper::algorithms::DSR[k])),
+                cell(&s, Rate::Cr, Some(paper::algorithms::CR[k])),
+            ]);
+            // The CSV has no quoting: the recipe's rows go by their policy's name.
+            let key = if suffix.is_empty() { label } else { name };
+            csv.push(csv_row(
+                "algorithms",
+                key,
+                &s,
+                paper::algorithms::SR[k],
+                paper::algorithms::CR[k],
+            ));
+        }
     }
     // Beyond the paper: the classical planner (no learning) every learned policy must beat.
     let s = r.cell(
