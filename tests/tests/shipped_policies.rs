@@ -1,6 +1,6 @@
 //! The policies the app and the tables use: every manifest entry of `static/policies/` loads,
-//! flies in the environment it was trained in, and the seven policies of the paper's tables are
-//! all there. Each also clears a floor far below its measured rates (docs/RESULTS.md), so a
+//! flies in the environment it was trained in, and the seven policies of the paper's tables (and
+//! Table VI's four algorithms at the shipped recipe) are all there. Each also clears a floor far below its measured rates (docs/RESULTS.md), so a
 //! broken export or a policy swapped for an untrained one fails here.
 #![cfg(not(target_arch = "wasm32"))]
 
@@ -24,6 +24,14 @@ const EXPECTED: [&str; 7] = [
     "d3qn-noca-s1",
 ];
 
+/// Table VI's second block: the four algorithms at the shipped recipe (guarded + DQfD).
+const RECIPE_ALGORITHMS: [&str; 4] = [
+    "d3qn-s1-guarded-dqfd-decay-long",
+    "dueling-s1-guarded-dqfd-decay-long",
+    "ddqn-s1-guarded-dqfd-decay-long",
+    "dqn-s1-guarded-dqfd-decay-long",
+];
+
 fn policies_dir() -> &'static Path {
     Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../static/policies"))
 }
@@ -35,9 +43,9 @@ fn every_shipped_policy_loads_and_flies() {
             .unwrap();
     let entries = manifest["policies"].as_array().expect("a policies array");
     let ids: Vec<&str> = entries.iter().map(|e| e["id"].as_str().unwrap()).collect();
-    for want in EXPECTED {
+    for want in EXPECTED.iter().chain(&RECIPE_ALGORITHMS) {
         assert!(
-            ids.contains(&want),
+            ids.contains(want),
             "{want} is missing from static/policies/index.json"
         );
     }
