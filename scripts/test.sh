@@ -19,6 +19,8 @@ echo "== tables smoke run (the shipped policies, 20 episodes per cell)"
 # other features and rebuild burn).
 target/release/trainer-cli tables --episodes 20 --only algorithms shield --out target/tables-smoke
 test -s target/tables-smoke/algorithms.md && test -s target/tables-smoke/shield.csv
+# Table VI has both blocks: the four algorithms at the paper's seven's recipe and at the shipped one.
+test "$(grep -c '^algorithms,' target/tables-smoke/algorithms.csv)" -eq 9
 
 echo "== wasm32: golden digests under Node"
 cargo test -p skyharvest-tests --target wasm32-unknown-unknown --test golden --locked

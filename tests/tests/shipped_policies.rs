@@ -1,7 +1,8 @@
 //! The policies the app and the tables use: every manifest entry of `static/policies/` loads,
-//! flies in the environment it was trained in, and the seven policies of the paper's tables (and
-//! Table VI's four algorithms at the shipped recipe) are all there. Each also clears a floor far below its measured rates (docs/RESULTS.md), so a
-//! broken export or a policy swapped for an untrained one fails here.
+//! flies in the environment it was trained in, and the seven policies of the paper's tables
+//! (and Table VI's four algorithms at the shipped recipe) are all there. Each also clears a
+//! floor far below its measured rates (docs/RESULTS.md), so a broken export or a policy
+//! swapped for an untrained one fails here.
 #![cfg(not(target_arch = "wasm32"))]
 
 use std::path::Path;
