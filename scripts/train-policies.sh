@@ -54,6 +54,8 @@ declare -A ARGS=(
   [dueling-s1-guarded-dqfd-decay-long]="--seed 1 ${DECAY/--algo d3qn/--algo dueling}"
   [ddqn-s1-guarded-dqfd-decay-long]="--seed 1 ${DECAY/--algo d3qn/--algo ddqn}"
   [dqn-s1-guarded-dqfd-decay-long]="--seed 1 ${DECAY/--algo d3qn/--algo dqn}"
+  # The same recipe in setting S3 (d_b 10, T_t 200; its α2 = α3 = 50 are S3's own).
+  [d3qn-s3-guarded-dqfd-decay-long]="--seed 1 ${DECAY/--setting s1/--setting s3}"
   # The recipe run on to 14 000 episodes (the share stays at 0.1 after 8 000): ran as copies
   # of the seed 1 and seed 2 runs resumed with --episodes 14000 (the same schedule; the zone
   # test's arrival fix, 6b9d71b, landed between, so their last 4 000 episodes saw the fixed flags).
