@@ -56,6 +56,9 @@ declare -A ARGS=(
   [dqn-s1-guarded-dqfd-decay-long]="--seed 1 ${DECAY/--algo d3qn/--algo dqn}"
   # The same recipe in setting S3 (d_b 10, T_t 200; its α2 = α3 = 50 are S3's own).
   [d3qn-s3-guarded-dqfd-decay-long]="--seed 1 ${DECAY/--setting s1/--setting s3}"
+  # ... and the paper's ablation at that recipe: blind to the other UAVs, no collision term
+  # (the flag's α2 = 0 wins over the recipe's file); the planner's demonstrations still avoid.
+  [d3qn-noca-s1-guarded-dqfd-decay-long]="--seed 1 $DECAY --no-collision-avoidance"
   # The recipe run on to 14 000 episodes (the share stays at 0.1 after 8 000): ran as copies
   # of the seed 1 and seed 2 runs resumed with --episodes 14000 (the same schedule; the zone
   # test's arrival fix, 6b9d71b, landed between, so their last 4 000 episodes saw the fixed flags).

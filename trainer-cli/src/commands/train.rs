@@ -147,10 +147,55 @@ fn config_from_args(a: &TrainArgs) -> Result<TrainConfig> {
     if a.shield_mask {
         cfg.shield_mask = Some(uav_core::shield::ShieldConfig::default());
     }
+    let mut cfg = super::overlay(cfg, a.train_config.as_deref())?;
+    // After --train-config: the ablation's α2 = 0 and blindness win over a file's α2 (the
+    // DQfD recipe's file sets α2 50).
     if a.no_collision_avoidance {
         cfg = cfg.without_collision_avoidance();
     }
-    let cfg = super::overlay(cfg, a.train_config.as_deref())?;
     cfg.validate()?;
     Ok(cfg)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use clap::Parser;
+
+    #[derive(Parser)]
+    struct Cli {
+        #[command(flatten)]
+        train: TrainArgs,
+    }
+
+    fn config(extra: &[&str]) -> TrainConfig {
+        let mut args = vec!["trainer-cli", "--name", "t"];
+        args.extend_from_slice(extra);
+        config_from_args(&Cli::parse_from(args).train).unwrap()
+    }
+
+    #[test]
+    fn the_ablation_flag_wins_over_a_train_config_that_sets_alpha2() {
+        let dir =
+            std::env::temp_dir().join(format!("skyharvest-train-args-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let file = dir.join("a2-50.json");
+        std::fs::write(
+            &file,
+            r#"{"env": {"reward": {"alpha2": 50.0, "alpha3": 40.0}}}"#,
+        )
+        .unwrap();
+        let path = file.to_str().unwrap();
+
+        let plain = config(&["--train-config", path]);
+        assert_eq!(plain.env.reward.alpha2, 50.0);
+        assert!(plain.env.sensing.sense_others);
+
+        let blind = config(&["--train-config", path, "--no-collision-avoidance"]);
+        assert_eq!(blind.env.reward.alpha2, 0.0);
+        assert!(!blind.env.sensing.sense_others);
+        // The file's other fields still apply.
+        assert_eq!(blind.env.reward.alpha3, 40.0);
+        std::fs::remove_dir_all(&dir).ok();
+    }
 }
