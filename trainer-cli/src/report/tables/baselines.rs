@@ -68,8 +68,9 @@ pub(super) fn baselines(r: &mut Runner) -> Result<String> {
         md += &missing("d3qn-noca-s1");
     }
     // d3qn-s1; beyond the paper, the distilled network and its twin distilled blind to the
-    // other UAVs (the same teacher and missions): the paper's comparison with and without
-    // collision avoidance, at the level of the best plain policy.
+    // other UAVs (the same teacher and missions), and the pair at the shipped recipe: the
+    // paper's comparison with and without collision avoidance, at the level of the best plain
+    // policies.
     // (policy, CSV key, row label, the paper's mission time at J = 0, its CR at J = 20)
     for (name, key, label, paper_time, paper_cr) in [
         (
@@ -90,6 +91,22 @@ pub(super) fn baselines(r: &mut Runner) -> Result<String> {
             "d3qn-s1-distilled",
             "d3qn-s1-distilled",
             "D3QN distilled (beyond the paper: d3qn-s1-distilled)",
+            None,
+            paper::baselines::CR_J20.2,
+        ),
+        // The ablation at the shipped recipe (guarded + DQfD, 10 000 episodes), beside the
+        // recipe's own D3QN (seed 1, the same flags but --no-collision-avoidance).
+        (
+            "d3qn-noca-s1-guarded-dqfd-decay-long",
+            "d3qn-noca-s1-guarded-dqfd-decay-long",
+            "D3QN without collision avoidance, shipped recipe (beyond the paper: d3qn-noca-s1-guarded-dqfd-decay-long)",
+            None,
+            paper::baselines::CR_J20.1,
+        ),
+        (
+            "d3qn-s1-guarded-dqfd-decay-long",
+            "d3qn-s1-guarded-dqfd-decay-long",
+            "D3QN, shipped recipe (beyond the paper: d3qn-s1-guarded-dqfd-decay-long)",
             None,
             paper::baselines::CR_J20.2,
         ),

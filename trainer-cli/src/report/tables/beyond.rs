@@ -49,6 +49,8 @@ pub(super) fn shield(r: &mut Runner) -> Result<String> {
         "dqn-s1",
         "d3qn-noca-s1",
         "d3qn-s1-masked",
+        "d3qn-s3-guarded-dqfd-decay-long",
+        "d3qn-noca-s1-guarded-dqfd-decay-long",
     ] {
         match r.policies.get(name)? {
             Some(p) => {

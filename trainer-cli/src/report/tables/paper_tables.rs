@@ -116,7 +116,7 @@ pub(super) fn by_others(r: &mut Runner) -> Result<String> {
     let mut md = String::new();
     let _ = writeln!(
         md,
-        "## By number of other UAVs J, settings S1, S2, S3 (paper Table IV; d3qn-s1/s2/s3 at their deadlines, and the best plain S1 policy beside the paper's S1 row)\n"
+        "## By number of other UAVs J, settings S1, S2, S3 (paper Table IV; d3qn-s1/s2/s3 at their deadlines, the best plain S1 policies beside the paper's S1 row and S3 at the shipped recipe beside its S3 row)\n"
     );
     let mut header = vec!["".to_string(), "".to_string()];
     header.extend(paper::by_others::J.iter().map(|j| format!("J = {j}")));
@@ -146,6 +146,14 @@ pub(super) fn by_others(r: &mut Runner) -> Result<String> {
             Setting::S1,
         ));
     }
+    // ... and S3 at the shipped recipe (the guarded observation and the planner's
+    // demonstrations, 10 000 episodes, S3's rewards and deadline) beside the paper's S3 row.
+    blocks.push((
+        format!("S3, {RECIPE_S3} (beyond the paper: the shipped recipe)"),
+        RECIPE_S3.into(),
+        RECIPE_S3.into(),
+        Setting::S3,
+    ));
     for (label, name, key, setting) in &blocks {
         let setting = *setting;
         let si = Setting::ALL
@@ -185,60 +193,84 @@ pub(super) fn by_others(r: &mut Runner) -> Result<String> {
     Ok(md)
 }
 
-/// Table V: CR with noisy observations at J = 20 (d3qn-s3).
+/// The S3 policy at the shipped recipe (beyond the paper's recipe: d3qn-s1-guarded-dqfd-decay-long's
+/// flags with `--setting s3`).
+const RECIPE_S3: &str = "d3qn-s3-guarded-dqfd-decay-long";
+
+/// Table V: CR with noisy observations at J = 20 (d3qn-s3; beyond the paper, the S3 policy at
+/// the shipped recipe below it).
 pub(super) fn noise(r: &mut Runner) -> Result<String> {
     let mut md = String::new();
     let _ = writeln!(
         md,
-        "## CR with noisy observations, J = 20 (paper Table V; d3qn-s3, T_t = 200 s)\n"
+        "## CR with noisy observations, J = 20 (paper Table V; d3qn-s3 and, beyond the paper, {RECIPE_S3}; T_t = 200 s)\n"
     );
-    match r.learned("d3qn-s3")? {
-        None => md += &missing("d3qn-s3"),
-        Some(f) => {
-            let g = generator(200.0, (5, 10), (1.0, 3.0), (20, 20));
-            let clean = r.cell(&f, &g, SensingNoise::default())?;
-            let mut header = vec!["noise on".to_string()];
-            header.extend(paper::noise::U.iter().map(|u| format!("u = {u}")));
-            let mut rows = Vec::new();
-            let mut csv = vec![csv_row(
-                "noise",
-                "none",
-                &clean,
-                f64::NAN,
-                paper::noise::CLEAN,
-            )];
-            for (label, paper_row, pos, vel) in [
-                ("positions", paper::noise::POSITION, true, false),
-                ("velocities", paper::noise::VELOCITY, false, true),
-                ("both", paper::noise::BOTH, true, true),
-            ] {
-                let mut row = vec![label.to_string()];
-                for (k, &u) in paper::noise::U.iter().enumerate() {
-                    let noise = SensingNoise {
-                        position: if pos { u } else { 0.0 },
-                        velocity: if vel { u } else { 0.0 },
-                    };
-                    let s = r.cell(&f, &g, noise)?;
-                    row.push(cell(&s, Rate::Cr, Some(paper_row[k])));
-                    csv.push(csv_row(
-                        "noise",
-                        &format!("{label} u={u}"),
-                        &s,
-                        f64::NAN,
-                        paper_row[k],
-                    ));
-                }
-                rows.push(row);
+    let g = generator(200.0, (5, 10), (1.0, 3.0), (20, 20));
+    let mut header = vec!["noise on".to_string()];
+    header.extend(paper::noise::U.iter().map(|u| format!("u = {u}")));
+    let mut rows = Vec::new();
+    let mut csv = Vec::new();
+    // (policy, the suffix of its rows' labels and CSV keys: none for the paper's d3qn-s3)
+    for (name, suffix) in [("d3qn-s3", ""), (RECIPE_S3, RECIPE_S3)] {
+        let Some(f) = r.learned(name)? else {
+            md += &missing(name);
+            continue;
+        };
+        let label = |what: &str| {
+            if suffix.is_empty() {
+                what.to_string()
+            } else {
+                format!("{what}, {suffix}")
             }
-            rows.push(vec![
-                "none".into(),
-                cell(&clean, Rate::Cr, Some(paper::noise::CLEAN)),
-                "".into(),
-                "".into(),
-            ]);
-            md += &emit(&r.opts.out, "noise", &header, &rows, &csv, &CSV_HEADER)?;
-            md += "\n";
+        };
+        let key = |what: &str| {
+            if suffix.is_empty() {
+                what.to_string()
+            } else {
+                format!("{suffix} {what}")
+            }
+        };
+        let clean = r.cell(&f, &g, SensingNoise::default())?;
+        csv.push(csv_row(
+            "noise",
+            &key("none"),
+            &clean,
+            f64::NAN,
+            paper::noise::CLEAN,
+        ));
+        for (what, paper_row, pos, vel) in [
+            ("positions", paper::noise::POSITION, true, false),
+            ("velocities", paper::noise::VELOCITY, false, true),
+            ("both", paper::noise::BOTH, true, true),
+        ] {
+            let mut row = vec![label(what)];
+            for (k, &u) in paper::noise::U.iter().enumerate() {
+                let noise = SensingNoise {
+                    position: if pos { u } else { 0.0 },
+                    velocity: if vel { u } else { 0.0 },
+                };
+                let s = r.cell(&f, &g, noise)?;
+                row.push(cell(&s, Rate::Cr, Some(paper_row[k])));
+                csv.push(csv_row(
+                    "noise",
+                    &key(&format!("{what} u={u}")),
+                    &s,
+                    f64::NAN,
+                    paper_row[k],
+                ));
+            }
+            rows.push(row);
         }
+        rows.push(vec![
+            label("none"),
+            cell(&clean, Rate::Cr, Some(paper::noise::CLEAN)),
+            "".into(),
+            "".into(),
+        ]);
+    }
+    if !rows.is_empty() {
+        md += &emit(&r.opts.out, "noise", &header, &rows, &csv, &CSV_HEADER)?;
+        md += "\n";
     }
     Ok(md)
 }
