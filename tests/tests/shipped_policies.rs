@@ -1,13 +1,13 @@
 //! The policies the app and the tables use: every manifest entry of `static/policies/` loads,
 //! flies in the environment it was trained in, and the seven policies of the paper's tables
-//! (and Table VI's four algorithms at the shipped recipe) are all there. Each also clears a
+//! (and the shipped recipe's: Table VI's four algorithms, S3 and the ablation) are all there. Each also clears a
 //! floor far below its measured rates (docs/RESULTS.md), so a broken export or a policy
 //! swapped for an untrained one fails here.
 #![cfg(not(target_arch = "wasm32"))]
 
 use std::path::Path;
 
-use uav_core::config::{GeneratorConfig, ObservationLayout, Range};
+use uav_core::config::{GeneratorConfig, ObservationLayout, Range, Setting};
 use uav_core::metrics::Tally;
 use uav_core::qnet::{PolicyFile, QPolicy};
 use uav_core::rng::stream;
@@ -33,6 +33,13 @@ const RECIPE_ALGORITHMS: [&str; 4] = [
     "dqn-s1-guarded-dqfd-decay-long",
 ];
 
+/// The shipped recipe in the paper's other rows: setting S3 (Tables IV and V) and the
+/// no-collision-avoidance ablation (the baselines).
+const RECIPE_OTHERS: [&str; 2] = [
+    "d3qn-s3-guarded-dqfd-decay-long",
+    "d3qn-noca-s1-guarded-dqfd-decay-long",
+];
+
 fn policies_dir() -> &'static Path {
     Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../static/policies"))
 }
@@ -44,7 +51,11 @@ fn every_shipped_policy_loads_and_flies() {
             .unwrap();
     let entries = manifest["policies"].as_array().expect("a policies array");
     let ids: Vec<&str> = entries.iter().map(|e| e["id"].as_str().unwrap()).collect();
-    for want in EXPECTED.iter().chain(&RECIPE_ALGORITHMS) {
+    for want in EXPECTED
+        .iter()
+        .chain(&RECIPE_ALGORITHMS)
+        .chain(&RECIPE_OTHERS)
+    {
         assert!(
             ids.contains(want),
             "{want} is missing from static/policies/index.json"
@@ -99,10 +110,12 @@ fn every_shipped_policy_loads_and_flies() {
             p.arrival_rate
         );
         assert!(p.sr >= 0.35, "{id}: SR {:.2}", p.sr);
-        if matches!(
+        let sees_zone_test = matches!(
             file.env.sensing.layout,
             ObservationLayout::Flagged | ObservationLayout::Guarded
-        ) {
+        );
+        let sighted = file.env.sensing.sense_others;
+        if sees_zone_test && sighted && file.setting == Setting::S1 {
             // They see the shield's zone test (docs/training/README.md; test seed, 5000
             // missions: SR 91.5-97.1 %, zone entries 1.2-2.8 %): plain, they must keep out of
             // zones, which the other plain policies do not (zone entries 8-22 %).
@@ -111,6 +124,30 @@ fn every_shipped_policy_loads_and_flies() {
                 "{id} plain: SR {:.2}, zone entries {:.2}",
                 p.sr,
                 p.zone_rate
+            );
+        }
+        if sees_zone_test && !sighted {
+            // Blind to the other UAVs (test seed, 5 000 missions: the recipe's ablation arrives
+            // in 96.8 %, enters a zone in 1.3 %, collides in 12.1 %): it keeps out of zones
+            // and arrives, and collides far more than its sighted twins.
+            assert!(
+                p.arrival_rate >= 0.9 && p.zone_rate <= 0.06 && p.cr >= 0.02,
+                "{id} plain: arrivals {:.2}, zone entries {:.2}, CR {:.2}",
+                p.arrival_rate,
+                p.zone_rate,
+                p.cr
+            );
+        }
+        if sees_zone_test && sighted && file.setting == Setting::S3 {
+            // S3 at the shipped recipe (test seed, 5 000 missions: SR 70.4 %, zone entries
+            // 14.0 %, CR 4.6 %; the 2 000-episode d3qn-s3 48.2 % and 10.5 %): S3's buffer
+            // penalty (α2 50 a step within 10 of a UAV) trades zone steps for distance.
+            assert!(
+                p.sr >= 0.55 && p.zone_rate <= 0.25 && p.cr <= 0.12,
+                "{id} plain: SR {:.2}, zone entries {:.2}, CR {:.2}",
+                p.sr,
+                p.zone_rate,
+                p.cr
             );
         }
         if file.meta.contains_key("distilled_from") && file.env.sensing.sense_others {
@@ -135,10 +172,14 @@ fn every_shipped_policy_loads_and_flies() {
                 p.cr
             );
         }
-        if learned_from_planner {
+        if learned_from_planner && file.setting == Setting::S1 {
             // Learned from the planner's demonstrations, flown plain (test seed: DR 99.5 %):
             // it must collect, which the others do not (DR 80-85 %).
             assert!(p.dr >= 0.95, "{id} plain: DR {:.2}", p.dr);
+        }
+        if learned_from_planner && file.setting != Setting::S1 {
+            // In S3 (test seed: DR 86.2 %, the 2 000-episode d3qn-s3 75.1 %).
+            assert!(p.dr >= 0.75, "{id} plain: DR {:.2}", p.dr);
         }
         assert!(
             s.sr >= 0.65 && s.cr <= 0.03 && s.dr >= 0.55,
