@@ -16,9 +16,9 @@ mkdir -p runs/logs
 DQFD="--algo d3qn --setting s1 --gamma 0.97 --progress 0.5 --n-step 10 --td-both --demonstrations 500 --demo-share 0.5 --pretrain-steps 5000 --demo-margin 5 5 --validate 500 300 --train-config"
 # The shipped DQfD recipe (the demonstrations' share decaying 0.5 -> 0.1 over 8 000 episodes).
 DECAY="$DQFD docs/training/exp-dqfd-a1-20-a2-50-a3-50-a4-2.json --demo-share-decay 0.1 8000"
-# The shipped DQfD recipe in S3 with α3 100 (docs/training/README.md, "The shipped recipe in setting S3").
-DECAY_S3_A3_100="${DECAY/--setting s1/--setting s3}"
-DECAY_S3_A3_100="${DECAY_S3_A3_100/a3-50-a4-2/a3-100-a4-2}"
+# ... in S3, and there with α3 100 (docs/training/README.md, "The shipped recipe in setting S3").
+DECAY_S3="${DECAY/--setting s1/--setting s3}"
+DECAY_S3_A3_100="${DECAY_S3/a3-50-a4-2/a3-100-a4-2}"
 # The recipe shared by every run (docs/training/README.md says why each value).
 COMMON="--gamma 0.95 --validate 500 300"
 # 2 000 episodes (ε 0.5 → 0.05 over 1 600) for every run but d3qn-s1-long: the paper's 10 000.
@@ -58,7 +58,7 @@ declare -A ARGS=(
   [ddqn-s1-guarded-dqfd-decay-long]="--seed 1 ${DECAY/--algo d3qn/--algo ddqn}"
   [dqn-s1-guarded-dqfd-decay-long]="--seed 1 ${DECAY/--algo d3qn/--algo dqn}"
   # The same recipe in setting S3 (d_b 10, T_t 200; its α2 = α3 = 50 are S3's own).
-  [d3qn-s3-guarded-dqfd-decay-long]="--seed 1 ${DECAY/--setting s1/--setting s3}"
+  [d3qn-s3-guarded-dqfd-decay-long]="--seed 1 $DECAY_S3"
   # ... with a zone weight of its own (α3 100 > α2 50; 1 000-episode probe: validation SR 83.0 %
   # and zone entries 8.3 % at 1 000 against 66.0 / 19.0 % with α3 50), not yet run to 10 000.
   [d3qn-s3-guarded-dqfd-a3-100-long]="--seed 1 ${DECAY_S3_A3_100}"

@@ -115,27 +115,17 @@ fn every_shipped_policy_loads_and_flies() {
             ObservationLayout::Flagged | ObservationLayout::Guarded
         );
         let sighted = file.env.sensing.sense_others;
-        if sees_zone_test && sighted && file.setting == Setting::S1 {
+        let distilled = file.meta.contains_key("distilled_from");
+        if sees_zone_test && (file.setting == Setting::S1 || !sighted) {
             // They see the shield's zone test (docs/training/README.md; test seed, 5000
-            // missions: SR 91.5-97.1 %, zone entries 1.2-2.8 %): plain, they must keep out of
-            // zones, which the other plain policies do not (zone entries 8-22 %).
+            // missions: SR 91.5-97.1 %, zone entries 1.2-2.8 %; blind, zone entries 0.0-1.3 %):
+            // plain, they must keep out of zones, which the other plain policies do not (zone
+            // entries 8-22 %); the sighted ones must also arrive unharmed.
             assert!(
-                p.sr >= 0.8 && p.zone_rate <= 0.06,
+                p.zone_rate <= 0.06 && (!sighted || p.sr >= 0.8),
                 "{id} plain: SR {:.2}, zone entries {:.2}",
                 p.sr,
                 p.zone_rate
-            );
-        }
-        if sees_zone_test && !sighted {
-            // Blind to the other UAVs (test seed, 5 000 missions: the recipe's ablation arrives
-            // in 96.8 %, enters a zone in 1.3 %, collides in 12.1 %): it keeps out of zones
-            // and arrives, and collides far more than its sighted twins.
-            assert!(
-                p.arrival_rate >= 0.9 && p.zone_rate <= 0.06 && p.cr >= 0.02,
-                "{id} plain: arrivals {:.2}, zone entries {:.2}, CR {:.2}",
-                p.arrival_rate,
-                p.zone_rate,
-                p.cr
             );
         }
         if sees_zone_test && sighted && file.setting == Setting::S3 {
@@ -150,7 +140,7 @@ fn every_shipped_policy_loads_and_flies() {
                 p.cr
             );
         }
-        if file.meta.contains_key("distilled_from") && file.env.sensing.sense_others {
+        if distilled && sighted {
             // One network distilled from the ensemble flying behind the shield (test seed,
             // 5 000 missions: SR 99.2 %, CR 0.3 %, plain): it must beat the paper's D3QN row
             // (SR 94.1 %, CR 3.5 %) on these 100 missions too.
@@ -161,10 +151,11 @@ fn every_shipped_policy_loads_and_flies() {
                 p.cr
             );
         }
-        if file.meta.contains_key("distilled_from") && !file.env.sensing.sense_others {
-            // Distilled blind to the other UAVs (the no-collision-avoidance baseline at the
-            // distilled network's level): it lands and collects like its sighted twin, and
-            // collides far more often.
+        if !sighted && (distilled || learned_from_planner) {
+            // Blind to the other UAVs at the level of the distilled network or the DQfD recipe
+            // (the no-collision-avoidance baseline; test seed, 5 000 missions: arrivals 96.8 %
+            // and more, CR 8.6-12.1 % at J in [2, 10]): it lands and collects like its sighted
+            // twins, and collides far more often.
             assert!(
                 p.arrival_rate >= 0.9 && p.cr >= 0.02,
                 "{id} plain: arrivals {:.2}, CR {:.2}",
@@ -172,14 +163,16 @@ fn every_shipped_policy_loads_and_flies() {
                 p.cr
             );
         }
-        if learned_from_planner && file.setting == Setting::S1 {
-            // Learned from the planner's demonstrations, flown plain (test seed: DR 99.5 %):
-            // it must collect, which the others do not (DR 80-85 %).
-            assert!(p.dr >= 0.95, "{id} plain: DR {:.2}", p.dr);
-        }
-        if learned_from_planner && file.setting != Setting::S1 {
-            // In S3 (test seed: DR 86.2 %, the 2 000-episode d3qn-s3 75.1 %).
-            assert!(p.dr >= 0.75, "{id} plain: DR {:.2}", p.dr);
+        if learned_from_planner {
+            // Learned from the planner's demonstrations, flown plain (test seed: DR 99.5 % in
+            // S1, 86.2 % in S3): it must collect, which the others do not (DR 80-85 % in S1,
+            // the 2 000-episode d3qn-s3 75.1 %).
+            let floor = if file.setting == Setting::S1 {
+                0.95
+            } else {
+                0.75
+            };
+            assert!(p.dr >= floor, "{id} plain: DR {:.2}", p.dr);
         }
         assert!(
             s.sr >= 0.65 && s.cr <= 0.03 && s.dr >= 0.55,
