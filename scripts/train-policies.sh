@@ -62,6 +62,9 @@ declare -A ARGS=(
   # ... with a zone weight of its own (α3 100 > α2 50; 1 000-episode probe: validation SR 83.0 %
   # and zone entries 8.3 % at 1 000 against 66.0 / 19.0 % with α3 50), not yet run to 10 000.
   [d3qn-s3-guarded-dqfd-a3-100-long]="--seed 1 ${DECAY_S3_A3_100}"
+  # ... with the demonstrations' share kept at 0.5 (no decay: the α3 50 run's validation fell
+  # from 72 to 61 % as the share decayed; is the decay what costs S3?).
+  [d3qn-s3-guarded-dqfd-a3-100-fixed-long]="--seed 1 ${DECAY_S3_A3_100% --demo-share-decay 0.1 8000}"
   # ... and the paper's ablation at that recipe: blind to the other UAVs, no collision term
   # (the flag's α2 = 0 wins over the recipe's file); the planner's demonstrations still avoid.
   [d3qn-noca-s1-guarded-dqfd-decay-long]="--seed 1 $DECAY --no-collision-avoidance"

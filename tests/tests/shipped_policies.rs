@@ -33,10 +33,11 @@ const RECIPE_ALGORITHMS: [&str; 4] = [
     "dqn-s1-guarded-dqfd-decay-long",
 ];
 
-/// The shipped recipe in the paper's other rows: setting S3 (Tables IV and V) and the
-/// no-collision-avoidance ablation (the baselines).
-const RECIPE_OTHERS: [&str; 2] = [
+/// The shipped recipe in the paper's other rows: setting S3 (Tables IV and V; S3's own α3 50
+/// and α3 100) and the no-collision-avoidance ablation (the baselines).
+const RECIPE_OTHERS: [&str; 3] = [
     "d3qn-s3-guarded-dqfd-decay-long",
+    "d3qn-s3-guarded-dqfd-a3-100-long",
     "d3qn-noca-s1-guarded-dqfd-decay-long",
 ];
 
@@ -131,9 +132,17 @@ fn every_shipped_policy_loads_and_flies() {
         if sees_zone_test && sighted && file.setting == Setting::S3 {
             // S3 at the shipped recipe (test seed, 5 000 missions: SR 70.4 %, zone entries
             // 14.0 %, CR 4.6 %; the 2 000-episode d3qn-s3 48.2 % and 10.5 %): S3's buffer
-            // penalty (α2 50 a step within 10 of a UAV) trades zone steps for distance.
+            // penalty (α2 50 a step within 10 of a UAV) trades zone steps for distance. With a
+            // zone weight above the buffer's (α3 100: SR 84.8 %, zone entries 6.4 %, CR 4.6 %)
+            // the trade stops.
+            let own_zone_weight = file.env.reward.alpha3 > file.env.reward.alpha2;
+            let (sr, zone) = if own_zone_weight {
+                (0.7, 0.15)
+            } else {
+                (0.55, 0.25)
+            };
             assert!(
-                p.sr >= 0.55 && p.zone_rate <= 0.25 && p.cr <= 0.12,
+                p.sr >= sr && p.zone_rate <= zone && p.cr <= 0.12,
                 "{id} plain: SR {:.2}, zone entries {:.2}, CR {:.2}",
                 p.sr,
                 p.zone_rate,

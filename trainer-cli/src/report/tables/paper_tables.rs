@@ -147,13 +147,16 @@ pub(super) fn by_others(r: &mut Runner) -> Result<String> {
         ));
     }
     // ... and S3 at the shipped recipe (the guarded observation and the planner's
-    // demonstrations, 10 000 episodes, S3's rewards and deadline) beside the paper's S3 row.
-    blocks.push((
-        format!("S3, {RECIPE_S3} (beyond the paper: the shipped recipe)"),
-        RECIPE_S3.into(),
-        RECIPE_S3.into(),
-        Setting::S3,
-    ));
+    // demonstrations, 10 000 episodes, S3's rewards and deadline) beside the paper's S3 row:
+    // with S3's own α3 = α2 = 50, then with α3 100.
+    for (name, what) in RECIPES_S3 {
+        blocks.push((
+            format!("S3, {name} (beyond the paper: {what})"),
+            name.into(),
+            name.into(),
+            Setting::S3,
+        ));
+    }
     for (label, name, key, setting) in &blocks {
         let setting = *setting;
         let si = Setting::ALL
@@ -193,9 +196,16 @@ pub(super) fn by_others(r: &mut Runner) -> Result<String> {
     Ok(md)
 }
 
-/// The S3 policy at the shipped recipe (beyond the paper's recipe: d3qn-s1-guarded-dqfd-decay-long's
-/// flags with `--setting s3`).
-const RECIPE_S3: &str = "d3qn-s3-guarded-dqfd-decay-long";
+/// The S3 policies at the shipped recipe (beyond the paper's recipe: d3qn-s1-guarded-dqfd-decay-long's
+/// flags with `--setting s3`), each with what its row label says of it: S3's own zone weight
+/// (α3 = α2 = 50), then a zone weight of its own (α3 100).
+const RECIPES_S3: [(&str, &str); 2] = [
+    ("d3qn-s3-guarded-dqfd-decay-long", "the shipped recipe"),
+    (
+        "d3qn-s3-guarded-dqfd-a3-100-long",
+        "the shipped recipe with α3 100",
+    ),
+];
 
 /// Table V: CR with noisy observations at J = 20 (d3qn-s3; beyond the paper, the S3 policy at
 /// the shipped recipe below it).
@@ -203,7 +213,8 @@ pub(super) fn noise(r: &mut Runner) -> Result<String> {
     let mut md = String::new();
     let _ = writeln!(
         md,
-        "## CR with noisy observations, J = 20 (paper Table V; d3qn-s3 and, beyond the paper, {RECIPE_S3}; T_t = 200 s)\n"
+        "## CR with noisy observations, J = 20 (paper Table V; d3qn-s3 and, beyond the paper, {}; T_t = 200 s)\n",
+        RECIPES_S3.map(|(name, _)| name).join(" and ")
     );
     let g = generator(200.0, (5, 10), (1.0, 3.0), (20, 20));
     let mut header = vec!["noise on".to_string()];
@@ -211,7 +222,8 @@ pub(super) fn noise(r: &mut Runner) -> Result<String> {
     let mut rows = Vec::new();
     let mut csv = Vec::new();
     // (policy, the suffix of its rows' labels and CSV keys: none for the paper's d3qn-s3)
-    for (name, suffix) in [("d3qn-s3", ""), (RECIPE_S3, RECIPE_S3)] {
+    let policies = std::iter::once(("d3qn-s3", "")).chain(RECIPES_S3.map(|(name, _)| (name, name)));
+    for (name, suffix) in policies {
         let Some(f) = r.learned(name)? else {
             md += &missing(name);
             continue;
