@@ -1,9 +1,9 @@
 #!/usr/bin/env bash
-# Distils the shipped ensemble (in S3, the best S3 policy: TEACHER_OF) into single networks of
+# Distils the shipped ensemble (in S3, the α3 100 S3 policy: TEACHER_OF) into single networks of
 # the paper's shape (`trainer-cli distil`, beyond the paper), two at a time. Each run writes runs/NAME/round-K.json (one
 # network a round), runs/NAME/distil.csv and runs/NAME/student.json (the last round); a run
-# takes 8-10 minutes with another beside it. scripts/ship-policies.sh then ships the round
-# that 5 000 validation missions chose among the three seeds (DISTILLED there). Logs: runs/logs/NAME.log.
+# takes 8-10 minutes with another beside it (in S3 26: longer missions). scripts/ship-policies.sh then ships the round
+# that 5 000 validation missions chose among the recipe's seeds (DISTILLED there). Logs: runs/logs/NAME.log.
 # Usage: scripts/distil-policies.sh [NAME...]   (default: all)
 set -euo pipefail
 cd "$(dirname "$0")/.."

@@ -20,8 +20,8 @@ BIN=target/release/trainer-cli
 # The whole workspace (`-p trainer-cli` alone resolves other features and rebuilds burn).
 [ -x "$BIN" ] || cargo build --release --workspace --all-targets --locked
 mkdir -p static/policies
-SHIPPED="d3qn-s1-distilled d3qn-s1-guarded-dqfd-ensemble d3qn-noca-s1-distilled d3qn-s1 d3qn-s1-long d3qn-s1-flagged-long d3qn-s1-guarded-long d3qn-s1-guarded-dqfd-decay-long-seed2 d3qn-s2 d3qn-s3 dueling-s1 ddqn-s1 dqn-s1 d3qn-noca-s1 d3qn-s1-masked d3qn-s1-guarded-dqfd-decay-long dueling-s1-guarded-dqfd-decay-long ddqn-s1-guarded-dqfd-decay-long dqn-s1-guarded-dqfd-decay-long d3qn-s3-guarded-dqfd-decay-long d3qn-s3-guarded-dqfd-a3-100-long d3qn-noca-s1-guarded-dqfd-decay-long"
-DOCS_ONLY="d3qn-s3-guarded-dqfd-a3-100-fixed-long d3qn-s1-distilled-seed11 d3qn-s1-distilled-seed12 d3qn-noca-s1-distilled-plain-teacher d3qn-s1-distilled-plain-teacher d3qn-s1-distilled-no-ranking d3qn-s1-distilled-no-ranking-j20 d3qn-s1-guarded-dqfd-decay-long-seed4 d3qn-s1-guarded-dqfd d3qn-s1-guarded-dqfd-long d3qn-s1-guarded-dqfd-a4-2 d3qn-s1-guarded-dqfd-a4-2-long d3qn-s1-guarded-dqfd-turn-long d3qn-s1-guarded-dqfd-decay-long-seed3 d3qn-s1-guarded-dqfd-decay-14k d3qn-s1-guarded-dqfd-decay-14k-seed2 d3qn-s1-guarded-long-seed2 d3qn-s1-guarded-long-seed3 d3qn-s1-seed2 d3qn-s1-seed3 d3qn-s1-masked-seed2 d3qn-s1-masked-seed3"
+SHIPPED="d3qn-s1-distilled d3qn-s1-guarded-dqfd-ensemble d3qn-noca-s1-distilled d3qn-s1 d3qn-s1-long d3qn-s1-flagged-long d3qn-s1-guarded-long d3qn-s1-guarded-dqfd-decay-long-seed2 d3qn-s2 d3qn-s3 dueling-s1 ddqn-s1 dqn-s1 d3qn-noca-s1 d3qn-s1-masked d3qn-s1-guarded-dqfd-decay-long dueling-s1-guarded-dqfd-decay-long ddqn-s1-guarded-dqfd-decay-long dqn-s1-guarded-dqfd-decay-long d3qn-s3-guarded-dqfd-decay-long d3qn-s3-guarded-dqfd-a3-100-long d3qn-s3-distilled d3qn-noca-s1-guarded-dqfd-decay-long"
+DOCS_ONLY="d3qn-s3-distilled-seed11 d3qn-s3-guarded-dqfd-a3-100-fixed-long d3qn-s1-distilled-seed11 d3qn-s1-distilled-seed12 d3qn-noca-s1-distilled-plain-teacher d3qn-s1-distilled-plain-teacher d3qn-s1-distilled-no-ranking d3qn-s1-distilled-no-ranking-j20 d3qn-s1-guarded-dqfd-decay-long-seed4 d3qn-s1-guarded-dqfd d3qn-s1-guarded-dqfd-long d3qn-s1-guarded-dqfd-a4-2 d3qn-s1-guarded-dqfd-a4-2-long d3qn-s1-guarded-dqfd-turn-long d3qn-s1-guarded-dqfd-decay-long-seed3 d3qn-s1-guarded-dqfd-decay-14k d3qn-s1-guarded-dqfd-decay-14k-seed2 d3qn-s1-guarded-long-seed2 d3qn-s1-guarded-long-seed3 d3qn-s1-seed2 d3qn-s1-seed3 d3qn-s1-masked-seed2 d3qn-s1-masked-seed3"
 # Documented runs whose network an ensemble uses (kept in docs/training/NAME/policy.json).
 # d3qn-s1-guarded-dqfd-decay-long's (its 9 000-episode best validation; runs/ did not survive) is
 # shipped again as Table VI's D3QN at the shipped recipe: `git show 20c6f67:static/policies/d3qn-s1-guarded-dqfd-decay-long.json`,
@@ -31,10 +31,11 @@ KEEP_NETWORK="d3qn-s1-guarded-dqfd-decay-long-seed4"
 declare -A ENSEMBLE=(
   [d3qn-s1-guarded-dqfd-ensemble]="docs/training/d3qn-s1-guarded-dqfd-decay-long/policy.json static/policies/d3qn-s1-guarded-dqfd-decay-long-seed2.json docs/training/d3qn-s1-guarded-dqfd-decay-long-seed4/policy.json"
 )
-# Distilled students (scripts/distil-policies.sh, beyond the paper): NAME -> "RUN_DIR ROUND RECIPE",
-# the round whose network 5 000 validation missions chose (best SR at J 2-10 among rounds 4-9;
-# never the test seed). d3qn-s1-distilled is the best of its recipe's three seeds (seed 13's
-# round 4: 99.38 %; seed 11's round 4 99.24, seed 12's round 6 99.10). A shipped one's file is
+# Distilled students (scripts/distil-policies.sh, beyond the paper): NAME -> "RUN_DIR ROUND RECIPE
+# SEEDS", the round whose network 5 000 validation missions chose (best SR at J 2-10 among rounds
+# 4-9; never the test seed). d3qn-s1-distilled is the best of its recipe's three seeds (seed 13's
+# round 4: 99.38 %; seed 11's round 4 99.24, seed 12's round 6 99.10); d3qn-s3-distilled the
+# best of its two (seed 13's round 6: 96.68 %; seed 11's round 6 96.24). A shipped one's file is
 # that round's network; the others keep their distil.csv only.
 declare -A DISTILLED=(
   [d3qn-s1-distilled]="runs/d3qn-s1-distilled-seed13 4 d3qn-s1-distilled-seed13"
@@ -45,6 +46,8 @@ declare -A DISTILLED=(
   [d3qn-s1-distilled-plain-teacher]="runs/distil-c 6"
   [d3qn-s1-distilled-no-ranking]="runs/distil-a 8"
   [d3qn-s1-distilled-no-ranking-j20]="runs/distil-b 6"
+  [d3qn-s3-distilled]="runs/d3qn-s3-distilled-seed13 6 d3qn-s3-distilled-seed13 two"
+  [d3qn-s3-distilled-seed11]="runs/d3qn-s3-distilled-seed11 6"
 )
 # A shipped policy whose best run had another name (the variant chosen by validation SR).
 declare -A FROM=()
@@ -53,21 +56,21 @@ for name in $SHIPPED $DOCS_ONLY; do
   if [ -n "$ONLY" ]; then case " $ONLY " in *" $name "*) ;; *) continue ;; esac; fi
   [ -n "${ENSEMBLE[$name]:-}" ] && continue # built from its members below
   if [ -n "${DISTILLED[$name]:-}" ]; then
-    read -r run round recipe <<< "${DISTILLED[$name]}"
+    read -r run round recipe seeds <<< "${DISTILLED[$name]}"
     [ -f "$run/round-$round.json" ] || { echo "skip $name: no $run/round-$round.json"; continue; }
     mkdir -p "docs/training/$name"
     cp "$run/distil.csv" "docs/training/$name/"
     case " $SHIPPED " in *" $name "*)
-      python3 - "$run/round-$round.json" "static/policies/$name.json" "$commit" "$run" "$name" "$round" "${recipe:-$name}" <<'PY'
+      python3 - "$run/round-$round.json" "static/policies/$name.json" "$commit" "$run" "$name" "$round" "${recipe:-$name}" "${seeds:-three}" <<'PY'
 import json, sys
-src, dst, commit, run, name, round_, recipe = sys.argv[1:]
+src, dst, commit, run, name, round_, recipe, seeds = sys.argv[1:]
 p = json.load(open(src))
 p["name"] = name
 p["meta"]["run"] = run
 p["meta"]["round"] = round_
 if p["meta"].get("commit", "unknown") == "unknown":
     p["meta"]["commit"] = commit
-among = "rounds 4-9 of the recipe's three seeds" if recipe != name else "its rounds 4-9"
+among = f"rounds 4-9 of the recipe's {seeds} seeds" if recipe != name else "its rounds 4-9"
 p["meta"]["selected"] = f"round {round_} of {recipe}: the best SR at J 2-10 on 5 000 missions of the validation seed among {among} (never the test seed 2)"
 p["meta"]["recipe"] = f"scripts/distil-policies.sh {recipe}"
 json.dump(p, open(dst, "w"), separators=(",", ":"))
@@ -145,7 +148,8 @@ labels = {
     "ddqn-s1-guarded-dqfd-decay-long": "DDQN guarded + the planner's demonstrations, S1: Table VI at the shipped recipe",
     "dqn-s1-guarded-dqfd-decay-long": "DQN guarded + the planner's demonstrations, S1: Table VI at the shipped recipe",
     "d3qn-s3-guarded-dqfd-decay-long": "D3QN guarded + the planner's demonstrations, S3 (T_t 200 s): Tables IV and V at the shipped recipe",
-    "d3qn-s3-guarded-dqfd-a3-100-long": "D3QN guarded + the planner's demonstrations, S3 (T_t 200 s), α3 100: the best S3 policy",
+    "d3qn-s3-guarded-dqfd-a3-100-long": "D3QN guarded + the planner's demonstrations, S3 (T_t 200 s), α3 100",
+    "d3qn-s3-distilled": "D3QN guarded, one network distilled from the α3 100 policy flying behind the shield, S3 (T_t 200 s): the best S3 policy",
     "d3qn-noca-s1-guarded-dqfd-decay-long": "D3QN guarded + the planner's demonstrations, S1, blind to the other UAVs: the no-collision-avoidance baseline at the shipped recipe",
 }
 entries = []

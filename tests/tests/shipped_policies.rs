@@ -150,11 +150,17 @@ fn every_shipped_policy_loads_and_flies() {
             );
         }
         if distilled && sighted {
-            // One network distilled from the ensemble flying behind the shield (test seed,
-            // 5 000 missions: SR 99.2 %, CR 0.3 %, plain): it must beat the paper's D3QN row
-            // (SR 94.1 %, CR 3.5 %) on these 100 missions too.
+            // One network distilled from a teacher flying behind the shield, flown plain (test
+            // seed, 5 000 missions: in S1 SR 99.2 %, CR 0.3 %; in S3 SR 96.3 %, CR 0.5 %,
+            // its teacher 84.8 % and 4.6 %): in S1 it must beat the paper's D3QN row (SR
+            // 94.1 %, CR 3.5 %) on these 100 missions too; in S3 it must beat its teacher.
+            let (sr, cr) = if file.setting == Setting::S1 {
+                (0.94, 0.035)
+            } else {
+                (0.9, 0.03)
+            };
             assert!(
-                p.sr >= 0.94 && p.cr <= 0.035,
+                p.sr >= sr && p.cr <= cr,
                 "{id} plain: SR {:.2}, CR {:.2}",
                 p.sr,
                 p.cr

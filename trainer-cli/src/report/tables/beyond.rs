@@ -51,6 +51,7 @@ pub(super) fn shield(r: &mut Runner) -> Result<String> {
         "d3qn-s1-masked",
         "d3qn-s3-guarded-dqfd-decay-long",
         "d3qn-s3-guarded-dqfd-a3-100-long",
+        "d3qn-s3-distilled",
         "d3qn-noca-s1-guarded-dqfd-decay-long",
     ] {
         match r.policies.get(name)? {

@@ -198,12 +198,17 @@ pub(super) fn by_others(r: &mut Runner) -> Result<String> {
 
 /// The S3 policies at the shipped recipe (beyond the paper's recipe: d3qn-s1-guarded-dqfd-decay-long's
 /// flags with `--setting s3`), each with what its row label says of it: S3's own zone weight
-/// (α3 = α2 = 50), then a zone weight of its own (α3 100).
-const RECIPES_S3: [(&str, &str); 2] = [
+/// (α3 = α2 = 50), then a zone weight of its own (α3 100), then one network distilled from the
+/// α3 100 policy flying behind the shield (as d3qn-s1-distilled is from S1's ensemble).
+const RECIPES_S3: [(&str, &str); 3] = [
     ("d3qn-s3-guarded-dqfd-decay-long", "the shipped recipe"),
     (
         "d3qn-s3-guarded-dqfd-a3-100-long",
         "the shipped recipe with α3 100",
+    ),
+    (
+        "d3qn-s3-distilled",
+        "distilled from the α3 100 policy behind the shield",
     ),
 ];
 
