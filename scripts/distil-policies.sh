@@ -2,7 +2,7 @@
 # Distils the shipped ensemble (in S3, the α3 100 S3 policy: TEACHER_OF) into single networks of
 # the paper's shape (`trainer-cli distil`, beyond the paper), two at a time. Each run writes runs/NAME/round-K.json (one
 # network a round), runs/NAME/distil.csv and runs/NAME/student.json (the last round); a run
-# takes 8-10 minutes with another beside it (in S3 26: longer missions). scripts/ship-policies.sh then ships the round
+# takes 8-10 minutes with another beside it (in S3 about 8 alone). scripts/ship-policies.sh then ships the round
 # that 5 000 validation missions chose among the recipe's seeds (DISTILLED there). Logs: runs/logs/NAME.log.
 # Usage: scripts/distil-policies.sh [NAME...]   (default: all)
 set -euo pipefail
@@ -37,16 +37,19 @@ declare -A ARGS=(
   [d3qn-s1-distilled-no-ranking-j20]="--seed 11 $COMMON --ranking 0 --others 2 20"
   # Setting S3 (T_t 200 s, S3's rewards: the teacher's file), beyond the paper: the best S3
   # policy (d3qn-s3-guarded-dqfd-a3-100-long) as it flies behind the shield, distilled into a
-  # plain student as d3qn-s1-distilled's recipe does; two seeds.
+  # plain student as d3qn-s1-distilled's recipe does; three seeds (12 ran after the choice, to
+  # measure the recipe's spread).
   [d3qn-s3-distilled-seed13]="--seed 13 $COMMON --shielded-teacher --others 2 20"
   [d3qn-s3-distilled-seed11]="--seed 11 $COMMON --shielded-teacher --others 2 20"
+  [d3qn-s3-distilled-seed12]="--seed 12 $COMMON --shielded-teacher --others 2 20"
 )
 # The teacher of a recipe whose teacher is not the S1 ensemble.
 declare -A TEACHER_OF=(
   [d3qn-s3-distilled-seed13]=static/policies/d3qn-s3-guarded-dqfd-a3-100-long.json
   [d3qn-s3-distilled-seed11]=static/policies/d3qn-s3-guarded-dqfd-a3-100-long.json
+  [d3qn-s3-distilled-seed12]=static/policies/d3qn-s3-guarded-dqfd-a3-100-long.json
 )
-ORDER="d3qn-s1-distilled-seed11 d3qn-s1-distilled-plain-teacher d3qn-s1-distilled-seed12 d3qn-s1-distilled-seed13 d3qn-noca-s1-distilled d3qn-noca-s1-distilled-plain-teacher d3qn-s1-distilled-no-ranking d3qn-s1-distilled-no-ranking-j20 d3qn-s3-distilled-seed13 d3qn-s3-distilled-seed11"
+ORDER="d3qn-s1-distilled-seed11 d3qn-s1-distilled-plain-teacher d3qn-s1-distilled-seed12 d3qn-s1-distilled-seed13 d3qn-noca-s1-distilled d3qn-noca-s1-distilled-plain-teacher d3qn-s1-distilled-no-ranking d3qn-s1-distilled-no-ranking-j20 d3qn-s3-distilled-seed13 d3qn-s3-distilled-seed11 d3qn-s3-distilled-seed12"
 names="${*:-$ORDER}"
 run() {
   local name=$1

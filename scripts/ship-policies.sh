@@ -21,7 +21,7 @@ BIN=target/release/trainer-cli
 [ -x "$BIN" ] || cargo build --release --workspace --all-targets --locked
 mkdir -p static/policies
 SHIPPED="d3qn-s1-distilled d3qn-s1-guarded-dqfd-ensemble d3qn-noca-s1-distilled d3qn-s1 d3qn-s1-long d3qn-s1-flagged-long d3qn-s1-guarded-long d3qn-s1-guarded-dqfd-decay-long-seed2 d3qn-s2 d3qn-s3 dueling-s1 ddqn-s1 dqn-s1 d3qn-noca-s1 d3qn-s1-masked d3qn-s1-guarded-dqfd-decay-long dueling-s1-guarded-dqfd-decay-long ddqn-s1-guarded-dqfd-decay-long dqn-s1-guarded-dqfd-decay-long d3qn-s3-guarded-dqfd-decay-long d3qn-s3-guarded-dqfd-a3-100-long d3qn-s3-distilled d3qn-noca-s1-guarded-dqfd-decay-long"
-DOCS_ONLY="d3qn-s3-distilled-seed11 d3qn-s3-guarded-dqfd-a3-100-fixed-long d3qn-s1-distilled-seed11 d3qn-s1-distilled-seed12 d3qn-noca-s1-distilled-plain-teacher d3qn-s1-distilled-plain-teacher d3qn-s1-distilled-no-ranking d3qn-s1-distilled-no-ranking-j20 d3qn-s1-guarded-dqfd-decay-long-seed4 d3qn-s1-guarded-dqfd d3qn-s1-guarded-dqfd-long d3qn-s1-guarded-dqfd-a4-2 d3qn-s1-guarded-dqfd-a4-2-long d3qn-s1-guarded-dqfd-turn-long d3qn-s1-guarded-dqfd-decay-long-seed3 d3qn-s1-guarded-dqfd-decay-14k d3qn-s1-guarded-dqfd-decay-14k-seed2 d3qn-s1-guarded-long-seed2 d3qn-s1-guarded-long-seed3 d3qn-s1-seed2 d3qn-s1-seed3 d3qn-s1-masked-seed2 d3qn-s1-masked-seed3"
+DOCS_ONLY="d3qn-s3-distilled-seed11 d3qn-s3-distilled-seed12 d3qn-s3-guarded-dqfd-a3-100-fixed-long d3qn-s1-distilled-seed11 d3qn-s1-distilled-seed12 d3qn-noca-s1-distilled-plain-teacher d3qn-s1-distilled-plain-teacher d3qn-s1-distilled-no-ranking d3qn-s1-distilled-no-ranking-j20 d3qn-s1-guarded-dqfd-decay-long-seed4 d3qn-s1-guarded-dqfd d3qn-s1-guarded-dqfd-long d3qn-s1-guarded-dqfd-a4-2 d3qn-s1-guarded-dqfd-a4-2-long d3qn-s1-guarded-dqfd-turn-long d3qn-s1-guarded-dqfd-decay-long-seed3 d3qn-s1-guarded-dqfd-decay-14k d3qn-s1-guarded-dqfd-decay-14k-seed2 d3qn-s1-guarded-long-seed2 d3qn-s1-guarded-long-seed3 d3qn-s1-seed2 d3qn-s1-seed3 d3qn-s1-masked-seed2 d3qn-s1-masked-seed3"
 # Documented runs whose network an ensemble uses (kept in docs/training/NAME/policy.json).
 # d3qn-s1-guarded-dqfd-decay-long's (its 9 000-episode best validation; runs/ did not survive) is
 # shipped again as Table VI's D3QN at the shipped recipe: `git show 20c6f67:static/policies/d3qn-s1-guarded-dqfd-decay-long.json`,
@@ -35,7 +35,8 @@ declare -A ENSEMBLE=(
 # SEEDS", the round whose network 5 000 validation missions chose (best SR at J 2-10 among rounds
 # 4-9; never the test seed). d3qn-s1-distilled is the best of its recipe's three seeds (seed 13's
 # round 4: 99.38 %; seed 11's round 4 99.24, seed 12's round 6 99.10); d3qn-s3-distilled the
-# best of its two (seed 13's round 6: 96.68 %; seed 11's round 6 96.24). A shipped one's file is
+# best of its two (seed 13's round 6: 96.68 %; seed 11's round 6 96.24; seed 12, run after the
+# choice, round 7 96.16). A shipped one's file is
 # that round's network; the others keep their distil.csv only.
 declare -A DISTILLED=(
   [d3qn-s1-distilled]="runs/d3qn-s1-distilled-seed13 4 d3qn-s1-distilled-seed13"
@@ -48,6 +49,7 @@ declare -A DISTILLED=(
   [d3qn-s1-distilled-no-ranking-j20]="runs/distil-b 6"
   [d3qn-s3-distilled]="runs/d3qn-s3-distilled-seed13 6 d3qn-s3-distilled-seed13 two"
   [d3qn-s3-distilled-seed11]="runs/d3qn-s3-distilled-seed11 6"
+  [d3qn-s3-distilled-seed12]="runs/d3qn-s3-distilled-seed12 7"
 )
 # A shipped policy whose best run had another name (the variant chosen by validation SR).
 declare -A FROM=()
