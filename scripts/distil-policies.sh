@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Distils the shipped ensemble (in S3, the α3 100 S3 policy: TEACHER_OF) into single networks of
+# Distils the shipped ensemble (in S3, the α3 100 S3 policy: TEACHER_S3) into single networks of
 # the paper's shape (`trainer-cli distil`, beyond the paper), two at a time. Each run writes runs/NAME/round-K.json (one
 # network a round), runs/NAME/distil.csv and runs/NAME/student.json (the last round); a run
 # takes 8-10 minutes with another beside it (in S3 about 8 alone). scripts/ship-policies.sh then ships the round
@@ -35,27 +35,25 @@ declare -A ARGS=(
   [d3qn-s1-distilled-plain-teacher]="--seed 11 $COMMON"
   [d3qn-s1-distilled-no-ranking]="--seed 11 $COMMON --ranking 0"
   [d3qn-s1-distilled-no-ranking-j20]="--seed 11 $COMMON --ranking 0 --others 2 20"
-  # Setting S3 (T_t 200 s, S3's rewards: the teacher's file), beyond the paper: the best S3
-  # policy (d3qn-s3-guarded-dqfd-a3-100-long) as it flies behind the shield, distilled into a
-  # plain student as d3qn-s1-distilled's recipe does; three seeds (12 ran after the choice, to
-  # measure the recipe's spread).
+  # Setting S3 (T_t 200 s, S3's rewards: the teacher's file), beyond the paper: the α3 100 S3
+  # policy (TEACHER_S3) as it flies behind the shield, distilled into a plain student as
+  # d3qn-s1-distilled's recipe does; three seeds (12 ran after the choice, to measure the
+  # recipe's spread).
   [d3qn-s3-distilled-seed13]="--seed 13 $COMMON --shielded-teacher --others 2 20"
   [d3qn-s3-distilled-seed11]="--seed 11 $COMMON --shielded-teacher --others 2 20"
   [d3qn-s3-distilled-seed12]="--seed 12 $COMMON --shielded-teacher --others 2 20"
 )
-# The teacher of a recipe whose teacher is not the S1 ensemble.
-declare -A TEACHER_OF=(
-  [d3qn-s3-distilled-seed13]=static/policies/d3qn-s3-guarded-dqfd-a3-100-long.json
-  [d3qn-s3-distilled-seed11]=static/policies/d3qn-s3-guarded-dqfd-a3-100-long.json
-  [d3qn-s3-distilled-seed12]=static/policies/d3qn-s3-guarded-dqfd-a3-100-long.json
-)
+# The S3 recipes' teacher (every d3qn-s3-* recipe; the others distil TEACHER).
+TEACHER_S3=static/policies/d3qn-s3-guarded-dqfd-a3-100-long.json
 ORDER="d3qn-s1-distilled-seed11 d3qn-s1-distilled-plain-teacher d3qn-s1-distilled-seed12 d3qn-s1-distilled-seed13 d3qn-noca-s1-distilled d3qn-noca-s1-distilled-plain-teacher d3qn-s1-distilled-no-ranking d3qn-s1-distilled-no-ranking-j20 d3qn-s3-distilled-seed13 d3qn-s3-distilled-seed11 d3qn-s3-distilled-seed12"
 names="${*:-$ORDER}"
 run() {
   local name=$1
   [ -n "${ARGS[$name]:-}" ] || { echo "unknown distillation: $name" >&2; return 1; }
+  local teacher=$TEACHER
+  case $name in d3qn-s3-*) teacher=$TEACHER_S3 ;; esac
   # shellcheck disable=SC2086 # the flags split into words
-  "$BIN" distil "${TEACHER_OF[$name]:-$TEACHER}" --name "$name" --out "runs/$name/student.json" ${ARGS[$name]} > "runs/logs/$name.log" 2>&1 \
+  "$BIN" distil "$teacher" --name "$name" --out "runs/$name/student.json" ${ARGS[$name]} > "runs/logs/$name.log" 2>&1 \
     && echo "done $name" || echo "FAILED $name (runs/logs/$name.log)"
 }
 set -- $names

@@ -36,8 +36,8 @@ declare -A ENSEMBLE=(
 # 4-9; never the test seed). d3qn-s1-distilled is the best of its recipe's three seeds (seed 13's
 # round 4: 99.38 %; seed 11's round 4 99.24, seed 12's round 6 99.10); d3qn-s3-distilled the
 # best of its two (seed 13's round 6: 96.68 %; seed 11's round 6 96.24; seed 12, run after the
-# choice, round 7 96.16). A shipped one's file is
-# that round's network; the others keep their distil.csv only.
+# choice, round 7 96.16). A shipped one's file is that round's network; the others keep their
+# distil.csv only.
 declare -A DISTILLED=(
   [d3qn-s1-distilled]="runs/d3qn-s1-distilled-seed13 4 d3qn-s1-distilled-seed13"
   [d3qn-s1-distilled-seed11]="runs/distil-d 4"

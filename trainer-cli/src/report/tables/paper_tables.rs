@@ -146,10 +146,8 @@ pub(super) fn by_others(r: &mut Runner) -> Result<String> {
             Setting::S1,
         ));
     }
-    // ... and S3 at the shipped recipe (the guarded observation and the planner's
-    // demonstrations, 10 000 episodes, S3's rewards and deadline) beside the paper's S3 row:
-    // with S3's own α3 = α2 = 50, then with α3 100.
-    for (name, what) in RECIPES_S3 {
+    // ... and the S3 policies beyond the paper's recipe beside the paper's S3 row.
+    for (name, what) in S3_BEYOND_PAPER {
         blocks.push((
             format!("S3, {name} (beyond the paper: {what})"),
             name.into(),
@@ -196,11 +194,12 @@ pub(super) fn by_others(r: &mut Runner) -> Result<String> {
     Ok(md)
 }
 
-/// The S3 policies at the shipped recipe (beyond the paper's recipe: d3qn-s1-guarded-dqfd-decay-long's
-/// flags with `--setting s3`), each with what its row label says of it: S3's own zone weight
-/// (α3 = α2 = 50), then a zone weight of its own (α3 100), then one network distilled from the
-/// α3 100 policy flying behind the shield (as d3qn-s1-distilled is from S1's ensemble).
-const RECIPES_S3: [(&str, &str); 3] = [
+/// The S3 policies beyond the paper's recipe, each with what its row label says of it: the
+/// shipped recipe (the guarded observation and the planner's demonstrations, 10 000 episodes:
+/// d3qn-s1-guarded-dqfd-decay-long's flags with `--setting s3`) with S3's own zone weight
+/// (α3 = α2 = 50), the same with a zone weight of its own (α3 100), and one network distilled
+/// from the α3 100 policy flying behind the shield (as d3qn-s1-distilled is from S1's ensemble).
+const S3_BEYOND_PAPER: [(&str, &str); 3] = [
     ("d3qn-s3-guarded-dqfd-decay-long", "the shipped recipe"),
     (
         "d3qn-s3-guarded-dqfd-a3-100-long",
@@ -212,14 +211,14 @@ const RECIPES_S3: [(&str, &str); 3] = [
     ),
 ];
 
-/// Table V: CR with noisy observations at J = 20 (d3qn-s3; beyond the paper, the S3 policy at
-/// the shipped recipe below it).
+/// Table V: CR with noisy observations at J = 20 (d3qn-s3; beyond the paper, the policies of
+/// [`S3_BEYOND_PAPER`] below it).
 pub(super) fn noise(r: &mut Runner) -> Result<String> {
     let mut md = String::new();
     let _ = writeln!(
         md,
         "## CR with noisy observations, J = 20 (paper Table V; d3qn-s3 and, beyond the paper, {}; T_t = 200 s)\n",
-        RECIPES_S3.map(|(name, _)| name).join(" and ")
+        S3_BEYOND_PAPER.map(|(name, _)| name).join(" and ")
     );
     let g = generator(200.0, (5, 10), (1.0, 3.0), (20, 20));
     let mut header = vec!["noise on".to_string()];
@@ -227,7 +226,8 @@ pub(super) fn noise(r: &mut Runner) -> Result<String> {
     let mut rows = Vec::new();
     let mut csv = Vec::new();
     // (policy, the suffix of its rows' labels and CSV keys: none for the paper's d3qn-s3)
-    let policies = std::iter::once(("d3qn-s3", "")).chain(RECIPES_S3.map(|(name, _)| (name, name)));
+    let policies =
+        std::iter::once(("d3qn-s3", "")).chain(S3_BEYOND_PAPER.map(|(name, _)| (name, name)));
     for (name, suffix) in policies {
         let Some(f) = r.learned(name)? else {
             md += &missing(name);
