@@ -42,16 +42,22 @@ declare -A ARGS=(
   [d3qn-s3-distilled-seed13]="--seed 13 $COMMON --shielded-teacher --others 2 20"
   [d3qn-s3-distilled-seed11]="--seed 11 $COMMON --shielded-teacher --others 2 20"
   [d3qn-s3-distilled-seed12]="--seed 12 $COMMON --shielded-teacher --others 2 20"
+  # Setting S3's missions (T_t 200 s) flown by the S1 ensemble (TEACHER) behind the shield, for
+  # a student recorded as S3: the teacher that collects (DR 99.5 % behind the shield at J = 20,
+  # T_t 200, against the α3 100 policy's 82 %). The S1 recipe's rewards already have S3's α2 50;
+  # S3's buffer d_b 10 is played by the shield's margin (2, the default, and 4).
+  [d3qn-s3-ensemble-taught-seed13]="--seed 13 $COMMON --shielded-teacher --others 2 20 --setting s3"
+  [d3qn-s3-ensemble-taught-m4-seed13]="--seed 13 $COMMON --shielded-teacher --shield-margin 4 --others 2 20 --setting s3"
 )
-# The S3 recipes' teacher (every d3qn-s3-* recipe; the others distil TEACHER).
+# The S3 recipes' teacher (every d3qn-s3-distilled-* recipe; the others distil TEACHER).
 TEACHER_S3=static/policies/d3qn-s3-guarded-dqfd-a3-100-long.json
-ORDER="d3qn-s1-distilled-seed11 d3qn-s1-distilled-plain-teacher d3qn-s1-distilled-seed12 d3qn-s1-distilled-seed13 d3qn-noca-s1-distilled d3qn-noca-s1-distilled-plain-teacher d3qn-s1-distilled-no-ranking d3qn-s1-distilled-no-ranking-j20 d3qn-s3-distilled-seed13 d3qn-s3-distilled-seed11 d3qn-s3-distilled-seed12"
+ORDER="d3qn-s1-distilled-seed11 d3qn-s1-distilled-plain-teacher d3qn-s1-distilled-seed12 d3qn-s1-distilled-seed13 d3qn-noca-s1-distilled d3qn-noca-s1-distilled-plain-teacher d3qn-s1-distilled-no-ranking d3qn-s1-distilled-no-ranking-j20 d3qn-s3-distilled-seed13 d3qn-s3-distilled-seed11 d3qn-s3-distilled-seed12 d3qn-s3-ensemble-taught-seed13 d3qn-s3-ensemble-taught-m4-seed13"
 names="${*:-$ORDER}"
 run() {
   local name=$1
   [ -n "${ARGS[$name]:-}" ] || { echo "unknown distillation: $name" >&2; return 1; }
   local teacher=$TEACHER
-  case $name in d3qn-s3-*) teacher=$TEACHER_S3 ;; esac
+  case $name in d3qn-s3-distilled-*) teacher=$TEACHER_S3 ;; esac
   # shellcheck disable=SC2086 # the flags split into words
   "$BIN" distil "$teacher" --name "$name" --out "runs/$name/student.json" ${ARGS[$name]} > "runs/logs/$name.log" 2>&1 \
     && echo "done $name" || echo "FAILED $name (runs/logs/$name.log)"

@@ -544,11 +544,25 @@ pub struct DistilArgs {
     /// below its allowed ones) into a student that flies without it.
     #[arg(long)]
     pub shielded_teacher: bool,
+    /// The smallest gap the teacher's shield keeps to a sensed UAV over the next step (with
+    /// --shielded-teacher).
+    #[arg(
+        long,
+        value_name = "UNITS",
+        default_value_t = 2.0,
+        requires = "shielded_teacher"
+    )]
+    pub shield_margin: f64,
+    /// The student's setting, recorded in its file, whose deadline the data and validation
+    /// missions have (unless --deadline says otherwise). Default: the teacher's. A student of
+    /// another setting keeps its teacher's rewards in its file: they are what it imitates.
+    #[arg(long, value_enum)]
+    pub setting: Option<SettingArg>,
     /// A student that does not sense the other UAVs (as `train --no-collision-avoidance`):
     /// the teacher's paths without its avoidance.
     #[arg(long)]
     pub blind: bool,
-    /// The data missions' randomisation (the teacher's setting's deadline).
+    /// The data missions' randomisation (the student's setting's deadline).
     #[command(flatten)]
     pub generator: GeneratorArgs,
 }

@@ -21,7 +21,7 @@ use anyhow::{Context, Result};
 use rand::RngExt;
 use rayon::prelude::*;
 use uav_core::EnvConfig;
-use uav_core::config::{GeneratorConfig, SensingConfig};
+use uav_core::config::{GeneratorConfig, SensingConfig, Setting};
 use uav_core::metrics::{Summary, Tally};
 use uav_core::observation::{Observer, SensingNoise};
 use uav_core::policy::PolicyChoice;
@@ -79,6 +79,11 @@ pub struct DistilConfig {
     /// Weight of the ranking loss (the values centred per observation, each in units of its
     /// own spread in round 0's data) beside the loss on the values. Default 1.
     pub ranking: f64,
+    /// The setting recorded in the student's file, when it is not the teacher's (the data
+    /// missions' deadline is the generator's, set to match by the caller). The student keeps
+    /// its teacher's rewards in its file: they are what it imitates. Default none (the
+    /// teacher's).
+    pub setting: Option<Setting>,
 }
 
 impl DistilConfig {
@@ -100,6 +105,7 @@ impl DistilConfig {
             shield: None,
             shield_gap: 5.0,
             blind: false,
+            setting: None,
         }
     }
 
@@ -408,17 +414,24 @@ fn export(
     meta.insert(
         "distilled_from".into(),
         format!(
-            "{}{}{} ({} rounds of {} missions, epsilon {}, {} epochs a round)",
+            "{}{}{}{} ({} rounds of {} missions, epsilon {}, {} epochs a round)",
             teacher.name,
-            if cfg.shield.is_some() {
-                " behind the shield"
-            } else {
-                ""
+            match &cfg.shield {
+                None => String::new(),
+                Some(s) if *s == ShieldConfig::default() => " behind the shield".into(),
+                Some(s) => format!(" behind the shield (margin {})", s.margin),
             },
             if cfg.blind {
                 ", the student blind to the other UAVs"
             } else {
                 ""
+            },
+            match cfg.setting {
+                Some(s) if s != teacher.setting => format!(
+                    ", on setting {}'s missions (T_t {} s) for a student of that setting",
+                    s, cfg.generator.deadline_s
+                ),
+                _ => String::new(),
             },
             cfg.rounds,
             cfg.missions,
@@ -435,7 +448,7 @@ fn export(
         version: FORMAT_VERSION,
         name: cfg.name.clone(),
         algo: teacher.algo,
-        setting: teacher.setting,
+        setting: cfg.setting.unwrap_or(teacher.setting),
         seed: cfg.seed,
         env: student_env(cfg, teacher),
         trained_zones: teacher.trained_zones.clone(),
@@ -801,6 +814,47 @@ mod tests {
         assert_ne!(
             look(&s, &teacher.env.sensing),
             look(&alone, &teacher.env.sensing)
+        );
+    }
+
+    #[test]
+    fn a_student_of_another_setting_records_it_and_keeps_the_teachers_rewards() {
+        let teacher =
+            PolicyFile::from_json(include_str!("../../static/policies/d3qn-s1.json")).unwrap();
+        let mut cfg = DistilConfig::new("s3-student", GeneratorConfig::for_setting(Setting::S3));
+        cfg.rounds = 1;
+        cfg.missions = 2;
+        cfg.epochs = 1;
+        cfg.batch = 16;
+        cfg.hidden = vec![8, 8];
+        cfg.validate = 1;
+        cfg.setting = Some(Setting::S3);
+        cfg.shield = Some(ShieldConfig { margin: 4.0 });
+        let p = distil(&cfg, &teacher, None, BTreeMap::new(), &mut |_| {})
+            .unwrap()
+            .policy;
+        assert_eq!(teacher.setting, Setting::S1);
+        assert_eq!(p.setting, Setting::S3);
+        assert_eq!(p.env.reward, teacher.env.reward);
+        let from = &p.meta["distilled_from"];
+        assert!(
+            from.starts_with(
+                "d3qn-s1 behind the shield (margin 4), on setting s3's missions (T_t 200 s)"
+            ),
+            "{from}"
+        );
+        // The teacher's own setting and the default margin add nothing to the record.
+        cfg.setting = Some(Setting::S1);
+        cfg.generator = GeneratorConfig::default();
+        cfg.shield = Some(ShieldConfig::default());
+        let p = distil(&cfg, &teacher, None, BTreeMap::new(), &mut |_| {})
+            .unwrap()
+            .policy;
+        assert_eq!(p.setting, Setting::S1);
+        assert!(
+            p.meta["distilled_from"].starts_with("d3qn-s1 behind the shield (1 rounds"),
+            "{}",
+            p.meta["distilled_from"]
         );
     }
 

@@ -14,7 +14,9 @@ pub fn run(args: DistilArgs) -> Result<()> {
         .with_context(|| format!("cannot read {}", args.teacher.display()))?;
     let teacher = PolicyFile::from_json(&text)
         .with_context(|| format!("{} is not a valid policy file", args.teacher.display()))?;
-    let mut cfg = DistilConfig::new(&args.name, args.generator.to_config(teacher.setting)?);
+    let setting = args.setting.map_or(teacher.setting, Into::into);
+    let mut cfg = DistilConfig::new(&args.name, args.generator.to_config(setting)?);
+    cfg.setting = args.setting.map(Into::into);
     cfg.seed = args.seed;
     cfg.rounds = args.rounds;
     cfg.missions = args.missions;
@@ -27,7 +29,14 @@ pub fn run(args: DistilArgs) -> Result<()> {
     cfg.ranking = args.ranking;
     cfg.blind = args.blind;
     if args.shielded_teacher {
-        cfg.shield = Some(uav_core::shield::ShieldConfig::default());
+        anyhow::ensure!(
+            args.shield_margin.is_finite() && args.shield_margin >= 0.0,
+            "--shield-margin: must be a finite gap >= 0, got {}",
+            args.shield_margin
+        );
+        cfg.shield = Some(uav_core::shield::ShieldConfig {
+            margin: args.shield_margin,
+        });
     }
     let mut meta = BTreeMap::new();
     meta.insert("command".to_string(), crate::command_line());
