@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Distils the shipped ensemble (in S3, the α3 100 S3 policy: TEACHER_S3) into single networks of
+# Distils the shipped ensemble (for the d3qn-s3-distilled-* recipes, the α3 100 S3 policy: TEACHER_S3) into single networks of
 # the paper's shape (`trainer-cli distil`, beyond the paper), two at a time. Each run writes runs/NAME/round-K.json (one
 # network a round), runs/NAME/distil.csv and runs/NAME/student.json (the last round); a run
 # takes 8-10 minutes with another beside it (in S3 about 8 alone). scripts/ship-policies.sh then ships the round
@@ -45,13 +45,17 @@ declare -A ARGS=(
   # Setting S3's missions (T_t 200 s) flown by the S1 ensemble (TEACHER) behind the shield, for
   # a student recorded as S3: the teacher that collects (DR 99.5 % behind the shield at J = 20,
   # T_t 200, against the α3 100 policy's 82 %). The S1 recipe's rewards already have S3's α2 50;
-  # S3's buffer d_b 10 is played by the shield's margin (2, the default, and 4).
+  # S3's buffer d_b 10 is played by the shield's margin (2, the default, and 4: worse on the
+  # validation seed, CR 3.4-5.4 % at J = 20 against 2.5-3.6 %). Three seeds at margin 2;
+  # d3qn-s3-ensemble-taught is the best round of the three (DISTILLED in scripts/ship-policies.sh).
   [d3qn-s3-ensemble-taught-seed13]="--seed 13 $COMMON --shielded-teacher --others 2 20 --setting s3"
+  [d3qn-s3-ensemble-taught-seed11]="--seed 11 $COMMON --shielded-teacher --others 2 20 --setting s3"
+  [d3qn-s3-ensemble-taught-seed12]="--seed 12 $COMMON --shielded-teacher --others 2 20 --setting s3"
   [d3qn-s3-ensemble-taught-m4-seed13]="--seed 13 $COMMON --shielded-teacher --shield-margin 4 --others 2 20 --setting s3"
 )
 # The S3 recipes' teacher (every d3qn-s3-distilled-* recipe; the others distil TEACHER).
 TEACHER_S3=static/policies/d3qn-s3-guarded-dqfd-a3-100-long.json
-ORDER="d3qn-s1-distilled-seed11 d3qn-s1-distilled-plain-teacher d3qn-s1-distilled-seed12 d3qn-s1-distilled-seed13 d3qn-noca-s1-distilled d3qn-noca-s1-distilled-plain-teacher d3qn-s1-distilled-no-ranking d3qn-s1-distilled-no-ranking-j20 d3qn-s3-distilled-seed13 d3qn-s3-distilled-seed11 d3qn-s3-distilled-seed12 d3qn-s3-ensemble-taught-seed13 d3qn-s3-ensemble-taught-m4-seed13"
+ORDER="d3qn-s1-distilled-seed11 d3qn-s1-distilled-plain-teacher d3qn-s1-distilled-seed12 d3qn-s1-distilled-seed13 d3qn-noca-s1-distilled d3qn-noca-s1-distilled-plain-teacher d3qn-s1-distilled-no-ranking d3qn-s1-distilled-no-ranking-j20 d3qn-s3-distilled-seed13 d3qn-s3-distilled-seed11 d3qn-s3-distilled-seed12 d3qn-s3-ensemble-taught-seed13 d3qn-s3-ensemble-taught-m4-seed13 d3qn-s3-ensemble-taught-seed11 d3qn-s3-ensemble-taught-seed12"
 names="${*:-$ORDER}"
 run() {
   local name=$1

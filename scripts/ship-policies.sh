@@ -20,8 +20,8 @@ BIN=target/release/trainer-cli
 # The whole workspace (`-p trainer-cli` alone resolves other features and rebuilds burn).
 [ -x "$BIN" ] || cargo build --release --workspace --all-targets --locked
 mkdir -p static/policies
-SHIPPED="d3qn-s1-distilled d3qn-s1-guarded-dqfd-ensemble d3qn-noca-s1-distilled d3qn-s1 d3qn-s1-long d3qn-s1-flagged-long d3qn-s1-guarded-long d3qn-s1-guarded-dqfd-decay-long-seed2 d3qn-s2 d3qn-s3 dueling-s1 ddqn-s1 dqn-s1 d3qn-noca-s1 d3qn-s1-masked d3qn-s1-guarded-dqfd-decay-long dueling-s1-guarded-dqfd-decay-long ddqn-s1-guarded-dqfd-decay-long dqn-s1-guarded-dqfd-decay-long d3qn-s3-guarded-dqfd-decay-long d3qn-s3-guarded-dqfd-a3-100-long d3qn-s3-distilled d3qn-noca-s1-guarded-dqfd-decay-long"
-DOCS_ONLY="d3qn-s3-distilled-seed11 d3qn-s3-distilled-seed12 d3qn-s3-guarded-dqfd-a3-100-fixed-long d3qn-s1-distilled-seed11 d3qn-s1-distilled-seed12 d3qn-noca-s1-distilled-plain-teacher d3qn-s1-distilled-plain-teacher d3qn-s1-distilled-no-ranking d3qn-s1-distilled-no-ranking-j20 d3qn-s1-guarded-dqfd-decay-long-seed4 d3qn-s1-guarded-dqfd d3qn-s1-guarded-dqfd-long d3qn-s1-guarded-dqfd-a4-2 d3qn-s1-guarded-dqfd-a4-2-long d3qn-s1-guarded-dqfd-turn-long d3qn-s1-guarded-dqfd-decay-long-seed3 d3qn-s1-guarded-dqfd-decay-14k d3qn-s1-guarded-dqfd-decay-14k-seed2 d3qn-s1-guarded-long-seed2 d3qn-s1-guarded-long-seed3 d3qn-s1-seed2 d3qn-s1-seed3 d3qn-s1-masked-seed2 d3qn-s1-masked-seed3"
+SHIPPED="d3qn-s1-distilled d3qn-s1-guarded-dqfd-ensemble d3qn-noca-s1-distilled d3qn-s1 d3qn-s1-long d3qn-s1-flagged-long d3qn-s1-guarded-long d3qn-s1-guarded-dqfd-decay-long-seed2 d3qn-s2 d3qn-s3 dueling-s1 ddqn-s1 dqn-s1 d3qn-noca-s1 d3qn-s1-masked d3qn-s1-guarded-dqfd-decay-long dueling-s1-guarded-dqfd-decay-long ddqn-s1-guarded-dqfd-decay-long dqn-s1-guarded-dqfd-decay-long d3qn-s3-guarded-dqfd-decay-long d3qn-s3-guarded-dqfd-a3-100-long d3qn-s3-distilled d3qn-s3-ensemble-taught d3qn-noca-s1-guarded-dqfd-decay-long"
+DOCS_ONLY="d3qn-s3-ensemble-taught-seed11 d3qn-s3-ensemble-taught-seed13 d3qn-s3-ensemble-taught-m4-seed13 d3qn-s3-distilled-seed11 d3qn-s3-distilled-seed12 d3qn-s3-guarded-dqfd-a3-100-fixed-long d3qn-s1-distilled-seed11 d3qn-s1-distilled-seed12 d3qn-noca-s1-distilled-plain-teacher d3qn-s1-distilled-plain-teacher d3qn-s1-distilled-no-ranking d3qn-s1-distilled-no-ranking-j20 d3qn-s1-guarded-dqfd-decay-long-seed4 d3qn-s1-guarded-dqfd d3qn-s1-guarded-dqfd-long d3qn-s1-guarded-dqfd-a4-2 d3qn-s1-guarded-dqfd-a4-2-long d3qn-s1-guarded-dqfd-turn-long d3qn-s1-guarded-dqfd-decay-long-seed3 d3qn-s1-guarded-dqfd-decay-14k d3qn-s1-guarded-dqfd-decay-14k-seed2 d3qn-s1-guarded-long-seed2 d3qn-s1-guarded-long-seed3 d3qn-s1-seed2 d3qn-s1-seed3 d3qn-s1-masked-seed2 d3qn-s1-masked-seed3"
 # Documented runs whose network an ensemble uses (kept in docs/training/NAME/policy.json).
 # d3qn-s1-guarded-dqfd-decay-long's (its 9 000-episode best validation; runs/ did not survive) is
 # shipped again as Table VI's D3QN at the shipped recipe: `git show 20c6f67:static/policies/d3qn-s1-guarded-dqfd-decay-long.json`,
@@ -36,7 +36,9 @@ declare -A ENSEMBLE=(
 # 4-9; never the test seed). d3qn-s1-distilled is the best of its recipe's three seeds (seed 13's
 # round 4: 99.38 %; seed 11's round 4 99.24, seed 12's round 6 99.10); d3qn-s3-distilled the
 # best of its two (seed 13's round 6: 96.68 %; seed 11's round 6 96.24; seed 12, run after the
-# choice, round 7 96.16). A shipped one's file is that round's network; the others keep their
+# choice, round 7 96.16); d3qn-s3-ensemble-taught the best of its three (seed 12's round 8:
+# 99.62 %; seed 13's round 5 99.44, seed 11's round 8 99.56; the margin-4 variant's best, round 9,
+# 99.18). A shipped one's file is that round's network; the others keep their
 # distil.csv only.
 declare -A DISTILLED=(
   [d3qn-s1-distilled]="runs/d3qn-s1-distilled-seed13 4 d3qn-s1-distilled-seed13"
@@ -50,6 +52,10 @@ declare -A DISTILLED=(
   [d3qn-s3-distilled]="runs/d3qn-s3-distilled-seed13 6 d3qn-s3-distilled-seed13 two"
   [d3qn-s3-distilled-seed11]="runs/d3qn-s3-distilled-seed11 6"
   [d3qn-s3-distilled-seed12]="runs/d3qn-s3-distilled-seed12 7"
+  [d3qn-s3-ensemble-taught]="runs/d3qn-s3-ensemble-taught-seed12 8 d3qn-s3-ensemble-taught-seed12 three"
+  [d3qn-s3-ensemble-taught-seed11]="runs/d3qn-s3-ensemble-taught-seed11 8"
+  [d3qn-s3-ensemble-taught-seed13]="runs/d3qn-s3-ensemble-taught-seed13 5"
+  [d3qn-s3-ensemble-taught-m4-seed13]="runs/d3qn-s3-ensemble-taught-m4-seed13 9"
 )
 # A shipped policy whose best run had another name (the variant chosen by validation SR).
 declare -A FROM=()
@@ -151,7 +157,8 @@ labels = {
     "dqn-s1-guarded-dqfd-decay-long": "DQN guarded + the planner's demonstrations, S1: Table VI at the shipped recipe",
     "d3qn-s3-guarded-dqfd-decay-long": "D3QN guarded + the planner's demonstrations, S3 (T_t 200 s): Tables IV and V at the shipped recipe",
     "d3qn-s3-guarded-dqfd-a3-100-long": "D3QN guarded + the planner's demonstrations, S3 (T_t 200 s), α3 100",
-    "d3qn-s3-distilled": "D3QN guarded, one network distilled from the α3 100 policy flying behind the shield, S3 (T_t 200 s): the best S3 policy",
+    "d3qn-s3-distilled": "D3QN guarded, one network distilled from the α3 100 policy flying behind the shield, S3 (T_t 200 s)",
+    "d3qn-s3-ensemble-taught": "D3QN guarded, one network distilled from the S1 ensemble flying S3's missions behind the shield, S3 (T_t 200 s): the best S3 policy",
     "d3qn-noca-s1-guarded-dqfd-decay-long": "D3QN guarded + the planner's demonstrations, S1, blind to the other UAVs: the no-collision-avoidance baseline at the shipped recipe",
 }
 entries = []

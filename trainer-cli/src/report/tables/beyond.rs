@@ -7,6 +7,7 @@ use uav_core::observation::SensingNoise;
 use uav_core::policy::{PolicyChoice, PolicyKind};
 use uav_core::shield::ShieldConfig;
 
+use super::paper_tables::S3_BEYOND_PAPER;
 use super::{Runner, generator};
 use crate::report::cells::{CSV_HEADER, Rate, cell, csv_row, emit, missing, pct};
 
@@ -49,11 +50,11 @@ pub(super) fn shield(r: &mut Runner) -> Result<String> {
         "dqn-s1",
         "d3qn-noca-s1",
         "d3qn-s1-masked",
-        "d3qn-s3-guarded-dqfd-decay-long",
-        "d3qn-s3-guarded-dqfd-a3-100-long",
-        "d3qn-s3-distilled",
-        "d3qn-noca-s1-guarded-dqfd-decay-long",
-    ] {
+    ]
+    .into_iter()
+    .chain(S3_BEYOND_PAPER.map(|(name, _)| name))
+    .chain(["d3qn-noca-s1-guarded-dqfd-decay-long"])
+    {
         match r.policies.get(name)? {
             Some(p) => {
                 let deadline = p.setting().unwrap_or(Setting::S1).deadline_s();

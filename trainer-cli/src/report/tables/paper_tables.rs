@@ -197,9 +197,11 @@ pub(super) fn by_others(r: &mut Runner) -> Result<String> {
 /// The S3 policies beyond the paper's recipe, each with what its row label says of it: the
 /// shipped recipe (the guarded observation and the planner's demonstrations, 10 000 episodes:
 /// d3qn-s1-guarded-dqfd-decay-long's flags with `--setting s3`) with S3's own zone weight
-/// (α3 = α2 = 50), the same with a zone weight of its own (α3 100), and one network distilled
-/// from the α3 100 policy flying behind the shield (as d3qn-s1-distilled is from S1's ensemble).
-const S3_BEYOND_PAPER: [(&str, &str); 3] = [
+/// (α3 = α2 = 50), the same with a zone weight of its own (α3 100), one network distilled
+/// from the α3 100 policy flying behind the shield (as d3qn-s1-distilled is from S1's ensemble),
+/// and one distilled from S1's ensemble flying S3's missions behind the shield (`distil
+/// --setting s3`: the teacher that collects).
+pub(super) const S3_BEYOND_PAPER: [(&str, &str); 4] = [
     ("d3qn-s3-guarded-dqfd-decay-long", "the shipped recipe"),
     (
         "d3qn-s3-guarded-dqfd-a3-100-long",
@@ -209,7 +211,20 @@ const S3_BEYOND_PAPER: [(&str, &str); 3] = [
         "d3qn-s3-distilled",
         "distilled from the α3 100 policy behind the shield",
     ),
+    (
+        "d3qn-s3-ensemble-taught",
+        "distilled from the S1 ensemble behind the shield on S3's missions",
+    ),
 ];
+
+/// `names` joined as prose: "a", "a and b", "a, b and c".
+fn in_prose(names: &[&str]) -> String {
+    match names.split_last() {
+        None => String::new(),
+        Some((last, [])) => (*last).to_string(),
+        Some((last, rest)) => format!("{} and {last}", rest.join(", ")),
+    }
+}
 
 /// Table V: CR with noisy observations at J = 20 (d3qn-s3; beyond the paper, the policies of
 /// [`S3_BEYOND_PAPER`] below it).
@@ -218,7 +233,7 @@ pub(super) fn noise(r: &mut Runner) -> Result<String> {
     let _ = writeln!(
         md,
         "## CR with noisy observations, J = 20 (paper Table V; d3qn-s3 and, beyond the paper, {}; T_t = 200 s)\n",
-        S3_BEYOND_PAPER.map(|(name, _)| name).join(" and ")
+        in_prose(&S3_BEYOND_PAPER.map(|(name, _)| name))
     );
     let g = generator(200.0, (5, 10), (1.0, 3.0), (20, 20));
     let mut header = vec!["noise on".to_string()];
@@ -370,4 +385,17 @@ pub(super) fn algorithms(r: &mut Runner) -> Result<String> {
         md += "\n";
     }
     Ok(md)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn names_are_joined_as_prose() {
+        assert_eq!(in_prose(&[]), "");
+        assert_eq!(in_prose(&["a"]), "a");
+        assert_eq!(in_prose(&["a", "b"]), "a and b");
+        assert_eq!(in_prose(&["a", "b", "c", "d"]), "a, b, c and d");
+    }
 }
