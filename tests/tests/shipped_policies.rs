@@ -154,16 +154,22 @@ fn every_shipped_policy_loads_and_flies() {
             // seed, 5 000 missions: in S1 SR 99.2 %, CR 0.3 %; in S3 SR 96.3 %, CR 0.5 %,
             // its teacher 84.8 % and 4.6 %): in S1 it must beat the paper's D3QN row (SR
             // 94.1 %, CR 3.5 %) on these 100 missions too; in S3 it must beat its teacher.
-            let (sr, cr) = if file.setting == Setting::S1 {
-                (0.94, 0.035)
+            // An S3 student of an S1 teacher (its file keeps the teacher's buffer d_b, not
+            // S3's; `distil --setting s3`) flies S3's missions as the S1 student flies S1's,
+            // and collects as the S1 ensemble does (DR 99.5 % and more).
+            let taught_across_settings =
+                file.env.reward.distance_buffer != file.setting.distance_buffer();
+            let (sr, cr, dr) = if file.setting == Setting::S1 || taught_across_settings {
+                (0.94, 0.035, if taught_across_settings { 0.95 } else { 0.0 })
             } else {
-                (0.9, 0.03)
+                (0.9, 0.03, 0.0)
             };
             assert!(
-                p.sr >= sr && p.cr <= cr,
-                "{id} plain: SR {:.2}, CR {:.2}",
+                p.sr >= sr && p.cr <= cr && p.dr >= dr,
+                "{id} plain: SR {:.2}, CR {:.2}, DR {:.2}",
                 p.sr,
-                p.cr
+                p.cr,
+                p.dr
             );
         }
         if !sighted && (distilled || learned_from_planner) {

@@ -553,6 +553,15 @@ pub struct DistilArgs {
         requires = "shielded_teacher"
     )]
     pub shield_margin: f64,
+    /// How many times an observation where the teacher's shield refused an action counts in
+    /// each pass over the data (the others once; with --shielded-teacher).
+    #[arg(
+        long,
+        value_name = "K",
+        default_value_t = 1,
+        requires = "shielded_teacher"
+    )]
+    pub refused_weight: u32,
     /// The student's setting, recorded in its file, whose deadline the data and validation
     /// missions have (unless --deadline says otherwise). Default: the teacher's. A student of
     /// another setting keeps its teacher's rewards in its file: they are what it imitates.

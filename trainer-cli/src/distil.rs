@@ -84,6 +84,10 @@ pub struct DistilConfig {
     /// its teacher's rewards in its file: they are what it imitates. Default none (the
     /// teacher's).
     pub setting: Option<Setting>,
+    /// How many times an observation where the teacher's shield refused an action (a UAV or a
+    /// zone close) counts in each pass over the data, against once for the others: the student
+    /// sees the shield's boundary more often. Default 1 (every observation once).
+    pub refused_weight: u32,
 }
 
 impl DistilConfig {
@@ -106,6 +110,7 @@ impl DistilConfig {
             shield_gap: 5.0,
             blind: false,
             setting: None,
+            refused_weight: 1,
         }
     }
 
@@ -119,6 +124,10 @@ impl DistilConfig {
             self.epsilon
         );
         anyhow::ensure!(self.epochs >= 1, "epochs: need at least 1");
+        anyhow::ensure!(
+            self.refused_weight >= 1,
+            "refused_weight: need at least 1 (every observation counts once or more)"
+        );
         anyhow::ensure!(
             self.shield_gap.is_finite() && self.shield_gap > 0.0,
             "shield_gap: must be positive, got {}",
@@ -156,11 +165,13 @@ struct Student {
 }
 
 /// Observations and the teacher's Q values, row-major: as flown in a [`Flight`]; standardised
-/// and scaled in the run's aggregate.
+/// and scaled in the run's aggregate. `refused` marks the rows where the teacher's shield
+/// refused an action.
 #[derive(Default)]
 struct Data {
     obs: Vec<f32>,
     q: Vec<f32>,
+    refused: Vec<bool>,
 }
 
 /// What one mission of a round gave.
@@ -271,12 +282,11 @@ fn fly(
         x.clone_from(&raw);
         teacher.standardizer.apply(&mut x);
         teacher.net.forward(&x, &mut scratch, &mut qt);
+        let mut refused = false;
         if let Some(shield) = &cfg.shield {
-            below_refused(
-                &mut qt,
-                action_mask(&world, shield, &mut safety),
-                cfg.shield_gap,
-            );
+            let mask = action_mask(&world, shield, &mut safety);
+            refused = (0..n_actions).any(|i| !in_mask(mask, i));
+            below_refused(&mut qt, mask, cfg.shield_gap);
         }
         // What the student sees: the teacher's observation, unless it is blind to the others.
         let seen = if cfg.blind {
@@ -294,6 +304,7 @@ fn fly(
         };
         data.obs.extend_from_slice(seen);
         data.q.extend_from_slice(&qt);
+        data.refused.push(refused);
         let greedy = match student {
             Some(s) => {
                 x.clone_from(seen);
@@ -414,12 +425,20 @@ fn export(
     meta.insert(
         "distilled_from".into(),
         format!(
-            "{}{}{}{} ({} rounds of {} missions, epsilon {}, {} epochs a round)",
+            "{}{}{}{}{} ({} rounds of {} missions, epsilon {}, {} epochs a round)",
             teacher.name,
             match &cfg.shield {
                 None => String::new(),
                 Some(s) if *s == ShieldConfig::default() => " behind the shield".into(),
                 Some(s) => format!(" behind the shield (margin {})", s.margin),
+            },
+            if cfg.refused_weight > 1 {
+                format!(
+                    ", the states where it refused an action counted {} times",
+                    cfg.refused_weight
+                )
+            } else {
+                String::new()
             },
             if cfg.blind {
                 ", the student blind to the other UAVs"
@@ -480,22 +499,21 @@ fn validate(
     )
 }
 
-/// `cfg.epochs` passes over the standardised observations `xs` and their targets `q` in
-/// shuffled minibatches, the ranking loss weighted by `ranking`; returns the mean loss of the
-/// last pass.
-#[allow(clippy::too_many_arguments)]
+/// `cfg.epochs` passes over the standardised observations of `data` and their targets in
+/// shuffled minibatches (each refused row [`DistilConfig::refused_weight`] times a pass), the
+/// ranking loss weighted by `ranking`; returns the mean loss of the last pass.
 fn fit(
     learner: &mut Learner,
-    xs: &[f32],
-    q: &[f32],
+    data: &Data,
     inputs: usize,
     n_actions: usize,
     ranking: f32,
     cfg: &DistilConfig,
     rng: &mut WorldRng,
 ) -> f64 {
-    let rows = q.len() / n_actions;
-    let mut order: Vec<usize> = (0..rows).collect();
+    let (xs, q) = (&data.obs, &data.q);
+    let mut order = pass_order(&data.refused, cfg.refused_weight);
+    let rows = order.len();
     let (mut bx, mut by) = (Vec::new(), Vec::new());
     let mut loss = f64::NAN;
     for _ in 0..cfg.epochs {
@@ -518,6 +536,15 @@ fn fit(
         loss = sum / steps.max(1) as f64;
     }
     loss
+}
+
+/// The rows of one pass before shuffling: every row once, a refused one `weight` times.
+fn pass_order(refused: &[bool], weight: u32) -> Vec<usize> {
+    let mut order: Vec<usize> = (0..refused.len()).collect();
+    for _ in 1..weight {
+        order.extend((0..refused.len()).filter(|&r| refused[r]));
+    }
+    order
 }
 
 /// What a run produced.
@@ -605,6 +632,7 @@ pub fn distil(
             random_regret += f.random_regret;
             fresh.obs.extend_from_slice(&f.data.obs);
             fresh.q.extend_from_slice(&f.data.q);
+            fresh.refused.extend_from_slice(&f.data.refused);
         }
         let added = fresh.q.len() / n_actions;
         // Both fixed by round 0's data.
@@ -629,6 +657,7 @@ pub fn distil(
         fresh.q.iter_mut().for_each(|q| *q = (*q - shift) / scale);
         data.obs.append(&mut fresh.obs);
         data.q.append(&mut fresh.q);
+        data.refused.append(&mut fresh.refused);
         let rows = data.q.len() / n_actions;
         anyhow::ensure!(
             rows >= cfg.batch,
@@ -637,8 +666,7 @@ pub fn distil(
         let loss = crate::train::on_own_pool(|| {
             fit(
                 &mut learner,
-                &data.obs,
-                &data.q,
+                &data,
                 inputs,
                 n_actions,
                 ranking,
@@ -830,6 +858,7 @@ mod tests {
         cfg.validate = 1;
         cfg.setting = Some(Setting::S3);
         cfg.shield = Some(ShieldConfig { margin: 4.0 });
+        cfg.refused_weight = 3;
         let p = distil(&cfg, &teacher, None, BTreeMap::new(), &mut |_| {})
             .unwrap()
             .policy;
@@ -839,7 +868,8 @@ mod tests {
         let from = &p.meta["distilled_from"];
         assert!(
             from.starts_with(
-                "d3qn-s1 behind the shield (margin 4), on setting s3's missions (T_t 200 s)"
+                "d3qn-s1 behind the shield (margin 4), the states where it refused an action \
+                 counted 3 times, on setting s3's missions (T_t 200 s)"
             ),
             "{from}"
         );
@@ -847,6 +877,7 @@ mod tests {
         cfg.setting = Some(Setting::S1);
         cfg.generator = GeneratorConfig::default();
         cfg.shield = Some(ShieldConfig::default());
+        cfg.refused_weight = 1;
         let p = distil(&cfg, &teacher, None, BTreeMap::new(), &mut |_| {})
             .unwrap()
             .policy;
@@ -855,6 +886,21 @@ mod tests {
             p.meta["distilled_from"].starts_with("d3qn-s1 behind the shield (1 rounds"),
             "{}",
             p.meta["distilled_from"]
+        );
+    }
+
+    #[test]
+    fn refused_rows_count_as_often_as_their_weight_says() {
+        let refused = [false, true, false, true];
+        assert_eq!(pass_order(&refused, 1), vec![0, 1, 2, 3]);
+        assert_eq!(pass_order(&refused, 3), vec![0, 1, 2, 3, 1, 3, 1, 3]);
+        let mut c = DistilConfig::new("x", GeneratorConfig::default());
+        c.refused_weight = 0;
+        assert!(
+            c.validate()
+                .unwrap_err()
+                .to_string()
+                .starts_with("refused_weight")
         );
     }
 

@@ -28,6 +28,7 @@ pub fn run(args: DistilArgs) -> Result<()> {
     cfg.validate = args.validate;
     cfg.ranking = args.ranking;
     cfg.blind = args.blind;
+    cfg.refused_weight = args.refused_weight;
     if args.shielded_teacher {
         anyhow::ensure!(
             args.shield_margin.is_finite() && args.shield_margin >= 0.0,
