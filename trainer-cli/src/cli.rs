@@ -562,6 +562,10 @@ pub struct DistilArgs {
         requires = "shielded_teacher"
     )]
     pub refused_weight: u32,
+    /// The student senses the other UAVs with noise (on positions and velocities, u drawn per
+    /// mission uniformly in [0, U]) while the teacher labels the clean state (Table V).
+    #[arg(long, value_name = "U", default_value_t = 0.0)]
+    pub noise: f64,
     /// The student's setting, recorded in its file, whose deadline the data and validation
     /// missions have (unless --deadline says otherwise). Default: the teacher's. A student of
     /// another setting keeps its teacher's rewards in its file: they are what it imitates.

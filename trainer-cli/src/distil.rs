@@ -88,6 +88,11 @@ pub struct DistilConfig {
     /// zone close) counts in each pass over the data, against once for the others: the student
     /// sees the shield's boundary more often. Default 1 (every observation once).
     pub refused_weight: u32,
+    /// The student sees noisy observations of the other UAVs (SPEC's sensing noise on their
+    /// positions and velocities alike, u drawn per mission uniformly in [0, this]) while the
+    /// teacher labels each state from the clean one: a student that acts on noisy sensing as
+    /// the teacher does on the truth (Table V). Default 0 (no noise).
+    pub noise: f64,
 }
 
 impl DistilConfig {
@@ -111,6 +116,7 @@ impl DistilConfig {
             blind: false,
             setting: None,
             refused_weight: 1,
+            noise: 0.0,
         }
     }
 
@@ -124,6 +130,11 @@ impl DistilConfig {
             self.epsilon
         );
         anyhow::ensure!(self.epochs >= 1, "epochs: need at least 1");
+        anyhow::ensure!(
+            self.noise.is_finite() && self.noise >= 0.0,
+            "noise: must be a finite u >= 0, got {}",
+            self.noise
+        );
         anyhow::ensure!(
             self.refused_weight >= 1,
             "refused_weight: need at least 1 (every observation counts once or more)"
@@ -270,6 +281,18 @@ fn fly(
     let (mut agreed, mut decided) = (0, 0);
     let (mut regret, mut random_regret) = (0.0f64, 0.0f64);
     let mut safety = Vec::new();
+    // The student's sensing noise: u for the whole mission, from a stream of its own (so
+    // missions without noise draw nothing and fly as before).
+    let mut noise_rng = stream(cfg.seed ^ NOISE_SALT, k);
+    let noise = if cfg.noise > 0.0 {
+        let u = noise_rng.random_range(0.0..=cfg.noise);
+        SensingNoise {
+            position: u,
+            velocity: u,
+        }
+    } else {
+        SensingNoise::default()
+    };
     while !world.is_done() {
         observer.observe_as(
             &world,
@@ -288,13 +311,14 @@ fn fly(
             refused = (0..n_actions).any(|i| !in_mask(mask, i));
             below_refused(&mut qt, mask, cfg.shield_gap);
         }
-        // What the student sees: the teacher's observation, unless it is blind to the others.
-        let seen = if cfg.blind {
+        // What the student sees: the teacher's observation, unless it is blind to the others
+        // or senses them with noise.
+        let seen = if cfg.blind || noise.is_active() {
             observer.observe_as(
                 &world,
                 student_sensing,
-                SensingNoise::default(),
-                None,
+                noise,
+                Some(&mut noise_rng),
                 &mut own,
             );
             own.resize(inputs, 0.0);
@@ -337,6 +361,9 @@ fn fly(
         random_regret,
     })
 }
+
+/// Mixed into the run's seed for the student's sensing-noise streams.
+const NOISE_SALT: u64 = 0x5e45_0a15;
 
 /// The teacher behind the shield: every action outside `mask` is valued at least `gap` below
 /// the worst allowed one, so the values' argmax is the shield's choice (the best allowed action)
@@ -425,12 +452,20 @@ fn export(
     meta.insert(
         "distilled_from".into(),
         format!(
-            "{}{}{}{}{} ({} rounds of {} missions, epsilon {}, {} epochs a round)",
+            "{}{}{}{}{}{} ({} rounds of {} missions, epsilon {}, {} epochs a round)",
             teacher.name,
             match &cfg.shield {
                 None => String::new(),
                 Some(s) if *s == ShieldConfig::default() => " behind the shield".into(),
                 Some(s) => format!(" behind the shield (margin {})", s.margin),
+            },
+            if cfg.noise > 0.0 {
+                format!(
+                    ", the student sensing the other UAVs with noise u in [0, {}]",
+                    cfg.noise
+                )
+            } else {
+                String::new()
             },
             if cfg.refused_weight > 1 {
                 format!(
@@ -887,6 +922,41 @@ mod tests {
             "{}",
             p.meta["distilled_from"]
         );
+    }
+
+    #[test]
+    fn a_noisy_student_sees_noise_where_the_teacher_labels_the_truth() {
+        let file =
+            PolicyFile::from_json(include_str!("../../static/policies/d3qn-s1.json")).unwrap();
+        let teacher = Teacher {
+            net: file.network().unwrap(),
+            standardizer: file.standardizer.clone(),
+        };
+        let env = file.env.for_evaluation();
+        let mut cfg = DistilConfig::new("noisy", GeneratorConfig::default());
+        cfg.epsilon = 0.0;
+        let clean = fly(&env, &env.sensing, &cfg, &teacher, None, 0).unwrap();
+        cfg.noise = 5.0;
+        let noisy = fly(&env, &env.sensing, &cfg, &teacher, None, 0).unwrap();
+        let inputs = teacher.standardizer.mean.len();
+        // The teacher flies both (no student yet) and sees the truth: the same states, labelled
+        // alike. The student's view of them differs where other UAVs are sensed, never in the
+        // own block.
+        assert_eq!(clean.data.q, noisy.data.q);
+        assert_ne!(clean.data.obs, noisy.data.obs);
+        for (a, b) in clean
+            .data
+            .obs
+            .chunks_exact(inputs)
+            .zip(noisy.data.obs.chunks_exact(inputs))
+        {
+            assert_eq!(a[..4], b[..4], "the own block is not noisy");
+        }
+        // Deterministic: the same mission, the same noise.
+        let again = fly(&env, &env.sensing, &cfg, &teacher, None, 0).unwrap();
+        assert_eq!(again.data.obs, noisy.data.obs);
+        cfg.noise = f64::NAN;
+        assert!(cfg.validate().unwrap_err().to_string().starts_with("noise"));
     }
 
     #[test]

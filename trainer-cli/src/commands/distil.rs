@@ -29,6 +29,7 @@ pub fn run(args: DistilArgs) -> Result<()> {
     cfg.ranking = args.ranking;
     cfg.blind = args.blind;
     cfg.refused_weight = args.refused_weight;
+    cfg.noise = args.noise;
     if args.shielded_teacher {
         anyhow::ensure!(
             args.shield_margin.is_finite() && args.shield_margin >= 0.0,
