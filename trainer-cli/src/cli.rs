@@ -562,6 +562,15 @@ pub struct DistilArgs {
         requires = "shielded_teacher"
     )]
     pub refused_weight: u32,
+    /// How far below the teacher's worst allowed action a refused one is labelled, in Q units
+    /// (with --shielded-teacher).
+    #[arg(
+        long,
+        value_name = "Q",
+        default_value_t = 5.0,
+        requires = "shielded_teacher"
+    )]
+    pub shield_gap: f32,
     /// The student senses the other UAVs with noise (on positions and velocities, u drawn per
     /// mission uniformly in [0, U]) while the teacher labels the clean state (Table V).
     #[arg(long, value_name = "U", default_value_t = 0.0)]

@@ -452,7 +452,7 @@ fn export(
     meta.insert(
         "distilled_from".into(),
         format!(
-            "{}{}{}{}{}{} ({} rounds of {} missions, epsilon {}, {} epochs a round)",
+            "{}{}{}{}{}{}{} ({} rounds of {} missions, epsilon {}, {} epochs a round)",
             teacher.name,
             match &cfg.shield {
                 None => String::new(),
@@ -464,6 +464,11 @@ fn export(
                     ", the student sensing the other UAVs with noise u in [0, {}]",
                     cfg.noise
                 )
+            } else {
+                String::new()
+            },
+            if cfg.shield.is_some() && cfg.shield_gap != 5.0 {
+                format!(", its refused actions labelled {} below", cfg.shield_gap)
             } else {
                 String::new()
             },

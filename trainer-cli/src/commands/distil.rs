@@ -30,6 +30,7 @@ pub fn run(args: DistilArgs) -> Result<()> {
     cfg.blind = args.blind;
     cfg.refused_weight = args.refused_weight;
     cfg.noise = args.noise;
+    cfg.shield_gap = args.shield_gap;
     if args.shielded_teacher {
         anyhow::ensure!(
             args.shield_margin.is_finite() && args.shield_margin >= 0.0,
