@@ -21,7 +21,7 @@ BIN=target/release/trainer-cli
 [ -x "$BIN" ] || cargo build --release --workspace --all-targets --locked
 mkdir -p static/policies
 SHIPPED="d3qn-s1-distilled d3qn-s1-guarded-dqfd-ensemble d3qn-noca-s1-distilled d3qn-s1 d3qn-s1-long d3qn-s1-flagged-long d3qn-s1-guarded-long d3qn-s1-guarded-dqfd-decay-long-seed2 d3qn-s2 d3qn-s3 dueling-s1 ddqn-s1 dqn-s1 d3qn-noca-s1 d3qn-s1-masked d3qn-s1-guarded-dqfd-decay-long dueling-s1-guarded-dqfd-decay-long ddqn-s1-guarded-dqfd-decay-long dqn-s1-guarded-dqfd-decay-long d3qn-s3-guarded-dqfd-decay-long d3qn-s3-guarded-dqfd-a3-100-long d3qn-s3-distilled d3qn-s3-ensemble-taught d3qn-noca-s1-guarded-dqfd-decay-long"
-DOCS_ONLY="d3qn-s3-ensemble-taught-seed11 d3qn-s3-ensemble-taught-seed13 d3qn-s3-ensemble-taught-m4-seed13 d3qn-s3-distilled-seed11 d3qn-s3-distilled-seed12 d3qn-s3-guarded-dqfd-a3-100-fixed-long d3qn-s1-distilled-seed11 d3qn-s1-distilled-seed12 d3qn-noca-s1-distilled-plain-teacher d3qn-s1-distilled-plain-teacher d3qn-s1-distilled-no-ranking d3qn-s1-distilled-no-ranking-j20 d3qn-s1-guarded-dqfd-decay-long-seed4 d3qn-s1-guarded-dqfd d3qn-s1-guarded-dqfd-long d3qn-s1-guarded-dqfd-a4-2 d3qn-s1-guarded-dqfd-a4-2-long d3qn-s1-guarded-dqfd-turn-long d3qn-s1-guarded-dqfd-decay-long-seed3 d3qn-s1-guarded-dqfd-decay-14k d3qn-s1-guarded-dqfd-decay-14k-seed2 d3qn-s1-guarded-long-seed2 d3qn-s1-guarded-long-seed3 d3qn-s1-seed2 d3qn-s1-seed3 d3qn-s1-masked-seed2 d3qn-s1-masked-seed3"
+DOCS_ONLY="d3qn-s3-ensemble-taught-seed12 d3qn-s3-ensemble-taught-seed11 d3qn-s3-ensemble-taught-seed13 d3qn-s3-ensemble-taught-rw3-seed12 d3qn-s3-ensemble-taught-rw6-seed12 d3qn-s3-ensemble-taught-gap30-seed12 d3qn-s3-ensemble-taught-m4-seed13 d3qn-s3-distilled-seed11 d3qn-s3-distilled-seed12 d3qn-s3-guarded-dqfd-a3-100-fixed-long d3qn-s1-distilled-seed11 d3qn-s1-distilled-seed12 d3qn-noca-s1-distilled-plain-teacher d3qn-s1-distilled-plain-teacher d3qn-s1-distilled-no-ranking d3qn-s1-distilled-no-ranking-j20 d3qn-s1-guarded-dqfd-decay-long-seed4 d3qn-s1-guarded-dqfd d3qn-s1-guarded-dqfd-long d3qn-s1-guarded-dqfd-a4-2 d3qn-s1-guarded-dqfd-a4-2-long d3qn-s1-guarded-dqfd-turn-long d3qn-s1-guarded-dqfd-decay-long-seed3 d3qn-s1-guarded-dqfd-decay-14k d3qn-s1-guarded-dqfd-decay-14k-seed2 d3qn-s1-guarded-long-seed2 d3qn-s1-guarded-long-seed3 d3qn-s1-seed2 d3qn-s1-seed3 d3qn-s1-masked-seed2 d3qn-s1-masked-seed3"
 # Documented runs whose network an ensemble uses (kept in docs/training/NAME/policy.json).
 # d3qn-s1-guarded-dqfd-decay-long's (its 9 000-episode best validation; runs/ did not survive) is
 # shipped again as Table VI's D3QN at the shipped recipe: `git show 20c6f67:static/policies/d3qn-s1-guarded-dqfd-decay-long.json`,
@@ -36,9 +36,12 @@ declare -A ENSEMBLE=(
 # 4-9; never the test seed). d3qn-s1-distilled is the best of its recipe's three seeds (seed 13's
 # round 4: 99.38 %; seed 11's round 4 99.24, seed 12's round 6 99.10); d3qn-s3-distilled the
 # best of its two (seed 13's round 6: 96.68 %; seed 11's round 6 96.24; seed 12, run after the
-# choice, round 7 96.16); d3qn-s3-ensemble-taught the best of its three (seed 12's round 8:
-# 99.62 %; seed 13's round 5 99.44, seed 11's round 8 99.56; the margin-4 variant's best, round 9,
-# 99.18). A shipped one's file is that round's network; the others keep their
+# choice, round 7 96.16). d3qn-s3-ensemble-taught: its recipe without noise has three seeds
+# (seed 12's round 8: 99.62 %; seed 13's round 5 99.44, seed 11's round 8 99.56; the margin-4
+# variant's best, round 9, 99.18); the variants of seed 12 were compared at J = 20 over rounds
+# 4-9 (the S3 goal's row), where the student trained on noisy sensing (--noise 5) collides least
+# (CR 1.8-3.1 % against 3.2-3.9 %), so the shipped network is that run's round 8 by the rule
+# (99.60 %). A shipped one's file is that round's network; the others keep their
 # distil.csv only.
 declare -A DISTILLED=(
   [d3qn-s1-distilled]="runs/d3qn-s1-distilled-seed13 4 d3qn-s1-distilled-seed13"
@@ -52,7 +55,11 @@ declare -A DISTILLED=(
   [d3qn-s3-distilled]="runs/d3qn-s3-distilled-seed13 6 d3qn-s3-distilled-seed13 two"
   [d3qn-s3-distilled-seed11]="runs/d3qn-s3-distilled-seed11 6"
   [d3qn-s3-distilled-seed12]="runs/d3qn-s3-distilled-seed12 7"
-  [d3qn-s3-ensemble-taught]="runs/d3qn-s3-ensemble-taught-seed12 8 d3qn-s3-ensemble-taught-seed12 three"
+  [d3qn-s3-ensemble-taught]="runs/d3qn-s3-ensemble-taught-noise5-seed12 8 d3qn-s3-ensemble-taught-noise5-seed12 one"
+  [d3qn-s3-ensemble-taught-seed12]="runs/d3qn-s3-ensemble-taught-seed12 8"
+  [d3qn-s3-ensemble-taught-rw3-seed12]="runs/d3qn-s3-ensemble-taught-rw3-seed12 7"
+  [d3qn-s3-ensemble-taught-rw6-seed12]="runs/d3qn-s3-ensemble-taught-rw6-seed12 5"
+  [d3qn-s3-ensemble-taught-gap30-seed12]="runs/d3qn-s3-ensemble-taught-gap30-seed12 9"
   [d3qn-s3-ensemble-taught-seed11]="runs/d3qn-s3-ensemble-taught-seed11 8"
   [d3qn-s3-ensemble-taught-seed13]="runs/d3qn-s3-ensemble-taught-seed13 5"
   [d3qn-s3-ensemble-taught-m4-seed13]="runs/d3qn-s3-ensemble-taught-m4-seed13 9"
@@ -78,7 +85,7 @@ p["meta"]["run"] = run
 p["meta"]["round"] = round_
 if p["meta"].get("commit", "unknown") == "unknown":
     p["meta"]["commit"] = commit
-among = f"rounds 4-9 of the recipe's {seeds} seeds" if recipe != name else "its rounds 4-9"
+among = f"rounds 4-9 of the recipe's {seeds} seeds" if recipe != name and seeds != "one" else "its rounds 4-9"
 p["meta"]["selected"] = f"round {round_} of {recipe}: the best SR at J 2-10 on 5 000 missions of the validation seed among {among} (never the test seed 2)"
 p["meta"]["recipe"] = f"scripts/distil-policies.sh {recipe}"
 json.dump(p, open(dst, "w"), separators=(",", ":"))
