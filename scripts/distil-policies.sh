@@ -46,8 +46,9 @@ declare -A ARGS=(
   # a student recorded as S3: the teacher that collects (DR 99.5 % behind the shield at J = 20,
   # T_t 200, against the α3 100 policy's 82 %). The S1 recipe's rewards already have S3's α2 50;
   # S3's buffer d_b 10 is played by the shield's margin (2, the default, and 4: worse on the
-  # validation seed, CR 3.4-5.4 % at J = 20 against 2.5-3.6 %). Three seeds at margin 2;
-  # d3qn-s3-ensemble-taught is the best round of the three (DISTILLED in scripts/ship-policies.sh).
+  # validation seed, CR 3.4-5.4 % at J = 20 against 2.5-3.6 %). Three seeds at margin 2; the
+  # variants of seed 12 below were compared at J = 20, and d3qn-s3-ensemble-taught is the
+  # --noise 5 run's round 8 (DISTILLED in scripts/ship-policies.sh).
   [d3qn-s3-ensemble-taught-seed13]="--seed 13 $COMMON --shielded-teacher --others 2 20 --setting s3"
   [d3qn-s3-ensemble-taught-seed11]="--seed 11 $COMMON --shielded-teacher --others 2 20 --setting s3"
   [d3qn-s3-ensemble-taught-seed12]="--seed 12 $COMMON --shielded-teacher --others 2 20 --setting s3"

@@ -165,7 +165,7 @@ labels = {
     "d3qn-s3-guarded-dqfd-decay-long": "D3QN guarded + the planner's demonstrations, S3 (T_t 200 s): Tables IV and V at the shipped recipe",
     "d3qn-s3-guarded-dqfd-a3-100-long": "D3QN guarded + the planner's demonstrations, S3 (T_t 200 s), α3 100",
     "d3qn-s3-distilled": "D3QN guarded, one network distilled from the α3 100 policy flying behind the shield, S3 (T_t 200 s)",
-    "d3qn-s3-ensemble-taught": "D3QN guarded, one network distilled from the S1 ensemble flying S3's missions behind the shield, S3 (T_t 200 s): the best S3 policy",
+    "d3qn-s3-ensemble-taught": "D3QN guarded, one network distilled from the S1 ensemble flying S3's missions behind the shield, trained on noisy sensing, S3 (T_t 200 s): the best S3 policy",
     "d3qn-noca-s1-guarded-dqfd-decay-long": "D3QN guarded + the planner's demonstrations, S1, blind to the other UAVs: the no-collision-avoidance baseline at the shipped recipe",
 }
 entries = []
