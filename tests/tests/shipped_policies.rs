@@ -159,11 +159,12 @@ fn every_shipped_policy_loads_and_flies() {
             // and collects as the S1 ensemble does (DR 99.5 % and more).
             let taught_across_settings =
                 file.env.reward.distance_buffer != file.setting.distance_buffer();
-            let (sr, cr, dr) = if file.setting == Setting::S1 || taught_across_settings {
-                (0.94, 0.035, if taught_across_settings { 0.95 } else { 0.0 })
+            let (sr, cr) = if file.setting == Setting::S1 || taught_across_settings {
+                (0.94, 0.035)
             } else {
-                (0.9, 0.03, 0.0)
+                (0.9, 0.03)
             };
+            let dr = if taught_across_settings { 0.95 } else { 0.0 };
             assert!(
                 p.sr >= sr && p.cr <= cr && p.dr >= dr,
                 "{id} plain: SR {:.2}, CR {:.2}, DR {:.2}",

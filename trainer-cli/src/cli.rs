@@ -549,7 +549,7 @@ pub struct DistilArgs {
     #[arg(
         long,
         value_name = "UNITS",
-        default_value_t = 2.0,
+        default_value_t = uav_core::shield::ShieldConfig::default().margin,
         requires = "shielded_teacher"
     )]
     pub shield_margin: f64,
@@ -567,7 +567,7 @@ pub struct DistilArgs {
     #[arg(
         long,
         value_name = "Q",
-        default_value_t = 5.0,
+        default_value_t = crate::distil::DEFAULT_SHIELD_GAP,
         requires = "shielded_teacher"
     )]
     pub shield_gap: f32,

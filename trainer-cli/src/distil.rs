@@ -112,7 +112,7 @@ impl DistilConfig {
             validate: 300,
             ranking: 1.0,
             shield: None,
-            shield_gap: 5.0,
+            shield_gap: DEFAULT_SHIELD_GAP,
             blind: false,
             setting: None,
             refused_weight: 1,
@@ -362,6 +362,9 @@ fn fly(
     })
 }
 
+/// [`DistilConfig::shield_gap`]'s default (Q units).
+pub const DEFAULT_SHIELD_GAP: f32 = 5.0;
+
 /// Mixed into the run's seed for the student's sensing-noise streams.
 const NOISE_SALT: u64 = 0x5e45_0a15;
 
@@ -449,49 +452,46 @@ fn export(
     student: &Student,
     mut meta: BTreeMap<String, String>,
 ) -> PolicyFile {
+    // What the student was taught beyond the defaults, one clause each, in this order.
+    let mut how = Vec::new();
+    match &cfg.shield {
+        None => {}
+        Some(s) if *s == ShieldConfig::default() => how.push(" behind the shield".to_string()),
+        Some(s) => how.push(format!(" behind the shield (margin {})", s.margin)),
+    }
+    if cfg.noise > 0.0 {
+        how.push(format!(
+            ", the student sensing the other UAVs with noise u in [0, {}]",
+            cfg.noise
+        ));
+    }
+    if cfg.shield.is_some() && cfg.shield_gap != DEFAULT_SHIELD_GAP {
+        how.push(format!(
+            ", its refused actions labelled {} below",
+            cfg.shield_gap
+        ));
+    }
+    if cfg.refused_weight > 1 {
+        how.push(format!(
+            ", the states where it refused an action counted {} times",
+            cfg.refused_weight
+        ));
+    }
+    if cfg.blind {
+        how.push(", the student blind to the other UAVs".to_string());
+    }
+    if let Some(s) = cfg.setting.filter(|&s| s != teacher.setting) {
+        how.push(format!(
+            ", on setting {s}'s missions (T_t {} s) for a student of that setting",
+            cfg.generator.deadline_s
+        ));
+    }
     meta.insert(
         "distilled_from".into(),
         format!(
-            "{}{}{}{}{}{}{} ({} rounds of {} missions, epsilon {}, {} epochs a round)",
+            "{}{} ({} rounds of {} missions, epsilon {}, {} epochs a round)",
             teacher.name,
-            match &cfg.shield {
-                None => String::new(),
-                Some(s) if *s == ShieldConfig::default() => " behind the shield".into(),
-                Some(s) => format!(" behind the shield (margin {})", s.margin),
-            },
-            if cfg.noise > 0.0 {
-                format!(
-                    ", the student sensing the other UAVs with noise u in [0, {}]",
-                    cfg.noise
-                )
-            } else {
-                String::new()
-            },
-            if cfg.shield.is_some() && cfg.shield_gap != 5.0 {
-                format!(", its refused actions labelled {} below", cfg.shield_gap)
-            } else {
-                String::new()
-            },
-            if cfg.refused_weight > 1 {
-                format!(
-                    ", the states where it refused an action counted {} times",
-                    cfg.refused_weight
-                )
-            } else {
-                String::new()
-            },
-            if cfg.blind {
-                ", the student blind to the other UAVs"
-            } else {
-                ""
-            },
-            match cfg.setting {
-                Some(s) if s != teacher.setting => format!(
-                    ", on setting {}'s missions (T_t {} s) for a student of that setting",
-                    s, cfg.generator.deadline_s
-                ),
-                _ => String::new(),
-            },
+            how.concat(),
             cfg.rounds,
             cfg.missions,
             cfg.epsilon,
