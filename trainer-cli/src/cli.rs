@@ -478,6 +478,11 @@ pub struct TablesArgs {
     /// Worker threads (default: all cores).
     #[arg(long)]
     pub threads: Option<usize>,
+    /// Fly nothing: rebuild --results from OUT/reading.md and the OUT/tables.md of the last
+    /// full run (its header, with that run's episodes, seed and time, is kept), after an edit
+    /// of the hand-written reading. Refused when --results does not hold OUT/tables.md as it is.
+    #[arg(long, conflicts_with_all = ["only", "episodes", "seed", "threads"])]
+    pub reading_only: bool,
 }
 
 /// `trainer-cli ensemble`.

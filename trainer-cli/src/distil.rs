@@ -139,6 +139,13 @@ impl DistilConfig {
             self.refused_weight >= 1,
             "refused_weight: need at least 1 (every observation counts once or more)"
         );
+        if let Some(shield) = &self.shield {
+            anyhow::ensure!(
+                shield.margin.is_finite() && shield.margin >= 0.0,
+                "shield.margin: must be a finite gap >= 0, got {}",
+                shield.margin
+            );
+        }
         anyhow::ensure!(
             self.shield_gap.is_finite() && self.shield_gap > 0.0,
             "shield_gap: must be positive, got {}",
@@ -1001,8 +1008,17 @@ mod tests {
         let mut c = DistilConfig::new("x", g.clone());
         c.rounds = 0;
         assert!(c.validate().unwrap_err().to_string().starts_with("rounds"));
-        let mut c = DistilConfig::new("x", g);
+        let mut c = DistilConfig::new("x", g.clone());
         c.hidden = vec![];
         assert!(c.validate().unwrap_err().to_string().starts_with("hidden"));
+        for margin in [-1.0, f64::NAN, f64::INFINITY] {
+            let mut c = DistilConfig::new("x", g.clone());
+            c.shield = Some(ShieldConfig { margin });
+            let e = c.validate().unwrap_err().to_string();
+            assert!(e.starts_with("shield.margin"), "{e}");
+        }
+        let mut c = DistilConfig::new("x", g);
+        c.shield = Some(ShieldConfig { margin: 0.0 });
+        assert!(c.validate().is_ok());
     }
 }

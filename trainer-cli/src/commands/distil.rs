@@ -32,11 +32,6 @@ pub fn run(args: DistilArgs) -> Result<()> {
     cfg.noise = args.noise;
     cfg.shield_gap = args.shield_gap;
     if args.shielded_teacher {
-        anyhow::ensure!(
-            args.shield_margin.is_finite() && args.shield_margin >= 0.0,
-            "--shield-margin: must be a finite gap >= 0, got {}",
-            args.shield_margin
-        );
         cfg.shield = Some(uav_core::shield::ShieldConfig {
             margin: args.shield_margin,
         });
