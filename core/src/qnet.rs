@@ -626,4 +626,4 @@ impl Policy for QPolicy {
 }
 
 #[cfg(test)]
-mod tests;
+pub(crate) mod tests;

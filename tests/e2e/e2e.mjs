@@ -230,6 +230,20 @@ try {
   await page4.waitForFunction(() => document.querySelector("[data-testid=why]")?.getAttribute("data-target") === "true", null, { timeout: 10000 });
   await page4.click("[data-testid=step]");
   await page4.screenshot({ path: shot.replace(/\.png$/, "-why-planner.png") });
+
+  // An S3 policy (trained for T_t = 200 s) on this 100 s mission says so and offers its deadline.
+  await page4.uncheck("[data-testid=explain]");
+  await page4.selectOption("[data-testid=policy-a]", "d3qn-s3-ensemble-taught");
+  await page4.waitForFunction(() => document.querySelector("[data-testid=loading]") === null);
+  const note = page4.locator("[data-testid=deadline-note]");
+  await note.waitFor({ timeout: 10000 });
+  metrics.deadline_note = (await note.innerText()).replace(/\s*Use 200 s$/, "");
+  if (!metrics.deadline_note.includes("T_t = 200 s") || !metrics.deadline_note.includes("this one has 100 s")) fail(`deadline note: ${metrics.deadline_note}`);
+  await page4.screenshot({ path: shot.replace(/\.png$/, "-deadline.png") });
+  await page4.click("[data-testid=use-trained-deadline]");
+  await page4.waitForFunction(() => document.querySelector("[data-testid=deadline-note]") === null, null, { timeout: 10000 });
+  const timeCell = await page4.locator("[data-testid=time]").first().innerText();
+  if (timeCell !== "0 / 200 s") fail(`after using the trained deadline: ${timeCell}`);
   await page4.close();
 
   const unexpected = consoleErrors.filter((e) => !e.includes("favicon"));

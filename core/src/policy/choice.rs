@@ -257,6 +257,32 @@ impl PolicyChoice {
         }
     }
 
+    /// When a learned policy was trained for another deadline than the scenario's (its
+    /// setting's T_t: 100 s in S1 and S2, 200 s in S3): a note, and that deadline. The policy
+    /// senses the time left, so on a shorter mission it plans for time it does not have and on
+    /// a longer one it hurries.
+    pub fn deadline_note(&self, scenario: &Scenario) -> Option<(String, f64)> {
+        let PolicyKind::Learned { id, file, .. } = &self.kind else {
+            return None;
+        };
+        let trained = file.setting.deadline_s();
+        if (trained - scenario.deadline_s).abs() < 1e-9 {
+            return None;
+        }
+        let effect = if scenario.deadline_s < trained {
+            "it may run out of time before it has collected the data and landed"
+        } else {
+            "it may hurry and leave data behind"
+        };
+        Some((
+            format!(
+                "{id} was trained for missions of T_t = {trained:.0} s (setting {}); this one has {:.0} s, so {effect}.",
+                file.setting, scenario.deadline_s
+            ),
+            trained,
+        ))
+    }
+
     /// A warning when the scenario's no-fly zones are not the map a learned policy was trained
     /// on (the paper's state cannot see zones).
     pub fn map_warning(&self, scenario: &Scenario) -> Option<String> {
@@ -313,6 +339,34 @@ mod tests {
                 .id(),
             "planner"
         );
+    }
+
+    #[test]
+    fn a_learned_policy_notes_a_deadline_other_than_its_settings() {
+        let mut file = crate::qnet::tests::random_file(&EnvConfig::default(), 3);
+        file.setting = Setting::S3;
+        let choice = PolicyChoice::learned("d3qn-s3", Arc::new(file)).unwrap();
+        let mut scenario = crate::scenario::generate(
+            &crate::config::GeneratorConfig::default(),
+            &mut crate::rng::stream(1, 0),
+        )
+        .unwrap();
+        scenario.deadline_s = 100.0;
+        let (text, trained) = choice.deadline_note(&scenario).unwrap();
+        assert_eq!(trained, 200.0);
+        assert!(
+            text.contains("d3qn-s3") && text.contains("200 s") && text.contains("100 s"),
+            "{text}"
+        );
+        assert!(text.contains("run out of time"), "{text}");
+        scenario.deadline_s = 300.0;
+        assert!(choice.deadline_note(&scenario).unwrap().0.contains("hurry"));
+        scenario.deadline_s = 200.0;
+        assert_eq!(choice.deadline_note(&scenario), None);
+        // Baselines read no clock.
+        let waypoints = PolicyChoice::parse("waypoints", none, &[]).unwrap();
+        scenario.deadline_s = 100.0;
+        assert_eq!(waypoints.deadline_note(&scenario), None);
     }
 
     #[test]

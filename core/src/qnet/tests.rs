@@ -3,7 +3,7 @@ use crate::config::ObservationLayout;
 use rand::RngExt;
 
 /// A policy file with random weights for `env`.
-pub(super) fn random_file(env: &EnvConfig, seed: u64) -> PolicyFile {
+pub(crate) fn random_file(env: &EnvConfig, seed: u64) -> PolicyFile {
     let mut rng = WorldRng::seed_from_u64(seed);
     let obs = observation_len(env);
     let actions = ActionSet::new(&env.motion, env.world.dt).unwrap();

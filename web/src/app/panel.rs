@@ -153,6 +153,14 @@ pub(super) fn RunStatus(ctx: Ctx) -> impl IntoView {
                     let rate = w.last_step().map_or(0.0, |o| o.mean_rate);
                     let sep = if r.min_separation.is_finite() { format!("{:.2}", r.min_separation) } else { "—".into() };
                     let warning = r.choice.map_warning(&scenario);
+                    let deadline_note = r.choice.deadline_note(&scenario).map(|(text, trained)| view! {
+                        <div class="warning" data-testid="deadline-note">
+                            {text}" "
+                            <button data-testid="use-trained-deadline" on:click=move |_| {
+                                ctx.apply(crate::editor::try_edit(&ctx.scenario.get_untracked(), |x| x.deadline_s = trained));
+                            }>{format!("Use {trained:.0} s")}</button>
+                        </div>
+                    });
                     let why = r.explanation().map(|e| {
                         let actions = w.actions().actions();
                         let vetoed = e.vetoed.iter().filter(|&&v| v).count();
@@ -185,6 +193,7 @@ pub(super) fn RunStatus(ctx: Ctx) -> impl IntoView {
                         <div class="section status">
                             <h2>{r.choice.label()}</h2>
                             {warning.map(|w| view! { <div class="warning" data-testid="map-warning">{w}</div> })}
+                            {deadline_note}
                             <table>
                                 <tr><td>"time"</td><td data-testid="time">{format!("{:.0} / {:.0} s", w.time_s(), w.deadline_s())}</td></tr>
                                 <tr><td>"data"</td><td>{format!("{:.2} of {:.2}", w.collected(), w.total_data())}</td></tr>
