@@ -48,7 +48,8 @@ declare -A ARGS=(
   # S3's buffer d_b 10 is played by the shield's margin (2, the default, and 4: worse on the
   # validation seed, CR 3.4-5.4 % at J = 20 against 2.5-3.6 %). Three seeds at margin 2; the
   # variants of seed 12 below were compared at J = 20, and d3qn-s3-ensemble-taught is the
-  # --noise 5 run's round 8 (DISTILLED in scripts/ship-policies.sh).
+  # --noise 5 --shield-gap 30 recipe's best round (seed 11's round 8; DISTILLED in
+  # scripts/ship-policies.sh).
   [d3qn-s3-ensemble-taught-seed13]="--seed 13 $COMMON --shielded-teacher --others 2 20 --setting s3"
   [d3qn-s3-ensemble-taught-seed11]="--seed 11 $COMMON --shielded-teacher --others 2 20 --setting s3"
   [d3qn-s3-ensemble-taught-seed12]="--seed 12 $COMMON --shielded-teacher --others 2 20 --setting s3"
@@ -65,19 +66,22 @@ declare -A ARGS=(
   # one (--shield-gap; default 5).
   [d3qn-s3-ensemble-taught-gap30-seed12]="--seed 12 $COMMON --shielded-teacher --shield-gap 30 --others 2 20 --setting s3"
   [d3qn-s3-ensemble-taught-m4-seed13]="--seed 13 $COMMON --shielded-teacher --shield-margin 4 --others 2 20 --setting s3"
-  # Noise and the wider gap together, noise up to 10, and the noise-5 recipe's other seeds (its
-  # spread).
+  # Noise and the wider gap together (the shipped recipe: seeds 12, 13 and 11 below;
+  # d3qn-s3-ensemble-taught is seed 11's round 8, DISTILLED in scripts/ship-policies.sh), noise
+  # up to 10 and gap 100 (no better at J = 20 on the validation seed), dense traffic only in the
+  # data missions (J 10-20: no better), and the noise-5 recipe's other seeds (not run).
   [d3qn-s3-ensemble-taught-noise5-gap30-seed12]="--seed 12 $COMMON --shielded-teacher --noise 5 --shield-gap 30 --others 2 20 --setting s3"
   [d3qn-s3-ensemble-taught-noise10-seed12]="--seed 12 $COMMON --shielded-teacher --noise 10 --others 2 20 --setting s3"
   [d3qn-s3-ensemble-taught-noise5-seed11]="--seed 11 $COMMON --shielded-teacher --noise 5 --others 2 20 --setting s3"
   [d3qn-s3-ensemble-taught-noise5-seed13]="--seed 13 $COMMON --shielded-teacher --noise 5 --others 2 20 --setting s3"
-  # Noise 5 and gap 30 in another seed, and on data missions of dense traffic only (J 10-20).
   [d3qn-s3-ensemble-taught-noise5-gap30-seed13]="--seed 13 $COMMON --shielded-teacher --noise 5 --shield-gap 30 --others 2 20 --setting s3"
   [d3qn-s3-ensemble-taught-noise5-gap30-dense-seed12]="--seed 12 $COMMON --shielded-teacher --noise 5 --shield-gap 30 --others 10 20 --setting s3"
+  [d3qn-s3-ensemble-taught-noise5-gap30-seed11]="--seed 11 $COMMON --shielded-teacher --noise 5 --shield-gap 30 --others 2 20 --setting s3"
+  [d3qn-s3-ensemble-taught-noise5-gap100-seed12]="--seed 12 $COMMON --shielded-teacher --noise 5 --shield-gap 100 --others 2 20 --setting s3"
 )
 # The S3 recipes' teacher (every d3qn-s3-distilled-* recipe; the others distil TEACHER).
 TEACHER_S3=static/policies/d3qn-s3-guarded-dqfd-a3-100-long.json
-ORDER="d3qn-s1-distilled-seed11 d3qn-s1-distilled-plain-teacher d3qn-s1-distilled-seed12 d3qn-s1-distilled-seed13 d3qn-noca-s1-distilled d3qn-noca-s1-distilled-plain-teacher d3qn-s1-distilled-no-ranking d3qn-s1-distilled-no-ranking-j20 d3qn-s3-distilled-seed13 d3qn-s3-distilled-seed11 d3qn-s3-distilled-seed12 d3qn-s3-ensemble-taught-seed13 d3qn-s3-ensemble-taught-m4-seed13 d3qn-s3-ensemble-taught-seed11 d3qn-s3-ensemble-taught-seed12 d3qn-s3-ensemble-taught-rw3-seed12 d3qn-s3-ensemble-taught-rw6-seed12 d3qn-s3-ensemble-taught-noise5-seed12 d3qn-s3-ensemble-taught-gap30-seed12 d3qn-s3-ensemble-taught-noise5-gap30-seed12 d3qn-s3-ensemble-taught-noise10-seed12 d3qn-s3-ensemble-taught-noise5-seed11 d3qn-s3-ensemble-taught-noise5-seed13 d3qn-s3-ensemble-taught-noise5-gap30-seed13 d3qn-s3-ensemble-taught-noise5-gap30-dense-seed12"
+ORDER="d3qn-s1-distilled-seed11 d3qn-s1-distilled-plain-teacher d3qn-s1-distilled-seed12 d3qn-s1-distilled-seed13 d3qn-noca-s1-distilled d3qn-noca-s1-distilled-plain-teacher d3qn-s1-distilled-no-ranking d3qn-s1-distilled-no-ranking-j20 d3qn-s3-distilled-seed13 d3qn-s3-distilled-seed11 d3qn-s3-distilled-seed12 d3qn-s3-ensemble-taught-seed13 d3qn-s3-ensemble-taught-m4-seed13 d3qn-s3-ensemble-taught-seed11 d3qn-s3-ensemble-taught-seed12 d3qn-s3-ensemble-taught-rw3-seed12 d3qn-s3-ensemble-taught-rw6-seed12 d3qn-s3-ensemble-taught-noise5-seed12 d3qn-s3-ensemble-taught-gap30-seed12 d3qn-s3-ensemble-taught-noise5-gap30-seed12 d3qn-s3-ensemble-taught-noise10-seed12 d3qn-s3-ensemble-taught-noise5-seed11 d3qn-s3-ensemble-taught-noise5-seed13 d3qn-s3-ensemble-taught-noise5-gap30-seed13 d3qn-s3-ensemble-taught-noise5-gap30-dense-seed12 d3qn-s3-ensemble-taught-noise5-gap30-seed11 d3qn-s3-ensemble-taught-noise5-gap100-seed12"
 names="${*:-$ORDER}"
 run() {
   local name=$1
