@@ -155,11 +155,14 @@ fn every_shipped_policy_loads_and_flies() {
             // its teacher 84.8 % and 4.6 %): in S1 it must beat the paper's D3QN row (SR
             // 94.1 %, CR 3.5 %) on these 100 missions too; in S3 it must beat its teacher.
             // An S3 student of an S1 teacher (its file keeps the teacher's buffer d_b, not
-            // S3's; `distil --setting s3`) flies S3's missions as the S1 student flies S1's,
-            // and collects as the S1 ensemble does (DR 99.5 % and more).
+            // S3's; `distil --setting s3`) flies S3's missions better than the S1 student
+            // flies S1's (test seed, 5 000 missions: SR 99.7 %, CR 0.1 %) and collects as the
+            // S1 ensemble does (DR 99.5 % and more).
             let taught_across_settings =
                 file.env.reward.distance_buffer != file.setting.distance_buffer();
-            let (sr, cr) = if file.setting == Setting::S1 || taught_across_settings {
+            let (sr, cr) = if taught_across_settings {
+                (0.97, 0.02)
+            } else if file.setting == Setting::S1 {
                 (0.94, 0.035)
             } else {
                 (0.9, 0.03)
