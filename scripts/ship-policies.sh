@@ -33,7 +33,7 @@ declare -A ENSEMBLE=(
 )
 # Distilled students (scripts/distil-policies.sh, beyond the paper): NAME -> "RUN_DIR ROUND RECIPE
 # SEEDS", the round whose network 5 000 validation missions chose (best SR at J 2-10 among rounds
-# 4-9; never the test seed). d3qn-s1-distilled is the best of its recipe's three seeds (seed 13's
+# 4-9, as scripts/validate-rounds.sh prints them; never the test seed). d3qn-s1-distilled is the best of its recipe's three seeds (seed 13's
 # round 4: 99.38 %; seed 11's round 4 99.24, seed 12's round 6 99.10); d3qn-s3-distilled the
 # best of its two (seed 13's round 6: 96.68 %; seed 11's round 6 96.24; seed 12, run after the
 # choice, round 7 96.16). d3qn-s3-ensemble-taught: its recipe without noise has three seeds
