@@ -31,6 +31,25 @@ impl Default for ShieldConfig {
     }
 }
 
+/// Why a [`ShieldConfig`] is refused.
+#[derive(Clone, Copy, Debug, PartialEq, thiserror::Error)]
+pub enum ShieldConfigError {
+    /// The margin is negative or not finite.
+    #[error("margin: must be a finite number >= 0, got {0}")]
+    Margin(f64),
+}
+
+impl ShieldConfig {
+    /// Checks the settings, naming the field that is wrong.
+    pub fn validate(&self) -> Result<(), ShieldConfigError> {
+        if self.margin.is_finite() && self.margin >= 0.0 {
+            Ok(())
+        } else {
+            Err(ShieldConfigError::Margin(self.margin))
+        }
+    }
+}
+
 /// How safe one action is over the next step.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ActionSafety {
@@ -351,6 +370,23 @@ mod tests {
             clearance,
             enters_zone: false,
         }
+    }
+
+    #[test]
+    fn a_margin_must_be_finite_and_not_negative() {
+        assert_eq!(ShieldConfig::default().validate(), Ok(()));
+        assert_eq!(ShieldConfig { margin: 0.0 }.validate(), Ok(()));
+        for margin in [-0.5, f64::INFINITY] {
+            assert_eq!(
+                ShieldConfig { margin }.validate(),
+                Err(ShieldConfigError::Margin(margin))
+            );
+        }
+        let e = ShieldConfig { margin: f64::NAN }.validate().unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            "margin: must be a finite number >= 0, got NaN"
+        );
     }
 
     #[test]

@@ -140,11 +140,9 @@ impl DistilConfig {
             "refused_weight: need at least 1 (every observation counts once or more)"
         );
         if let Some(shield) = &self.shield {
-            anyhow::ensure!(
-                shield.margin.is_finite() && shield.margin >= 0.0,
-                "shield.margin: must be a finite gap >= 0, got {}",
-                shield.margin
-            );
+            shield
+                .validate()
+                .map_err(|e| anyhow::anyhow!("shield.{e}"))?;
         }
         anyhow::ensure!(
             self.shield_gap.is_finite() && self.shield_gap > 0.0,

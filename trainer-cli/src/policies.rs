@@ -10,14 +10,12 @@ use uav_core::shield::ShieldConfig;
 use crate::cli::{PolicyArgs, PolicyName};
 
 fn shield_config(args: &PolicyArgs) -> Result<ShieldConfig> {
-    anyhow::ensure!(
-        args.shield_margin.is_finite() && args.shield_margin >= 0.0,
-        "--shield-margin must be a finite number >= 0, got {}",
-        args.shield_margin
-    );
-    Ok(ShieldConfig {
+    let cfg = ShieldConfig {
         margin: args.shield_margin,
-    })
+    };
+    cfg.validate()
+        .map_err(|e| anyhow::anyhow!("--shield-{e}"))?;
+    Ok(cfg)
 }
 
 /// Reads a policy file.

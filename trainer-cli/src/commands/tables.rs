@@ -51,9 +51,11 @@ pub fn run(args: TablesArgs) -> Result<()> {
             args.policies.display(),
             args.out.display()
         );
-        let reading = std::fs::read_to_string(args.out.join("reading.md")).unwrap_or_default();
-        std::fs::write(&args.results, results_doc(&generated, &reading, &md))
-            .with_context(|| format!("cannot write {}", args.results.display()))?;
+        std::fs::write(
+            &args.results,
+            results_doc(&generated, &reading(&args.out), &md),
+        )
+        .with_context(|| format!("cannot write {}", args.results.display()))?;
         println!(
             "wrote {} and the tables in {} ({secs:.0} s)",
             args.results.display(),
@@ -74,6 +76,11 @@ fn results_doc(generated: &str, reading: &str, tables: &str) -> String {
     format!("{TITLE}{generated}\n\n{reading}\n{tables}")
 }
 
+/// The hand-written reading, OUT/reading.md (none when absent).
+fn reading(out: &std::path::Path) -> String {
+    std::fs::read_to_string(out.join("reading.md")).unwrap_or_default()
+}
+
 /// `--reading-only`: the results document again, with today's reading and the last run's
 /// header and tables.
 fn rebuild_results(args: &TablesArgs) -> Result<()> {
@@ -82,7 +89,6 @@ fn rebuild_results(args: &TablesArgs) -> Result<()> {
     };
     let tables = read(&args.out.join("tables.md"))?;
     let old = read(&args.results)?;
-    let reading = std::fs::read_to_string(args.out.join("reading.md")).unwrap_or_default();
     let generated = last_run_header(&old, &tables).with_context(|| {
         format!(
             "--reading-only: {} is not what the last full `trainer-cli tables` wrote from {}; run the tables in full",
@@ -90,8 +96,11 @@ fn rebuild_results(args: &TablesArgs) -> Result<()> {
             args.out.join("tables.md").display()
         )
     })?;
-    std::fs::write(&args.results, results_doc(generated, &reading, &tables))
-        .with_context(|| format!("cannot write {}", args.results.display()))?;
+    std::fs::write(
+        &args.results,
+        results_doc(generated, &reading(&args.out), &tables),
+    )
+    .with_context(|| format!("cannot write {}", args.results.display()))?;
     println!(
         "wrote {} (reading from {}, tables as they were)",
         args.results.display(),
