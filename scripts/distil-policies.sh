@@ -78,10 +78,19 @@ declare -A ARGS=(
   [d3qn-s3-ensemble-taught-noise5-gap30-dense-seed12]="--seed 12 $COMMON --shielded-teacher --noise 5 --shield-gap 30 --others 10 20 --setting s3"
   [d3qn-s3-ensemble-taught-noise5-gap30-seed11]="--seed 11 $COMMON --shielded-teacher --noise 5 --shield-gap 30 --others 2 20 --setting s3"
   [d3qn-s3-ensemble-taught-noise5-gap100-seed12]="--seed 12 $COMMON --shielded-teacher --noise 5 --shield-gap 100 --others 2 20 --setting s3"
+  # The same with a more cautious teacher: its shield keeps 3 or 4 units to a sensed UAV over the
+  # next step (default 2), so the student's boundary, where its imitation errs, lies further out.
+  [d3qn-s3-ensemble-taught-noise5-gap30-margin3-seed12]="--seed 12 $COMMON --shielded-teacher --noise 5 --shield-gap 30 --shield-margin 3 --others 2 20 --setting s3"
+  [d3qn-s3-ensemble-taught-noise5-gap30-margin4-seed12]="--seed 12 $COMMON --shielded-teacher --noise 5 --shield-gap 30 --shield-margin 4 --others 2 20 --setting s3"
+  # The shipped recipe with a student that observes every sensed UAV's clearance per action
+  # (layout guarded-all), not only the two in its neighbour slots: what the teacher's shield
+  # checks, so the shield's refusals can be told from the student's own observation.
+  [d3qn-s3-ensemble-taught-noise5-gap30-all-seed11]="--seed 11 $COMMON --shielded-teacher --noise 5 --shield-gap 30 --layout guarded-all --others 2 20 --setting s3"
+  [d3qn-s3-ensemble-taught-noise5-gap30-all-seed12]="--seed 12 $COMMON --shielded-teacher --noise 5 --shield-gap 30 --layout guarded-all --others 2 20 --setting s3"
 )
 # The S3 recipes' teacher (every d3qn-s3-distilled-* recipe; the others distil TEACHER).
 TEACHER_S3=static/policies/d3qn-s3-guarded-dqfd-a3-100-long.json
-ORDER="d3qn-s1-distilled-seed11 d3qn-s1-distilled-plain-teacher d3qn-s1-distilled-seed12 d3qn-s1-distilled-seed13 d3qn-noca-s1-distilled d3qn-noca-s1-distilled-plain-teacher d3qn-s1-distilled-no-ranking d3qn-s1-distilled-no-ranking-j20 d3qn-s3-distilled-seed13 d3qn-s3-distilled-seed11 d3qn-s3-distilled-seed12 d3qn-s3-ensemble-taught-seed13 d3qn-s3-ensemble-taught-m4-seed13 d3qn-s3-ensemble-taught-seed11 d3qn-s3-ensemble-taught-seed12 d3qn-s3-ensemble-taught-rw3-seed12 d3qn-s3-ensemble-taught-rw6-seed12 d3qn-s3-ensemble-taught-noise5-seed12 d3qn-s3-ensemble-taught-gap30-seed12 d3qn-s3-ensemble-taught-noise5-gap30-seed12 d3qn-s3-ensemble-taught-noise10-seed12 d3qn-s3-ensemble-taught-noise5-seed11 d3qn-s3-ensemble-taught-noise5-seed13 d3qn-s3-ensemble-taught-noise5-gap30-seed13 d3qn-s3-ensemble-taught-noise5-gap30-dense-seed12 d3qn-s3-ensemble-taught-noise5-gap30-seed11 d3qn-s3-ensemble-taught-noise5-gap100-seed12"
+ORDER="d3qn-s1-distilled-seed11 d3qn-s1-distilled-plain-teacher d3qn-s1-distilled-seed12 d3qn-s1-distilled-seed13 d3qn-noca-s1-distilled d3qn-noca-s1-distilled-plain-teacher d3qn-s1-distilled-no-ranking d3qn-s1-distilled-no-ranking-j20 d3qn-s3-distilled-seed13 d3qn-s3-distilled-seed11 d3qn-s3-distilled-seed12 d3qn-s3-ensemble-taught-seed13 d3qn-s3-ensemble-taught-m4-seed13 d3qn-s3-ensemble-taught-seed11 d3qn-s3-ensemble-taught-seed12 d3qn-s3-ensemble-taught-rw3-seed12 d3qn-s3-ensemble-taught-rw6-seed12 d3qn-s3-ensemble-taught-noise5-seed12 d3qn-s3-ensemble-taught-gap30-seed12 d3qn-s3-ensemble-taught-noise5-gap30-seed12 d3qn-s3-ensemble-taught-noise10-seed12 d3qn-s3-ensemble-taught-noise5-seed11 d3qn-s3-ensemble-taught-noise5-seed13 d3qn-s3-ensemble-taught-noise5-gap30-seed13 d3qn-s3-ensemble-taught-noise5-gap30-dense-seed12 d3qn-s3-ensemble-taught-noise5-gap30-seed11 d3qn-s3-ensemble-taught-noise5-gap100-seed12 d3qn-s3-ensemble-taught-noise5-gap30-margin3-seed12 d3qn-s3-ensemble-taught-noise5-gap30-margin4-seed12 d3qn-s3-ensemble-taught-noise5-gap30-all-seed11 d3qn-s3-ensemble-taught-noise5-gap30-all-seed12"
 names="${*:-$ORDER}"
 run() {
   local name=$1

@@ -45,7 +45,9 @@ pub fn observation_len(env: &EnvConfig) -> usize {
         ObservationLayout::Paper => base,
         ObservationLayout::Mapped => base + cfg.rays + 2,
         ObservationLayout::Flagged => base + cfg.rays + 2 + action_count(env),
-        ObservationLayout::Guarded => base + cfg.rays + 2 + 2 * action_count(env),
+        ObservationLayout::Guarded | ObservationLayout::GuardedAll => {
+            base + cfg.rays + 2 + 2 * action_count(env)
+        }
     }
 }
 
@@ -80,15 +82,12 @@ pub fn feature_names(env: &EnvConfig) -> Vec<String> {
         names.push("abs_x".into());
         names.push("abs_y".into());
     }
-    if matches!(
-        cfg.layout,
-        ObservationLayout::Flagged | ObservationLayout::Guarded
-    ) {
+    if cfg.layout.has_zone_flags() {
         for a in 0..action_count(env) {
             names.push(format!("zone_flag{a}"));
         }
     }
-    if cfg.layout == ObservationLayout::Guarded {
+    if cfg.layout.has_clearances() {
         for a in 0..action_count(env) {
             names.push(format!("clearance{a}"));
         }
@@ -118,7 +117,8 @@ impl SensingNoise {
 pub struct Observer {
     near: Vec<(f64, usize)>,
     powers: Vec<f64>,
-    /// The neighbour slots' sensed positions, velocities and radii (the `guarded` layout).
+    /// The sensed positions, velocities and radii of the UAVs in the neighbour slots (the
+    /// `guarded` layout), then of the other sensed ones (`guarded-all`).
     sensed: Vec<(Vec2, Vec2, f64)>,
     /// Each action's step velocity (the `flagged` and `guarded` layouts).
     velocities: Vec<Vec2>,
@@ -213,6 +213,19 @@ impl Observer {
                 None => (0..PER_NEIGHBOR).for_each(|_| push(0.0)),
             }
         }
+        if cfg.layout == ObservationLayout::GuardedAll {
+            // The sensed UAVs beyond the slots, nearest first (their noise drawn after the
+            // slots', in the same order).
+            for &(_, j) in self.near.iter().skip(cfg.max_neighbors) {
+                let o = &world.others()[j];
+                let (mut op, mut ov) = (o.position, o.velocity);
+                if noisy && let Some(r) = rng.as_deref_mut() {
+                    op += uniform_vec(r, noise.position);
+                    ov += uniform_vec(r, noise.velocity);
+                }
+                self.sensed.push((op, ov, o.radius));
+            }
+        }
 
         // Nearest active nodes, with received power and link indicator.
         let radio = world.radio();
@@ -279,10 +292,7 @@ impl Observer {
             push(rel.y);
         }
 
-        if matches!(
-            cfg.layout,
-            ObservationLayout::Flagged | ObservationLayout::Guarded
-        ) {
+        if cfg.layout.has_zone_flags() {
             self.velocities.clear();
             self.velocities.extend(
                 world
@@ -295,7 +305,7 @@ impl Observer {
                 push(if step_enters_zone(world, v) { 1.0 } else { 0.0 });
             }
         }
-        if cfg.layout == ObservationLayout::Guarded {
+        if cfg.layout.has_clearances() {
             let dt = world.config().world.dt;
             for &v in &self.velocities {
                 let mut clearance = cfg.radius;

@@ -7,7 +7,7 @@
 
 use std::path::Path;
 
-use uav_core::config::{GeneratorConfig, ObservationLayout, Range, Setting};
+use uav_core::config::{GeneratorConfig, Range, Setting};
 use uav_core::metrics::Tally;
 use uav_core::qnet::{PolicyFile, QPolicy};
 use uav_core::rng::stream;
@@ -111,10 +111,7 @@ fn every_shipped_policy_loads_and_flies() {
             p.arrival_rate
         );
         assert!(p.sr >= 0.35, "{id}: SR {:.2}", p.sr);
-        let sees_zone_test = matches!(
-            file.env.sensing.layout,
-            ObservationLayout::Flagged | ObservationLayout::Guarded
-        );
+        let sees_zone_test = file.env.sensing.layout.has_zone_flags();
         let sighted = file.env.sensing.sense_others;
         let distilled = file.meta.contains_key("distilled_from");
         if sees_zone_test && (file.setting == Setting::S1 || !sighted) {

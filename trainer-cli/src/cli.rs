@@ -317,6 +317,21 @@ pub enum LayoutArg {
     /// `flagged` plus one clearance per action to the UAVs in the neighbour slots over the
     /// next step (the shield's clearance, beyond the paper).
     Guarded,
+    /// `guarded` with each clearance to every sensed UAV, not only the neighbour slots (what
+    /// the shield checks, beyond the paper).
+    GuardedAll,
+}
+
+impl From<LayoutArg> for uav_core::config::ObservationLayout {
+    fn from(a: LayoutArg) -> Self {
+        match a {
+            LayoutArg::Paper => Self::Paper,
+            LayoutArg::Mapped => Self::Mapped,
+            LayoutArg::Flagged => Self::Flagged,
+            LayoutArg::Guarded => Self::Guarded,
+            LayoutArg::GuardedAll => Self::GuardedAll,
+        }
+    }
 }
 
 /// `trainer-cli train`. Flags left out keep the paper's / SPEC.md's values.
@@ -580,6 +595,10 @@ pub struct DistilArgs {
     /// mission uniformly in [0, U]) while the teacher labels the clean state (Table V).
     #[arg(long, value_name = "U", default_value_t = 0.0)]
     pub noise: f64,
+    /// The student's observation layout (default: the teacher's). `guarded-all` shows it each
+    /// action's clearance to every sensed UAV, which is what the teacher's shield checks
+    #[arg(long, value_enum)]
+    pub layout: Option<LayoutArg>,
     /// The student's setting, recorded in its file, whose deadline the data and validation
     /// missions have (unless --deadline says otherwise). Default: the teacher's. A student of
     /// another setting keeps its teacher's rewards in its file: they are what it imitates.

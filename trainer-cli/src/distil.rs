@@ -21,9 +21,9 @@ use anyhow::{Context, Result};
 use rand::RngExt;
 use rayon::prelude::*;
 use uav_core::EnvConfig;
-use uav_core::config::{GeneratorConfig, SensingConfig, Setting};
+use uav_core::config::{GeneratorConfig, ObservationLayout, SensingConfig, Setting};
 use uav_core::metrics::{Summary, Tally};
-use uav_core::observation::{Observer, SensingNoise};
+use uav_core::observation::{Observer, SensingNoise, observation_len};
 use uav_core::policy::PolicyChoice;
 use uav_core::qnet::{FORMAT, FORMAT_VERSION, PolicyFile, QNet, Scratch, Standardizer, argmax};
 use uav_core::rng::{SeedableRng, WorldRng, stream};
@@ -93,6 +93,9 @@ pub struct DistilConfig {
     /// teacher labels each state from the clean one: a student that acts on noisy sensing as
     /// the teacher does on the truth (Table V). Default 0 (no noise).
     pub noise: f64,
+    /// The student's observation layout, when it is not the teacher's (e.g. `guarded-all`,
+    /// which shows it every UAV the teacher's shield checks). Default none (the teacher's).
+    pub layout: Option<ObservationLayout>,
 }
 
 impl DistilConfig {
@@ -117,6 +120,7 @@ impl DistilConfig {
             setting: None,
             refused_weight: 1,
             noise: 0.0,
+            layout: None,
         }
     }
 
@@ -277,6 +281,8 @@ fn fly(
     let scenario = generate(&cfg.generator, &mut rng).context("cannot generate a scenario")?;
     let mut world = World::new(env, &scenario).context("cannot build a world")?;
     let inputs = teacher.standardizer.mean.len();
+    let student_inputs = student_inputs(cfg, env, student_sensing, inputs);
+    let own_view = cfg.blind || cfg.layout.is_some() || cfg.noise > 0.0;
     let n_actions = world.actions().len();
     let mut observer = Observer::new();
     let (mut raw, mut own, mut x) = (Vec::new(), Vec::new(), Vec::new());
@@ -316,9 +322,9 @@ fn fly(
             refused = (0..n_actions).any(|i| !in_mask(mask, i));
             below_refused(&mut qt, mask, cfg.shield_gap);
         }
-        // What the student sees: the teacher's observation, unless it is blind to the others
-        // or senses them with noise.
-        let seen = if cfg.blind || noise.is_active() {
+        // What the student sees: the teacher's observation, unless it is blind to the others,
+        // senses them with noise or lays its observation out otherwise.
+        let seen = if own_view {
             observer.observe_as(
                 &world,
                 student_sensing,
@@ -326,7 +332,7 @@ fn fly(
                 Some(&mut noise_rng),
                 &mut own,
             );
-            own.resize(inputs, 0.0);
+            own.resize(student_inputs, 0.0);
             &own
         } else {
             &raw
@@ -439,10 +445,31 @@ fn unscaled(net: QNet, shift: f32, scale: f32) -> QNet {
     QNet::new(layers)
 }
 
+/// The length of the student's observation: the teacher's (`teacher_inputs`, its
+/// standardiser's) unless [`DistilConfig::layout`] lays it out otherwise.
+fn student_inputs(
+    cfg: &DistilConfig,
+    env: &EnvConfig,
+    sensing: &SensingConfig,
+    teacher_inputs: usize,
+) -> usize {
+    if cfg.layout.is_some() {
+        observation_len(&EnvConfig {
+            sensing: sensing.clone(),
+            ..env.clone()
+        })
+    } else {
+        teacher_inputs
+    }
+}
+
 /// The environment the student is trained for: the teacher's, blind to the others with
-/// [`DistilConfig::blind`].
+/// [`DistilConfig::blind`], with [`DistilConfig::layout`]'s observation layout.
 fn student_env(cfg: &DistilConfig, teacher: &PolicyFile) -> EnvConfig {
     let mut env = teacher.env.clone();
+    if let Some(layout) = cfg.layout {
+        env.sensing.layout = layout;
+    }
     if cfg.blind {
         env.sensing.sense_others = false;
         env.reward.alpha2 = 0.0;
@@ -484,6 +511,10 @@ fn export(
     }
     if cfg.blind {
         how.push(", the student blind to the other UAVs".to_string());
+    }
+    if let Some(l) = cfg.layout.filter(|&l| l != teacher.env.sensing.layout) {
+        let name = serde_json::to_value(l).map_or_else(|_| format!("{l:?}"), |v| v.to_string());
+        how.push(format!(", the student observing with layout {name}"));
     }
     if let Some(s) = cfg.setting.filter(|&s| s != teacher.setting) {
         how.push(format!(
@@ -617,7 +648,7 @@ pub fn distil(
     };
     let env = teacher.env.for_evaluation();
     let student_sensing = student_env(cfg, teacher).sensing;
-    let inputs = t.standardizer.mean.len();
+    let inputs = student_inputs(cfg, &env, &student_sensing, t.standardizer.mean.len());
     let n_actions = t.net.outputs();
     let device = burn::tensor::Device::flex().autodiff();
     let mut init_rng = WorldRng::seed_from_u64(cfg.seed);
@@ -932,6 +963,37 @@ mod tests {
             "{}",
             p.meta["distilled_from"]
         );
+    }
+
+    #[test]
+    fn a_student_of_another_layout_observes_with_it_and_says_so() {
+        let teacher =
+            PolicyFile::from_json(include_str!("../../static/policies/d3qn-s1.json")).unwrap();
+        let mut cfg = DistilConfig::new("all", GeneratorConfig::default());
+        cfg.rounds = 1;
+        cfg.missions = 2;
+        cfg.epochs = 1;
+        cfg.batch = 16;
+        cfg.hidden = vec![8, 8];
+        cfg.validate = 1;
+        cfg.layout = Some(ObservationLayout::GuardedAll);
+        let p = distil(&cfg, &teacher, None, BTreeMap::new(), &mut |_| {})
+            .unwrap()
+            .policy;
+        assert_ne!(teacher.env.sensing.layout, ObservationLayout::GuardedAll);
+        assert_eq!(p.env.sensing.layout, ObservationLayout::GuardedAll);
+        let inputs = observation_len(&p.env);
+        assert_eq!(inputs, 139);
+        assert_eq!(p.layers[0].inputs, inputs);
+        assert_eq!(p.standardizer.mean.len(), inputs);
+        assert!(
+            p.meta["distilled_from"].starts_with(
+                "d3qn-s1, the student observing with layout \"guarded-all\" (1 rounds"
+            ),
+            "{}",
+            p.meta["distilled_from"]
+        );
+        PolicyFile::from_json(&p.to_json()).expect("the student's file loads");
     }
 
     #[test]

@@ -176,6 +176,24 @@ pub enum ObservationLayout {
     /// their sensed velocities, capped at the sensing radius (the shield's clearance, from the
     /// state's own neighbours).
     Guarded,
+    /// `Guarded` with each action's clearance to every sensed UAV (all within the sensing
+    /// radius, not only the J^c in the neighbour slots): what the shield itself checks, so a
+    /// plain policy sees every UAV the shield would refuse an action for (beyond the paper).
+    /// Same length as `Guarded`.
+    #[serde(rename = "guarded-all")]
+    GuardedAll,
+}
+
+impl ObservationLayout {
+    /// Whether the layout holds one zone flag per action (`flagged` and both `guarded`s).
+    pub fn has_zone_flags(self) -> bool {
+        matches!(self, Self::Flagged | Self::Guarded | Self::GuardedAll)
+    }
+
+    /// Whether the layout holds one clearance per action (both `guarded`s).
+    pub fn has_clearances(self) -> bool {
+        matches!(self, Self::Guarded | Self::GuardedAll)
+    }
 }
 
 /// Scale of the received-power feature P^r_n in the observation.

@@ -17,7 +17,7 @@ fn close(a: f32, b: f64) -> bool {
 }
 
 #[test]
-fn lengths_of_the_four_layouts() {
+fn lengths_of_the_five_layouts() {
     let mut cfg = EnvConfig::default();
     assert_eq!(observation_len(&cfg), 59);
     assert_eq!(feature_names(&cfg).len(), 59);
@@ -29,6 +29,10 @@ fn lengths_of_the_four_layouts() {
     assert_eq!(feature_names(&cfg).len(), 104);
     assert_eq!(feature_names(&cfg)[69], "zone_flag0");
     cfg.sensing.layout = ObservationLayout::Guarded;
+    assert_eq!(observation_len(&cfg), 69 + 2 * 35);
+    assert_eq!(feature_names(&cfg)[104], "clearance0");
+    assert_eq!(feature_names(&cfg).len(), observation_len(&cfg));
+    cfg.sensing.layout = ObservationLayout::GuardedAll;
     assert_eq!(observation_len(&cfg), 69 + 2 * 35);
     assert_eq!(feature_names(&cfg)[104], "clearance0");
     assert_eq!(feature_names(&cfg).len(), observation_len(&cfg));
@@ -264,6 +268,72 @@ fn guarded_layout_holds_the_shields_clearance_per_action() {
         clearances[set.index_of(4, 3)] < 0.0,
         "full speed ahead is a contact"
     );
+}
+
+#[test]
+fn guarded_all_layout_checks_every_sensed_uav_as_the_shield_does() {
+    // Three UAVs within the sensing radius of 10: 7.5 ahead, 8 to the left, 9 to the right (the
+    // third is beyond the two neighbour slots), all standing still.
+    let mut s = open_scenario(Vec2::new(50.0, 50.0), Vec2::new(90.0, 50.0));
+    let still = |p: Vec2| OtherSpec {
+        start: p,
+        destination: p,
+        radius: 1.0,
+        preferred_speed: 0.0,
+    };
+    s.others = vec![
+        still(Vec2::new(57.5, 50.0)),
+        still(Vec2::new(50.0, 58.0)),
+        still(Vec2::new(50.0, 41.0)),
+    ];
+    let mut cfg = EnvConfig::default();
+    cfg.sensing.layout = ObservationLayout::GuardedAll;
+    assert_eq!(observation_len(&cfg), 139, "as long as guarded");
+    let w = World::new(&cfg, &s).unwrap();
+    let mut all = Vec::new();
+    Observer::new().observe(&w, &mut all);
+    assert_eq!(all.len(), 139);
+    let mut safety = Vec::new();
+    crate::shield::assess(&w, &mut safety);
+    for (i, (c, a)) in all[104..].iter().zip(&safety).enumerate() {
+        let expected = a.clearance.min(cfg.sensing.radius);
+        assert!(
+            close(*c, expected),
+            "action {i}: {c} against the shield's {expected}"
+        );
+    }
+    // `guarded` sees the same slots and flags, but not the UAV on the right: turning right
+    // at full speed looks clearer to it than it is.
+    cfg.sensing.layout = ObservationLayout::Guarded;
+    let slots = observe(&cfg, &s);
+    assert_eq!(&slots[..104], &all[..104]);
+    let set = w.actions();
+    let right = set.index_of(4, 0);
+    assert!(
+        slots[104 + right] > all[104 + right] + 1.0,
+        "right turn: {} (slots) against {} (every sensed UAV)",
+        slots[104 + right],
+        all[104 + right]
+    );
+    // With sensing noise, the slots draw theirs first, as in `guarded`.
+    let noise = SensingNoise {
+        position: 1.0,
+        velocity: 1.0,
+    };
+    let noisy = |layout| {
+        let mut c = cfg.sensing.clone();
+        c.layout = layout;
+        let mut rng = crate::rng::stream(5, 0);
+        let mut out = Vec::new();
+        Observer::new().observe_as(&w, &c, noise, Some(&mut rng), &mut out);
+        out
+    };
+    let (a, b) = (
+        noisy(ObservationLayout::Guarded),
+        noisy(ObservationLayout::GuardedAll),
+    );
+    assert_eq!(&a[..104], &b[..104]);
+    assert_ne!(&a[104..], &b[104..]);
 }
 
 #[test]

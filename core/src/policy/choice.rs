@@ -299,7 +299,9 @@ impl PolicyChoice {
             ObservationLayout::Mapped => format!(
                 "{id} senses no-fly zones only through 8 range readings and was trained on one fixed map. These zones differ from that map: expect it to fly less well."
             ),
-            ObservationLayout::Flagged | ObservationLayout::Guarded => format!(
+            ObservationLayout::Flagged
+            | ObservationLayout::Guarded
+            | ObservationLayout::GuardedAll => format!(
                 "{id} was trained on one fixed map; it sees these zones through its range readings and a zone flag per action, but expect it to fly less well than on its own map."
             ),
         })

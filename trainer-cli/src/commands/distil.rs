@@ -30,6 +30,7 @@ pub fn run(args: DistilArgs) -> Result<()> {
     cfg.blind = args.blind;
     cfg.refused_weight = args.refused_weight;
     cfg.noise = args.noise;
+    cfg.layout = args.layout.map(Into::into);
     cfg.shield_gap = args.shield_gap;
     if args.shielded_teacher {
         cfg.shield = Some(uav_core::shield::ShieldConfig {

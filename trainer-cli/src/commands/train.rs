@@ -4,9 +4,9 @@ use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 
 use anyhow::{Context, Result};
-use uav_core::config::{ObservationLayout, Setting};
+use uav_core::config::Setting;
 
-use crate::cli::{LayoutArg, TrainArgs};
+use crate::cli::TrainArgs;
 use crate::train::{self, TrainConfig};
 
 pub fn run(args: TrainArgs) -> Result<()> {
@@ -61,12 +61,7 @@ fn config_from_args(a: &TrainArgs) -> Result<TrainConfig> {
     let mut cfg = TrainConfig::new(&a.name, a.algo.into(), setting);
     cfg.seed = a.seed;
     cfg.env = super::overlay(cfg.env, a.config.as_deref())?;
-    cfg.env.sensing.layout = match a.layout {
-        LayoutArg::Paper => ObservationLayout::Paper,
-        LayoutArg::Mapped => ObservationLayout::Mapped,
-        LayoutArg::Flagged => ObservationLayout::Flagged,
-        LayoutArg::Guarded => ObservationLayout::Guarded,
-    };
+    cfg.env.sensing.layout = a.layout.into();
     if let Some(b) = a.progress {
         cfg.env.reward.progress = b;
     }
