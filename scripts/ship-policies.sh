@@ -21,7 +21,7 @@ BIN=target/release/trainer-cli
 [ -x "$BIN" ] || cargo build --release --workspace --all-targets --locked
 mkdir -p static/policies
 SHIPPED="d3qn-s1-distilled d3qn-s1-guarded-dqfd-ensemble d3qn-noca-s1-distilled d3qn-s1 d3qn-s1-long d3qn-s1-flagged-long d3qn-s1-guarded-long d3qn-s1-guarded-dqfd-decay-long-seed2 d3qn-s2 d3qn-s3 dueling-s1 ddqn-s1 dqn-s1 d3qn-noca-s1 d3qn-s1-masked d3qn-s1-guarded-dqfd-decay-long dueling-s1-guarded-dqfd-decay-long ddqn-s1-guarded-dqfd-decay-long dqn-s1-guarded-dqfd-decay-long d3qn-s3-guarded-dqfd-decay-long d3qn-s3-guarded-dqfd-a3-100-long d3qn-s3-distilled d3qn-s3-ensemble-taught d3qn-noca-s1-guarded-dqfd-decay-long"
-DOCS_ONLY="d3qn-s3-ensemble-taught-noise5-seed12 d3qn-s3-ensemble-taught-noise10-seed12 d3qn-s3-ensemble-taught-noise5-gap30-seed12 d3qn-s3-ensemble-taught-noise5-gap30-seed13 d3qn-s3-ensemble-taught-noise5-gap30-dense-seed12 d3qn-s3-ensemble-taught-noise5-gap100-seed12 d3qn-s3-ensemble-taught-seed12 d3qn-s3-ensemble-taught-seed11 d3qn-s3-ensemble-taught-seed13 d3qn-s3-ensemble-taught-rw3-seed12 d3qn-s3-ensemble-taught-rw6-seed12 d3qn-s3-ensemble-taught-gap30-seed12 d3qn-s3-ensemble-taught-m4-seed13 d3qn-s3-distilled-seed11 d3qn-s3-distilled-seed12 d3qn-s3-guarded-dqfd-a3-100-fixed-long d3qn-s1-distilled-seed11 d3qn-s1-distilled-seed12 d3qn-noca-s1-distilled-plain-teacher d3qn-s1-distilled-plain-teacher d3qn-s1-distilled-no-ranking d3qn-s1-distilled-no-ranking-j20 d3qn-s1-guarded-dqfd-decay-long-seed4 d3qn-s1-guarded-dqfd d3qn-s1-guarded-dqfd-long d3qn-s1-guarded-dqfd-a4-2 d3qn-s1-guarded-dqfd-a4-2-long d3qn-s1-guarded-dqfd-turn-long d3qn-s1-guarded-dqfd-decay-long-seed3 d3qn-s1-guarded-dqfd-decay-14k d3qn-s1-guarded-dqfd-decay-14k-seed2 d3qn-s1-guarded-long-seed2 d3qn-s1-guarded-long-seed3 d3qn-s1-seed2 d3qn-s1-seed3 d3qn-s1-masked-seed2 d3qn-s1-masked-seed3"
+DOCS_ONLY="d3qn-s3-ensemble-taught-noise5-gap30-seed11 d3qn-s3-ensemble-taught-noise5-gap30-all-seed11 d3qn-s3-ensemble-taught-noise5-gap30-all-seed12 d3qn-s3-ensemble-taught-noise5-gap30-margin3-seed12 d3qn-s3-ensemble-taught-noise5-gap30-margin4-seed12 d3qn-s3-ensemble-taught-noise5-seed12 d3qn-s3-ensemble-taught-noise10-seed12 d3qn-s3-ensemble-taught-noise5-gap30-seed12 d3qn-s3-ensemble-taught-noise5-gap30-seed13 d3qn-s3-ensemble-taught-noise5-gap30-dense-seed12 d3qn-s3-ensemble-taught-noise5-gap100-seed12 d3qn-s3-ensemble-taught-seed12 d3qn-s3-ensemble-taught-seed11 d3qn-s3-ensemble-taught-seed13 d3qn-s3-ensemble-taught-rw3-seed12 d3qn-s3-ensemble-taught-rw6-seed12 d3qn-s3-ensemble-taught-gap30-seed12 d3qn-s3-ensemble-taught-m4-seed13 d3qn-s3-distilled-seed11 d3qn-s3-distilled-seed12 d3qn-s3-guarded-dqfd-a3-100-fixed-long d3qn-s1-distilled-seed11 d3qn-s1-distilled-seed12 d3qn-noca-s1-distilled-plain-teacher d3qn-s1-distilled-plain-teacher d3qn-s1-distilled-no-ranking d3qn-s1-distilled-no-ranking-j20 d3qn-s1-guarded-dqfd-decay-long-seed4 d3qn-s1-guarded-dqfd d3qn-s1-guarded-dqfd-long d3qn-s1-guarded-dqfd-a4-2 d3qn-s1-guarded-dqfd-a4-2-long d3qn-s1-guarded-dqfd-turn-long d3qn-s1-guarded-dqfd-decay-long-seed3 d3qn-s1-guarded-dqfd-decay-14k d3qn-s1-guarded-dqfd-decay-14k-seed2 d3qn-s1-guarded-long-seed2 d3qn-s1-guarded-long-seed3 d3qn-s1-seed2 d3qn-s1-seed3 d3qn-s1-masked-seed2 d3qn-s1-masked-seed3"
 # Documented runs whose network an ensemble uses (kept in docs/training/NAME/policy.json).
 # d3qn-s1-guarded-dqfd-decay-long's (its 9 000-episode best validation; runs/ did not survive) is
 # shipped again as Table VI's D3QN at the shipped recipe: `git show 20c6f67:static/policies/d3qn-s1-guarded-dqfd-decay-long.json`,
@@ -43,8 +43,12 @@ declare -A ENSEMBLE=(
 # (CR 1.8-3.1 % against 3.2-3.9 %; its round 8, 99.60 %, shipped first); noise 5 with the shield's
 # refused actions labelled 30 below (--shield-gap 30) less again (CR 0.7-1.3 %; noise 10, gap 100
 # and dense traffic no better), so that recipe ran in three seeds and the rule chose seed 11's
-# round 8 (99.86 %; seed 12's round 7 99.84, seed 13's round 5 99.74). A shipped one's file is
-# that round's network; the others keep their distil.csv only.
+# round 8 (99.86 %; seed 12's round 7 99.84, seed 13's round 5 99.74; shipped first); a teacher's
+# shield of margin 3 or 4 no better; the same recipe with the student observing every sensed
+# UAV's clearance (--layout guarded-all) less again at J = 20 (CR 0.26-0.60 % over rounds 4-9 of
+# three seeds), and the rule chose seed 13's round 7 (99.94 %, tied with its round 8 and taken
+# for the lower CR at J 2-10, 0.04 against 0.06 %; seed 11's round 5 99.92, seed 12's round 8
+# 99.80). A shipped one's file is that round's network; the others keep their distil.csv only.
 declare -A DISTILLED=(
   [d3qn-s1-distilled]="runs/d3qn-s1-distilled-seed13 4 d3qn-s1-distilled-seed13"
   [d3qn-s1-distilled-seed11]="runs/distil-d 4"
@@ -57,7 +61,12 @@ declare -A DISTILLED=(
   [d3qn-s3-distilled]="runs/d3qn-s3-distilled-seed13 6 d3qn-s3-distilled-seed13 two"
   [d3qn-s3-distilled-seed11]="runs/d3qn-s3-distilled-seed11 6"
   [d3qn-s3-distilled-seed12]="runs/d3qn-s3-distilled-seed12 7"
-  [d3qn-s3-ensemble-taught]="runs/d3qn-s3-ensemble-taught-noise5-gap30-seed11 8 d3qn-s3-ensemble-taught-noise5-gap30-seed11 three"
+  [d3qn-s3-ensemble-taught]="runs/d3qn-s3-ensemble-taught-noise5-gap30-all-seed13 7 d3qn-s3-ensemble-taught-noise5-gap30-all-seed13 three"
+  [d3qn-s3-ensemble-taught-noise5-gap30-all-seed11]="runs/d3qn-s3-ensemble-taught-noise5-gap30-all-seed11 5"
+  [d3qn-s3-ensemble-taught-noise5-gap30-all-seed12]="runs/d3qn-s3-ensemble-taught-noise5-gap30-all-seed12 8"
+  [d3qn-s3-ensemble-taught-noise5-gap30-seed11]="runs/d3qn-s3-ensemble-taught-noise5-gap30-seed11 8"
+  [d3qn-s3-ensemble-taught-noise5-gap30-margin3-seed12]="runs/d3qn-s3-ensemble-taught-noise5-gap30-margin3-seed12 8"
+  [d3qn-s3-ensemble-taught-noise5-gap30-margin4-seed12]="runs/d3qn-s3-ensemble-taught-noise5-gap30-margin4-seed12 6"
   [d3qn-s3-ensemble-taught-noise5-seed12]="runs/d3qn-s3-ensemble-taught-noise5-seed12 8"
   [d3qn-s3-ensemble-taught-noise10-seed12]="runs/d3qn-s3-ensemble-taught-noise10-seed12 9"
   [d3qn-s3-ensemble-taught-noise5-gap30-seed12]="runs/d3qn-s3-ensemble-taught-noise5-gap30-seed12 7"
@@ -173,7 +182,7 @@ labels = {
     "d3qn-s3-guarded-dqfd-decay-long": "D3QN guarded + the planner's demonstrations, S3 (T_t 200 s): Tables IV and V at the shipped recipe",
     "d3qn-s3-guarded-dqfd-a3-100-long": "D3QN guarded + the planner's demonstrations, S3 (T_t 200 s), α3 100",
     "d3qn-s3-distilled": "D3QN guarded, one network distilled from the α3 100 policy flying behind the shield, S3 (T_t 200 s)",
-    "d3qn-s3-ensemble-taught": "D3QN guarded, one network distilled from the S1 ensemble flying S3's missions behind the shield, trained on noisy sensing with the shield's refusals labelled far below, S3 (T_t 200 s): the best S3 policy",
+    "d3qn-s3-ensemble-taught": "D3QN guarded-all, one network distilled from the S1 ensemble flying S3's missions behind the shield, trained on noisy sensing with the shield's refusals labelled far below, seeing every sensed UAV's clearance, S3 (T_t 200 s): the best S3 policy",
     "d3qn-noca-s1-guarded-dqfd-decay-long": "D3QN guarded + the planner's demonstrations, S1, blind to the other UAVs: the no-collision-avoidance baseline at the shipped recipe",
 }
 entries = []

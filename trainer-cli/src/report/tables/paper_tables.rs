@@ -213,7 +213,7 @@ pub(super) const S3_BEYOND_PAPER: [(&str, &str); 4] = [
     ),
     (
         "d3qn-s3-ensemble-taught",
-        "distilled from the S1 ensemble behind the shield on S3's missions, noisy sensing and refusals labelled 30 below in training",
+        "distilled from the S1 ensemble behind the shield on S3's missions, noisy sensing, refusals labelled 30 below and every sensed UAV's clearance in training",
     ),
 ];
 
