@@ -21,7 +21,7 @@ BIN=target/release/trainer-cli
 [ -x "$BIN" ] || cargo build --release --workspace --all-targets --locked
 mkdir -p static/policies
 SHIPPED="d3qn-s1-distilled d3qn-s1-guarded-dqfd-ensemble d3qn-noca-s1-distilled d3qn-s1 d3qn-s1-long d3qn-s1-flagged-long d3qn-s1-guarded-long d3qn-s1-guarded-dqfd-decay-long-seed2 d3qn-s2 d3qn-s3 dueling-s1 ddqn-s1 dqn-s1 d3qn-noca-s1 d3qn-s1-masked d3qn-s1-guarded-dqfd-decay-long dueling-s1-guarded-dqfd-decay-long ddqn-s1-guarded-dqfd-decay-long dqn-s1-guarded-dqfd-decay-long d3qn-s3-guarded-dqfd-decay-long d3qn-s3-guarded-dqfd-a3-100-long d3qn-s3-distilled d3qn-s3-ensemble-taught d3qn-noca-s1-guarded-dqfd-decay-long"
-DOCS_ONLY="d3qn-s3-ensemble-taught-noise5-gap30-seed11 d3qn-s3-ensemble-taught-noise5-gap30-all-seed11 d3qn-s3-ensemble-taught-noise5-gap30-all-seed12 d3qn-s3-ensemble-taught-noise5-gap30-margin3-seed12 d3qn-s3-ensemble-taught-noise5-gap30-margin4-seed12 d3qn-s3-ensemble-taught-noise5-seed12 d3qn-s3-ensemble-taught-noise10-seed12 d3qn-s3-ensemble-taught-noise5-gap30-seed12 d3qn-s3-ensemble-taught-noise5-gap30-seed13 d3qn-s3-ensemble-taught-noise5-gap30-dense-seed12 d3qn-s3-ensemble-taught-noise5-gap100-seed12 d3qn-s3-ensemble-taught-seed12 d3qn-s3-ensemble-taught-seed11 d3qn-s3-ensemble-taught-seed13 d3qn-s3-ensemble-taught-rw3-seed12 d3qn-s3-ensemble-taught-rw6-seed12 d3qn-s3-ensemble-taught-gap30-seed12 d3qn-s3-ensemble-taught-m4-seed13 d3qn-s3-distilled-seed11 d3qn-s3-distilled-seed12 d3qn-s3-guarded-dqfd-a3-100-fixed-long d3qn-s1-distilled-seed11 d3qn-s1-distilled-seed12 d3qn-noca-s1-distilled-plain-teacher d3qn-s1-distilled-plain-teacher d3qn-s1-distilled-no-ranking d3qn-s1-distilled-no-ranking-j20 d3qn-s1-guarded-dqfd-decay-long-seed4 d3qn-s1-guarded-dqfd d3qn-s1-guarded-dqfd-long d3qn-s1-guarded-dqfd-a4-2 d3qn-s1-guarded-dqfd-a4-2-long d3qn-s1-guarded-dqfd-turn-long d3qn-s1-guarded-dqfd-decay-long-seed3 d3qn-s1-guarded-dqfd-decay-14k d3qn-s1-guarded-dqfd-decay-14k-seed2 d3qn-s1-guarded-long-seed2 d3qn-s1-guarded-long-seed3 d3qn-s1-seed2 d3qn-s1-seed3 d3qn-s1-masked-seed2 d3qn-s1-masked-seed3"
+DOCS_ONLY="d3qn-s1-distilled-seed13 d3qn-s1-distilled-all-seed12 d3qn-s1-distilled-all-seed13 d3qn-s3-ensemble-taught-noise5-gap30-seed11 d3qn-s3-ensemble-taught-noise5-gap30-all-seed11 d3qn-s3-ensemble-taught-noise5-gap30-all-seed12 d3qn-s3-ensemble-taught-noise5-gap30-margin3-seed12 d3qn-s3-ensemble-taught-noise5-gap30-margin4-seed12 d3qn-s3-ensemble-taught-noise5-seed12 d3qn-s3-ensemble-taught-noise10-seed12 d3qn-s3-ensemble-taught-noise5-gap30-seed12 d3qn-s3-ensemble-taught-noise5-gap30-seed13 d3qn-s3-ensemble-taught-noise5-gap30-dense-seed12 d3qn-s3-ensemble-taught-noise5-gap100-seed12 d3qn-s3-ensemble-taught-seed12 d3qn-s3-ensemble-taught-seed11 d3qn-s3-ensemble-taught-seed13 d3qn-s3-ensemble-taught-rw3-seed12 d3qn-s3-ensemble-taught-rw6-seed12 d3qn-s3-ensemble-taught-gap30-seed12 d3qn-s3-ensemble-taught-m4-seed13 d3qn-s3-distilled-seed11 d3qn-s3-distilled-seed12 d3qn-s3-guarded-dqfd-a3-100-fixed-long d3qn-s1-distilled-seed11 d3qn-s1-distilled-seed12 d3qn-noca-s1-distilled-plain-teacher d3qn-s1-distilled-plain-teacher d3qn-s1-distilled-no-ranking d3qn-s1-distilled-no-ranking-j20 d3qn-s1-guarded-dqfd-decay-long-seed4 d3qn-s1-guarded-dqfd d3qn-s1-guarded-dqfd-long d3qn-s1-guarded-dqfd-a4-2 d3qn-s1-guarded-dqfd-a4-2-long d3qn-s1-guarded-dqfd-turn-long d3qn-s1-guarded-dqfd-decay-long-seed3 d3qn-s1-guarded-dqfd-decay-14k d3qn-s1-guarded-dqfd-decay-14k-seed2 d3qn-s1-guarded-long-seed2 d3qn-s1-guarded-long-seed3 d3qn-s1-seed2 d3qn-s1-seed3 d3qn-s1-masked-seed2 d3qn-s1-masked-seed3"
 # Documented runs whose network an ensemble uses (kept in docs/training/NAME/policy.json).
 # d3qn-s1-guarded-dqfd-decay-long's (its 9 000-episode best validation; runs/ did not survive) is
 # shipped again as Table VI's D3QN at the shipped recipe: `git show 20c6f67:static/policies/d3qn-s1-guarded-dqfd-decay-long.json`,
@@ -33,8 +33,11 @@ declare -A ENSEMBLE=(
 )
 # Distilled students (scripts/distil-policies.sh, beyond the paper): NAME -> "RUN_DIR ROUND RECIPE
 # SEEDS", the round whose network 5 000 validation missions chose (best SR at J 2-10 among rounds
-# 4-9, as scripts/validate-rounds.sh prints them; never the test seed). d3qn-s1-distilled is the best of its recipe's three seeds (seed 13's
-# round 4: 99.38 %; seed 11's round 4 99.24, seed 12's round 6 99.10); d3qn-s3-distilled the
+# 4-9, as scripts/validate-rounds.sh prints them; never the test seed). d3qn-s1-distilled is the best of its recipe's three seeds with the
+# student observing every sensed UAV's clearance (--layout guarded-all: seed 11's round 7, 99.44 %;
+# seed 12's round 9 99.36, seed 13's round 4 99.34); the recipe without it, shipped before, chose
+# seed 13's round 4 (99.38 %; now d3qn-s1-distilled-seed13; seed 11's round 4 99.24, seed 12's
+# round 6 99.10); d3qn-s3-distilled the
 # best of its two (seed 13's round 6: 96.68 %; seed 11's round 6 96.24; seed 12, run after the
 # choice, round 7 96.16). d3qn-s3-ensemble-taught: its recipe without noise has three seeds
 # (seed 12's round 8: 99.62 %; seed 13's round 5 99.44, seed 11's round 8 99.56; the margin-4
@@ -50,7 +53,10 @@ declare -A ENSEMBLE=(
 # for the lower CR at J 2-10, 0.04 against 0.06 %; seed 11's round 5 99.92, seed 12's round 8
 # 99.80). A shipped one's file is that round's network; the others keep their distil.csv only.
 declare -A DISTILLED=(
-  [d3qn-s1-distilled]="runs/d3qn-s1-distilled-seed13 4 d3qn-s1-distilled-seed13"
+  [d3qn-s1-distilled]="runs/d3qn-s1-distilled-all-seed11 7 d3qn-s1-distilled-all-seed11"
+  [d3qn-s1-distilled-all-seed12]="runs/d3qn-s1-distilled-all-seed12 9"
+  [d3qn-s1-distilled-all-seed13]="runs/d3qn-s1-distilled-all-seed13 4"
+  [d3qn-s1-distilled-seed13]="runs/d3qn-s1-distilled-seed13 4"
   [d3qn-s1-distilled-seed11]="runs/distil-d 4"
   [d3qn-s1-distilled-seed12]="runs/d3qn-s1-distilled-seed12 6"
   [d3qn-noca-s1-distilled]="runs/d3qn-noca-s1-distilled 7"
@@ -160,7 +166,7 @@ done
 DEFAULT_POLICY="${DEFAULT_POLICY:-d3qn-s1-distilled}" python3 - $SHIPPED <<'PY'
 import json, os, sys
 labels = {
-    "d3qn-s1-distilled": "D3QN guarded, one network distilled from the ensemble flying behind the shield, S1: the best plain policy",
+    "d3qn-s1-distilled": "D3QN guarded-all, one network distilled from the ensemble flying behind the shield, seeing every sensed UAV's clearance, S1: the best plain policy",
     "d3qn-s1-guarded-dqfd-ensemble": "D3QN guarded + the planner's demonstrations, the mean Q of three seeds, S1",
     "d3qn-noca-s1-distilled": "D3QN distilled blind to the other UAVs, S1: the no-collision-avoidance baseline",
     "d3qn-s1": "D3QN, S1",
