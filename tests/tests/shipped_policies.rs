@@ -148,23 +148,24 @@ fn every_shipped_policy_loads_and_flies() {
         }
         if distilled && sighted {
             // One network distilled from a teacher flying behind the shield, flown plain (test
-            // seed, 5 000 missions: in S1 SR 99.2 %, CR 0.3 %; in S3 SR 96.3 %, CR 0.5 %,
-            // its teacher 84.8 % and 4.6 %): in S1 it must beat the paper's D3QN row (SR
-            // 94.1 %, CR 3.5 %) on these 100 missions too; in S3 it must beat its teacher.
-            // An S3 student of an S1 teacher (its file keeps the teacher's buffer d_b, not
-            // S3's; `distil --setting s3`) flies S3's missions better than the S1 student
-            // flies S1's (test seed, 5 000 missions: SR 99.7 %, CR 0.1 %) and collects as the
-            // S1 ensemble does (DR 99.5 % and more).
+            // seed, 5 000 missions: in S1 SR 99.4 %, CR 0.2 %, 100 % / 0 % on these 100; in
+            // S3 SR 96.3 %, CR 0.5 %, its teacher 84.8 % and 4.6 %): in S1 it must beat the
+            // paper's D3QN row (SR 94.1 %, CR 3.5 %) on these 100 missions too, by two points;
+            // in S3 it must beat its teacher. An S3 student of an S1 teacher (its file keeps
+            // the teacher's buffer d_b, not S3's; `distil --setting s3`) flies S3's missions
+            // better than the S1 student flies S1's (test seed, 5 000 missions: SR 99.9 %, CR
+            // 0.1 %, DR 99.6 %; 100 % / 0 % / 99.9 % on these 100) and collects as the S1
+            // ensemble does.
             let taught_across_settings =
                 file.env.reward.distance_buffer != file.setting.distance_buffer();
             let (sr, cr) = if taught_across_settings {
-                (0.97, 0.02)
+                (0.98, 0.01)
             } else if file.setting == Setting::S1 {
-                (0.94, 0.035)
+                (0.96, 0.02)
             } else {
                 (0.9, 0.03)
             };
-            let dr = if taught_across_settings { 0.95 } else { 0.0 };
+            let dr = if taught_across_settings { 0.97 } else { 0.0 };
             assert!(
                 p.sr >= sr && p.cr <= cr && p.dr >= dr,
                 "{id} plain: SR {:.2}, CR {:.2}, DR {:.2}",

@@ -282,7 +282,6 @@ fn fly(
     let mut world = World::new(env, &scenario).context("cannot build a world")?;
     let inputs = teacher.standardizer.mean.len();
     let student_inputs = student_inputs(cfg, env, student_sensing, inputs);
-    let own_view = cfg.blind || cfg.layout.is_some() || cfg.noise > 0.0;
     let n_actions = world.actions().len();
     let mut observer = Observer::new();
     let (mut raw, mut own, mut x) = (Vec::new(), Vec::new(), Vec::new());
@@ -304,6 +303,7 @@ fn fly(
     } else {
         SensingNoise::default()
     };
+    let own_view = cfg.blind || cfg.layout.is_some() || noise.is_active();
     while !world.is_done() {
         observer.observe_as(
             &world,
