@@ -192,38 +192,34 @@ impl Observer {
             }
         }
         self.near.sort_by(|a, b| a.0.total_cmp(&b.0));
+        // What is sensed of them, nearest first: the neighbour slots' UAVs, and with
+        // `guarded-all` every other sensed one after them (noise drawn in that order).
         let noisy = noise.is_active();
+        let sensed = if cfg.layout == ObservationLayout::GuardedAll {
+            self.near.len()
+        } else {
+            self.near.len().min(cfg.max_neighbors)
+        };
         self.sensed.clear();
+        for &(_, j) in &self.near[..sensed] {
+            let o = &world.others()[j];
+            let (mut op, mut ov) = (o.position, o.velocity);
+            if noisy && let Some(r) = rng.as_deref_mut() {
+                op += uniform_vec(r, noise.position);
+                ov += uniform_vec(r, noise.velocity);
+            }
+            self.sensed.push((op, ov, o.radius));
+        }
         for slot in 0..cfg.max_neighbors {
-            match self.near.get(slot) {
-                Some(&(_, j)) => {
-                    let o = &world.others()[j];
-                    let (mut op, mut ov) = (o.position, o.velocity);
-                    if noisy && let Some(r) = rng.as_deref_mut() {
-                        op += uniform_vec(r, noise.position);
-                        ov += uniform_vec(r, noise.velocity);
-                    }
-                    self.sensed.push((op, ov, o.radius));
+            match self.sensed.get(slot) {
+                Some(&(op, ov, radius)) => {
                     let rp = to_frame(op - p, cos_t, sin_t);
                     let rv = to_frame(ov, cos_t, sin_t);
-                    for x in [rp.x, rp.y, rv.x, rv.y, rp.length(), angle_of(rp), o.radius] {
+                    for x in [rp.x, rp.y, rv.x, rv.y, rp.length(), angle_of(rp), radius] {
                         push(x);
                     }
                 }
                 None => (0..PER_NEIGHBOR).for_each(|_| push(0.0)),
-            }
-        }
-        if cfg.layout == ObservationLayout::GuardedAll {
-            // The sensed UAVs beyond the slots, nearest first (their noise drawn after the
-            // slots', in the same order).
-            for &(_, j) in self.near.iter().skip(cfg.max_neighbors) {
-                let o = &world.others()[j];
-                let (mut op, mut ov) = (o.position, o.velocity);
-                if noisy && let Some(r) = rng.as_deref_mut() {
-                    op += uniform_vec(r, noise.position);
-                    ov += uniform_vec(r, noise.velocity);
-                }
-                self.sensed.push((op, ov, o.radius));
             }
         }
 

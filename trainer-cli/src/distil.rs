@@ -811,6 +811,24 @@ pub fn distil(
 mod tests {
     use super::*;
 
+    /// The shipped d3qn-s1, the teacher of these tests.
+    fn d3qn_s1() -> PolicyFile {
+        PolicyFile::from_json(include_str!("../../static/policies/d3qn-s1.json")).unwrap()
+    }
+
+    /// A run of one round of two missions and one pass, a tiny student: what a student's file
+    /// records, not how well it learns.
+    fn one_short_round(name: &str, generator: GeneratorConfig) -> DistilConfig {
+        let mut cfg = DistilConfig::new(name, generator);
+        cfg.rounds = 1;
+        cfg.missions = 2;
+        cfg.epochs = 1;
+        cfg.batch = 16;
+        cfg.hidden = vec![8, 8];
+        cfg.validate = 1;
+        cfg
+    }
+
     #[test]
     fn the_standardiser_of_the_data_maps_it_to_zero_mean_unit_spread() {
         let obs = [1.0f32, 5.0, 3.0, 5.0, 2.0, 5.0];
@@ -845,8 +863,7 @@ mod tests {
 
     #[test]
     fn a_short_run_learns_the_teachers_decisions_and_is_deterministic() {
-        let teacher =
-            PolicyFile::from_json(include_str!("../../static/policies/d3qn-s1.json")).unwrap();
+        let teacher = d3qn_s1();
         let mut cfg = DistilConfig::new("student", GeneratorConfig::default());
         cfg.rounds = 2;
         cfg.missions = 64;
@@ -884,8 +901,7 @@ mod tests {
 
     #[test]
     fn a_blind_student_sees_no_other_uav_and_says_so() {
-        let teacher =
-            PolicyFile::from_json(include_str!("../../static/policies/d3qn-s1.json")).unwrap();
+        let teacher = d3qn_s1();
         let mut cfg = DistilConfig::new("blind", GeneratorConfig::default());
         cfg.rounds = 1;
         cfg.missions = 4;
@@ -923,15 +939,8 @@ mod tests {
 
     #[test]
     fn a_student_of_another_setting_records_it_and_keeps_the_teachers_rewards() {
-        let teacher =
-            PolicyFile::from_json(include_str!("../../static/policies/d3qn-s1.json")).unwrap();
-        let mut cfg = DistilConfig::new("s3-student", GeneratorConfig::for_setting(Setting::S3));
-        cfg.rounds = 1;
-        cfg.missions = 2;
-        cfg.epochs = 1;
-        cfg.batch = 16;
-        cfg.hidden = vec![8, 8];
-        cfg.validate = 1;
+        let teacher = d3qn_s1();
+        let mut cfg = one_short_round("s3-student", GeneratorConfig::for_setting(Setting::S3));
         cfg.setting = Some(Setting::S3);
         cfg.shield = Some(ShieldConfig { margin: 4.0 });
         cfg.refused_weight = 3;
@@ -967,15 +976,8 @@ mod tests {
 
     #[test]
     fn a_student_of_another_layout_observes_with_it_and_says_so() {
-        let teacher =
-            PolicyFile::from_json(include_str!("../../static/policies/d3qn-s1.json")).unwrap();
-        let mut cfg = DistilConfig::new("all", GeneratorConfig::default());
-        cfg.rounds = 1;
-        cfg.missions = 2;
-        cfg.epochs = 1;
-        cfg.batch = 16;
-        cfg.hidden = vec![8, 8];
-        cfg.validate = 1;
+        let teacher = d3qn_s1();
+        let mut cfg = one_short_round("all", GeneratorConfig::default());
         cfg.layout = Some(ObservationLayout::GuardedAll);
         let p = distil(&cfg, &teacher, None, BTreeMap::new(), &mut |_| {})
             .unwrap()
@@ -998,8 +1000,7 @@ mod tests {
 
     #[test]
     fn a_noisy_student_sees_noise_where_the_teacher_labels_the_truth() {
-        let file =
-            PolicyFile::from_json(include_str!("../../static/policies/d3qn-s1.json")).unwrap();
+        let file = d3qn_s1();
         let teacher = Teacher {
             net: file.network().unwrap(),
             standardizer: file.standardizer.clone(),
