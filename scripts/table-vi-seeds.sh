@@ -1,0 +1,75 @@
+#!/usr/bin/env bash
+# Table VI over seeds: flies every kept network of the shipped DQfD recipe's four algorithms
+# (each run's network chosen by its best 300-mission validation, as the shipped Table VI rows
+# are) on MISSIONS missions at J in [2, 10], T_t 100 s, on SEED (default 2, the test seed), and
+# prints one Markdown row per network and one per algorithm: the mean over its seeds and the
+# range. A network whose file is missing is listed as such.
+# Usage: scripts/table-vi-seeds.sh [OUT]   (OUT defaults to standard output)
+set -euo pipefail
+cd "$(dirname "$0")/.."
+out="${1:-/dev/stdout}"
+BIN=target/release/trainer-cli
+MISSIONS="${MISSIONS:-5000}"
+SEED="${SEED:-2}"
+[ -x "$BIN" ] || cargo build --release --workspace --all-targets --locked
+recipe=s1-guarded-dqfd-decay-long
+# ALGORITHM SEED FILE: the shipped networks, then the kept ones (docs/training/NAME/policy.json).
+NETWORKS="
+D3QN 1 static/policies/d3qn-$recipe.json
+D3QN 2 static/policies/d3qn-$recipe-seed2.json
+D3QN 4 docs/training/d3qn-$recipe-seed4/policy.json
+Dueling_DQN 1 static/policies/dueling-$recipe.json
+Dueling_DQN 2 docs/training/dueling-$recipe-seed2/policy.json
+Dueling_DQN 3 docs/training/dueling-$recipe-seed3/policy.json
+DDQN 1 static/policies/ddqn-$recipe.json
+DDQN 2 docs/training/ddqn-$recipe-seed2/policy.json
+DQN 1 static/policies/dqn-$recipe.json
+DQN 2 docs/training/dqn-$recipe-seed2/policy.json
+"
+tmp=$(mktemp)
+trap 'rm -f "$tmp"' EXIT
+while read -r algo seed file; do
+  [ -n "$algo" ] || continue
+  if [ -f "$file" ]; then
+    report=$("$BIN" eval --policy d3qn --weights "$file" --random "$MISSIONS" --seed "$SEED" --json | tr -d "\n")
+    echo "$algo $seed $file $report" >> "$tmp"
+  else
+    echo "$algo $seed $file missing" >> "$tmp"
+  fi
+done <<< "$NETWORKS"
+python3 - "$tmp" "$MISSIONS" "$SEED" > "$out" <<'PY'
+import json, statistics, sys
+path, missions, seed = sys.argv[1], sys.argv[2], sys.argv[3]
+# The paper's Table VI (S1, T_t 100 s): SR, DR, CR in %.
+paper = {"D3QN": (94.1, 99.8, 3.5), "Dueling DQN": (93.5, 99.7, 4.0),
+         "DDQN": (92.5, 99.8, 4.3), "DQN": (90.8, 99.0, 4.2)}
+rows, by_algo = [], {}
+for line in open(path):
+    algo, seed_, file, rest = line.rstrip("\n").split(" ", 3)
+    algo = algo.replace("_", " ")
+    if rest == "missing":
+        rows.append(f"| {algo} | {seed_} | `{file}` missing | | | | |")
+        continue
+    r = json.loads(rest)
+    sr, dr, cr, dsr = (100 * r[k] for k in ("sr", "dr", "cr", "dsr"))
+    lo, hi = (100 * x for x in r["sr_ci95"])
+    rows.append(f"| {algo} | {seed_} | {sr:.2f} [{lo:.2f}, {hi:.2f}] | {dr:.2f} | {cr:.2f} | {dsr:.2f} | `{file}` |")
+    by_algo.setdefault(algo, []).append((sr, dr, cr, dsr))
+print(f"Seed {seed}, {missions} missions a network, J in [2, 10], T_t 100 s; SR [95 % CI], DR, CR, DSR in %.\n")
+print("| algorithm | seed | SR | DR | CR | DSR | network |")
+print("|---|---|---|---|---|---|---|")
+print("\n".join(rows))
+print("\nOver seeds (mean; range; the paper's SR / DR / CR):\n")
+print("| algorithm | seeds | SR | DR | CR | DSR | paper |")
+print("|---|---|---|---|---|---|---|")
+for algo in paper:
+    v = by_algo.get(algo, [])
+    if not v:
+        continue
+    cols = []
+    for k in range(4):
+        xs = [x[k] for x in v]
+        cols.append(f"{statistics.mean(xs):.2f} ({min(xs):.2f}-{max(xs):.2f})")
+    p = paper[algo]
+    print(f"| {algo} | {len(v)} | " + " | ".join(cols) + f" | {p[0]} / {p[1]} / {p[2]} |")
+PY
