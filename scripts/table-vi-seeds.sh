@@ -3,7 +3,9 @@
 # (each run's network chosen by its best 300-mission validation, as the shipped Table VI rows
 # are) on MISSIONS missions at J in [2, 10], T_t 100 s, on SEED (default 2, the test seed), and
 # prints one Markdown row per network and one per algorithm: the mean over its seeds and the
-# range. A network whose file is missing is listed as such.
+# range. Beside each: its run's validation SR averaged over the second half of training
+# (episodes 5 000-10 000, 300 validation missions every 500: eleven networks of the run, so
+# less sensitive to which one the rule picked). A network whose file is missing is listed as such.
 # Usage: scripts/table-vi-seeds.sh [OUT]   (OUT defaults to standard output)
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -38,8 +40,19 @@ while read -r algo seed file; do
   fi
 done <<< "$NETWORKS"
 python3 - "$tmp" "$MISSIONS" "$SEED" > "$out" <<'PY'
-import json, statistics, sys
+import csv, json, os, statistics, sys
 path, missions, seed = sys.argv[1], sys.argv[2], sys.argv[3]
+
+
+def curve_sr(file):
+    """Mean validation SR (%) over episodes 5 000-10 000 of the network's run, or None."""
+    name = os.path.basename(os.path.dirname(file)) if file.endswith("/policy.json") else os.path.basename(file)[:-5]
+    log = f"docs/training/{name}/eval.csv"
+    if not os.path.exists(log):
+        return None
+    srs = [float(r["sr"]) for r in csv.DictReader(open(log)) if 5000 <= int(r["episode"]) <= 10000]
+    return 100 * statistics.mean(srs) if srs else None
+
 # The paper's Table VI (S1, T_t 100 s): SR, DR, CR in %.
 paper = {"D3QN": (94.1, 99.8, 3.5), "Dueling DQN": (93.5, 99.7, 4.0),
          "DDQN": (92.5, 99.8, 4.3), "DQN": (90.8, 99.0, 4.2)}
@@ -48,28 +61,30 @@ for line in open(path):
     algo, seed_, file, rest = line.rstrip("\n").split(" ", 3)
     algo = algo.replace("_", " ")
     if rest == "missing":
-        rows.append(f"| {algo} | {seed_} | `{file}` missing | | | | |")
+        rows.append(f"| {algo} | {seed_} | `{file}` missing | | | | | |")
         continue
     r = json.loads(rest)
     sr, dr, cr, dsr = (100 * r[k] for k in ("sr", "dr", "cr", "dsr"))
     lo, hi = (100 * x for x in r["sr_ci95"])
-    rows.append(f"| {algo} | {seed_} | {sr:.2f} [{lo:.2f}, {hi:.2f}] | {dr:.2f} | {cr:.2f} | {dsr:.2f} | `{file}` |")
-    by_algo.setdefault(algo, []).append((sr, dr, cr, dsr))
+    c = curve_sr(file)
+    rows.append(f"| {algo} | {seed_} | {sr:.2f} [{lo:.2f}, {hi:.2f}] | {dr:.2f} | {cr:.2f} | {dsr:.2f} | "
+                + ("" if c is None else f"{c:.2f}") + f" | `{file}` |")
+    by_algo.setdefault(algo, []).append((sr, dr, cr, dsr, c))
 print(f"Seed {seed}, {missions} missions a network, J in [2, 10], T_t 100 s; SR [95 % CI], DR, CR, DSR in %.\n")
-print("| algorithm | seed | SR | DR | CR | DSR | network |")
-print("|---|---|---|---|---|---|---|")
+print("| algorithm | seed | SR | DR | CR | DSR | validation SR, episodes 5 000-10 000 | network |")
+print("|---|---|---|---|---|---|---|---|")
 print("\n".join(rows))
 print("\nOver seeds (mean; range; the paper's SR / DR / CR):\n")
-print("| algorithm | seeds | SR | DR | CR | DSR | paper |")
-print("|---|---|---|---|---|---|---|")
+print("| algorithm | seeds | SR | DR | CR | DSR | validation SR, episodes 5 000-10 000 | paper |")
+print("|---|---|---|---|---|---|---|---|")
 for algo in paper:
     v = by_algo.get(algo, [])
     if not v:
         continue
     cols = []
-    for k in range(4):
-        xs = [x[k] for x in v]
-        cols.append(f"{statistics.mean(xs):.2f} ({min(xs):.2f}-{max(xs):.2f})")
+    for k in range(5):
+        xs = [x[k] for x in v if x[k] is not None]
+        cols.append(f"{statistics.mean(xs):.2f} ({min(xs):.2f}-{max(xs):.2f})" if xs else "")
     p = paper[algo]
     print(f"| {algo} | {len(v)} | " + " | ".join(cols) + f" | {p[0]} / {p[1]} / {p[2]} |")
 PY
