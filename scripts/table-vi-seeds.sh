@@ -22,7 +22,6 @@ D3QN 2 static/policies/d3qn-$recipe-seed2.json
 D3QN 4 docs/training/d3qn-$recipe-seed4/policy.json
 Dueling_DQN 1 static/policies/dueling-$recipe.json
 Dueling_DQN 2 docs/training/dueling-$recipe-seed2/policy.json
-Dueling_DQN 3 docs/training/dueling-$recipe-seed3/policy.json
 DDQN 1 static/policies/ddqn-$recipe.json
 DDQN 2 docs/training/ddqn-$recipe-seed2/policy.json
 DQN 1 static/policies/dqn-$recipe.json
