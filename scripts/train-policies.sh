@@ -62,8 +62,8 @@ declare -A ARGS=(
   [dueling-s1-guarded-dqfd-decay-long-seed2]="--seed 2 ${DECAY/--algo d3qn/--algo dueling}"
   [ddqn-s1-guarded-dqfd-decay-long-seed2]="--seed 2 ${DECAY/--algo d3qn/--algo ddqn}"
   [dqn-s1-guarded-dqfd-decay-long-seed2]="--seed 2 ${DECAY/--algo d3qn/--algo dqn}"
-  # (Started beside the three above on 2026-12-20 and paused at about 3 700 episodes: four
-  # runs at once slowed all of them 2.3x, so it could not finish in that session; not shipped.)
+  # (Started beside the three above on 2026-12-20: four runs at once slowed all of them 2.3x,
+  # so it was paused, then stopped at 4 345 episodes when the session ran out; not shipped.)
   [dueling-s1-guarded-dqfd-decay-long-seed3]="--seed 3 ${DECAY/--algo d3qn/--algo dueling}"
   # The same recipe in setting S3 (d_b 10, T_t 200; its α2 = α3 = 50 are S3's own).
   [d3qn-s3-guarded-dqfd-decay-long]="--seed 1 $DECAY_S3"
