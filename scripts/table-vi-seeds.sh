@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Table VI over seeds: flies every kept network of the shipped DQfD recipe's four algorithms
+# Table VI over seeds: flies every kept network of a recipe's four algorithms (default the shipped DQfD recipe)
 # (each run's network chosen by its best 300-mission validation, as the shipped Table VI rows
 # are) on MISSIONS missions at J in [2, 10], T_t 100 s, on SEED (default 2, the test seed), and
 # prints one Markdown row per network and one per algorithm: the mean over its seeds and the
@@ -7,6 +7,7 @@
 # (episodes 5 000-10 000, 300 validation missions every 500: eleven networks of the run, so
 # less sensitive to which one the rule picked). A network whose file is missing is listed as such.
 # Usage: scripts/table-vi-seeds.sh [OUT]   (OUT defaults to standard output)
+#        RECIPE=s1-long scripts/table-vi-seeds.sh   (the paper's recipe at its 10 000 episodes)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 out="${1:-/dev/stdout}"
@@ -14,19 +15,27 @@ BIN=target/release/trainer-cli
 MISSIONS="${MISSIONS:-5000}"
 SEED="${SEED:-2}"
 [ -x "$BIN" ] || cargo build --release --workspace --all-targets --locked
-recipe=s1-guarded-dqfd-decay-long
+# RECIPE: the runs' name without the algorithm (default the shipped DQfD recipe; `s1-long` for
+# the paper's seven's recipe at the paper's 10 000 episodes, one seed each).
+recipe="${RECIPE:-s1-guarded-dqfd-decay-long}"
 # ALGORITHM SEED FILE: the shipped networks, then the kept ones (docs/training/NAME/policy.json).
 NETWORKS="
-D3QN 1 static/policies/d3qn-$recipe.json
+D3QN 1 static/policies/d3qn-$recipe.json"
+[ "$recipe" = s1-guarded-dqfd-decay-long ] && NETWORKS+="
 D3QN 2 static/policies/d3qn-$recipe-seed2.json
-D3QN 4 docs/training/d3qn-$recipe-seed4/policy.json
-Dueling_DQN 1 static/policies/dueling-$recipe.json
-Dueling_DQN 2 docs/training/dueling-$recipe-seed2/policy.json
-DDQN 1 static/policies/ddqn-$recipe.json
-DDQN 2 docs/training/ddqn-$recipe-seed2/policy.json
-DQN 1 static/policies/dqn-$recipe.json
-DQN 2 docs/training/dqn-$recipe-seed2/policy.json
-"
+D3QN 4 docs/training/d3qn-$recipe-seed4/policy.json"
+NETWORKS+="
+Dueling_DQN 1 static/policies/dueling-$recipe.json"
+[ "$recipe" = s1-guarded-dqfd-decay-long ] && NETWORKS+="
+Dueling_DQN 2 docs/training/dueling-$recipe-seed2/policy.json"
+NETWORKS+="
+DDQN 1 static/policies/ddqn-$recipe.json"
+[ "$recipe" = s1-guarded-dqfd-decay-long ] && NETWORKS+="
+DDQN 2 docs/training/ddqn-$recipe-seed2/policy.json"
+NETWORKS+="
+DQN 1 static/policies/dqn-$recipe.json"
+[ "$recipe" = s1-guarded-dqfd-decay-long ] && NETWORKS+="
+DQN 2 docs/training/dqn-$recipe-seed2/policy.json"
 tmp=$(mktemp)
 trap 'rm -f "$tmp"' EXIT
 while read -r algo seed file; do
@@ -52,9 +61,11 @@ def curve_sr(file):
     srs = [float(r["sr"]) for r in csv.DictReader(open(log)) if 5000 <= int(r["episode"]) <= 10000]
     return 100 * statistics.mean(srs) if srs else None
 
-# The paper's Table VI (S1, T_t 100 s): SR, DR, CR in %.
-paper = {"D3QN": (94.1, 99.8, 3.5), "Dueling DQN": (93.5, 99.7, 4.0),
-         "DDQN": (92.5, 99.8, 4.3), "DQN": (90.8, 99.0, 4.2)}
+# The paper's Table VI (S1, T_t 100 s): SR, DR, CR in %, as `trainer-cli tables` wrote them
+# beside its rows of the paper's recipe (trainer-cli/src/report/paper.rs).
+paper = {r["row"]: (r["paper_sr_pct"], r["paper_dr_pct"], r["paper_cr_pct"])
+         for r in csv.DictReader(open("docs/results/algorithms.csv"))
+         if r["row"] in ("D3QN", "Dueling DQN", "DDQN", "DQN")}
 rows, by_algo = [], {}
 for line in open(path):
     algo, seed_, file, rest = line.rstrip("\n").split(" ", 3)

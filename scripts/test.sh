@@ -19,8 +19,10 @@ echo "== tables smoke run (the shipped policies, 20 episodes per cell)"
 # other features and rebuild burn).
 target/release/trainer-cli tables --episodes 20 --only algorithms shield --out target/tables-smoke
 test -s target/tables-smoke/algorithms.md && test -s target/tables-smoke/shield.csv
-# Table VI has both blocks: the four algorithms at the paper's seven's recipe and at the shipped one.
-test "$(grep -c '^algorithms,' target/tables-smoke/algorithms.csv)" -eq 9
+# Table VI has its three blocks (the four algorithms at the paper's seven's recipe for 2 000 and
+# for 10 000 episodes, and at the shipped one) and the planner, each with the paper's DR column.
+test "$(grep -c '^algorithms,' target/tables-smoke/algorithms.csv)" -eq 13
+head -1 target/tables-smoke/algorithms.csv | grep -q ',paper_dr_pct$'
 
 echo "== wasm32: golden digests under Node"
 cargo test -p skyharvest-tests --target wasm32-unknown-unknown --test golden --locked

@@ -88,6 +88,8 @@ declare -A ARGS=(
   [d3qn-s1-guarded-long-seed3]="--algo d3qn --setting s1 --seed 3 --train-config docs/training/exp-a1-10.json --progress 0.5"
   # d3qn-s3's recipe with the guarded observation (2 000 episodes).
   [d3qn-s3-guarded]="--algo d3qn --setting s3 --seed 1 --train-config docs/training/exp-s3-progress2-timeout50-nonterminal.json --progress 2"
+  # Table VI at the paper's length: d3qn-s1-long's flags with the other three algorithms (ran
+  # 2026-12-21, trainer 51c477a, three at once: 54 minutes each).
   [dqn-s1-long]="--algo dqn --setting s1 --seed 1 --train-config docs/training/exp-a1-10.json --progress 0.5"
   [ddqn-s1-long]="--algo ddqn --setting s1 --seed 1 --train-config docs/training/exp-a1-10.json --progress 0.5"
   [dueling-s1-long]="--algo dueling --setting s1 --seed 1 --train-config docs/training/exp-a1-10.json --progress 0.5"
@@ -103,8 +105,8 @@ declare -A ARGS=(
   [d3qn-s1-seed3]="--algo d3qn --setting s1 --seed 3 --train-config docs/training/exp-a1-10.json --progress 0.5"
 )
 ORDER=(d3qn-s1 d3qn-s1-long dqn-s1 ddqn-s1 dueling-s1 d3qn-noca-s1 d3qn-s3 d3qn-s2 d3qn-s1-seed2 d3qn-s1-seed3)
-# The 10 000-episode runs of the other three algorithms (Table VI at the paper's length) are
-# not in the default order: name them.
+# The 10 000-episode runs of the other three algorithms (Table VI at the paper's length:
+# dueling-s1-long ddqn-s1-long dqn-s1-long) are not in the default order: name them.
 [ $# -gt 0 ] && ORDER=("$@")
 
 for name in "${ORDER[@]}"; do

@@ -1,6 +1,7 @@
 //! The policies the app and the tables use: every manifest entry of `static/policies/` loads,
 //! flies in the environment it was trained in, and the seven policies of the paper's tables
-//! (and the shipped recipe's: Table VI's four algorithms, S3 and the ablation) are all there. Each also clears a
+//! (Table VI's four algorithms at the paper's length and at the shipped recipe, and the shipped
+//! recipe's S3 and ablation) are all there. Each also clears a
 //! floor far below its measured rates (docs/RESULTS.md), so a broken export or a policy
 //! swapped for an untrained one fails here.
 #![cfg(not(target_arch = "wasm32"))]
@@ -25,7 +26,15 @@ const EXPECTED: [&str; 7] = [
     "d3qn-noca-s1",
 ];
 
-/// Table VI's second block: the four algorithms at the shipped recipe (guarded + DQfD).
+/// Table VI's second block: the paper's seven's recipe for the paper's 10 000 episodes.
+const PAPER_LENGTH_ALGORITHMS: [&str; 4] = [
+    "d3qn-s1-long",
+    "dueling-s1-long",
+    "ddqn-s1-long",
+    "dqn-s1-long",
+];
+
+/// Table VI's third block: the four algorithms at the shipped recipe (guarded + DQfD).
 const RECIPE_ALGORITHMS: [&str; 4] = [
     "d3qn-s1-guarded-dqfd-decay-long",
     "dueling-s1-guarded-dqfd-decay-long",
@@ -54,6 +63,7 @@ fn every_shipped_policy_loads_and_flies() {
     let ids: Vec<&str> = entries.iter().map(|e| e["id"].as_str().unwrap()).collect();
     for want in EXPECTED
         .iter()
+        .chain(&PAPER_LENGTH_ALGORITHMS)
         .chain(&RECIPE_ALGORITHMS)
         .chain(&RECIPE_OTHERS)
     {

@@ -94,9 +94,34 @@ pub fn emit(
     Ok(md)
 }
 
+/// The paper's figures for one cell, in % (NaN where the paper gives none).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PaperCell {
+    /// Success rate.
+    pub sr: f64,
+    /// Data rate.
+    pub dr: f64,
+    /// Collision rate.
+    pub cr: f64,
+}
+
+impl PaperCell {
+    /// A cell the paper has no figure for.
+    pub const NONE: Self = Self {
+        sr: f64::NAN,
+        dr: f64::NAN,
+        cr: f64::NAN,
+    };
+
+    /// A cell where the paper gives only the collision rate.
+    pub const fn cr(cr: f64) -> Self {
+        Self { cr, ..Self::NONE }
+    }
+}
+
 /// One CSV row of a cell: the table, the row, the episodes, SR and CR with their intervals,
-/// DR, DSR, the mission time and the paper's SR and CR (NaN where it has none).
-pub fn csv_row(table: &str, row: &str, s: &Summary, paper_sr: f64, paper_cr: f64) -> Vec<String> {
+/// DR, DSR, the mission time and the paper's SR, CR and DR (NaN where it has none).
+pub fn csv_row(table: &str, row: &str, s: &Summary, paper: PaperCell) -> Vec<String> {
     vec![
         table.into(),
         row.into(),
@@ -110,13 +135,14 @@ pub fn csv_row(table: &str, row: &str, s: &Summary, paper_sr: f64, paper_cr: f64
         format!("{:.4}", s.cr_ci.0),
         format!("{:.4}", s.cr_ci.1),
         format!("{:.3}", s.mission_time_s),
-        format!("{paper_sr}"),
-        format!("{paper_cr}"),
+        format!("{}", paper.sr),
+        format!("{}", paper.cr),
+        format!("{}", paper.dr),
     ]
 }
 
 /// The header of every table's CSV file.
-pub const CSV_HEADER: [&str; 14] = [
+pub const CSV_HEADER: [&str; 15] = [
     "table",
     "row",
     "episodes",
@@ -131,4 +157,34 @@ pub const CSV_HEADER: [&str; 14] = [
     "mission_time_s",
     "paper_sr_pct",
     "paper_cr_pct",
+    "paper_dr_pct",
 ];
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use uav_core::metrics::Tally;
+
+    #[test]
+    fn a_csv_row_fills_every_column_with_the_papers_figures_by_name() {
+        let s = Tally::default().summary();
+        let column = |row: &[String], name: &str| {
+            let k = CSV_HEADER.iter().position(|h| *h == name).unwrap();
+            row[k].clone()
+        };
+        let full = PaperCell {
+            sr: 94.1,
+            dr: 99.8,
+            cr: 3.5,
+        };
+        let row = csv_row("algorithms", "D3QN", &s, full);
+        assert_eq!(row.len(), CSV_HEADER.len());
+        assert_eq!(column(&row, "paper_sr_pct"), "94.1");
+        assert_eq!(column(&row, "paper_dr_pct"), "99.8");
+        assert_eq!(column(&row, "paper_cr_pct"), "3.5");
+        let cr_only = csv_row("baselines", "waypoints J=20", &s, PaperCell::cr(26.4));
+        assert_eq!(column(&cr_only, "paper_cr_pct"), "26.4");
+        assert_eq!(column(&cr_only, "paper_sr_pct"), "NaN");
+        assert_eq!(column(&cr_only, "paper_dr_pct"), "NaN");
+    }
+}

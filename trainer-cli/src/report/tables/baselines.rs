@@ -11,7 +11,7 @@ use uav_core::observation::SensingNoise;
 use uav_core::policy::{PolicyChoice, PolicyKind};
 
 use super::{Runner, generator};
-use crate::report::cells::{CSV_HEADER, Rate, cell, csv_row, emit, missing};
+use crate::report::cells::{CSV_HEADER, PaperCell, Rate, cell, csv_row, emit, missing};
 use crate::report::chart::{Chart, err, write_svg_png};
 use crate::report::paper;
 
@@ -33,13 +33,7 @@ pub(super) fn baselines(r: &mut Runner) -> Result<String> {
         ),
         "".into(),
     ]];
-    let mut csv = vec![csv_row(
-        "baselines",
-        "waypoints J=0",
-        &w0,
-        f64::NAN,
-        f64::NAN,
-    )];
+    let mut csv = vec![csv_row("baselines", "waypoints J=0", &w0, PaperCell::NONE)];
     let g20 = generator(100.0, (5, 10), (1.0, 3.0), (20, 20));
     let w20 = r.cell(&waypoints, &g20, SensingNoise::default())?;
     rows[0][2] = cell(&w20, Rate::Cr, Some(paper::baselines::CR_J20.0));
@@ -47,8 +41,7 @@ pub(super) fn baselines(r: &mut Runner) -> Result<String> {
         "baselines",
         "waypoints J=20",
         &w20,
-        f64::NAN,
-        paper::baselines::CR_J20.0,
+        PaperCell::cr(paper::baselines::CR_J20.0),
     ));
     if let Some(f) = &noca {
         let s = r.cell(f, &g20, SensingNoise::default())?;
@@ -61,8 +54,7 @@ pub(super) fn baselines(r: &mut Runner) -> Result<String> {
             "baselines",
             "noca J=20",
             &s,
-            f64::NAN,
-            paper::baselines::CR_J20.1,
+            PaperCell::cr(paper::baselines::CR_J20.1),
         ));
     } else {
         md += &missing("d3qn-noca-s1");
@@ -130,15 +122,13 @@ pub(super) fn baselines(r: &mut Runner) -> Result<String> {
             "baselines",
             &format!("{key} J=0"),
             &t0,
-            f64::NAN,
-            f64::NAN,
+            PaperCell::NONE,
         ));
         csv.push(csv_row(
             "baselines",
             &format!("{key} J=20"),
             &s20,
-            f64::NAN,
-            paper_cr,
+            PaperCell::cr(paper_cr),
         ));
     }
     let planner = PolicyChoice::planner();
@@ -149,14 +139,8 @@ pub(super) fn baselines(r: &mut Runner) -> Result<String> {
         format!("{:.2}", p0.mission_time_s),
         cell(&p20, Rate::Cr, None),
     ]);
-    csv.push(csv_row("baselines", "planner J=0", &p0, f64::NAN, f64::NAN));
-    csv.push(csv_row(
-        "baselines",
-        "planner J=20",
-        &p20,
-        f64::NAN,
-        f64::NAN,
-    ));
+    csv.push(csv_row("baselines", "planner J=0", &p0, PaperCell::NONE));
+    csv.push(csv_row("baselines", "planner J=20", &p20, PaperCell::NONE));
     let header: Vec<String> = ["", "mission time, J = 0 (s)", "CR, J = 20"]
         .iter()
         .map(|s| s.to_string())

@@ -9,7 +9,7 @@ use uav_core::shield::ShieldConfig;
 
 use super::paper_tables::S3_BEYOND_PAPER;
 use super::{Runner, generator};
-use crate::report::cells::{CSV_HEADER, Rate, cell, csv_row, emit, missing, pct};
+use crate::report::cells::{CSV_HEADER, PaperCell, Rate, cell, csv_row, emit, missing, pct};
 
 /// Beyond the paper: every shipped policy with and without the safety shield.
 pub(super) fn shield(r: &mut Runner) -> Result<String> {
@@ -113,15 +113,13 @@ pub(super) fn shield(r: &mut Runner) -> Result<String> {
                 "shield",
                 &format!("{key} J={jl} plain"),
                 &plain,
-                f64::NAN,
-                f64::NAN,
+                PaperCell::NONE,
             ));
             csv.push(csv_row(
                 "shield",
                 &format!("{key} J={jl} shielded"),
                 &shielded,
-                f64::NAN,
-                f64::NAN,
+                PaperCell::NONE,
             ));
         }
     }
@@ -191,8 +189,7 @@ pub(super) fn worlds(r: &mut Runner) -> Result<String> {
                     "worlds",
                     &format!("{} J={jl} {}", flier.id(), preset.name()),
                     &s,
-                    f64::NAN,
-                    f64::NAN,
+                    PaperCell::NONE,
                 ));
             }
         }

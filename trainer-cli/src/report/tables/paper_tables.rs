@@ -9,7 +9,7 @@ use uav_core::observation::SensingNoise;
 use uav_core::policy::PolicyChoice;
 
 use super::{Runner, generator};
-use crate::report::cells::{CSV_HEADER, Rate, cell, csv_row, emit, missing, pct};
+use crate::report::cells::{CSV_HEADER, PaperCell, Rate, cell, csv_row, emit, missing, pct};
 use crate::report::paper;
 
 /// Table II: SR, DR, DSR and CR by number of nodes, T_t 100 and 200 s (d3qn-s1).
@@ -50,15 +50,20 @@ pub(super) fn by_nodes(r: &mut Runner) -> Result<String> {
                     "by-nodes",
                     &format!("N={n} T_t=100"),
                     &s100,
-                    paper::by_nodes::SR_100[k],
-                    paper::by_nodes::CR[k],
+                    PaperCell {
+                        sr: paper::by_nodes::SR_100[k],
+                        dr: paper::by_nodes::DR[k],
+                        cr: paper::by_nodes::CR[k],
+                    },
                 ));
                 csv.push(csv_row(
                     "by-nodes",
                     &format!("N={n} T_t=200"),
                     &s200,
-                    paper::by_nodes::SR_200[k],
-                    f64::NAN,
+                    PaperCell {
+                        sr: paper::by_nodes::SR_200[k],
+                        ..PaperCell::NONE
+                    },
                 ));
             }
             md += &emit(&r.opts.out, "by-nodes", &header, &rows, &csv, &CSV_HEADER)?;
@@ -100,8 +105,11 @@ pub(super) fn by_data(r: &mut Runner) -> Result<String> {
                     "by-data",
                     &format!("D={d}"),
                     &s,
-                    paper::by_data::SR[k],
-                    paper::by_data::CR[k],
+                    PaperCell {
+                        sr: paper::by_data::SR[k],
+                        dr: paper::by_data::DR[k],
+                        cr: paper::by_data::CR[k],
+                    },
                 ));
             }
             md += &emit(&r.opts.out, "by-data", &header, &rows, &csv, &CSV_HEADER)?;
@@ -181,8 +189,11 @@ pub(super) fn by_others(r: &mut Runner) -> Result<String> {
                 "by-others",
                 &format!("{key} J={j}"),
                 &s,
-                paper::by_others::SR[si][k],
-                paper::by_others::CR[si][k],
+                PaperCell {
+                    sr: paper::by_others::SR[si][k],
+                    dr: paper::by_others::DR[si][k],
+                    cr: paper::by_others::CR[si][k],
+                },
             ));
         }
         rows.extend([cr, sr, dr]);
@@ -267,8 +278,7 @@ pub(super) fn noise(r: &mut Runner) -> Result<String> {
             "noise",
             &key("none"),
             &clean,
-            f64::NAN,
-            paper::noise::CLEAN,
+            PaperCell::cr(paper::noise::CLEAN),
         ));
         for (what, paper_row, pos, vel) in [
             ("positions", paper::noise::POSITION, true, false),
@@ -287,8 +297,7 @@ pub(super) fn noise(r: &mut Runner) -> Result<String> {
                     "noise",
                     &key(&format!("{what} u={u}")),
                     &s,
-                    f64::NAN,
-                    paper_row[k],
+                    PaperCell::cr(paper_row[k]),
                 ));
             }
             rows.push(row);
@@ -316,8 +325,17 @@ const RECIPE_ALGORITHMS: [&str; 4] = [
     "dqn-s1-guarded-dqfd-decay-long",
 ];
 
-/// Table VI: the four algorithms in S1 (the paper's recipe, then the shipped recipe), and the
-/// planner beyond the paper.
+/// The paper's seven's recipe run for the paper's 10 000 episodes (`*-s1-long`: the same flags,
+/// only `--algo` differs, ε 0.5 → 0.05 over 8 000 episodes).
+const PAPER_LENGTH_ALGORITHMS: [&str; 4] = [
+    "d3qn-s1-long",
+    "dueling-s1-long",
+    "ddqn-s1-long",
+    "dqn-s1-long",
+];
+
+/// Table VI: the four algorithms in S1 (the paper's recipe for 2 000 and for 10 000 episodes,
+/// then the shipped recipe), and the planner beyond the paper.
 pub(super) fn algorithms(r: &mut Runner) -> Result<String> {
     let mut md = String::new();
     let _ = writeln!(
@@ -330,8 +348,12 @@ pub(super) fn algorithms(r: &mut Runner) -> Result<String> {
         .collect();
     let mut rows = Vec::new();
     let mut csv = Vec::new();
-    let blocks: [([&str; 4], &str); 2] = [
+    let blocks: [([&str; 4], &str); 3] = [
         (["d3qn-s1", "dueling-s1", "ddqn-s1", "dqn-s1"], ""),
+        (
+            PAPER_LENGTH_ALGORITHMS,
+            ", the same recipe for the paper's 10 000 episodes",
+        ),
         (
             RECIPE_ALGORITHMS,
             ", shipped recipe (beyond the paper: guarded + DQfD, 10 000 episodes)",
@@ -361,8 +383,11 @@ pub(super) fn algorithms(r: &mut Runner) -> Result<String> {
                 "algorithms",
                 key,
                 &s,
-                paper::algorithms::SR[k],
-                paper::algorithms::CR[k],
+                PaperCell {
+                    sr: paper::algorithms::SR[k],
+                    dr: paper::algorithms::DR[k],
+                    cr: paper::algorithms::CR[k],
+                },
             ));
         }
     }
@@ -379,7 +404,7 @@ pub(super) fn algorithms(r: &mut Runner) -> Result<String> {
         pct(s.dsr),
         cell(&s, Rate::Cr, None),
     ]);
-    csv.push(csv_row("algorithms", "planner", &s, f64::NAN, f64::NAN));
+    csv.push(csv_row("algorithms", "planner", &s, PaperCell::NONE));
     if !rows.is_empty() {
         md += &emit(&r.opts.out, "algorithms", &header, &rows, &csv, &CSV_HEADER)?;
         md += "\n";
