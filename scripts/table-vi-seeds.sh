@@ -20,22 +20,18 @@ SEED="${SEED:-2}"
 recipe="${RECIPE:-s1-guarded-dqfd-decay-long}"
 # ALGORITHM SEED FILE: the shipped networks, then the kept ones (docs/training/NAME/policy.json).
 NETWORKS="
-D3QN 1 static/policies/d3qn-$recipe.json"
-[ "$recipe" = s1-guarded-dqfd-decay-long ] && NETWORKS+="
+D3QN 1 static/policies/d3qn-$recipe.json
 D3QN 2 static/policies/d3qn-$recipe-seed2.json
-D3QN 4 docs/training/d3qn-$recipe-seed4/policy.json"
-NETWORKS+="
-Dueling_DQN 1 static/policies/dueling-$recipe.json"
-[ "$recipe" = s1-guarded-dqfd-decay-long ] && NETWORKS+="
-Dueling_DQN 2 docs/training/dueling-$recipe-seed2/policy.json"
-NETWORKS+="
-DDQN 1 static/policies/ddqn-$recipe.json"
-[ "$recipe" = s1-guarded-dqfd-decay-long ] && NETWORKS+="
-DDQN 2 docs/training/ddqn-$recipe-seed2/policy.json"
-NETWORKS+="
-DQN 1 static/policies/dqn-$recipe.json"
-[ "$recipe" = s1-guarded-dqfd-decay-long ] && NETWORKS+="
-DQN 2 docs/training/dqn-$recipe-seed2/policy.json"
+D3QN 4 docs/training/d3qn-$recipe-seed4/policy.json
+Dueling_DQN 1 static/policies/dueling-$recipe.json
+Dueling_DQN 2 docs/training/dueling-$recipe-seed2/policy.json
+DDQN 1 static/policies/ddqn-$recipe.json
+DDQN 2 docs/training/ddqn-$recipe-seed2/policy.json
+DQN 1 static/policies/dqn-$recipe.json
+DQN 2 docs/training/dqn-$recipe-seed2/policy.json
+"
+# Only the shipped DQfD recipe has more than seed 1 of each algorithm.
+[ "$recipe" = s1-guarded-dqfd-decay-long ] || NETWORKS=$(awk '$2 == 1' <<< "$NETWORKS")
 tmp=$(mktemp)
 trap 'rm -f "$tmp"' EXIT
 while read -r algo seed file; do

@@ -41,30 +41,22 @@ pub(super) fn by_nodes(r: &mut Runner) -> Result<String> {
                     &generator(200.0, (n, n), (1.0, 3.0), (2, 10)),
                     SensingNoise::default(),
                 )?;
-                rows[0].push(cell(&s100, Rate::Sr, Some(paper::by_nodes::SR_100[k])));
-                rows[1].push(cell(&s100, Rate::Dr, Some(paper::by_nodes::DR[k])));
+                let p100 = PaperCell {
+                    sr: paper::by_nodes::SR_100[k],
+                    dr: paper::by_nodes::DR[k],
+                    cr: paper::by_nodes::CR[k],
+                };
+                let p200 = PaperCell {
+                    sr: paper::by_nodes::SR_200[k],
+                    ..PaperCell::NONE
+                };
+                rows[0].push(cell(&s100, Rate::Sr, Some(p100.sr)));
+                rows[1].push(cell(&s100, Rate::Dr, Some(p100.dr)));
                 rows[2].push(cell(&s100, Rate::Dsr, Some(paper::by_nodes::DSR[k])));
-                rows[3].push(cell(&s100, Rate::Cr, Some(paper::by_nodes::CR[k])));
-                rows[4].push(cell(&s200, Rate::Sr, Some(paper::by_nodes::SR_200[k])));
-                csv.push(csv_row(
-                    "by-nodes",
-                    &format!("N={n} T_t=100"),
-                    &s100,
-                    PaperCell {
-                        sr: paper::by_nodes::SR_100[k],
-                        dr: paper::by_nodes::DR[k],
-                        cr: paper::by_nodes::CR[k],
-                    },
-                ));
-                csv.push(csv_row(
-                    "by-nodes",
-                    &format!("N={n} T_t=200"),
-                    &s200,
-                    PaperCell {
-                        sr: paper::by_nodes::SR_200[k],
-                        ..PaperCell::NONE
-                    },
-                ));
+                rows[3].push(cell(&s100, Rate::Cr, Some(p100.cr)));
+                rows[4].push(cell(&s200, Rate::Sr, Some(p200.sr)));
+                csv.push(csv_row("by-nodes", &format!("N={n} T_t=100"), &s100, p100));
+                csv.push(csv_row("by-nodes", &format!("N={n} T_t=200"), &s200, p200));
             }
             md += &emit(&r.opts.out, "by-nodes", &header, &rows, &csv, &CSV_HEADER)?;
             md += "\n";
@@ -97,20 +89,16 @@ pub(super) fn by_data(r: &mut Runner) -> Result<String> {
                     &generator(100.0, (5, 10), (d, d), (2, 10)),
                     SensingNoise::default(),
                 )?;
-                rows[0].push(cell(&s, Rate::Sr, Some(paper::by_data::SR[k])));
-                rows[1].push(cell(&s, Rate::Dr, Some(paper::by_data::DR[k])));
+                let p = PaperCell {
+                    sr: paper::by_data::SR[k],
+                    dr: paper::by_data::DR[k],
+                    cr: paper::by_data::CR[k],
+                };
+                rows[0].push(cell(&s, Rate::Sr, Some(p.sr)));
+                rows[1].push(cell(&s, Rate::Dr, Some(p.dr)));
                 rows[2].push(cell(&s, Rate::Dsr, Some(paper::by_data::DSR[k])));
-                rows[3].push(cell(&s, Rate::Cr, Some(paper::by_data::CR[k])));
-                csv.push(csv_row(
-                    "by-data",
-                    &format!("D={d}"),
-                    &s,
-                    PaperCell {
-                        sr: paper::by_data::SR[k],
-                        dr: paper::by_data::DR[k],
-                        cr: paper::by_data::CR[k],
-                    },
-                ));
+                rows[3].push(cell(&s, Rate::Cr, Some(p.cr)));
+                csv.push(csv_row("by-data", &format!("D={d}"), &s, p));
             }
             md += &emit(&r.opts.out, "by-data", &header, &rows, &csv, &CSV_HEADER)?;
             md += "\n";
@@ -182,19 +170,15 @@ pub(super) fn by_others(r: &mut Runner) -> Result<String> {
                 &generator(setting.deadline_s(), (5, 10), (1.0, 3.0), (j, j)),
                 SensingNoise::default(),
             )?;
-            cr.push(cell(&s, Rate::Cr, Some(paper::by_others::CR[si][k])));
-            sr.push(cell(&s, Rate::Sr, Some(paper::by_others::SR[si][k])));
-            dr.push(cell(&s, Rate::Dr, Some(paper::by_others::DR[si][k])));
-            csv.push(csv_row(
-                "by-others",
-                &format!("{key} J={j}"),
-                &s,
-                PaperCell {
-                    sr: paper::by_others::SR[si][k],
-                    dr: paper::by_others::DR[si][k],
-                    cr: paper::by_others::CR[si][k],
-                },
-            ));
+            let p = PaperCell {
+                sr: paper::by_others::SR[si][k],
+                dr: paper::by_others::DR[si][k],
+                cr: paper::by_others::CR[si][k],
+            };
+            cr.push(cell(&s, Rate::Cr, Some(p.cr)));
+            sr.push(cell(&s, Rate::Sr, Some(p.sr)));
+            dr.push(cell(&s, Rate::Dr, Some(p.dr)));
+            csv.push(csv_row("by-others", &format!("{key} J={j}"), &s, p));
         }
         rows.extend([cr, sr, dr]);
     }
@@ -370,25 +354,21 @@ pub(super) fn algorithms(r: &mut Runner) -> Result<String> {
                 &generator(100.0, (5, 10), (1.0, 3.0), (2, 10)),
                 SensingNoise::default(),
             )?;
+            let p = PaperCell {
+                sr: paper::algorithms::SR[k],
+                dr: paper::algorithms::DR[k],
+                cr: paper::algorithms::CR[k],
+            };
             rows.push(vec![
                 format!("{label}{suffix}"),
-                cell(&s, Rate::Sr, Some(paper::algorithms::SR[k])),
-                cell(&s, Rate::Dr, Some(paper::algorithms::DR[k])),
+                cell(&s, Rate::Sr, Some(p.sr)),
+                cell(&s, Rate::Dr, Some(p.dr)),
                 cell(&s, Rate::Dsr, Some(paper::algorithms::DSR[k])),
-                cell(&s, Rate::Cr, Some(paper::algorithms::CR[k])),
+                cell(&s, Rate::Cr, Some(p.cr)),
             ]);
             // The CSV has no quoting: the recipe's rows go by their policy's name.
             let key = if suffix.is_empty() { label } else { name };
-            csv.push(csv_row(
-                "algorithms",
-                key,
-                &s,
-                PaperCell {
-                    sr: paper::algorithms::SR[k],
-                    dr: paper::algorithms::DR[k],
-                    cr: paper::algorithms::CR[k],
-                },
-            ));
+            csv.push(csv_row("algorithms", key, &s, p));
         }
     }
     // Beyond the paper: the classical planner (no learning) every learned policy must beat.
