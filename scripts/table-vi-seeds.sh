@@ -16,26 +16,29 @@ MISSIONS="${MISSIONS:-5000}"
 SEED="${SEED:-2}"
 [ -x "$BIN" ] || cargo build --release --workspace --all-targets --locked
 # RECIPE: the runs' name without the algorithm (default the shipped DQfD recipe; `s1-long` for
-# the paper's seven's recipe at the paper's 10 000 episodes, one seed each).
+# the paper's seven's recipe at the paper's 10 000 episodes, seeds 1 and 2 of each).
 recipe="${RECIPE:-s1-guarded-dqfd-decay-long}"
-# ALGORITHM SEED FILE: the shipped networks, then the kept ones (docs/training/NAME/policy.json).
+# ALGORITHM SEED RUN: each network is the shipped one (static/policies/RUN.json) or, for a run
+# not shipped, the one kept in docs/training/RUN/policy.json.
 NETWORKS="
-D3QN 1 static/policies/d3qn-$recipe.json
-D3QN 2 static/policies/d3qn-$recipe-seed2.json
-D3QN 4 docs/training/d3qn-$recipe-seed4/policy.json
-Dueling_DQN 1 static/policies/dueling-$recipe.json
-Dueling_DQN 2 docs/training/dueling-$recipe-seed2/policy.json
-DDQN 1 static/policies/ddqn-$recipe.json
-DDQN 2 docs/training/ddqn-$recipe-seed2/policy.json
-DQN 1 static/policies/dqn-$recipe.json
-DQN 2 docs/training/dqn-$recipe-seed2/policy.json
+D3QN 1 d3qn-$recipe
+D3QN 2 d3qn-$recipe-seed2
+D3QN 4 d3qn-$recipe-seed4
+Dueling_DQN 1 dueling-$recipe
+Dueling_DQN 2 dueling-$recipe-seed2
+DDQN 1 ddqn-$recipe
+DDQN 2 ddqn-$recipe-seed2
+DQN 1 dqn-$recipe
+DQN 2 dqn-$recipe-seed2
 "
-# Only the shipped DQfD recipe has more than seed 1 of each algorithm.
-[ "$recipe" = s1-guarded-dqfd-decay-long ] || NETWORKS=$(awk '$2 == 1' <<< "$NETWORKS")
+# Only the shipped DQfD recipe has a fourth seed of D3QN.
+[ "$recipe" = s1-guarded-dqfd-decay-long ] || NETWORKS=$(awk '$2 != 4' <<< "$NETWORKS")
 tmp=$(mktemp)
 trap 'rm -f "$tmp"' EXIT
-while read -r algo seed file; do
+while read -r algo seed run; do
   [ -n "$algo" ] || continue
+  file="static/policies/$run.json"
+  [ -f "$file" ] || file="docs/training/$run/policy.json"
   if [ -f "$file" ]; then
     report=$("$BIN" eval --policy d3qn --weights "$file" --random "$MISSIONS" --seed "$SEED" --json | tr -d "\n")
     echo "$algo $seed $file $report" >> "$tmp"

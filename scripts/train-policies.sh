@@ -93,6 +93,12 @@ declare -A ARGS=(
   [dqn-s1-long]="--algo dqn --setting s1 --seed 1 --train-config docs/training/exp-a1-10.json --progress 0.5"
   [ddqn-s1-long]="--algo ddqn --setting s1 --seed 1 --train-config docs/training/exp-a1-10.json --progress 0.5"
   [dueling-s1-long]="--algo dueling --setting s1 --seed 1 --train-config docs/training/exp-a1-10.json --progress 0.5"
+  # ... and a second seed of all four (Table VI's ordering against seed-to-seed spread at the
+  # paper's recipe and length, as the DQfD recipe has).
+  [d3qn-s1-long-seed2]="--algo d3qn --setting s1 --seed 2 --train-config docs/training/exp-a1-10.json --progress 0.5"
+  [dueling-s1-long-seed2]="--algo dueling --setting s1 --seed 2 --train-config docs/training/exp-a1-10.json --progress 0.5"
+  [ddqn-s1-long-seed2]="--algo ddqn --setting s1 --seed 2 --train-config docs/training/exp-a1-10.json --progress 0.5"
+  [dqn-s1-long-seed2]="--algo dqn --setting s1 --seed 2 --train-config docs/training/exp-a1-10.json --progress 0.5"
   [dqn-s1]="--algo dqn --setting s1 --seed 1 --train-config docs/training/exp-a1-10.json --progress 0.5"
   [ddqn-s1]="--algo ddqn --setting s1 --seed 1 --train-config docs/training/exp-a1-10.json --progress 0.5"
   [dueling-s1]="--algo dueling --setting s1 --seed 1 --train-config docs/training/exp-a1-10.json --progress 0.5"

@@ -8,9 +8,11 @@
 //! return (ties broken by index). No randomness: callers perturb preferred velocities with
 //! their own seeded generator.
 
+mod candidates;
 mod lp;
 mod obstacles;
 
+pub use candidates::NeighborCandidates;
 pub use lp::{Line, RVO_EPSILON, linear_program2, linear_program3};
 pub use obstacles::{ObstacleVertex, Obstacles, left_of};
 
@@ -96,7 +98,27 @@ impl Orca {
     ) {
         out.clear();
         for i in 0..moving {
-            let v = self.new_velocity(i, agents, obstacles, params);
+            let v = self.new_velocity_among(i, agents, obstacles, params, None);
+            out.push(v);
+        }
+    }
+
+    /// [`Orca::new_velocities`], looking for neighbours among `candidates` alone where they
+    /// cover `agents` (the same velocities bit for bit; a full scan where they do not).
+    pub fn new_velocities_among(
+        &mut self,
+        agents: &[AgentState],
+        moving: usize,
+        obstacles: &Obstacles,
+        params: &OrcaParams,
+        candidates: &NeighborCandidates,
+        out: &mut Vec<Vec2>,
+    ) {
+        let candidates =
+            (candidates.moving() == moving && candidates.covers(agents)).then_some(candidates);
+        out.clear();
+        for i in 0..moving {
+            let v = self.new_velocity_among(i, agents, obstacles, params, candidates);
             out.push(v);
         }
     }
@@ -109,8 +131,21 @@ impl Orca {
         obstacles: &Obstacles,
         params: &OrcaParams,
     ) -> Vec2 {
+        self.new_velocity_among(me, agents, obstacles, params, None)
+    }
+
+    /// [`Orca::new_velocity`] with the neighbours looked for among `candidates` (which must
+    /// cover `agents`) or, with `None`, among all.
+    fn new_velocity_among(
+        &mut self,
+        me: usize,
+        agents: &[AgentState],
+        obstacles: &Obstacles,
+        params: &OrcaParams,
+        candidates: Option<&NeighborCandidates>,
+    ) -> Vec2 {
         let agent = agents[me];
-        self.find_neighbors(me, agents, obstacles, params);
+        self.find_neighbors(me, agents, obstacles, params, candidates);
         self.lines.clear();
 
         self.add_obstacle_lines(&agent, obstacles, params);
@@ -144,6 +179,7 @@ impl Orca {
         agents: &[AgentState],
         obstacles: &Obstacles,
         params: &OrcaParams,
+        candidates: Option<&NeighborCandidates>,
     ) {
         let agent = &agents[me];
         let obst_range = params.time_horizon_obst * agent.max_speed + agent.radius;
@@ -158,27 +194,28 @@ impl Orca {
             return;
         }
         let mut range_sq = params.neighbor_dist * params.neighbor_dist;
-        for (j, other) in agents.iter().enumerate() {
-            if j == me {
-                continue;
+        let position = agent.position;
+        let list = &mut self.agent_neighbors;
+        match candidates {
+            Some(c) => {
+                for j in c.agents_of(me) {
+                    let dist_sq = (position - agents[j].position).length_squared();
+                    insert_agent_neighbor(list, params.max_neighbors, &mut range_sq, dist_sq, j);
+                }
             }
-            let dist_sq = (agent.position - other.position).length_squared();
-            if dist_sq >= range_sq {
-                continue;
-            }
-            // RVO2's insertAgentNeighbor: keep the nearest `max_neighbors`, sorted.
-            let list = &mut self.agent_neighbors;
-            if list.len() < params.max_neighbors {
-                list.push((dist_sq, j));
-            }
-            let mut i = list.len() - 1;
-            while i != 0 && dist_sq < list[i - 1].0 {
-                list[i] = list[i - 1];
-                i -= 1;
-            }
-            list[i] = (dist_sq, j);
-            if list.len() == params.max_neighbors {
-                range_sq = list[list.len() - 1].0;
+            None => {
+                for (j, other) in agents.iter().enumerate() {
+                    if j != me {
+                        let dist_sq = (position - other.position).length_squared();
+                        insert_agent_neighbor(
+                            list,
+                            params.max_neighbors,
+                            &mut range_sq,
+                            dist_sq,
+                            j,
+                        );
+                    }
+                }
             }
         }
     }
@@ -459,6 +496,33 @@ impl Orca {
                 direction,
             });
         }
+    }
+}
+
+/// RVO2's `insertAgentNeighbor`: keeps the nearest `max` agents within `range_sq`, sorted by
+/// squared distance (ties in the order offered), shrinking the range once the list is full.
+#[inline(always)]
+fn insert_agent_neighbor(
+    list: &mut Vec<(f64, usize)>,
+    max: usize,
+    range_sq: &mut f64,
+    dist_sq: f64,
+    j: usize,
+) {
+    if dist_sq >= *range_sq {
+        return;
+    }
+    if list.len() < max {
+        list.push((dist_sq, j));
+    }
+    let mut i = list.len() - 1;
+    while i != 0 && dist_sq < list[i - 1].0 {
+        list[i] = list[i - 1];
+        i -= 1;
+    }
+    list[i] = (dist_sq, j);
+    if list.len() == max {
+        *range_sq = list[list.len() - 1].0;
     }
 }
 

@@ -292,7 +292,7 @@ fn max_neighbours_keeps_the_nearest() {
     };
     let agents = [me, at(5.0), at(2.0), at(4.0), at(3.0)];
     let mut orca = Orca::new();
-    orca.find_neighbors(0, &agents, &Obstacles::new(), &params);
+    orca.find_neighbors(0, &agents, &Obstacles::new(), &params, None);
     assert_eq!(
         orca.agent_neighbors.iter().map(|n| n.1).collect::<Vec<_>>(),
         vec![2, 4]
@@ -380,4 +380,116 @@ fn obstacle_neighbours_skipping_far_polygons_list_what_every_edge_would() {
         want.sort_by(|a, b| a.0.total_cmp(&b.0));
         assert_eq!(out, want, "at {p} within {range}");
     }
+}
+
+/// Flies a random crowd (the default zones as obstacles) for `substeps` sub-steps of `h`,
+/// each agent's neighbours looked for among candidates listed at the first sub-step
+/// (`reach` a factor on each agent's speed bound times the whole step) or among all.
+fn fly_crowd(seed: u64, substeps: usize, reach: Option<f64>) -> (Vec<Vec2>, usize) {
+    let zones = crate::config::default_no_fly_zones();
+    let polys: Vec<Vec<Vec2>> = zones.iter().map(|z| z.vertices()).collect();
+    let obstacles = Obstacles::from_polygons(polys.iter().map(|v| v.as_slice()));
+    let mut rng = crate::rng::stream(seed, 0);
+    let n = rng.random_range(2..40);
+    let mut agents: Vec<AgentState> = (0..n)
+        .map(|_| AgentState {
+            position: Vec2::new(rng.random_range(0.0..100.0), rng.random_range(0.0..100.0)),
+            velocity: Vec2::new(rng.random_range(-5.0..5.0), rng.random_range(-5.0..5.0)),
+            radius: rng.random_range(0.5..1.5),
+            max_speed: rng.random_range(0.5..5.0),
+            pref_velocity: Vec2::new(rng.random_range(-8.0..8.0), rng.random_range(-8.0..8.0)),
+            margin: rng.random_range(0.0..1.0),
+        })
+        .collect();
+    let params = OrcaParams {
+        neighbor_dist: 10.0,
+        max_neighbors: rng.random_range(1..12),
+        time_horizon: 5.0,
+        time_horizon_obst: 5.0,
+        time_step: 0.2,
+    };
+    let mut orca = Orca::new();
+    let mut candidates = NeighborCandidates::new();
+    let mut out = Vec::new();
+    let mut trail = Vec::new();
+    let step = substeps as f64 * params.time_step;
+    for k in 0..substeps {
+        match reach {
+            Some(factor) => {
+                if k == 0 {
+                    let r: Vec<f64> = agents.iter().map(|a| factor * a.max_speed * step).collect();
+                    candidates.plan(&agents, n, &r, &params);
+                }
+                orca.new_velocities_among(&agents, n, &obstacles, &params, &candidates, &mut out);
+            }
+            None => orca.new_velocities(&agents, n, &obstacles, &params, &mut out),
+        }
+        for (a, &v) in agents.iter_mut().zip(&out) {
+            a.velocity = v;
+            a.position += v * params.time_step;
+            trail.push(v);
+        }
+    }
+    (trail, candidates.agents_of(0).count())
+}
+
+#[test]
+fn candidates_give_the_full_scans_velocities_bit_for_bit() {
+    let mut listed = 0;
+    for seed in 0..300 {
+        let (full, _) = fly_crowd(seed, 5, None);
+        let (among, n_candidates) = fly_crowd(seed, 5, Some(1.01));
+        assert_eq!(
+            full.iter()
+                .map(|v| v.to_array().map(f64::to_bits))
+                .collect::<Vec<_>>(),
+            among
+                .iter()
+                .map(|v| v.to_array().map(f64::to_bits))
+                .collect::<Vec<_>>(),
+            "crowd {seed}"
+        );
+        listed += n_candidates;
+    }
+    // The candidates are a real cut: agent 0 lists fewer than all the others on average.
+    assert!(
+        listed < 300 * 10,
+        "{listed} candidates for agent 0 over 300 crowds"
+    );
+}
+
+#[test]
+fn candidates_too_short_a_reach_fall_back_to_the_full_scan() {
+    // A reach of a tenth of the speed bound is broken by the agents that fly at speed: those
+    // sub-steps scan everything, so the velocities still match.
+    for seed in 0..100 {
+        let (full, _) = fly_crowd(seed, 5, None);
+        let (among, _) = fly_crowd(seed, 5, Some(0.1));
+        assert_eq!(full, among, "crowd {seed}");
+    }
+}
+
+#[test]
+fn candidates_hold_only_for_agents_within_their_reach() {
+    let agent = |x: f64| AgentState {
+        position: Vec2::new(x, 0.0),
+        velocity: Vec2::ZERO,
+        radius: 1.0,
+        max_speed: 1.0,
+        pref_velocity: Vec2::ZERO,
+        margin: 0.0,
+    };
+    let mut agents = vec![agent(0.0), agent(30.0), agent(48.0)];
+    let mut c = NeighborCandidates::new();
+    c.plan(&agents, 2, &[1.0, 1.0, 2.0], &PARAMS);
+    // Range 15 + reaches: 0 and 30 are 30 apart (> 17: no); 30 and 48 are 18 apart, the limit
+    // itself, which is kept (only pairs surely beyond it are dropped).
+    assert_eq!(c.agents_of(0).count(), 0);
+    assert_eq!(c.agents_of(1).collect::<Vec<_>>(), vec![2]);
+    assert!(c.covers(&agents));
+    agents[2].position.x += 2.0;
+    assert!(c.covers(&agents));
+    agents[2].position.x += 0.01;
+    assert!(!c.covers(&agents));
+    assert!(!c.covers(&agents[..2]));
 }

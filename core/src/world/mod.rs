@@ -12,7 +12,7 @@ use rand::RngExt;
 use crate::actions::ActionSet;
 use crate::config::EnvConfig;
 use crate::geometry::{Rect, Vec2, Zone, unit, wrap_angle};
-use crate::orca::{AgentState, Obstacles, Orca};
+use crate::orca::{AgentState, NeighborCandidates, Obstacles, Orca};
 use crate::radio::Radio;
 use crate::rng::{SeedableRng, WorldRng};
 use crate::roadmap::Roadmap;
@@ -48,6 +48,10 @@ pub struct World {
     last: Option<StepOutcome>,
     // Scratch buffers, reused every step.
     orca: Orca,
+    /// The ORCA sub-steps' neighbour candidates, listed at a step's first sub-step.
+    candidates: NeighborCandidates,
+    /// Each ORCA agent's reach within the step (for `candidates`).
+    reach_buf: Vec<f64>,
     agents_buf: Vec<AgentState>,
     velocities_buf: Vec<Vec2>,
     node_positions: Vec<Vec2>,
@@ -125,6 +129,8 @@ impl World {
             rng: WorldRng::seed_from_u64(scenario.seed),
             last: None,
             orca: Orca::new(),
+            candidates: NeighborCandidates::new(),
+            reach_buf: Vec::new(),
             agents_buf: Vec::new(),
             velocities_buf: Vec::new(),
             node_positions: Vec::new(),

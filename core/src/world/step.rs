@@ -229,13 +229,42 @@ impl World {
                     margin: oc.avoidance_margin,
                 });
             }
-            self.orca.new_velocities(
-                &self.agents_buf,
-                moving,
-                &self.obstacles,
-                &params,
-                &mut self.velocities_buf,
-            );
+            if k_sub == 1 {
+                self.orca.new_velocities(
+                    &self.agents_buf,
+                    moving,
+                    &self.obstacles,
+                    &params,
+                    &mut self.velocities_buf,
+                );
+            } else {
+                if k == 0 {
+                    // Within the step an other UAV moves at most its speed bound times dt and
+                    // the typical UAV at most its own speed times dt (1 % to spare): the
+                    // neighbours of every sub-step are among those listed here.
+                    let speed = self
+                        .agents_buf
+                        .iter()
+                        .map(|a| a.max_speed.max(a.velocity.length()));
+                    self.reach_buf.clear();
+                    self.reach_buf.extend(speed.map(|s| 1.01 * s * dt));
+                    if oc.sense_typical
+                        && let Some(last) = self.reach_buf.last_mut()
+                    {
+                        *last = 1.01 * velocity.length() * dt;
+                    }
+                    self.candidates
+                        .plan(&self.agents_buf, moving, &self.reach_buf, &params);
+                }
+                self.orca.new_velocities_among(
+                    &self.agents_buf,
+                    moving,
+                    &self.obstacles,
+                    &params,
+                    &self.candidates,
+                    &mut self.velocities_buf,
+                );
+            }
 
             let typ0 = p0 + velocity * t0.min(move_time);
             for (o, &v) in self.others.iter_mut().zip(&self.velocities_buf) {
