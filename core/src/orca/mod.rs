@@ -96,11 +96,7 @@ impl Orca {
         params: &OrcaParams,
         out: &mut Vec<Vec2>,
     ) {
-        out.clear();
-        for i in 0..moving {
-            let v = self.new_velocity_among(i, agents, obstacles, params, None);
-            out.push(v);
-        }
+        self.velocities_among(agents, moving, obstacles, params, None, out);
     }
 
     /// [`Orca::new_velocities`], looking for neighbours among `candidates` alone where they
@@ -116,6 +112,19 @@ impl Orca {
     ) {
         let candidates =
             (candidates.moving() == moving && candidates.covers(agents)).then_some(candidates);
+        self.velocities_among(agents, moving, obstacles, params, candidates, out);
+    }
+
+    /// The loop of both: a new velocity for each of `agents[..moving]`.
+    fn velocities_among(
+        &mut self,
+        agents: &[AgentState],
+        moving: usize,
+        obstacles: &Obstacles,
+        params: &OrcaParams,
+        candidates: Option<&NeighborCandidates>,
+        out: &mut Vec<Vec2>,
+    ) {
         out.clear();
         for i in 0..moving {
             let v = self.new_velocity_among(i, agents, obstacles, params, candidates);

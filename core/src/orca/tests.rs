@@ -313,6 +313,19 @@ fn coincident_agents_get_a_finite_velocity() {
     assert!(v.is_finite() && v.length() <= 2.0 + 1e-9);
 }
 
+/// An agent somewhere in a 100 m square, with random velocity, radius, speed bound and
+/// preferred velocity (no margin).
+fn random_agent(rng: &mut WorldRng) -> AgentState {
+    AgentState {
+        position: Vec2::new(rng.random_range(0.0..100.0), rng.random_range(0.0..100.0)),
+        velocity: Vec2::new(rng.random_range(-5.0..5.0), rng.random_range(-5.0..5.0)),
+        radius: rng.random_range(0.5..1.5),
+        max_speed: rng.random_range(0.5..5.0),
+        pref_velocity: Vec2::new(rng.random_range(-8.0..8.0), rng.random_range(-8.0..8.0)),
+        margin: 0.0,
+    }
+}
+
 #[test]
 fn random_crowds_never_exceed_max_speed() {
     let mut rng = WorldRng::seed_from_u64(11);
@@ -325,16 +338,7 @@ fn random_crowds_never_exceed_max_speed() {
     let mut orca = Orca::new();
     for _ in 0..200 {
         let n = rng.random_range(2..30);
-        let agents: Vec<AgentState> = (0..n)
-            .map(|_| AgentState {
-                position: Vec2::new(rng.random_range(0.0..100.0), rng.random_range(0.0..100.0)),
-                velocity: Vec2::new(rng.random_range(-5.0..5.0), rng.random_range(-5.0..5.0)),
-                radius: rng.random_range(0.5..1.5),
-                max_speed: rng.random_range(0.5..5.0),
-                pref_velocity: Vec2::new(rng.random_range(-8.0..8.0), rng.random_range(-8.0..8.0)),
-                margin: 0.0,
-            })
-            .collect();
+        let agents: Vec<AgentState> = (0..n).map(|_| random_agent(&mut rng)).collect();
         let mut out = Vec::new();
         orca.new_velocities(&agents, n, &obstacles, &PARAMS, &mut out);
         for (a, v) in agents.iter().zip(&out) {
@@ -392,13 +396,10 @@ fn fly_crowd(seed: u64, substeps: usize, reach: Option<f64>) -> (Vec<Vec2>, usiz
     let mut rng = crate::rng::stream(seed, 0);
     let n = rng.random_range(2..40);
     let mut agents: Vec<AgentState> = (0..n)
-        .map(|_| AgentState {
-            position: Vec2::new(rng.random_range(0.0..100.0), rng.random_range(0.0..100.0)),
-            velocity: Vec2::new(rng.random_range(-5.0..5.0), rng.random_range(-5.0..5.0)),
-            radius: rng.random_range(0.5..1.5),
-            max_speed: rng.random_range(0.5..5.0),
-            pref_velocity: Vec2::new(rng.random_range(-8.0..8.0), rng.random_range(-8.0..8.0)),
-            margin: rng.random_range(0.0..1.0),
+        .map(|_| {
+            let mut a = random_agent(&mut rng);
+            a.margin = rng.random_range(0.0..1.0);
+            a
         })
         .collect();
     let params = OrcaParams {
