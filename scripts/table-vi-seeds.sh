@@ -7,7 +7,7 @@
 # (episodes 5 000-10 000, 300 validation missions every 500: eleven networks of the run, so
 # less sensitive to which one the rule picked). A network whose file is missing is listed as such.
 # Usage: scripts/table-vi-seeds.sh [OUT]   (OUT defaults to standard output)
-#        RECIPE=s1-long scripts/table-vi-seeds.sh   (the paper's recipe at its 10 000 episodes)
+#        RECIPE=s1-long scripts/table-vi-seeds.sh   (the paper's recipe at its 10 000 episodes, seeds 1-3)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 out="${1:-/dev/stdout}"
@@ -16,23 +16,25 @@ MISSIONS="${MISSIONS:-5000}"
 SEED="${SEED:-2}"
 [ -x "$BIN" ] || cargo build --release --workspace --all-targets --locked
 # RECIPE: the runs' name without the algorithm (default the shipped DQfD recipe; `s1-long` for
-# the paper's seven's recipe at the paper's 10 000 episodes, seeds 1 and 2 of each).
+# the paper's seven's recipe at the paper's 10 000 episodes).
 recipe="${RECIPE:-s1-guarded-dqfd-decay-long}"
 # ALGORITHM SEED RUN: each network is the shipped one (static/policies/RUN.json) or, for a run
-# not shipped, the one kept in docs/training/RUN/policy.json.
-NETWORKS="
-D3QN 1 d3qn-$recipe
-D3QN 2 d3qn-$recipe-seed2
-D3QN 4 d3qn-$recipe-seed4
-Dueling_DQN 1 dueling-$recipe
-Dueling_DQN 2 dueling-$recipe-seed2
-DDQN 1 ddqn-$recipe
-DDQN 2 ddqn-$recipe-seed2
-DQN 1 dqn-$recipe
-DQN 2 dqn-$recipe-seed2
-"
-# Only the shipped DQfD recipe has a fourth seed of D3QN.
-[ "$recipe" = s1-guarded-dqfd-decay-long ] || NETWORKS=$(awk '$2 != 4' <<< "$NETWORKS")
+# not shipped, the one kept in docs/training/RUN/policy.json. The seeds each recipe has: the DQfD
+# recipe D3QN's 1, 2 and 4 (3's network did not survive) and the others' 1 and 2; the paper's
+# recipe at 10 000 episodes 1-3 of each.
+case "$recipe" in
+  s1-guarded-dqfd-decay-long) SEEDS="D3QN:d3qn:1,2,4 Dueling_DQN:dueling:1,2 DDQN:ddqn:1,2 DQN:dqn:1,2" ;;
+  s1-long) SEEDS="D3QN:d3qn:1,2,3 Dueling_DQN:dueling:1,2,3 DDQN:ddqn:1,2,3 DQN:dqn:1,2,3" ;;
+  *) SEEDS="D3QN:d3qn:1,2 Dueling_DQN:dueling:1,2 DDQN:ddqn:1,2 DQN:dqn:1,2" ;;
+esac
+NETWORKS=$(for entry in $SEEDS; do
+  IFS=: read -r algo prefix seeds <<< "$entry"
+  for seed in ${seeds//,/ }; do
+    suffix=""
+    [ "$seed" = 1 ] || suffix="-seed$seed"
+    echo "$algo $seed $prefix-$recipe$suffix"
+  done
+done)
 tmp=$(mktemp)
 trap 'rm -f "$tmp"' EXIT
 while read -r algo seed run; do

@@ -99,6 +99,12 @@ declare -A ARGS=(
   [dueling-s1-long-seed2]="--algo dueling --setting s1 --seed 2 --train-config docs/training/exp-a1-10.json --progress 0.5"
   [ddqn-s1-long-seed2]="--algo ddqn --setting s1 --seed 2 --train-config docs/training/exp-a1-10.json --progress 0.5"
   [dqn-s1-long-seed2]="--algo dqn --setting s1 --seed 2 --train-config docs/training/exp-a1-10.json --progress 0.5"
+  # ... and a third seed of all four (2026-12-22: two seeds left D3QN under Dueling DQN at this
+  # recipe; a third asks whether that is the recipe or the draw).
+  [d3qn-s1-long-seed3]="--algo d3qn --setting s1 --seed 3 --train-config docs/training/exp-a1-10.json --progress 0.5"
+  [dueling-s1-long-seed3]="--algo dueling --setting s1 --seed 3 --train-config docs/training/exp-a1-10.json --progress 0.5"
+  [ddqn-s1-long-seed3]="--algo ddqn --setting s1 --seed 3 --train-config docs/training/exp-a1-10.json --progress 0.5"
+  [dqn-s1-long-seed3]="--algo dqn --setting s1 --seed 3 --train-config docs/training/exp-a1-10.json --progress 0.5"
   [dqn-s1]="--algo dqn --setting s1 --seed 1 --train-config docs/training/exp-a1-10.json --progress 0.5"
   [ddqn-s1]="--algo ddqn --setting s1 --seed 1 --train-config docs/training/exp-a1-10.json --progress 0.5"
   [dueling-s1]="--algo dueling --setting s1 --seed 1 --train-config docs/training/exp-a1-10.json --progress 0.5"
