@@ -21,15 +21,16 @@ recipe="${RECIPE:-s1-guarded-dqfd-decay-long}"
 # ALGORITHM SEED RUN: each network is the shipped one (static/policies/RUN.json) or, for a run
 # not shipped, the one kept in docs/training/RUN/policy.json. The seeds each recipe has: the DQfD
 # recipe D3QN's 1, 2 and 4 (3's network did not survive) and the others' 1 and 2; the paper's
-# recipe at 10 000 episodes 1-3 of each.
+# recipe at 10 000 episodes 1-3 of each (SEEDS: one list per algorithm, in ALGORITHMS' order).
+ALGORITHMS=(D3QN:d3qn Dueling_DQN:dueling DDQN:ddqn DQN:dqn)
 case "$recipe" in
-  s1-guarded-dqfd-decay-long) SEEDS="D3QN:d3qn:1,2,4 Dueling_DQN:dueling:1,2 DDQN:ddqn:1,2 DQN:dqn:1,2" ;;
-  s1-long) SEEDS="D3QN:d3qn:1,2,3 Dueling_DQN:dueling:1,2,3 DDQN:ddqn:1,2,3 DQN:dqn:1,2,3" ;;
-  *) SEEDS="D3QN:d3qn:1,2 Dueling_DQN:dueling:1,2 DDQN:ddqn:1,2 DQN:dqn:1,2" ;;
+  s1-guarded-dqfd-decay-long) SEEDS=("1 2 4" "1 2" "1 2" "1 2") ;;
+  s1-long) SEEDS=("1 2 3" "1 2 3" "1 2 3" "1 2 3") ;;
+  *) SEEDS=("1 2" "1 2" "1 2" "1 2") ;;
 esac
-NETWORKS=$(for entry in $SEEDS; do
-  IFS=: read -r algo prefix seeds <<< "$entry"
-  for seed in ${seeds//,/ }; do
+NETWORKS=$(for k in "${!ALGORITHMS[@]}"; do
+  IFS=: read -r algo prefix <<< "${ALGORITHMS[$k]}"
+  for seed in ${SEEDS[$k]}; do
     suffix=""
     [ "$seed" = 1 ] || suffix="-seed$seed"
     echo "$algo $seed $prefix-$recipe$suffix"
