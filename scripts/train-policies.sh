@@ -105,6 +105,13 @@ declare -A ARGS=(
   [dueling-s1-long-seed3]="--algo dueling --setting s1 --seed 3 --train-config docs/training/exp-a1-10.json --progress 0.5"
   [ddqn-s1-long-seed3]="--algo ddqn --setting s1 --seed 3 --train-config docs/training/exp-a1-10.json --progress 0.5"
   [dqn-s1-long-seed3]="--algo dqn --setting s1 --seed 3 --train-config docs/training/exp-a1-10.json --progress 0.5"
+  # ... and seeds 4 and 5 of D3QN and Dueling DQN, the pair whose order three seeds left
+  # reversed, trained by a build that keeps every validated network (runs/NAME/networks/), so
+  # that the network can be chosen by scripts/select-network.sh's longer validation as well.
+  [d3qn-s1-long-seed4]="--algo d3qn --setting s1 --seed 4 --train-config docs/training/exp-a1-10.json --progress 0.5"
+  [dueling-s1-long-seed4]="--algo dueling --setting s1 --seed 4 --train-config docs/training/exp-a1-10.json --progress 0.5"
+  [d3qn-s1-long-seed5]="--algo d3qn --setting s1 --seed 5 --train-config docs/training/exp-a1-10.json --progress 0.5"
+  [dueling-s1-long-seed5]="--algo dueling --setting s1 --seed 5 --train-config docs/training/exp-a1-10.json --progress 0.5"
   [dqn-s1]="--algo dqn --setting s1 --seed 1 --train-config docs/training/exp-a1-10.json --progress 0.5"
   [ddqn-s1]="--algo ddqn --setting s1 --seed 1 --train-config docs/training/exp-a1-10.json --progress 0.5"
   [dueling-s1]="--algo dueling --setting s1 --seed 1 --train-config docs/training/exp-a1-10.json --progress 0.5"

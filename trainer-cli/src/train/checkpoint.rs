@@ -146,6 +146,14 @@ impl RunDir {
     pub fn best_policy(&self) -> PathBuf {
         self.root.join("policy-best.json")
     }
+    /// `networks/`: every validated network, one file per validation point.
+    pub fn networks(&self) -> PathBuf {
+        self.root.join("networks")
+    }
+    /// `networks/ep-NNNNNN.json`: the network validated after `episode` episodes.
+    pub fn network_at(&self, episode: u64) -> PathBuf {
+        self.networks().join(format!("ep-{episode:06}.json"))
+    }
     /// The checkpoint folder.
     pub fn checkpoint(&self) -> PathBuf {
         self.root.join("checkpoint")

@@ -357,8 +357,9 @@ fn checkpoint_and_export(
 }
 
 /// Greedy validation of the current network after `episode` episodes; its row goes to
-/// `eval.csv`, and the file becomes `policy-best.json` when it beats the best so far by
-/// (SR, DR, −mission time).
+/// `eval.csv`, the network to `networks/ep-NNNNNN.json` (every one is kept, so a network can be
+/// chosen afterwards by a longer validation than the run's own), and the file becomes
+/// `policy-best.json` when it beats the best so far by (SR, DR, −mission time).
 #[allow(clippy::too_many_arguments)]
 fn validate_and_keep_best(
     cfg: &TrainConfig,
@@ -372,6 +373,8 @@ fn validate_and_keep_best(
 ) -> Result<()> {
     let file = export(cfg, std_, &ctx.current, meta);
     let summary = validate(cfg, &file)?;
+    std::fs::create_dir_all(run.networks())?;
+    std::fs::write(run.network_at(episode), file.to_json())?;
     evals.row(&format!(
         "{episode},{},{:.4},{:.4},{:.4},{:.4},{:.4},{:.2}",
         summary.episodes,

@@ -80,9 +80,53 @@ fn a_run_is_deterministic_and_resumes_exactly() {
         rows.iter().map(|r| r[0] as u64).collect::<Vec<_>>(),
         (0..6).collect::<Vec<_>>()
     );
+    // Every validated network is kept, one file per row of eval.csv, the same ones after a
+    // resume; the best by validation is one of them.
+    let kept = kept_networks(&runs.join("full"));
+    let validated: Vec<u64> = std::fs::read_to_string(runs.join("full/eval.csv"))
+        .unwrap()
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').next().unwrap().parse().unwrap())
+        .collect();
+    assert_eq!(
+        kept.iter().map(|(e, _)| *e).collect::<Vec<_>>(),
+        validated,
+        "one kept network per validation"
+    );
+    assert!(
+        validated.len() >= 2,
+        "the tiny run validates more than once"
+    );
+    let resumed = kept_networks(&runs.join("split"));
+    assert_eq!(kept.len(), resumed.len());
+    for ((e, a), (f, b)) in kept.iter().zip(&resumed) {
+        assert_eq!(e, f);
+        assert!(
+            a.layers == b.layers,
+            "the network kept at {e} differs after a resume"
+        );
+    }
+    let best = read_policy(&runs.join("full/policy-best.json"));
+    assert!(kept.iter().any(|(_, n)| n.layers == best.layers));
     // A second fresh run under the same name is refused.
     assert!(train(&tiny("full", 6), &runs, false, no_stop(), false, "test").is_err());
     let _ = std::fs::remove_dir_all(&runs);
+}
+
+/// The networks a run kept in `networks/`, by episode.
+fn kept_networks(run: &std::path::Path) -> Vec<(u64, PolicyFile)> {
+    let mut kept: Vec<(u64, PolicyFile)> = std::fs::read_dir(run.join("networks"))
+        .unwrap()
+        .map(|f| {
+            let path = f.unwrap().path();
+            let name = path.file_stem().unwrap().to_str().unwrap().to_owned();
+            let episode = name.strip_prefix("ep-").unwrap().parse().unwrap();
+            (episode, read_policy(&path))
+        })
+        .collect();
+    kept.sort_by_key(|(e, _)| *e);
+    kept
 }
 
 /// Greedy SR of a policy file on `n` episodes of `cfg`'s task.
