@@ -8,6 +8,9 @@
 #   DEFAULT_POLICY=d3qn-s1-long scripts/ship-policies.sh ...      the app's default (first in the manifest)
 #   SHIP_FINAL='NAME ...' scripts/ship-policies.sh ...   ships those runs' final network (policy.json)
 #     instead of policy-best.json, where 2 000 validation missions preferred it (300 are noisy)
+#   Runs in SELECTED (below) also keep the network selection rule B chose
+#     (scripts/select-network.sh: runs/NAME/policy-selected.json) in
+#     docs/training/NAME/policy-selected.json, with its selection.csv.
 # The ensembles (ENSEMBLE below) are built last from their members' files with `trainer-cli
 # ensemble`; a member that is not shipped on its own keeps its network (chosen as above) in
 # docs/training/NAME/policy.json (KEEP_NETWORK), so a machine without runs/ can rebuild them.
@@ -21,14 +24,16 @@ BIN=target/release/trainer-cli
 [ -x "$BIN" ] || cargo build --release --workspace --all-targets --locked
 mkdir -p static/policies
 SHIPPED="d3qn-s1-distilled d3qn-s1-guarded-dqfd-ensemble d3qn-noca-s1-distilled d3qn-s1 d3qn-s1-long dueling-s1-long ddqn-s1-long dqn-s1-long d3qn-s1-flagged-long d3qn-s1-guarded-long d3qn-s1-guarded-dqfd-decay-long-seed2 d3qn-s2 d3qn-s3 dueling-s1 ddqn-s1 dqn-s1 d3qn-noca-s1 d3qn-s1-masked d3qn-s1-guarded-dqfd-decay-long dueling-s1-guarded-dqfd-decay-long ddqn-s1-guarded-dqfd-decay-long dqn-s1-guarded-dqfd-decay-long d3qn-s3-guarded-dqfd-decay-long d3qn-s3-guarded-dqfd-a3-100-long d3qn-s3-distilled d3qn-s3-ensemble-taught d3qn-noca-s1-guarded-dqfd-decay-long"
-DOCS_ONLY="d3qn-s1-long-seed2 dueling-s1-long-seed2 ddqn-s1-long-seed2 dqn-s1-long-seed2 d3qn-s1-long-seed3 dueling-s1-long-seed3 ddqn-s1-long-seed3 dqn-s1-long-seed3 dueling-s1-guarded-dqfd-decay-long-seed2 ddqn-s1-guarded-dqfd-decay-long-seed2 dqn-s1-guarded-dqfd-decay-long-seed2 d3qn-s1-distilled-seed13 d3qn-s1-distilled-all-seed12 d3qn-s1-distilled-all-seed13 d3qn-s3-ensemble-taught-noise5-gap30-seed11 d3qn-s3-ensemble-taught-noise5-gap30-all-seed11 d3qn-s3-ensemble-taught-noise5-gap30-all-seed12 d3qn-s3-ensemble-taught-noise5-gap30-margin3-seed12 d3qn-s3-ensemble-taught-noise5-gap30-margin4-seed12 d3qn-s3-ensemble-taught-noise5-seed12 d3qn-s3-ensemble-taught-noise10-seed12 d3qn-s3-ensemble-taught-noise5-gap30-seed12 d3qn-s3-ensemble-taught-noise5-gap30-seed13 d3qn-s3-ensemble-taught-noise5-gap30-dense-seed12 d3qn-s3-ensemble-taught-noise5-gap100-seed12 d3qn-s3-ensemble-taught-seed12 d3qn-s3-ensemble-taught-seed11 d3qn-s3-ensemble-taught-seed13 d3qn-s3-ensemble-taught-rw3-seed12 d3qn-s3-ensemble-taught-rw6-seed12 d3qn-s3-ensemble-taught-gap30-seed12 d3qn-s3-ensemble-taught-m4-seed13 d3qn-s3-distilled-seed11 d3qn-s3-distilled-seed12 d3qn-s3-guarded-dqfd-a3-100-fixed-long d3qn-s1-distilled-seed11 d3qn-s1-distilled-seed12 d3qn-noca-s1-distilled-plain-teacher d3qn-s1-distilled-plain-teacher d3qn-s1-distilled-no-ranking d3qn-s1-distilled-no-ranking-j20 d3qn-s1-guarded-dqfd-decay-long-seed4 d3qn-s1-guarded-dqfd d3qn-s1-guarded-dqfd-long d3qn-s1-guarded-dqfd-a4-2 d3qn-s1-guarded-dqfd-a4-2-long d3qn-s1-guarded-dqfd-turn-long d3qn-s1-guarded-dqfd-decay-long-seed3 d3qn-s1-guarded-dqfd-decay-14k d3qn-s1-guarded-dqfd-decay-14k-seed2 d3qn-s1-guarded-long-seed2 d3qn-s1-guarded-long-seed3 d3qn-s1-seed2 d3qn-s1-seed3 d3qn-s1-masked-seed2 d3qn-s1-masked-seed3"
+DOCS_ONLY="d3qn-s1-long-seed4 dueling-s1-long-seed4 d3qn-s1-long-seed5 dueling-s1-long-seed5 d3qn-s1-long-seed2 dueling-s1-long-seed2 ddqn-s1-long-seed2 dqn-s1-long-seed2 d3qn-s1-long-seed3 dueling-s1-long-seed3 ddqn-s1-long-seed3 dqn-s1-long-seed3 dueling-s1-guarded-dqfd-decay-long-seed2 ddqn-s1-guarded-dqfd-decay-long-seed2 dqn-s1-guarded-dqfd-decay-long-seed2 d3qn-s1-distilled-seed13 d3qn-s1-distilled-all-seed12 d3qn-s1-distilled-all-seed13 d3qn-s3-ensemble-taught-noise5-gap30-seed11 d3qn-s3-ensemble-taught-noise5-gap30-all-seed11 d3qn-s3-ensemble-taught-noise5-gap30-all-seed12 d3qn-s3-ensemble-taught-noise5-gap30-margin3-seed12 d3qn-s3-ensemble-taught-noise5-gap30-margin4-seed12 d3qn-s3-ensemble-taught-noise5-seed12 d3qn-s3-ensemble-taught-noise10-seed12 d3qn-s3-ensemble-taught-noise5-gap30-seed12 d3qn-s3-ensemble-taught-noise5-gap30-seed13 d3qn-s3-ensemble-taught-noise5-gap30-dense-seed12 d3qn-s3-ensemble-taught-noise5-gap100-seed12 d3qn-s3-ensemble-taught-seed12 d3qn-s3-ensemble-taught-seed11 d3qn-s3-ensemble-taught-seed13 d3qn-s3-ensemble-taught-rw3-seed12 d3qn-s3-ensemble-taught-rw6-seed12 d3qn-s3-ensemble-taught-gap30-seed12 d3qn-s3-ensemble-taught-m4-seed13 d3qn-s3-distilled-seed11 d3qn-s3-distilled-seed12 d3qn-s3-guarded-dqfd-a3-100-fixed-long d3qn-s1-distilled-seed11 d3qn-s1-distilled-seed12 d3qn-noca-s1-distilled-plain-teacher d3qn-s1-distilled-plain-teacher d3qn-s1-distilled-no-ranking d3qn-s1-distilled-no-ranking-j20 d3qn-s1-guarded-dqfd-decay-long-seed4 d3qn-s1-guarded-dqfd d3qn-s1-guarded-dqfd-long d3qn-s1-guarded-dqfd-a4-2 d3qn-s1-guarded-dqfd-a4-2-long d3qn-s1-guarded-dqfd-turn-long d3qn-s1-guarded-dqfd-decay-long-seed3 d3qn-s1-guarded-dqfd-decay-14k d3qn-s1-guarded-dqfd-decay-14k-seed2 d3qn-s1-guarded-long-seed2 d3qn-s1-guarded-long-seed3 d3qn-s1-seed2 d3qn-s1-seed3 d3qn-s1-masked-seed2 d3qn-s1-masked-seed3"
 # Documented runs whose network an ensemble uses (kept in docs/training/NAME/policy.json).
 # d3qn-s1-guarded-dqfd-decay-long's (its 9 000-episode best validation; runs/ did not survive) is
 # shipped again as Table VI's D3QN at the shipped recipe: `git show 20c6f67:static/policies/d3qn-s1-guarded-dqfd-decay-long.json`,
 # the same network as docs/training/d3qn-s1-guarded-dqfd-decay-long/policy.json (the ensemble's member).
 # Table VI's other seeds of the shipped recipe and of the paper's recipe at 10 000 episodes keep
 # theirs for scripts/table-vi-seeds.sh.
-KEEP_NETWORK="d3qn-s1-long-seed2 dueling-s1-long-seed2 ddqn-s1-long-seed2 dqn-s1-long-seed2 d3qn-s1-long-seed3 dueling-s1-long-seed3 ddqn-s1-long-seed3 dqn-s1-long-seed3 d3qn-s1-guarded-dqfd-decay-long-seed4 dueling-s1-guarded-dqfd-decay-long-seed2 ddqn-s1-guarded-dqfd-decay-long-seed2 dqn-s1-guarded-dqfd-decay-long-seed2"
+KEEP_NETWORK="d3qn-s1-long-seed4 dueling-s1-long-seed4 d3qn-s1-long-seed5 dueling-s1-long-seed5 d3qn-s1-long-seed2 dueling-s1-long-seed2 ddqn-s1-long-seed2 dqn-s1-long-seed2 d3qn-s1-long-seed3 dueling-s1-long-seed3 ddqn-s1-long-seed3 dqn-s1-long-seed3 d3qn-s1-guarded-dqfd-decay-long-seed4 dueling-s1-guarded-dqfd-decay-long-seed2 ddqn-s1-guarded-dqfd-decay-long-seed2 dqn-s1-guarded-dqfd-decay-long-seed2"
+# Runs chosen by rule B as well (their trainer kept every validated network).
+SELECTED="d3qn-s1-long-seed4 dueling-s1-long-seed4 d3qn-s1-long-seed5 dueling-s1-long-seed5"
 # Ensembles (beyond the paper): the mean Q of their members (trainer-cli ensemble), in this order.
 declare -A ENSEMBLE=(
   [d3qn-s1-guarded-dqfd-ensemble]="docs/training/d3qn-s1-guarded-dqfd-decay-long/policy.json static/policies/d3qn-s1-guarded-dqfd-decay-long-seed2.json docs/training/d3qn-s1-guarded-dqfd-decay-long-seed4/policy.json"
@@ -148,6 +153,22 @@ json.dump(p, open(dst, "w"), separators=(",", ":"))
 PY
     echo "shipped $name to $dst"
   fi
+  case " $SELECTED " in *" $name "*)
+    [ -f "$run/policy-selected.json" ] || { echo "$name: no $run/policy-selected.json (run scripts/select-network.sh $name first)" >&2; exit 1; }
+    cp "$run/selection.csv" "docs/training/$name/"
+    python3 - "$run/policy-selected.json" "docs/training/$name/policy-selected.json" "$commit" "$run" <<'PY'
+import json, sys
+src, dst, commit, run = sys.argv[1:]
+p = json.load(open(src))
+p["meta"]["run"] = run
+if p["meta"].get("commit", "unknown") == "unknown":
+    p["meta"]["commit"] = commit
+p["meta"]["selected"] = ("rule B (scripts/select-network.sh): the best SR on 2 000 validation missions among the run's "
+                         "networks of its second half (validation seed; never the test seed 2)")
+json.dump(p, open(dst, "w"), separators=(",", ":"))
+PY
+    echo "kept $name's rule-B network in docs/training/$name/policy-selected.json" ;;
+  esac
 done
 for name in "${!ENSEMBLE[@]}"; do
   if [ -n "$ONLY" ]; then case " $ONLY " in *" $name "*) ;; *) continue ;; esac; fi

@@ -7,7 +7,10 @@
 # (episodes 5 000-10 000, 300 validation missions every 500: eleven networks of the run, so
 # less sensitive to which one the rule picked). A network whose file is missing is listed as such.
 # Usage: scripts/table-vi-seeds.sh [OUT]   (OUT defaults to standard output)
-#        RECIPE=s1-long scripts/table-vi-seeds.sh   (the paper's recipe at its 10 000 episodes, seeds 1-3)
+#        RECIPE=s1-long scripts/table-vi-seeds.sh   (the paper's recipe at its 10 000 episodes: seeds 1-5
+#          of D3QN and Dueling DQN, 1-3 of DDQN and DQN)
+#        RULE=B RECIPE=s1-long scripts/table-vi-seeds.sh   (each run's network chosen by rule B,
+#          scripts/select-network.sh, instead: only the runs that kept every network; the others missing)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 out="${1:-/dev/stdout}"
@@ -21,11 +24,12 @@ recipe="${RECIPE:-s1-guarded-dqfd-decay-long}"
 # ALGORITHM SEED RUN: each network is the shipped one (static/policies/RUN.json) or, for a run
 # not shipped, the one kept in docs/training/RUN/policy.json. The seeds each recipe has: the DQfD
 # recipe D3QN's 1, 2 and 4 (3's network did not survive) and the others' 1 and 2; the paper's
-# recipe at 10 000 episodes 1-3 of each (SEEDS: one list per algorithm, in ALGORITHMS' order).
+# recipe at 10 000 episodes 1-5 of D3QN and Dueling DQN and 1-3 of DDQN and DQN (SEEDS: one list
+# per algorithm, in ALGORITHMS' order).
 ALGORITHMS=(D3QN:d3qn Dueling_DQN:dueling DDQN:ddqn DQN:dqn)
 case "$recipe" in
   s1-guarded-dqfd-decay-long) SEEDS=("1 2 4" "1 2" "1 2" "1 2") ;;
-  s1-long) SEEDS=("1 2 3" "1 2 3" "1 2 3" "1 2 3") ;;
+  s1-long) SEEDS=("1 2 3 4 5" "1 2 3 4 5" "1 2 3" "1 2 3") ;;
   *) SEEDS=("1 2" "1 2" "1 2" "1 2") ;;
 esac
 NETWORKS=$(for k in "${!ALGORITHMS[@]}"; do
@@ -40,8 +44,12 @@ tmp=$(mktemp)
 trap 'rm -f "$tmp"' EXIT
 while read -r algo seed run; do
   [ -n "$algo" ] || continue
-  file="static/policies/$run.json"
-  [ -f "$file" ] || file="docs/training/$run/policy.json"
+  if [ "${RULE:-A}" = B ]; then
+    file="docs/training/$run/policy-selected.json"
+  else
+    file="static/policies/$run.json"
+    [ -f "$file" ] || file="docs/training/$run/policy.json"
+  fi
   if [ -f "$file" ]; then
     report=$("$BIN" eval --policy d3qn --weights "$file" --random "$MISSIONS" --seed "$SEED" --json | tr -d "\n")
     echo "$algo $seed $file $report" >> "$tmp"
@@ -56,7 +64,7 @@ path, missions, seed = sys.argv[1], sys.argv[2], sys.argv[3]
 
 def curve_sr(file):
     """Mean validation SR (%) over episodes 5 000-10 000 of the network's run, or None."""
-    name = os.path.basename(os.path.dirname(file)) if file.endswith("/policy.json") else os.path.basename(file)[:-5]
+    name = os.path.basename(os.path.dirname(file)) if file.startswith("docs/training/") else os.path.basename(file)[:-5]
     log = f"docs/training/{name}/eval.csv"
     if not os.path.exists(log):
         return None
