@@ -16,6 +16,10 @@ use uav_core::scenario::generate;
 use uav_core::shield::{ShieldConfig, Shielded};
 use uav_core::trajectory::evaluate;
 
+// Table VI's second and third blocks: the paper's seven's recipe for the paper's 10 000
+// episodes, and the four algorithms at the shipped recipe (guarded + DQfD), as the tables name them.
+use trainer_cli::report::tables::{PAPER_LENGTH_ALGORITHMS, RECIPE_ALGORITHMS};
+
 const EXPECTED: [&str; 7] = [
     "d3qn-s1",
     "d3qn-s2",
@@ -24,22 +28,6 @@ const EXPECTED: [&str; 7] = [
     "ddqn-s1",
     "dqn-s1",
     "d3qn-noca-s1",
-];
-
-/// Table VI's second block: the paper's seven's recipe for the paper's 10 000 episodes.
-const PAPER_LENGTH_ALGORITHMS: [&str; 4] = [
-    "d3qn-s1-long",
-    "dueling-s1-long",
-    "ddqn-s1-long",
-    "dqn-s1-long",
-];
-
-/// Table VI's third block: the four algorithms at the shipped recipe (guarded + DQfD).
-const RECIPE_ALGORITHMS: [&str; 4] = [
-    "d3qn-s1-guarded-dqfd-decay-long",
-    "dueling-s1-guarded-dqfd-decay-long",
-    "ddqn-s1-guarded-dqfd-decay-long",
-    "dqn-s1-guarded-dqfd-decay-long",
 ];
 
 /// The shipped recipe in the paper's other rows: setting S3 (Tables IV and V; S3's own α3 50

@@ -21,6 +21,10 @@ mod beyond;
 mod figures;
 mod paper_tables;
 
+/// The policies Table VI flies beyond its first block (the paper's seven's algorithms), by
+/// block: the paper's recipe at its 10 000 episodes and the shipped recipe.
+pub use paper_tables::{PAPER_LENGTH_ALGORITHMS, RECIPE_ALGORITHMS};
+
 /// The tables, by name (`--only`).
 pub const TABLES: [&str; 9] = [
     "by-nodes",

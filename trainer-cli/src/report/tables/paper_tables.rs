@@ -302,7 +302,7 @@ pub(super) fn noise(r: &mut Runner) -> Result<String> {
 
 /// The shipped recipe's four algorithms (beyond the paper's recipe: the guarded observation and
 /// the planner's demonstrations, 10 000 episodes; the same flags and seed, only `--algo` differs).
-const RECIPE_ALGORITHMS: [&str; 4] = [
+pub const RECIPE_ALGORITHMS: [&str; 4] = [
     "d3qn-s1-guarded-dqfd-decay-long",
     "dueling-s1-guarded-dqfd-decay-long",
     "ddqn-s1-guarded-dqfd-decay-long",
@@ -311,7 +311,7 @@ const RECIPE_ALGORITHMS: [&str; 4] = [
 
 /// The paper's seven's recipe run for the paper's 10 000 episodes (`*-s1-long`: the same flags,
 /// only `--algo` differs, ε 0.5 → 0.05 over 8 000 episodes).
-const PAPER_LENGTH_ALGORITHMS: [&str; 4] = [
+pub const PAPER_LENGTH_ALGORITHMS: [&str; 4] = [
     "d3qn-s1-long",
     "dueling-s1-long",
     "ddqn-s1-long",
