@@ -94,6 +94,30 @@ declare -A DISTILLED=(
   [d3qn-s3-ensemble-taught-seed13]="runs/d3qn-s3-ensemble-taught-seed13 5"
   [d3qn-s3-ensemble-taught-m4-seed13]="runs/d3qn-s3-ensemble-taught-m4-seed13 9"
 )
+# Copies one of a run's networks (SRC: policy-best.json, policy.json or policy-selected.json) to
+# DST with its provenance: the run, the trainer's commit, and how the network was chosen.
+export_network() {
+  python3 - "$1" "$2" "$commit" "$run" <<'PY'
+import json, sys
+src, dst, commit, run = sys.argv[1:]
+p = json.load(open(src))
+p["meta"]["run"] = run
+if p["meta"].get("commit", "unknown") == "unknown":
+    p["meta"]["commit"] = commit
+if src.endswith("policy-selected.json"):
+    p["meta"]["selected"] = ("rule B (scripts/select-network.sh): the best SR on 2 000 validation missions among the run's "
+                             "networks of its second half (validation seed; never the test seed 2)")
+else:
+    if src.endswith("policy-best.json"):
+        p["meta"]["selected"] = "best greedy validation SR (300 episodes, validation seed; never the test seed 2)"
+    else:
+        p["meta"]["selected"] = "the run's final network: better than its best 300-episode validation on 2 000 validation missions (validation seed; never the test seed 2)"
+    if "--resume" in p["meta"].get("command", ""):
+        name = dst.rsplit("/", 1)[-1][:-5]
+        p["meta"]["recipe"] = f"scripts/train-policies.sh {name} (the command above resumed the run; its full config: docs/training/{name}/config.json)"
+json.dump(p, open(dst, "w"), separators=(",", ":"))
+PY
+}
 # A shipped policy whose best run had another name (the variant chosen by validation SR).
 declare -A FROM=()
 for pair in ${SHIP_FROM:-}; do FROM[${pair%%=*}]=${pair#*=}; done
@@ -135,38 +159,13 @@ PY
   if [ -n "$dst" ]; then
     file=policy-best.json
     case " ${SHIP_FINAL:-} " in *" $name "*) file=policy.json ;; esac
-    python3 - "$run/$file" "$dst" "$commit" "$run" <<'PY'
-import json, sys
-src, dst, commit, run = sys.argv[1:]
-p = json.load(open(src))
-p["meta"]["run"] = run
-if p["meta"].get("commit", "unknown") == "unknown":
-    p["meta"]["commit"] = commit
-if src.endswith("policy-best.json"):
-    p["meta"]["selected"] = "best greedy validation SR (300 episodes, validation seed; never the test seed 2)"
-else:
-    p["meta"]["selected"] = "the run's final network: better than its best 300-episode validation on 2 000 validation missions (validation seed; never the test seed 2)"
-if "--resume" in p["meta"].get("command", ""):
-    name = dst.rsplit("/", 1)[-1][:-5]
-    p["meta"]["recipe"] = f"scripts/train-policies.sh {name} (the command above resumed the run; its full config: docs/training/{name}/config.json)"
-json.dump(p, open(dst, "w"), separators=(",", ":"))
-PY
+    export_network "$run/$file" "$dst"
     echo "shipped $name to $dst"
   fi
   case " $SELECTED " in *" $name "*)
     [ -f "$run/policy-selected.json" ] || { echo "$name: no $run/policy-selected.json (run scripts/select-network.sh $name first)" >&2; exit 1; }
     cp "$run/selection.csv" "docs/training/$name/"
-    python3 - "$run/policy-selected.json" "docs/training/$name/policy-selected.json" "$commit" "$run" <<'PY'
-import json, sys
-src, dst, commit, run = sys.argv[1:]
-p = json.load(open(src))
-p["meta"]["run"] = run
-if p["meta"].get("commit", "unknown") == "unknown":
-    p["meta"]["commit"] = commit
-p["meta"]["selected"] = ("rule B (scripts/select-network.sh): the best SR on 2 000 validation missions among the run's "
-                         "networks of its second half (validation seed; never the test seed 2)")
-json.dump(p, open(dst, "w"), separators=(",", ":"))
-PY
+    export_network "$run/policy-selected.json" "docs/training/$name/policy-selected.json"
     echo "kept $name's rule-B network in docs/training/$name/policy-selected.json" ;;
   esac
 done
