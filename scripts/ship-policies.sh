@@ -95,11 +95,13 @@ declare -A DISTILLED=(
   [d3qn-s3-ensemble-taught-m4-seed13]="runs/d3qn-s3-ensemble-taught-m4-seed13 9"
 )
 # Copies one of a run's networks (SRC: policy-best.json, policy.json or policy-selected.json) to
-# DST with its provenance: the run, the trainer's commit, and how the network was chosen.
+# DST with its provenance: the run, the trainer's commit, how the network was chosen and, for a
+# resumed run, the recipe of NAME (the shipped name, not DST's file name: a kept network's file
+# is docs/training/NAME/policy.json).
 export_network() {
-  python3 - "$1" "$2" "$commit" "$run" <<'PY'
+  python3 - "$1" "$2" "$3" "$commit" "$run" <<'PY'
 import json, sys
-src, dst, commit, run = sys.argv[1:]
+src, dst, name, commit, run = sys.argv[1:]
 p = json.load(open(src))
 p["meta"]["run"] = run
 if p["meta"].get("commit", "unknown") == "unknown":
@@ -112,9 +114,8 @@ else:
         p["meta"]["selected"] = "best greedy validation SR (300 episodes, validation seed; never the test seed 2)"
     else:
         p["meta"]["selected"] = "the run's final network: better than its best 300-episode validation on 2 000 validation missions (validation seed; never the test seed 2)"
-    if "--resume" in p["meta"].get("command", ""):
-        name = dst.rsplit("/", 1)[-1][:-5]
-        p["meta"]["recipe"] = f"scripts/train-policies.sh {name} (the command above resumed the run; its full config: docs/training/{name}/config.json)"
+if "--resume" in p["meta"].get("command", ""):
+    p["meta"]["recipe"] = f"scripts/train-policies.sh {name} (the command above resumed the run; its full config: docs/training/{name}/config.json)"
 json.dump(p, open(dst, "w"), separators=(",", ":"))
 PY
 }
@@ -159,13 +160,13 @@ PY
   if [ -n "$dst" ]; then
     file=policy-best.json
     case " ${SHIP_FINAL:-} " in *" $name "*) file=policy.json ;; esac
-    export_network "$run/$file" "$dst"
+    export_network "$run/$file" "$dst" "$name"
     echo "shipped $name to $dst"
   fi
   case " $SELECTED " in *" $name "*)
     [ -f "$run/policy-selected.json" ] || { echo "$name: no $run/policy-selected.json (run scripts/select-network.sh $name first)" >&2; exit 1; }
     cp "$run/selection.csv" "docs/training/$name/"
-    export_network "$run/policy-selected.json" "docs/training/$name/policy-selected.json"
+    export_network "$run/policy-selected.json" "docs/training/$name/policy-selected.json" "$name"
     echo "kept $name's rule-B network in docs/training/$name/policy-selected.json" ;;
   esac
 done
