@@ -1,7 +1,8 @@
 //! The policies the app and the tables use: every manifest entry of `static/policies/` loads,
 //! flies in the environment it was trained in, and the seven policies of the paper's tables
-//! (Table VI's four algorithms at the paper's length and at the shipped recipe, and the shipped
-//! recipe's S3 and ablation) are all there. Each also clears a
+//! (and the lists the tables fly beyond them: Table VI's four algorithms at the paper's length and
+//! at the shipped recipe, the S3 policies beyond the paper, the ablation at the shipped recipe)
+//! are all there. Each also clears a
 //! floor far below its measured rates (docs/RESULTS.md), so a broken export or a policy
 //! swapped for an untrained one fails here.
 #![cfg(not(target_arch = "wasm32"))]
@@ -16,27 +17,15 @@ use uav_core::scenario::generate;
 use uav_core::shield::{ShieldConfig, Shielded};
 use uav_core::trajectory::evaluate;
 
-// Table VI's second and third blocks: the paper's seven's recipe for the paper's 10 000
-// episodes, and the four algorithms at the shipped recipe (guarded + DQfD), as the tables name them.
-use trainer_cli::report::tables::{PAPER_LENGTH_ALGORITHMS, RECIPE_ALGORITHMS};
+// The lists the tables fly: Table VI's three blocks (the paper's seven's algorithms, their recipe
+// for the paper's 10 000 episodes, the shipped recipe), the S3 policies beyond the paper
+// (Tables IV and V) and the ablation at the shipped recipe.
+use trainer_cli::report::tables::{
+    NOCA_RECIPE, PAPER_ALGORITHMS, PAPER_LENGTH_ALGORITHMS, RECIPE_ALGORITHMS, S3_BEYOND_PAPER,
+};
 
-const EXPECTED: [&str; 7] = [
-    "d3qn-s1",
-    "d3qn-s2",
-    "d3qn-s3",
-    "dueling-s1",
-    "ddqn-s1",
-    "dqn-s1",
-    "d3qn-noca-s1",
-];
-
-/// The shipped recipe in the paper's other rows: setting S3 (Tables IV and V; S3's own α3 50
-/// and α3 100) and the no-collision-avoidance ablation (the baselines).
-const RECIPE_OTHERS: [&str; 3] = [
-    "d3qn-s3-guarded-dqfd-decay-long",
-    "d3qn-s3-guarded-dqfd-a3-100-long",
-    "d3qn-noca-s1-guarded-dqfd-decay-long",
-];
+/// The paper's seven beyond Table VI's first block: settings S2 and S3 and the ablation.
+const PAPER_OTHERS: [&str; 3] = ["d3qn-s2", "d3qn-s3", "d3qn-noca-s1"];
 
 fn policies_dir() -> &'static Path {
     Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../static/policies"))
@@ -49,14 +38,16 @@ fn every_shipped_policy_loads_and_flies() {
             .unwrap();
     let entries = manifest["policies"].as_array().expect("a policies array");
     let ids: Vec<&str> = entries.iter().map(|e| e["id"].as_str().unwrap()).collect();
-    for want in EXPECTED
-        .iter()
-        .chain(&PAPER_LENGTH_ALGORITHMS)
-        .chain(&RECIPE_ALGORITHMS)
-        .chain(&RECIPE_OTHERS)
+    for want in PAPER_ALGORITHMS
+        .into_iter()
+        .chain(PAPER_OTHERS)
+        .chain(PAPER_LENGTH_ALGORITHMS)
+        .chain(RECIPE_ALGORITHMS)
+        .chain(S3_BEYOND_PAPER.map(|(name, _)| name))
+        .chain([NOCA_RECIPE])
     {
         assert!(
-            ids.contains(want),
+            ids.contains(&want),
             "{want} is missing from static/policies/index.json"
         );
     }

@@ -15,6 +15,10 @@ use crate::report::cells::{CSV_HEADER, PaperCell, Rate, cell, csv_row, emit, mis
 use crate::report::chart::{Chart, err, write_svg_png};
 use crate::report::paper;
 
+/// The no-collision-avoidance ablation at the shipped recipe (guarded + DQfD, 10 000 episodes):
+/// d3qn-s1-guarded-dqfd-decay-long's flags with `--no-collision-avoidance`.
+pub const NOCA_RECIPE: &str = "d3qn-noca-s1-guarded-dqfd-decay-long";
+
 pub(super) fn baselines(r: &mut Runner) -> Result<String> {
     let mut md = String::from("## Baselines (paper IV-F and Fig. 9)\n\n");
     let waypoints = PolicyChoice::plain(PolicyKind::Waypoints);
@@ -89,8 +93,8 @@ pub(super) fn baselines(r: &mut Runner) -> Result<String> {
         // The ablation at the shipped recipe (guarded + DQfD, 10 000 episodes), beside the
         // recipe's own D3QN (seed 1, the same flags but --no-collision-avoidance).
         (
-            "d3qn-noca-s1-guarded-dqfd-decay-long",
-            "d3qn-noca-s1-guarded-dqfd-decay-long",
+            NOCA_RECIPE,
+            NOCA_RECIPE,
             "D3QN without collision avoidance, shipped recipe (beyond the paper: d3qn-noca-s1-guarded-dqfd-decay-long)",
             None,
             paper::baselines::CR_J20.1,

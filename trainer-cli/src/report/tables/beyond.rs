@@ -7,6 +7,7 @@ use uav_core::observation::SensingNoise;
 use uav_core::policy::{PolicyChoice, PolicyKind};
 use uav_core::shield::ShieldConfig;
 
+use super::baselines::NOCA_RECIPE;
 use super::paper_tables::S3_BEYOND_PAPER;
 use super::{Runner, generator};
 use crate::report::cells::{CSV_HEADER, PaperCell, Rate, cell, csv_row, emit, missing, pct};
@@ -53,7 +54,7 @@ pub(super) fn shield(r: &mut Runner) -> Result<String> {
     ]
     .into_iter()
     .chain(S3_BEYOND_PAPER.map(|(name, _)| name))
-    .chain(["d3qn-noca-s1-guarded-dqfd-decay-long"])
+    .chain([NOCA_RECIPE])
     {
         match r.policies.get(name)? {
             Some(p) => {

@@ -21,9 +21,13 @@ mod beyond;
 mod figures;
 mod paper_tables;
 
-/// The policies Table VI flies beyond its first block (the paper's seven's algorithms), by
-/// block: the paper's recipe at its 10 000 episodes and the shipped recipe.
-pub use paper_tables::{PAPER_LENGTH_ALGORITHMS, RECIPE_ALGORITHMS};
+/// The policies the tables name as lists: Table VI's three blocks (the paper's seven's
+/// algorithms, the paper's recipe at its 10 000 episodes, the shipped recipe), the S3 policies
+/// beyond the paper (Tables IV and V) and the ablation at the shipped recipe (the baselines).
+pub use baselines::NOCA_RECIPE;
+pub use paper_tables::{
+    PAPER_ALGORITHMS, PAPER_LENGTH_ALGORITHMS, RECIPE_ALGORITHMS, S3_BEYOND_PAPER,
+};
 
 /// The tables, by name (`--only`).
 pub const TABLES: [&str; 9] = [

@@ -196,7 +196,7 @@ pub(super) fn by_others(r: &mut Runner) -> Result<String> {
 /// from the α3 100 policy flying behind the shield (as d3qn-s1-distilled is from S1's ensemble),
 /// and one distilled from S1's ensemble flying S3's missions behind the shield (`distil
 /// --setting s3`: the teacher that collects).
-pub(super) const S3_BEYOND_PAPER: [(&str, &str); 4] = [
+pub const S3_BEYOND_PAPER: [(&str, &str); 4] = [
     ("d3qn-s3-guarded-dqfd-decay-long", "the shipped recipe"),
     (
         "d3qn-s3-guarded-dqfd-a3-100-long",
@@ -300,6 +300,10 @@ pub(super) fn noise(r: &mut Runner) -> Result<String> {
     Ok(md)
 }
 
+/// Table VI's first block: the paper's four algorithms in S1 at the paper's seven's recipe
+/// (2 000 episodes), in the paper's order.
+pub const PAPER_ALGORITHMS: [&str; 4] = ["d3qn-s1", "dueling-s1", "ddqn-s1", "dqn-s1"];
+
 /// The shipped recipe's four algorithms (beyond the paper's recipe: the guarded observation and
 /// the planner's demonstrations, 10 000 episodes; the same flags and seed, only `--algo` differs).
 pub const RECIPE_ALGORITHMS: [&str; 4] = [
@@ -333,7 +337,7 @@ pub(super) fn algorithms(r: &mut Runner) -> Result<String> {
     let mut rows = Vec::new();
     let mut csv = Vec::new();
     let blocks: [([&str; 4], &str); 3] = [
-        (["d3qn-s1", "dueling-s1", "ddqn-s1", "dqn-s1"], ""),
+        (PAPER_ALGORITHMS, ""),
         (
             PAPER_LENGTH_ALGORITHMS,
             ", the same recipe for the paper's 10 000 episodes",
