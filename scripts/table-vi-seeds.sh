@@ -5,7 +5,9 @@
 # prints one Markdown row per network and one per algorithm: the mean over its seeds and the
 # range. Beside each: its run's validation SR averaged over the second half of training
 # (episodes 5 000-10 000, 300 validation missions every 500: eleven networks of the run, so
-# less sensitive to which one the rule picked). A network whose file is missing is listed as such.
+# less sensitive to which one the rule picked). Last, Table VI's two orderings (D3QN − Dueling DQN,
+# DDQN − DQN) paired by seed: the mean SR difference with a 95 % t interval over the seeds.
+# A network whose file is missing is listed as such.
 # Usage: scripts/table-vi-seeds.sh [OUT]   (OUT defaults to standard output)
 #        RECIPE=s1-long scripts/table-vi-seeds.sh   (the paper's recipe at its 10 000 episodes: seeds 1-5
 #          of D3QN and Dueling DQN, 1-3 of DDQN and DQN)
@@ -76,7 +78,7 @@ def curve_sr(file):
 paper = {r["row"]: (r["paper_sr_pct"], r["paper_dr_pct"], r["paper_cr_pct"])
          for r in csv.DictReader(open("docs/results/algorithms.csv"))
          if r["row"] in ("D3QN", "Dueling DQN", "DDQN", "DQN")}
-rows, by_algo = [], {}
+rows, by_algo, sr_by_seed = [], {}, {}
 for line in open(path):
     algo, seed_, file, rest = line.rstrip("\n").split(" ", 3)
     algo = algo.replace("_", " ")
@@ -90,6 +92,7 @@ for line in open(path):
     rows.append(f"| {algo} | {seed_} | {sr:.2f} [{lo:.2f}, {hi:.2f}] | {dr:.2f} | {cr:.2f} | {dsr:.2f} | "
                 + ("" if c is None else f"{c:.2f}") + f" | `{file}` |")
     by_algo.setdefault(algo, []).append((sr, dr, cr, dsr, c))
+    sr_by_seed.setdefault(algo, {})[int(seed_)] = sr
 print(f"Seed {seed}, {missions} missions a network, J in [2, 10], T_t 100 s; SR [95 % CI], DR, CR, DSR in %.\n")
 print("| algorithm | seed | SR | DR | CR | DSR | validation SR, episodes 5 000-10 000 | network |")
 print("|---|---|---|---|---|---|---|---|")
@@ -107,4 +110,27 @@ for algo in paper:
         cols.append(f"{statistics.mean(xs):.2f} ({min(xs):.2f}-{max(xs):.2f})" if xs else "")
     p = paper[algo]
     print(f"| {algo} | {len(v)} | " + " | ".join(cols) + f" | {p[0]} / {p[1]} / {p[2]} |")
+
+# Table VI's two orderings, paired by seed (the same seed's missions and training draws): the
+# mean SR difference over the seeds both algorithms have, with a 95 % Student t interval over
+# seeds (the run-to-run spread; each network's own 5 000-mission interval is narrower).
+T975 = {1: 12.706, 2: 4.303, 3: 3.182, 4: 2.776, 5: 2.571, 6: 2.447, 7: 2.365, 8: 2.306, 9: 2.262}
+pairs = [(a, b) for a, b in (("D3QN", "Dueling DQN"), ("DDQN", "DQN")) if a in sr_by_seed and b in sr_by_seed]
+if pairs:
+    print("\nThe orderings, paired by seed (SR difference in points; the paper's difference beside it):\n")
+    print("| ordering | seeds | per seed | mean [95 % t interval over seeds] | paper |")
+    print("|---|---|---|---|---|")
+for a, b in pairs:
+    seeds = sorted(set(sr_by_seed[a]) & set(sr_by_seed[b]))
+    d = [sr_by_seed[a][k] - sr_by_seed[b][k] for k in seeds]
+    if not d:
+        continue
+    m = statistics.mean(d)
+    ci = ""
+    if len(d) > 1:
+        h = T975[len(d) - 1] * statistics.stdev(d) / len(d) ** 0.5
+        ci = f" [{m - h:+.2f}, {m + h:+.2f}]"
+    per = ", ".join(f"{k}: {x:+.2f}" for k, x in zip(seeds, d))
+    pd = float(paper[a][0]) - float(paper[b][0])
+    print(f"| {a} − {b} | {len(d)} | {per} | {m:+.2f}{ci} | {pd:+.1f} |")
 PY
