@@ -3,6 +3,8 @@
 //! field and the reason; and the seeded random generator that follows the paper's
 //! randomisation (IV-B).
 
+use std::fmt::Display;
+
 use rand::RngExt;
 use serde::{Deserialize, Serialize};
 
@@ -298,16 +300,17 @@ impl Scenario {
                 format!("at most {} nodes, got {}", limits::NODES, self.nodes.len()),
             ));
         }
+        // Field paths are formatted only for an error (`format_args!`): validation runs for
+        // every mission `World::new` flies, and eager paths were most of its cost.
         for (i, n) in self.nodes.iter().enumerate() {
-            let path = format!("nodes[{i}].position");
-            finite_point(&path, n.position)?;
+            finite_point(format_args!("nodes[{i}].position"), n.position)?;
             if !self.area.contains(n.position) {
                 return Err(ScenarioError::field(
-                    path,
+                    format!("nodes[{i}].position"),
                     format!("{:?} lies outside the area", n.position.to_array()),
                 ));
             }
-            positive(&format!("nodes[{i}].data"), n.data, limits::DATA)?;
+            positive(format_args!("nodes[{i}].data"), n.data, limits::DATA)?;
         }
 
         if self.others.len() > limits::OTHERS {
@@ -321,14 +324,13 @@ impl Scenario {
             ));
         }
         for (i, o) in self.others.iter().enumerate() {
-            self.free_point(&format!("others[{i}].start"), o.start)?;
-            self.free_point(&format!("others[{i}].destination"), o.destination)?;
-            positive(&format!("others[{i}].radius"), o.radius, limits::RADIUS)?;
-            let path = format!("others[{i}].preferred_speed");
+            self.free_point(format_args!("others[{i}].start"), o.start)?;
+            self.free_point(format_args!("others[{i}].destination"), o.destination)?;
+            positive(format_args!("others[{i}].radius"), o.radius, limits::RADIUS)?;
             if !o.preferred_speed.is_finite() || o.preferred_speed < 0.0 || o.preferred_speed > 1e3
             {
                 return Err(ScenarioError::field(
-                    path,
+                    format!("others[{i}].preferred_speed"),
                     format!("must be in [0, 1000], got {}", o.preferred_speed),
                 ));
             }
@@ -337,17 +339,17 @@ impl Scenario {
     }
 
     /// A finite point inside the area and outside every no-fly zone.
-    fn free_point(&self, path: &str, p: Vec2) -> Result<(), ScenarioError> {
+    fn free_point(&self, path: impl Display + Copy, p: Vec2) -> Result<(), ScenarioError> {
         finite_point(path, p)?;
         if !self.area.contains(p) {
             return Err(ScenarioError::field(
-                path,
+                path.to_string(),
                 format!("{:?} lies outside the area", p.to_array()),
             ));
         }
         if let Some(i) = self.no_fly_zones.iter().position(|z| z.contains(p)) {
             return Err(ScenarioError::field(
-                path,
+                path.to_string(),
                 format!("{:?} lies inside no_fly_zones[{i}]", p.to_array()),
             ));
         }
@@ -360,25 +362,31 @@ impl Scenario {
     }
 }
 
-fn finite_point(path: &str, p: Vec2) -> Result<(), ScenarioError> {
+fn finite_point(path: impl Display, p: Vec2) -> Result<(), ScenarioError> {
     if p.is_finite() {
         Ok(())
     } else {
         Err(ScenarioError::field(
-            path,
+            path.to_string(),
             format!("must be finite, got [{}, {}]", p.x, p.y),
         ))
     }
 }
 
-fn positive(path: &str, x: f64, max: f64) -> Result<(), ScenarioError> {
+fn positive(path: impl Display, x: f64, max: f64) -> Result<(), ScenarioError> {
     if x.is_nan() {
-        Err(ScenarioError::field(path, "must be a number, got NaN"))
+        Err(ScenarioError::field(
+            path.to_string(),
+            "must be a number, got NaN",
+        ))
     } else if x <= 0.0 {
-        Err(ScenarioError::field(path, format!("must be > 0, got {x}")))
+        Err(ScenarioError::field(
+            path.to_string(),
+            format!("must be > 0, got {x}"),
+        ))
     } else if x > max {
         Err(ScenarioError::field(
-            path,
+            path.to_string(),
             format!("must be at most {max}, got {x}"),
         ))
     } else {
@@ -570,7 +578,7 @@ pub fn generate_others(
         let radius = uniform(rng, cfg.other_radius.min, cfg.other_radius.max);
         let preferred_speed = uniform(rng, cfg.preferred_speed.min, cfg.preferred_speed.max);
         let placed = &others;
-        let start_k = sample_where(rng, &cfg.area, &format!("other UAV {k}"), |p| {
+        let start_k = sample_where(rng, &cfg.area, format_args!("other UAV {k}"), |p| {
             free(p)
                 && (p - typical_start).length() >= cfg.clear_start_radius
                 && placed
@@ -580,7 +588,7 @@ pub fn generate_others(
         let destination_k = sample_where(
             rng,
             &cfg.area,
-            &format!("other UAV {k}'s destination"),
+            format_args!("other UAV {k}'s destination"),
             free,
         )?;
         others.push(OtherSpec {
@@ -618,11 +626,12 @@ pub fn uniform_in(rng: &mut WorldRng, r: &Rect) -> Vec2 {
     )
 }
 
-/// Rejection-samples a point of `r` that satisfies `ok`.
+/// Rejection-samples a point of `r` that satisfies `ok`; `what` names it in the error (formatted
+/// only then).
 pub fn sample_where(
     rng: &mut WorldRng,
     r: &Rect,
-    what: &str,
+    what: impl Display,
     ok: impl Fn(Vec2) -> bool,
 ) -> Result<Vec2, GenerateError> {
     for _ in 0..ATTEMPTS {

@@ -268,6 +268,13 @@ fn impossible_generation_is_an_error() {
     cfg.separation_margin = 10.0;
     let err = generate(&cfg, &mut WorldRng::seed_from_u64(1)).unwrap_err();
     assert!(matches!(err, GenerateError::Crowded { .. }), "{err}");
+    // The error names the UAV that did not fit (formatted only for the error).
+    let text = err.to_string();
+    assert!(
+        text.starts_with("could not place other UAV ")
+            && text.ends_with(" attempts (the map is too crowded)"),
+        "{text}"
+    );
     let cfg = GeneratorConfig {
         data: crate::config::Range::new(3.0, 1.0),
         ..GeneratorConfig::default()
