@@ -58,12 +58,12 @@ pub struct BatchScratch {
     a: Vec<f32>,
     #[cfg(target_arch = "x86_64")]
     b: Vec<f32>,
-    /// The non-zero inputs of every row, row after row; row r's are
-    /// `nonzero[starts[r]..starts[r + 1]]`.
+    /// The non-zero inputs of every row, row after row, each chunk of [`CHUNK`] inputs in
+    /// turn, up to the last of `bounds` (what follows is left from earlier batches).
     #[cfg(target_arch = "x86_64")]
     nonzero: Vec<u32>,
-    #[cfg(target_arch = "x86_64")]
-    starts: Vec<usize>,
+    /// Where each row's chunks begin in `nonzero`: row r's chunk c is
+    /// `nonzero[bounds[r · (chunks + 1) + c]..bounds[r · (chunks + 1) + c + 1]]`.
     #[cfg(target_arch = "x86_64")]
     bounds: Vec<usize>,
     #[cfg(target_arch = "x86_64")]
@@ -71,31 +71,35 @@ pub struct BatchScratch {
     single: super::Scratch,
 }
 
-/// Appends the indices of the non-zero entries of `row` to `nonzero`, in increasing order.
-/// Branch-free (every index is written, the end moves only past non-zeros): about half of a
-/// hidden layer's units are zero in no predictable pattern, which a branch would mispredict.
-fn push_nonzero(row: &[f32], nonzero: &mut Vec<u32>) {
+/// Appends `offset` plus the index of each non-zero entry of `row` to `nonzero`, in increasing
+/// order (a NaN counts as non-zero, both zeros as zero): with AVX eight entries at a time,
+/// otherwise [`push_nonzero_scalar`]. The same list either way.
+pub(super) fn push_nonzero(row: &[f32], offset: u32, nonzero: &mut Vec<u32>) {
+    #[cfg(target_arch = "x86_64")]
+    if std::is_x86_feature_detected!("avx") {
+        // SAFETY: the CPU has AVX (just checked), as for `Packed::forward`.
+        #[allow(unsafe_code)]
+        unsafe {
+            avx::push_nonzero(row, offset, nonzero)
+        };
+        return;
+    }
+    push_nonzero_scalar(row, offset, nonzero);
+}
+
+/// [`push_nonzero`] one entry at a time, branch-free (every index is written, the end moves
+/// only past non-zeros): about half of a hidden layer's units are zero in no predictable
+/// pattern, which a branch would mispredict.
+pub(super) fn push_nonzero_scalar(row: &[f32], offset: u32, nonzero: &mut Vec<u32>) {
     let start = nonzero.len();
     nonzero.resize(start + row.len() + 1, 0);
     let buf = &mut nonzero[start..];
     let mut n = 0;
     for (i, &v) in row.iter().enumerate() {
-        buf[n] = i as u32;
+        buf[n] = offset + i as u32;
         n += usize::from(v != 0.0);
     }
     nonzero.truncate(start + n);
-}
-
-/// Lists the non-zero entries of each row of `a` (rows of `width`).
-#[cfg(target_arch = "x86_64")]
-fn list_nonzero(a: &[f32], width: usize, nonzero: &mut Vec<u32>, starts: &mut Vec<usize>) {
-    nonzero.clear();
-    starts.clear();
-    for row in a.chunks_exact(width) {
-        starts.push(nonzero.len());
-        push_nonzero(row, nonzero);
-    }
-    starts.push(nonzero.len());
 }
 
 impl Packed {
@@ -198,33 +202,42 @@ pub(super) fn forward_batch(
             a,
             b,
             nonzero,
-            starts,
             bounds,
             acc,
             ..
         } = scratch;
-        a.clear();
-        a.extend_from_slice(xs);
+        // The layers' outputs go to `b`, then become the next layer's input in `a`; both
+        // only grow (every output is written before it is read, so none is zeroed first).
         let last = layers.len() - 1;
+        let mut len = 0;
         for (k, layer) in layers.iter().enumerate() {
-            list_nonzero(a, layer.inputs, nonzero, starts);
-            let rows = starts.len() - 1;
+            let input: &[f32] = if k == 0 { xs } else { &a[..len] };
+            // SAFETY: the CPU has AVX (just checked), as for `Packed::forward`.
+            #[allow(unsafe_code)]
+            unsafe {
+                avx::list_nonzero(input, layer.inputs, nonzero, bounds)
+            };
+            let rows = bounds.len() / (layer.inputs.div_ceil(CHUNK) + 1);
+            let n = rows * layer.outputs;
             let out: &mut [f32] = if k == last {
                 qs
             } else {
-                b.resize(rows * layer.outputs, 0.0);
-                b
+                if b.len() < n {
+                    b.resize(n, 0.0);
+                }
+                &mut b[..n]
             };
             // SAFETY: the CPU has AVX (just checked), as for `Packed::forward`.
             #[allow(unsafe_code)]
             unsafe {
-                avx::forward_batch(layer, a, nonzero, starts, bounds, acc, out)
+                avx::forward_batch(layer, input, nonzero, bounds, acc, out)
             };
             if k != last {
-                for v in b.iter_mut() {
+                for v in &mut b[..n] {
                     *v = v.max(0.0);
                 }
                 std::mem::swap(a, b);
+                len = n;
             }
         }
         return;
@@ -263,7 +276,7 @@ pub(super) fn single_forward_with(
     let last = layers.len() - 1;
     for (k, layer) in layers.iter().enumerate() {
         nonzero.clear();
-        push_nonzero(a, nonzero);
+        push_nonzero(a, 0, nonzero);
         if k == last {
             kernel(layer, a, nonzero, q);
         } else {
@@ -283,9 +296,94 @@ pub(super) fn single_forward_with(
 #[cfg(target_arch = "x86_64")]
 mod avx {
     use super::{BLOCK, CHUNK, Packed, within};
-    use std::arch::x86_64::{__m256, _mm256_add_ps, _mm256_mul_ps, _mm256_set1_ps};
+    use std::arch::x86_64::{
+        __m256, _CMP_NEQ_UQ, _mm256_add_ps, _mm256_cmp_ps, _mm256_movemask_ps, _mm256_mul_ps,
+        _mm256_set1_ps, _mm256_setzero_ps,
+    };
 
     const VECTORS: usize = BLOCK / 8;
+
+    /// For each 8-bit mask, the lanes whose bit is set, in increasing order (the rest 0), and
+    /// how many there are.
+    const LANES: [([u32; 8], u32); 256] = {
+        let mut table = [([0; 8], 0); 256];
+        let mut mask = 0;
+        while mask < 256 {
+            let (mut n, mut lane) = (0, 0);
+            while lane < 8 {
+                if mask >> lane & 1 == 1 {
+                    table[mask].0[n] = lane as u32;
+                    n += 1;
+                }
+                lane += 1;
+            }
+            table[mask].1 = n as u32;
+            mask += 1;
+        }
+        table
+    };
+
+    /// [`super::push_nonzero`] eight entries at a time ([`write_nonzero`]).
+    #[target_feature(enable = "avx")]
+    pub(super) fn push_nonzero(row: &[f32], offset: u32, nonzero: &mut Vec<u32>) {
+        let start = nonzero.len();
+        nonzero.resize(start + row.len() + 8, 0);
+        let n = write_nonzero(row, offset, &mut nonzero[start..]);
+        nonzero.truncate(start + n);
+    }
+
+    /// Writes `offset` plus the index of each non-zero entry of `row` to the start of `buf`
+    /// (at least `row.len() + 8` long) and returns how many: one comparison gives eight
+    /// entries' mask, [`LANES`] the non-zero lanes' indices, written all eight (the end moves
+    /// past the non-zeros only), then the tail one at a time.
+    #[inline]
+    #[target_feature(enable = "avx")]
+    fn write_nonzero(row: &[f32], offset: u32, buf: &mut [u32]) -> usize {
+        let mut n = 0;
+        let (octets, tail) = row.as_chunks::<8>();
+        for (k, v) in octets.iter().enumerate() {
+            let nonzero = _mm256_cmp_ps::<_CMP_NEQ_UQ>(load(v), _mm256_setzero_ps());
+            let (lanes, count) = &LANES[(_mm256_movemask_ps(nonzero) & 0xff) as usize];
+            let base = offset + (k * 8) as u32;
+            for (slot, lane) in buf[n..n + 8].iter_mut().zip(lanes) {
+                *slot = base + lane;
+            }
+            n += *count as usize;
+        }
+        let base = offset + (octets.len() * 8) as u32;
+        for (i, &v) in tail.iter().enumerate() {
+            buf[n] = base + i as u32;
+            n += usize::from(v != 0.0);
+        }
+        n
+    }
+
+    /// Lists the non-zero entries of each row of `a` (rows of `width`) chunk by chunk of
+    /// [`CHUNK`] inputs into `nonzero`, and in `bounds` where each chunk's begin, then where
+    /// the row's list ends ([`super::BatchScratch::bounds`]).
+    #[target_feature(enable = "avx")]
+    pub(super) fn list_nonzero(
+        a: &[f32],
+        width: usize,
+        nonzero: &mut Vec<u32>,
+        bounds: &mut Vec<usize>,
+    ) {
+        // Room for every entry and one octet's overrun. Grown, never cleared: every entry a
+        // bound covers is written before it is read, so what an earlier batch left beyond the
+        // last bound is never looked at (and zeroing it again would cost more than listing).
+        if nonzero.len() < a.len() + 8 {
+            nonzero.resize(a.len() + 8, 0);
+        }
+        bounds.clear();
+        let mut n = 0;
+        for row in a.chunks_exact(width) {
+            for (c, chunk) in row.chunks(CHUNK).enumerate() {
+                bounds.push(n);
+                n += write_nonzero(chunk, (c * CHUNK) as u32, &mut nonzero[n..]);
+            }
+            bounds.push(n);
+        }
+    }
 
     /// Eight lanes from a slice of eight.
     #[inline(always)]
@@ -308,11 +406,12 @@ mod avx {
     #[inline]
     #[target_feature(enable = "avx")]
     fn accumulate(acc: &mut [__m256; VECTORS], w: &[f32], x: &[f32], nonzero: &[u32]) {
+        let (rows, _) = w.as_chunks::<BLOCK>();
         for &i in nonzero {
             let i = i as usize;
             let xi = _mm256_set1_ps(x[i]);
-            let row = &w[i * BLOCK..(i + 1) * BLOCK];
-            for (a, w) in acc.iter_mut().zip(row.chunks_exact(8)) {
+            let (row, _) = rows[i].as_chunks::<8>();
+            for (a, w) in acc.iter_mut().zip(row) {
                 *a = _mm256_add_ps(*a, _mm256_mul_ps(load(w), xi));
             }
         }
@@ -332,36 +431,22 @@ mod avx {
         }
     }
 
-    /// One layer for a batch of rows (`a`: rows of `p.inputs`; their non-zero inputs
-    /// `nonzero[starts[r]..starts[r + 1]]`) into `out` (rows of `p.outputs`). For each block
-    /// of outputs the inputs go by in chunks of [`CHUNK`]; each row's sums are kept in `acc`
-    /// between chunks, so every row adds its products in increasing input order, as the
-    /// single-row pass does. `bounds` receives, per row, where each chunk's inputs begin in
-    /// its list (the same for every block, so found once per layer).
+    /// One layer for a batch of rows (`a`: rows of `p.inputs`; their non-zero inputs listed
+    /// chunk by chunk in `nonzero`, where `bounds` says, as [`list_nonzero`] writes it) into
+    /// `out` (rows of `p.outputs`). For each block of outputs the inputs go by in chunks of
+    /// [`CHUNK`]; each row's sums are kept in `acc` between chunks, so every row adds its
+    /// products in increasing input order, as the single-row pass does.
     #[target_feature(enable = "avx")]
     pub(super) fn forward_batch(
         p: &Packed,
         a: &[f32],
         nonzero: &[u32],
-        starts: &[usize],
-        bounds: &mut Vec<usize>,
+        bounds: &[usize],
         acc: &mut Vec<f32>,
         out: &mut [f32],
     ) {
-        let rows = starts.len() - 1;
         let chunks = p.inputs.div_ceil(CHUNK);
-        bounds.clear();
-        for r in 0..rows {
-            let mut k = starts[r];
-            for c in 0..chunks {
-                bounds.push(k);
-                let end = ((c + 1) * CHUNK) as u32;
-                while k < starts[r + 1] && nonzero[k] < end {
-                    k += 1;
-                }
-            }
-            bounds.push(k);
-        }
+        let rows = bounds.len() / (chunks + 1);
         let blocks = p.bias.chunks_exact(BLOCK);
         let weights = p.weights.chunks_exact(p.inputs * BLOCK);
         for (b, (bias, w)) in blocks.zip(weights).enumerate() {

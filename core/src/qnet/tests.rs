@@ -311,3 +311,39 @@ fn a_workload_decided_whole_or_in_halves_chooses_the_same() {
     assert_eq!(obs.len(), w.len() * observation_len(&env));
     assert_eq!(w.forward(&mut policy, &obs), whole);
 }
+
+#[test]
+fn the_lists_of_non_zero_inputs_agree_whichever_lister_runs() {
+    // Every width up to two octets past a chunk, entries that are zeros of both signs, NaN,
+    // subnormal or ordinary, appended after an earlier list (the batch lists row after row).
+    let mut rng = WorldRng::seed_from_u64(13);
+    for width in 0..=72 {
+        for case in 0..20 {
+            let row: Vec<f32> = (0..width)
+                .map(|_| match rng.random_range(0..6) {
+                    0 => 0.0,
+                    1 => -0.0,
+                    2 => f32::NAN,
+                    3 => f32::from_bits(1),
+                    _ => rng.random_range(-3.0..3.0),
+                })
+                .collect();
+            let offset = rng.random_range(0..1000);
+            let earlier = vec![7, 8, 9];
+            let want: Vec<u32> = earlier
+                .iter()
+                .copied()
+                .chain(
+                    (0..width)
+                        .filter(|&i| row[i] != 0.0)
+                        .map(|i| offset + i as u32),
+                )
+                .collect();
+            let (mut fast, mut scalar) = (earlier.clone(), earlier.clone());
+            packed::push_nonzero(&row, offset, &mut fast);
+            packed::push_nonzero_scalar(&row, offset, &mut scalar);
+            assert_eq!(fast, want, "width {width}, case {case}");
+            assert_eq!(scalar, want, "scalar, width {width}, case {case}");
+        }
+    }
+}
