@@ -93,13 +93,20 @@ pub(super) fn push_nonzero(row: &[f32], offset: u32, nonzero: &mut Vec<u32>) {
 pub(super) fn push_nonzero_scalar(row: &[f32], offset: u32, nonzero: &mut Vec<u32>) {
     let start = nonzero.len();
     nonzero.resize(start + row.len() + 1, 0);
-    let buf = &mut nonzero[start..];
+    let n = write_nonzero_scalar(row, offset, &mut nonzero[start..]);
+    nonzero.truncate(start + n);
+}
+
+/// Writes `offset` plus the index of each non-zero entry of `row` to the start of `buf` (at
+/// least `row.len() + 1` long), one entry at a time, and returns how many.
+#[inline]
+fn write_nonzero_scalar(row: &[f32], offset: u32, buf: &mut [u32]) -> usize {
     let mut n = 0;
     for (i, &v) in row.iter().enumerate() {
         buf[n] = offset + i as u32;
         n += usize::from(v != 0.0);
     }
-    nonzero.truncate(start + n);
+    n
 }
 
 impl Packed {
@@ -335,7 +342,7 @@ mod avx {
     /// Writes `offset` plus the index of each non-zero entry of `row` to the start of `buf`
     /// (at least `row.len() + 8` long) and returns how many: one comparison gives eight
     /// entries' mask, [`LANES`] the non-zero lanes' indices, written all eight (the end moves
-    /// past the non-zeros only), then the tail one at a time.
+    /// past the non-zeros only), then the tail one at a time ([`super::write_nonzero_scalar`]).
     #[inline]
     #[target_feature(enable = "avx")]
     fn write_nonzero(row: &[f32], offset: u32, buf: &mut [u32]) -> usize {
@@ -351,11 +358,7 @@ mod avx {
             n += *count as usize;
         }
         let base = offset + (octets.len() * 8) as u32;
-        for (i, &v) in tail.iter().enumerate() {
-            buf[n] = base + i as u32;
-            n += usize::from(v != 0.0);
-        }
-        n
+        n + super::write_nonzero_scalar(tail, base, &mut buf[n..])
     }
 
     /// Lists the non-zero entries of each row of `a` (rows of `width`) chunk by chunk of
