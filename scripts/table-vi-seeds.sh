@@ -114,7 +114,20 @@ for algo in paper:
 # Table VI's two orderings, paired by seed (the same seed's missions and training draws): the
 # mean SR difference over the seeds both algorithms have, with a 95 % Student t interval over
 # seeds (the run-to-run spread; each network's own 5 000-mission interval is narrower).
-T975 = {1: 12.706, 2: 4.303, 3: 3.182, 4: 2.776, 5: 2.571, 6: 2.447, 7: 2.365, 8: 2.306, 9: 2.262}
+T975 = [12.706, 4.303, 3.182, 2.776, 2.571, 2.447, 2.365, 2.306, 2.262, 2.228, 2.201, 2.179,
+        2.160, 2.145, 2.131, 2.120, 2.110, 2.101, 2.093, 2.086, 2.080, 2.074, 2.069, 2.064,
+        2.060, 2.056, 2.052, 2.048, 2.045, 2.042]
+
+
+def t975(df):
+    """The 97.5 % quantile of Student's t with df degrees of freedom: tabled to 30, then the
+    Cornish-Fisher expansion about the normal's 1.960 (within 0.001 past 30)."""
+    if df <= len(T975):
+        return T975[df - 1]
+    z = 1.959964
+    return z + (z**3 + z) / (4 * df) + (5 * z**5 + 16 * z**3 + 3 * z) / (96 * df**2)
+
+
 pairs = [(a, b) for a, b in (("D3QN", "Dueling DQN"), ("DDQN", "DQN")) if a in sr_by_seed and b in sr_by_seed]
 if pairs:
     print("\nThe orderings, paired by seed (SR difference in points; the paper's difference beside it):\n")
@@ -128,7 +141,7 @@ for a, b in pairs:
     m = statistics.mean(d)
     ci = ""
     if len(d) > 1:
-        h = T975[len(d) - 1] * statistics.stdev(d) / len(d) ** 0.5
+        h = t975(len(d) - 1) * statistics.stdev(d) / len(d) ** 0.5
         ci = f" [{m - h:+.2f}, {m + h:+.2f}]"
     per = ", ".join(f"{k}: {x:+.2f}" for k, x in zip(seeds, d))
     pd = float(paper[a][0]) - float(paper[b][0])

@@ -300,17 +300,18 @@ impl Scenario {
                 format!("at most {} nodes, got {}", limits::NODES, self.nodes.len()),
             ));
         }
-        // Field paths are formatted only for an error (`format_args!`): validation runs for
+        // Field paths are formatted only for an error ([`FieldPath`]): validation runs for
         // every mission `World::new` flies, and eager paths were most of its cost.
         for (i, n) in self.nodes.iter().enumerate() {
-            finite_point(format_args!("nodes[{i}].position"), n.position)?;
+            let path = FieldPath::new("nodes", i, "position");
+            finite_point(path, n.position)?;
             if !self.area.contains(n.position) {
                 return Err(ScenarioError::field(
-                    format!("nodes[{i}].position"),
+                    path.to_string(),
                     format!("{:?} lies outside the area", n.position.to_array()),
                 ));
             }
-            positive(format_args!("nodes[{i}].data"), n.data, limits::DATA)?;
+            positive(FieldPath::new("nodes", i, "data"), n.data, limits::DATA)?;
         }
 
         if self.others.len() > limits::OTHERS {
@@ -324,13 +325,14 @@ impl Scenario {
             ));
         }
         for (i, o) in self.others.iter().enumerate() {
-            self.free_point(format_args!("others[{i}].start"), o.start)?;
-            self.free_point(format_args!("others[{i}].destination"), o.destination)?;
-            positive(format_args!("others[{i}].radius"), o.radius, limits::RADIUS)?;
+            let path = |field| FieldPath::new("others", i, field);
+            self.free_point(path("start"), o.start)?;
+            self.free_point(path("destination"), o.destination)?;
+            positive(path("radius"), o.radius, limits::RADIUS)?;
             if !o.preferred_speed.is_finite() || o.preferred_speed < 0.0 || o.preferred_speed > 1e3
             {
                 return Err(ScenarioError::field(
-                    format!("others[{i}].preferred_speed"),
+                    path("preferred_speed").to_string(),
                     format!("must be in [0, 1000], got {}", o.preferred_speed),
                 ));
             }
@@ -359,6 +361,27 @@ impl Scenario {
     /// Total data over all nodes.
     pub fn total_data(&self) -> f64 {
         self.nodes.iter().map(|n| n.data).sum()
+    }
+}
+
+/// A field's path in a scenario file, `list[index].field`, formatted only when an error
+/// names it.
+#[derive(Clone, Copy, Debug)]
+struct FieldPath {
+    list: &'static str,
+    index: usize,
+    field: &'static str,
+}
+
+impl FieldPath {
+    fn new(list: &'static str, index: usize, field: &'static str) -> Self {
+        Self { list, index, field }
+    }
+}
+
+impl Display for FieldPath {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{}[{}].{}", self.list, self.index, self.field)
     }
 }
 

@@ -410,6 +410,9 @@ mod avx {
     #[target_feature(enable = "avx")]
     fn accumulate(acc: &mut [__m256; VECTORS], w: &[f32], x: &[f32], nonzero: &[u32]) {
         let (rows, _) = w.as_chunks::<BLOCK>();
+        // Both cut to one length, so one bounds check per input covers both reads.
+        let n = rows.len().min(x.len());
+        let (rows, x) = (&rows[..n], &x[..n]);
         for &i in nonzero {
             let i = i as usize;
             let xi = _mm256_set1_ps(x[i]);

@@ -111,6 +111,27 @@ fn nan_and_infinities_are_rejected() {
         s.validate().unwrap_err().to_string(),
         "uav.start: must be finite, got [NaN, 5]"
     );
+    // Each field path of a list entry names its entry and field.
+    let mut s = Scenario::from_json(&minimal(
+        r#", "others": [{"start": [50, 90], "destination": [10, 40]}]"#,
+    ))
+    .unwrap();
+    s.others[0].preferred_speed = -1.0;
+    assert_eq!(
+        s.validate().unwrap_err().to_string(),
+        "others[0].preferred_speed: must be in [0, 1000], got -1"
+    );
+    s.others[0].preferred_speed = 3.0;
+    s.nodes[0].position.y = 500.0;
+    assert_eq!(
+        s.validate().unwrap_err().to_string(),
+        "nodes[0].position: [20.0, 500.0] lies outside the area"
+    );
+    s.nodes[0].position.y = f64::INFINITY;
+    assert_eq!(
+        s.validate().unwrap_err().to_string(),
+        "nodes[0].position: must be finite, got [20, inf]"
+    );
 }
 
 #[test]
