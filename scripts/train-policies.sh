@@ -112,6 +112,9 @@ declare -A ARGS=(
   [dueling-s1-long-seed4]="--algo dueling --setting s1 --seed 4 --train-config docs/training/exp-a1-10.json --progress 0.5"
   [d3qn-s1-long-seed5]="--algo d3qn --setting s1 --seed 5 --train-config docs/training/exp-a1-10.json --progress 0.5"
   [dueling-s1-long-seed5]="--algo dueling --setting s1 --seed 5 --train-config docs/training/exp-a1-10.json --progress 0.5"
+  # ... and seed 6 of both (rule B over five seeds of the pair).
+  [d3qn-s1-long-seed6]="--algo d3qn --setting s1 --seed 6 --train-config docs/training/exp-a1-10.json --progress 0.5"
+  [dueling-s1-long-seed6]="--algo dueling --setting s1 --seed 6 --train-config docs/training/exp-a1-10.json --progress 0.5"
   [dqn-s1]="--algo dqn --setting s1 --seed 1 --train-config docs/training/exp-a1-10.json --progress 0.5"
   [ddqn-s1]="--algo ddqn --setting s1 --seed 1 --train-config docs/training/exp-a1-10.json --progress 0.5"
   [dueling-s1]="--algo dueling --setting s1 --seed 1 --train-config docs/training/exp-a1-10.json --progress 0.5"
