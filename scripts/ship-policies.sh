@@ -32,7 +32,7 @@ DOCS_ONLY="d3qn-s1-long-seed4 dueling-s1-long-seed4 d3qn-s1-long-seed5 dueling-s
 # Table VI's other seeds of the shipped recipe and of the paper's recipe at 10 000 episodes keep
 # theirs for scripts/table-vi-seeds.sh.
 KEEP_NETWORK="d3qn-s1-long-seed4 dueling-s1-long-seed4 d3qn-s1-long-seed5 dueling-s1-long-seed5 d3qn-s1-long-seed2 dueling-s1-long-seed2 ddqn-s1-long-seed2 dqn-s1-long-seed2 d3qn-s1-long-seed3 dueling-s1-long-seed3 ddqn-s1-long-seed3 dqn-s1-long-seed3 d3qn-s1-guarded-dqfd-decay-long-seed4 dueling-s1-guarded-dqfd-decay-long-seed2 ddqn-s1-guarded-dqfd-decay-long-seed2 dqn-s1-guarded-dqfd-decay-long-seed2 d3qn-s1-long-seed6 dueling-s1-long-seed6"
-# Runs chosen by rule B as well (their trainer kept every validated network; seeds 2 and 3 of the pair
+# Runs chosen by rule B as well (their trainer kept every validated network; seeds 2 and 3 of all four
 # were trained again by such a trainer, repeating their eval.csv to the digit).
 SELECTED="d3qn-s1-long-seed2 dueling-s1-long-seed2 d3qn-s1-long-seed3 dueling-s1-long-seed3 d3qn-s1-long-seed4 dueling-s1-long-seed4 d3qn-s1-long-seed5 dueling-s1-long-seed5 ddqn-s1-long-seed2 dqn-s1-long-seed2 ddqn-s1-long-seed3 dqn-s1-long-seed3 d3qn-s1-long-seed6 dueling-s1-long-seed6"
 # Ensembles (beyond the paper): the mean Q of their members (trainer-cli ensemble), in this order.
