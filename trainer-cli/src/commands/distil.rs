@@ -40,6 +40,7 @@ pub fn run(args: DistilArgs) -> Result<()> {
     let mut meta = BTreeMap::new();
     meta.insert("command".to_string(), crate::command_line());
     meta.insert("commit".to_string(), crate::build_commit().to_string());
+    meta.insert("cpu".to_string(), crate::train::machine::cpu_features());
     let dir = args.runs.join(&args.name);
     let started = std::time::Instant::now();
     let out = distil(&cfg, &teacher, Some(&dir), meta, &mut |r| {

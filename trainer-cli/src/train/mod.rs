@@ -15,6 +15,7 @@ pub mod checkpoint;
 pub mod config;
 pub(crate) mod export;
 pub mod learner;
+pub mod machine;
 pub mod metrics;
 pub mod net;
 mod pipeline;

@@ -98,7 +98,24 @@ fn open_run_dir(runs: &Path, cfg: &TrainConfig, resume: bool) -> Result<RunDir> 
             .with_context(|| format!("cannot create {}", run.root.display()))?;
     }
     std::fs::write(run.config(), serde_json::to_string_pretty(cfg)?)?;
+    record_machine(&run, resume)?;
     Ok(run)
+}
+
+/// Appends a line to `RUN/machine.log` for each start or resume: which it was and the CPU's
+/// features (a resumed run may continue on another machine).
+fn record_machine(run: &RunDir, resume: bool) -> Result<()> {
+    use std::io::Write as _;
+    let path = run.root.join("machine.log");
+    let mut file = std::fs::OpenOptions::new()
+        .create(true)
+        .append(true)
+        .open(&path)
+        .with_context(|| format!("cannot open {}", path.display()))?;
+    let how = if resume { "resume" } else { "start" };
+    writeln!(file, "{how} {}", super::machine::cpu_features())
+        .with_context(|| format!("cannot write {}", path.display()))?;
+    Ok(())
 }
 
 /// The actor's state at the start of a fresh run.
@@ -157,6 +174,7 @@ fn policy_meta(
     }
     m.insert("command".to_string(), command.to_string());
     m.insert("commit".to_string(), crate::build_commit().to_string());
+    m.insert("cpu".to_string(), super::machine::cpu_features());
     m.insert("episodes".to_string(), episodes.to_string());
     m.insert("updates".to_string(), updates.to_string());
     m

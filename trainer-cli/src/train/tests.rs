@@ -109,6 +109,13 @@ fn a_run_is_deterministic_and_resumes_exactly() {
     }
     let best = read_policy(&runs.join("full/policy-best.json"));
     assert!(kept.iter().any(|(_, n)| n.layers == best.layers));
+    // Each start and resume records the CPU it ran on; the policy file names it too.
+    let cpu = crate::train::machine::cpu_features();
+    assert_eq!(
+        std::fs::read_to_string(runs.join("split/machine.log")).unwrap(),
+        format!("start {cpu}\nresume {cpu}\n")
+    );
+    assert_eq!(c.meta.get("cpu"), Some(&cpu));
     // A second fresh run under the same name is refused.
     assert!(train(&tiny("full", 6), &runs, false, no_stop(), false, "test").is_err());
     let _ = std::fs::remove_dir_all(&runs);
