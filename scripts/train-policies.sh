@@ -122,6 +122,8 @@ declare -A ARGS=(
   # repeat on this machine, so it has no kept networks to choose from).
   [ddqn-s1-long-seed4]="--algo ddqn --setting s1 --seed 4 --train-config docs/training/exp-a1-10.json --progress 0.5"
   [dqn-s1-long-seed4]="--algo dqn --setting s1 --seed 4 --train-config docs/training/exp-a1-10.json --progress 0.5"
+  [ddqn-s1-long-seed5]="--algo ddqn --setting s1 --seed 5 --train-config docs/training/exp-a1-10.json --progress 0.5"
+  [dqn-s1-long-seed5]="--algo dqn --setting s1 --seed 5 --train-config docs/training/exp-a1-10.json --progress 0.5"
   [dqn-s1]="--algo dqn --setting s1 --seed 1 --train-config docs/training/exp-a1-10.json --progress 0.5"
   [ddqn-s1]="--algo ddqn --setting s1 --seed 1 --train-config docs/training/exp-a1-10.json --progress 0.5"
   [dueling-s1]="--algo dueling --setting s1 --seed 1 --train-config docs/training/exp-a1-10.json --progress 0.5"
