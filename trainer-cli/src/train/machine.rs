@@ -54,18 +54,21 @@ fn detected() -> Vec<&'static str> {
 mod tests {
     use super::*;
 
+    /// The features `detected` probes, in its order (the probe macros need literals, so the
+    /// probes cannot read this list).
+    const X86_64: [&str; 8] = [
+        "sse4.1", "sse4.2", "avx", "fma", "avx2", "avx512f", "avx512vl", "avx512bw",
+    ];
+    const AARCH64: [&str; 2] = ["neon", "fp16"];
+
     #[test]
     fn the_line_starts_with_the_architecture_and_names_only_probed_features() {
         let line = cpu_features();
         let mut words = line.split(' ');
         assert_eq!(words.next(), Some(std::env::consts::ARCH));
-        let probed = [
-            "sse4.1", "sse4.2", "avx", "fma", "avx2", "avx512f", "avx512vl", "avx512bw", "neon",
-            "fp16",
-        ];
         for word in words {
             assert!(
-                probed.contains(&word),
+                X86_64.contains(&word) || AARCH64.contains(&word),
                 "unexpected feature {word:?} in {line:?}"
             );
         }
@@ -83,13 +86,10 @@ mod tests {
         );
         // x86_64's baseline does not include AVX2, so a line of only the architecture is fine;
         // but the features are listed in the probe's order.
-        let order = [
-            "sse4.1", "sse4.2", "avx", "fma", "avx2", "avx512f", "avx512vl", "avx512bw",
-        ];
         let positions: Vec<usize> = line
             .split(' ')
             .skip(1)
-            .map(|w| order.iter().position(|o| *o == w).unwrap_or(usize::MAX))
+            .map(|w| X86_64.iter().position(|o| *o == w).unwrap_or(usize::MAX))
             .collect();
         assert!(positions.windows(2).all(|p| p[0] < p[1]), "{line:?}");
     }
