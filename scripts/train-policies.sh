@@ -124,6 +124,11 @@ declare -A ARGS=(
   [dqn-s1-long-seed4]="--algo dqn --setting s1 --seed 4 --train-config docs/training/exp-a1-10.json --progress 0.5"
   [ddqn-s1-long-seed5]="--algo ddqn --setting s1 --seed 5 --train-config docs/training/exp-a1-10.json --progress 0.5"
   [dqn-s1-long-seed5]="--algo dqn --setting s1 --seed 5 --train-config docs/training/exp-a1-10.json --progress 0.5"
+  # ... and seeds 6 and 7 of both (five seeds left DDQN − DQN's interval at about ±2.3 points).
+  [ddqn-s1-long-seed6]="--algo ddqn --setting s1 --seed 6 --train-config docs/training/exp-a1-10.json --progress 0.5"
+  [dqn-s1-long-seed6]="--algo dqn --setting s1 --seed 6 --train-config docs/training/exp-a1-10.json --progress 0.5"
+  [ddqn-s1-long-seed7]="--algo ddqn --setting s1 --seed 7 --train-config docs/training/exp-a1-10.json --progress 0.5"
+  [dqn-s1-long-seed7]="--algo dqn --setting s1 --seed 7 --train-config docs/training/exp-a1-10.json --progress 0.5"
   [dqn-s1]="--algo dqn --setting s1 --seed 1 --train-config docs/training/exp-a1-10.json --progress 0.5"
   [ddqn-s1]="--algo ddqn --setting s1 --seed 1 --train-config docs/training/exp-a1-10.json --progress 0.5"
   [dueling-s1]="--algo dueling --setting s1 --seed 1 --train-config docs/training/exp-a1-10.json --progress 0.5"

@@ -21,8 +21,35 @@ pub fn command_line() -> String {
     std::env::args().collect::<Vec<_>>().join(" ")
 }
 
+/// The provenance every policy file this binary writes carries (train, distil, ensemble): the
+/// command line (`command`), the commit it was built from (`commit`, see [`build_commit`]) and
+/// the CPU that wrote it (`cpu`, see [`train::machine::cpu_features`]). Callers add their own
+/// training facts to the map.
+pub fn provenance_meta() -> std::collections::BTreeMap<String, String> {
+    std::collections::BTreeMap::from([
+        ("command".to_string(), command_line()),
+        ("commit".to_string(), build_commit().to_string()),
+        ("cpu".to_string(), train::machine::cpu_features()),
+    ])
+}
+
 /// burn allocates and frees activation-sized buffers (256 KB for a 256 × 256 f32 tensor) at
 /// every operation; glibc serves allocations of that size with mmap/munmap, and the page faults
 /// that follow cost a large share of a training step. mimalloc keeps and reuses them.
 #[global_allocator]
 static GLOBAL: mimalloc::MiMalloc = mimalloc::MiMalloc;
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn provenance_names_the_command_the_commit_and_the_cpu() {
+        let meta = super::provenance_meta();
+        assert_eq!(
+            meta.keys().map(String::as_str).collect::<Vec<_>>(),
+            ["command", "commit", "cpu"]
+        );
+        assert_eq!(meta["command"], super::command_line());
+        assert_eq!(meta["commit"], super::build_commit());
+        assert_eq!(meta["cpu"], super::train::machine::cpu_features());
+    }
+}

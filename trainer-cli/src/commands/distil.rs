@@ -1,6 +1,5 @@
 //! `trainer-cli distil`: flags → DistilConfig, one line a round, the student's file.
 
-use std::collections::BTreeMap;
 use std::fs;
 
 use anyhow::{Context, Result};
@@ -37,10 +36,7 @@ pub fn run(args: DistilArgs) -> Result<()> {
             margin: args.shield_margin,
         });
     }
-    let mut meta = BTreeMap::new();
-    meta.insert("command".to_string(), crate::command_line());
-    meta.insert("commit".to_string(), crate::build_commit().to_string());
-    meta.insert("cpu".to_string(), crate::train::machine::cpu_features());
+    let meta = crate::provenance_meta();
     let dir = args.runs.join(&args.name);
     let started = std::time::Instant::now();
     let out = distil(&cfg, &teacher, Some(&dir), meta, &mut |r| {

@@ -17,12 +17,7 @@ pub fn run(args: EnsembleArgs) -> Result<()> {
         members.push(file);
     }
     let mut merged = ensemble(&args.name, &members).context("cannot merge these policies")?;
-    merged
-        .meta
-        .insert("command".to_string(), crate::command_line());
-    merged
-        .meta
-        .insert("commit".to_string(), crate::build_commit().to_string());
+    merged.meta.extend(crate::provenance_meta());
     fs::write(&args.out, merged.to_json())
         .with_context(|| format!("cannot write {}", args.out.display()))?;
     println!(

@@ -162,7 +162,7 @@ fn policy_meta(
     episodes: u64,
     updates: u64,
 ) -> std::collections::BTreeMap<String, String> {
-    let mut m = std::collections::BTreeMap::new();
+    let mut m = crate::provenance_meta();
     if cfg.demonstrations.episodes > 0 {
         m.insert(
             "demonstrations".to_string(),
@@ -172,9 +172,8 @@ fn policy_meta(
     if cfg.shield_mask.is_some() {
         m.insert("shield_mask".to_string(), "true".to_string());
     }
+    // The command line as the caller passes it (the `train` command passes its own).
     m.insert("command".to_string(), command.to_string());
-    m.insert("commit".to_string(), crate::build_commit().to_string());
-    m.insert("cpu".to_string(), super::machine::cpu_features());
     m.insert("episodes".to_string(), episodes.to_string());
     m.insert("updates".to_string(), updates.to_string());
     m
