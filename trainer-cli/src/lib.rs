@@ -22,12 +22,12 @@ pub fn command_line() -> String {
 }
 
 /// The provenance every policy file this binary writes carries (train, distil, ensemble): the
-/// command line (`command`), the commit it was built from (`commit`, see [`build_commit`]) and
-/// the CPU that wrote it (`cpu`, see [`train::machine::cpu_features`]). Callers add their own
-/// training facts to the map.
-pub fn provenance_meta() -> std::collections::BTreeMap<String, String> {
+/// command that made it (`command`, usually [`command_line`]), the commit the binary was built
+/// from (`commit`, see [`build_commit`]) and the CPU that wrote it (`cpu`, see
+/// [`train::machine::cpu_features`]). Callers add their own training facts to the map.
+pub fn provenance_meta(command: &str) -> std::collections::BTreeMap<String, String> {
     std::collections::BTreeMap::from([
-        ("command".to_string(), command_line()),
+        ("command".to_string(), command.to_string()),
         ("commit".to_string(), build_commit().to_string()),
         ("cpu".to_string(), train::machine::cpu_features()),
     ])
@@ -43,12 +43,12 @@ static GLOBAL: mimalloc::MiMalloc = mimalloc::MiMalloc;
 mod tests {
     #[test]
     fn provenance_names_the_command_the_commit_and_the_cpu() {
-        let meta = super::provenance_meta();
+        let meta = super::provenance_meta("trainer-cli train --name x");
         assert_eq!(
             meta.keys().map(String::as_str).collect::<Vec<_>>(),
             ["command", "commit", "cpu"]
         );
-        assert_eq!(meta["command"], super::command_line());
+        assert_eq!(meta["command"], "trainer-cli train --name x");
         assert_eq!(meta["commit"], super::build_commit());
         assert_eq!(meta["cpu"], super::train::machine::cpu_features());
     }

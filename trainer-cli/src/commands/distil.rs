@@ -36,7 +36,7 @@ pub fn run(args: DistilArgs) -> Result<()> {
             margin: args.shield_margin,
         });
     }
-    let meta = crate::provenance_meta();
+    let meta = crate::provenance_meta(&crate::command_line());
     let dir = args.runs.join(&args.name);
     let started = std::time::Instant::now();
     let out = distil(&cfg, &teacher, Some(&dir), meta, &mut |r| {

@@ -17,7 +17,9 @@ pub fn run(args: EnsembleArgs) -> Result<()> {
         members.push(file);
     }
     let mut merged = ensemble(&args.name, &members).context("cannot merge these policies")?;
-    merged.meta.extend(crate::provenance_meta());
+    merged
+        .meta
+        .extend(crate::provenance_meta(&crate::command_line()));
     fs::write(&args.out, merged.to_json())
         .with_context(|| format!("cannot write {}", args.out.display()))?;
     println!(

@@ -162,7 +162,7 @@ fn policy_meta(
     episodes: u64,
     updates: u64,
 ) -> std::collections::BTreeMap<String, String> {
-    let mut m = crate::provenance_meta();
+    let mut m = crate::provenance_meta(command);
     if cfg.demonstrations.episodes > 0 {
         m.insert(
             "demonstrations".to_string(),
@@ -172,8 +172,6 @@ fn policy_meta(
     if cfg.shield_mask.is_some() {
         m.insert("shield_mask".to_string(), "true".to_string());
     }
-    // The command line as the caller passes it (the `train` command passes its own).
-    m.insert("command".to_string(), command.to_string());
     m.insert("episodes".to_string(), episodes.to_string());
     m.insert("updates".to_string(), updates.to_string());
     m
