@@ -5,7 +5,8 @@
 //! obstacle ORCA lines (with legs, cut-off circles and foreign legs), agent ORCA lines
 //! (half the avoidance each), the 2-D linear program and, when infeasible, the 3-D one.
 //! Neighbours are found by brute force in index order, which returns what RVO2's k-d trees
-//! return (ties broken by index). No randomness: callers perturb preferred velocities with
+//! return (ties broken by index); up to 64 agents, those within range are picked out first
+//! without a branch, and only they are offered to RVO2's test. No randomness: callers perturb preferred velocities with
 //! their own seeded generator.
 
 mod candidates;
@@ -212,20 +213,31 @@ impl Orca {
                     insert_agent_neighbor(list, params.max_neighbors, &mut range_sq, dist_sq, j);
                 }
             }
-            None => {
+            None if agents.len() <= 64 => {
+                // Branch-free first: which agents are not beyond the range (RVO2's first test;
+                // an agent it turns away changes nothing, and the range only shrinks), then
+                // those alone, in index order: the full scan's list, bit for bit. A NaN
+                // distance or range turns nobody away (and a NaN distance can make the range
+                // NaN): scan all then.
+                let (mut near, mut nan) = (0u64, range_sq.is_nan());
                 for (j, other) in agents.iter().enumerate() {
-                    if j != me {
-                        let dist_sq = (position - other.position).length_squared();
-                        insert_agent_neighbor(
-                            list,
-                            params.max_neighbors,
-                            &mut range_sq,
-                            dist_sq,
-                            j,
-                        );
-                    }
+                    let dist_sq = (position - other.position).length_squared();
+                    near |= u64::from(dist_sq < range_sq) << j;
+                    nan |= dist_sq.is_nan();
+                }
+                if nan {
+                    scan_all(me, agents, position, params.max_neighbors, range_sq, list);
+                    return;
+                }
+                near &= !(1 << me);
+                while near != 0 {
+                    let j = near.trailing_zeros() as usize;
+                    near &= near - 1;
+                    let dist_sq = (position - agents[j].position).length_squared();
+                    insert_agent_neighbor(list, params.max_neighbors, &mut range_sq, dist_sq, j);
                 }
             }
+            None => scan_all(me, agents, position, params.max_neighbors, range_sq, list),
         }
     }
 
@@ -504,6 +516,23 @@ impl Orca {
                 point: agent.velocity + 0.5 * u,
                 direction,
             });
+        }
+    }
+}
+
+/// RVO2's neighbour search by brute force: every agent but `me`, in index order.
+fn scan_all(
+    me: usize,
+    agents: &[AgentState],
+    position: Vec2,
+    max: usize,
+    mut range_sq: f64,
+    list: &mut Vec<(f64, usize)>,
+) {
+    for (j, other) in agents.iter().enumerate() {
+        if j != me {
+            let dist_sq = (position - other.position).length_squared();
+            insert_agent_neighbor(list, max, &mut range_sq, dist_sq, j);
         }
     }
 }

@@ -494,3 +494,69 @@ fn candidates_hold_only_for_agents_within_their_reach() {
     assert!(!c.covers(&agents));
     assert!(!c.covers(&agents[..2]));
 }
+
+#[test]
+fn agents_picked_within_range_first_give_the_full_scans_neighbours_bit_for_bit() {
+    // Crowds of 1 to 80 agents (the pick serves up to 64), in squares of 20 m to 20 km, some
+    // agents stacked on others, exactly the neighbour distance or just within it from another,
+    // or at a NaN or infinite position (which the full scan offers RVO2's test as it would any
+    // other), some with a NaN neighbour distance, each agent's list checked against the plain
+    // scan of every agent.
+    let mut rng = WorldRng::seed_from_u64(23);
+    let mut orca = Orca::new();
+    let mut want = Vec::new();
+    let key = |l: &[(f64, usize)]| l.iter().map(|&(d, j)| (d.to_bits(), j)).collect::<Vec<_>>();
+    let mut listed = 0;
+    for crowd in 0..600 {
+        let n = rng.random_range(1..80);
+        let side = [20.0, 100.0, 300.0, 20_000.0][crowd % 4];
+        let params = OrcaParams {
+            neighbor_dist: rng.random_range(0.5..20.0),
+            max_neighbors: rng.random_range(1..12),
+            ..PARAMS
+        };
+        let d = params.neighbor_dist;
+        let params = OrcaParams {
+            neighbor_dist: if crowd % 11 == 0 { f64::NAN } else { d },
+            ..params
+        };
+        let mut agents: Vec<AgentState> = (0..n)
+            .map(|_| {
+                let mut a = random_agent(&mut rng);
+                a.position = Vec2::new(rng.random_range(0.0..side), rng.random_range(0.0..side));
+                a
+            })
+            .collect();
+        for k in 1..n {
+            let p = agents[k - 1].position;
+            agents[k].position = match rng.random_range(0..12) {
+                0 => p,
+                1 => p + Vec2::new(d, 0.0),
+                2 => p + Vec2::new(0.0, d * (1.0 - 1e-12)),
+                3 if crowd % 5 == 0 => Vec2::new(f64::NAN, p.y),
+                4 if crowd % 7 == 0 => Vec2::new(p.x, f64::INFINITY),
+                _ => agents[k].position,
+            };
+        }
+        for i in 0..n {
+            orca.find_neighbors(i, &agents, &Obstacles::new(), &params, None);
+            want.clear();
+            let range_sq = params.neighbor_dist * params.neighbor_dist;
+            scan_all(
+                i,
+                &agents,
+                agents[i].position,
+                params.max_neighbors,
+                range_sq,
+                &mut want,
+            );
+            assert_eq!(
+                key(&orca.agent_neighbors),
+                key(&want),
+                "crowd {crowd}, agent {i}"
+            );
+            listed += want.len();
+        }
+    }
+    assert!(listed > 1000, "only {listed} neighbours in all");
+}

@@ -162,7 +162,6 @@ impl Packed {
     /// [`Packed::forward`] with 4-lane vectors (glam's `Vec4`: SSE2, wasm simd128, or scalar).
     pub(super) fn forward_vec4(&self, x: &[f32], nonzero: &[u32], out: &mut [f32]) {
         const HALF: usize = BLOCK / 2;
-        const VECTORS: usize = HALF / 4;
         let blocks = self.bias.chunks_exact(BLOCK);
         let weights = self.weights.chunks_exact(self.inputs * BLOCK);
         for (b, (bias, w)) in blocks.zip(weights).enumerate() {
@@ -172,25 +171,56 @@ impl Packed {
                 if start >= self.outputs {
                     break;
                 }
-                let mut acc = [Vec4::ZERO; VECTORS];
-                for (a, l) in acc.iter_mut().zip(bias.chunks_exact(4)) {
-                    *a = Vec4::from_slice(l);
+                let out = &mut out[start..start + (self.outputs - start).min(HALF)];
+                // As many vectors as the outputs need (a last block's padding is not summed).
+                let half = Half {
+                    w,
+                    x,
+                    nonzero,
+                    at: h * HALF,
+                };
+                match out.len().div_ceil(4) {
+                    1 => half.sums::<1>(bias, out),
+                    2 => half.sums::<2>(bias, out),
+                    3 => half.sums::<3>(bias, out),
+                    4 => half.sums::<4>(bias, out),
+                    5 => half.sums::<5>(bias, out),
+                    6 => half.sums::<6>(bias, out),
+                    7 => half.sums::<7>(bias, out),
+                    _ => half.sums::<8>(bias, out),
                 }
-                for &i in nonzero {
-                    let i = i as usize;
-                    let xi = Vec4::splat(x[i]);
-                    let at = i * BLOCK + h * HALF;
-                    for (a, w) in acc.iter_mut().zip(w[at..at + HALF].chunks_exact(4)) {
-                        *a += Vec4::from_slice(w) * xi;
-                    }
-                }
-                let n = (self.outputs - start).min(HALF);
-                let mut lanes = [0.0; HALF];
-                for (l, a) in lanes.chunks_exact_mut(4).zip(&acc) {
-                    a.write_to_slice(l);
-                }
-                out[start..start + n].copy_from_slice(&lanes[..n]);
             }
+        }
+    }
+}
+
+/// One half of a block for [`Packed::forward_vec4`]: the block's weights `w`, the layer's
+/// input `x` and its listed non-zero entries, the half's first lane `at` within the block.
+struct Half<'a> {
+    w: &'a [f32],
+    x: &'a [f32],
+    nonzero: &'a [u32],
+    at: usize,
+}
+
+impl Half<'_> {
+    /// The first `4 · V` sums of the half (`out.len()` of them written), from `bias`.
+    #[inline]
+    fn sums<const V: usize>(&self, bias: &[f32], out: &mut [f32]) {
+        let mut acc = [Vec4::ZERO; V];
+        for (a, l) in acc.iter_mut().zip(bias.chunks_exact(4)) {
+            *a = Vec4::from_slice(l);
+        }
+        for &i in self.nonzero {
+            let i = i as usize;
+            let xi = Vec4::splat(self.x[i]);
+            let at = i * BLOCK + self.at;
+            for (a, w) in acc.iter_mut().zip(self.w[at..at + 4 * V].chunks_exact(4)) {
+                *a += Vec4::from_slice(w) * xi;
+            }
+        }
+        for (o, a) in out.chunks_mut(4).zip(&acc) {
+            o.copy_from_slice(&a.to_array()[..o.len()]);
         }
     }
 }
@@ -394,21 +424,22 @@ mod avx {
         bytemuck::pod_read_unaligned(bytemuck::cast_slice(s))
     }
 
-    /// A block's sums from a slice of [`BLOCK`].
+    /// The first `8 · V` sums of a block from a slice of at least as many.
     #[inline]
     #[target_feature(enable = "avx")]
-    fn load_block(s: &[f32]) -> [__m256; VECTORS] {
-        let mut acc = [_mm256_set1_ps(0.0); VECTORS];
+    fn load_block<const V: usize>(s: &[f32]) -> [__m256; V] {
+        let mut acc = [_mm256_set1_ps(0.0); V];
         for (a, l) in acc.iter_mut().zip(s.chunks_exact(8)) {
             *a = load(l);
         }
         acc
     }
 
-    /// Adds `x[i] · w[i]` for every `i` in `nonzero` to `acc` (`w`: rows of [`BLOCK`]).
+    /// Adds `x[i] · w[i]` for every `i` in `nonzero` to `acc`, the first `8 · V` lanes of a
+    /// block (`w`: rows of [`BLOCK`]).
     #[inline]
     #[target_feature(enable = "avx")]
-    fn accumulate(acc: &mut [__m256; VECTORS], w: &[f32], x: &[f32], nonzero: &[u32]) {
+    fn accumulate<const V: usize>(acc: &mut [__m256; V], w: &[f32], x: &[f32], nonzero: &[u32]) {
         let (rows, _) = w.as_chunks::<BLOCK>();
         // Both cut to one length, so one bounds check per input covers both reads.
         let n = rows.len().min(x.len());
@@ -423,18 +454,50 @@ mod avx {
         }
     }
 
+    /// Calls `$f::<V>($args)` with `V` the 8-lane vectors that `$lanes` outputs need (1 to
+    /// [`VECTORS`]): a last block's padding is not summed.
+    macro_rules! by_vectors {
+        ($lanes:expr, $f:ident($($args:expr),*)) => {
+            match ($lanes).div_ceil(8) {
+                1 => $f::<1>($($args),*),
+                2 => $f::<2>($($args),*),
+                3 => $f::<3>($($args),*),
+                4 => $f::<4>($($args),*),
+                5 => $f::<5>($($args),*),
+                6 => $f::<6>($($args),*),
+                7 => $f::<7>($($args),*),
+                _ => $f::<VECTORS>($($args),*),
+            }
+        };
+    }
+
     #[target_feature(enable = "avx")]
     pub(super) fn forward(p: &Packed, x: &[f32], nonzero: &[u32], out: &mut [f32]) {
         let blocks = p.bias.chunks_exact(BLOCK);
         let weights = p.weights.chunks_exact(p.inputs * BLOCK);
         for (b, (bias, w)) in blocks.zip(weights).enumerate() {
-            let mut acc = load_block(bias);
-            accumulate(&mut acc, w, x, within(nonzero, p.spans[b], p.inputs));
             let start = b * BLOCK;
-            let n = (p.outputs - start).min(BLOCK);
-            let lanes: [f32; BLOCK] = bytemuck::cast(acc);
-            out[start..start + n].copy_from_slice(&lanes[..n]);
+            let out = &mut out[start..start + (p.outputs - start).min(BLOCK)];
+            let nonzero = within(nonzero, p.spans[b], p.inputs);
+            by_vectors!(out.len(), block_sums(bias, w, x, nonzero, out));
         }
+    }
+
+    /// One block of [`forward`]: `out` (up to [`BLOCK`] outputs) from `bias` and the listed
+    /// inputs, in `V` vectors.
+    #[inline]
+    #[target_feature(enable = "avx")]
+    fn block_sums<const V: usize>(
+        bias: &[f32],
+        w: &[f32],
+        x: &[f32],
+        nonzero: &[u32],
+        out: &mut [f32],
+    ) {
+        let mut acc = load_block::<V>(bias);
+        accumulate(&mut acc, w, x, nonzero);
+        let lanes: &[f32] = bytemuck::cast_slice(&acc);
+        out.copy_from_slice(&lanes[..out.len()]);
     }
 
     /// One layer for a batch of rows (`a`: rows of `p.inputs`; their non-zero inputs listed
@@ -460,29 +523,58 @@ mod avx {
             for _ in 0..rows {
                 acc.extend_from_slice(bias);
             }
-            for c in 0..chunks {
-                for r in 0..rows {
-                    let (from, to) = (
-                        bounds[r * (chunks + 1) + c],
-                        bounds[r * (chunks + 1) + c + 1],
-                    );
-                    let listed = within(&nonzero[from..to], p.spans[b], p.inputs);
-                    if listed.is_empty() {
-                        continue;
-                    }
-                    let sums = &mut acc[r * BLOCK..(r + 1) * BLOCK];
-                    let mut regs = load_block(sums);
-                    let x = &a[r * p.inputs..(r + 1) * p.inputs];
-                    accumulate(&mut regs, w, x, listed);
-                    let lanes: [f32; BLOCK] = bytemuck::cast(regs);
-                    sums.copy_from_slice(&lanes);
-                }
-            }
+            let batch = BatchBlock {
+                p,
+                b,
+                a,
+                nonzero,
+                bounds,
+                chunks,
+                w,
+            };
             let start = b * BLOCK;
             let n = (p.outputs - start).min(BLOCK);
+            by_vectors!(n, batch_block_sums(&batch, acc));
             for (r, sums) in acc.chunks_exact(BLOCK).enumerate() {
                 let at = r * p.outputs + start;
                 out[at..at + n].copy_from_slice(&sums[..n]);
+            }
+        }
+    }
+
+    /// What [`batch_block_sums`] reads for block `b` of layer `p`.
+    struct BatchBlock<'a> {
+        p: &'a Packed,
+        b: usize,
+        a: &'a [f32],
+        nonzero: &'a [u32],
+        bounds: &'a [usize],
+        chunks: usize,
+        w: &'a [f32],
+    }
+
+    /// Adds every row's products for block `k.b` to its sums in `acc` (rows of [`BLOCK`]),
+    /// chunk by chunk, in `V` vectors.
+    #[inline]
+    #[target_feature(enable = "avx")]
+    fn batch_block_sums<const V: usize>(k: &BatchBlock<'_>, acc: &mut [f32]) {
+        let (p, chunks) = (k.p, k.chunks);
+        let rows = k.bounds.len() / (chunks + 1);
+        for c in 0..chunks {
+            for r in 0..rows {
+                let (from, to) = (
+                    k.bounds[r * (chunks + 1) + c],
+                    k.bounds[r * (chunks + 1) + c + 1],
+                );
+                let listed = within(&k.nonzero[from..to], p.spans[k.b], p.inputs);
+                if listed.is_empty() {
+                    continue;
+                }
+                let sums = &mut acc[r * BLOCK..r * BLOCK + 8 * V];
+                let mut regs = load_block::<V>(sums);
+                let x = &k.a[r * p.inputs..(r + 1) * p.inputs];
+                accumulate(&mut regs, k.w, x, listed);
+                sums.copy_from_slice(bytemuck::cast_slice(&regs));
             }
         }
     }

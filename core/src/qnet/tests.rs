@@ -269,6 +269,19 @@ fn packed_forward_gives_the_bits_of_the_chained_layers() {
 }
 
 #[test]
+fn packed_forward_sums_only_the_vectors_a_last_block_needs_keeping_the_bits() {
+    // Every width of a layer's last block, 1 to 64 outputs past a full block and some within
+    // the first (each number of 8-lane vectors, each of 4-lane vectors in either half).
+    let mut rng = WorldRng::seed_from_u64(14);
+    for outputs in (1..=72).chain([127, 128, 129]) {
+        let net = QNet::new(random_layers(&mut rng, &[9, 70, outputs], |l, _| {
+            0..[9, 70][l]
+        }));
+        check_packed_against_chained(&net, &mut rng);
+    }
+}
+
+#[test]
 fn packed_forward_skips_the_zero_weights_of_block_diagonal_layers_keeping_the_bits() {
     // An ensemble's shape (block-diagonal hidden layers): the 256 outputs of the second layer
     // see 10 of the 40 hidden units each, a block's worth (64) the same 10 but one block
