@@ -162,6 +162,7 @@ impl Packed {
     /// [`Packed::forward`] with 4-lane vectors (glam's `Vec4`: SSE2, wasm simd128, or scalar).
     pub(super) fn forward_vec4(&self, x: &[f32], nonzero: &[u32], out: &mut [f32]) {
         const HALF: usize = BLOCK / 2;
+        const VECTORS: usize = HALF / 4;
         let blocks = self.bias.chunks_exact(BLOCK);
         let weights = self.weights.chunks_exact(self.inputs * BLOCK);
         for (b, (bias, w)) in blocks.zip(weights).enumerate() {
@@ -171,56 +172,25 @@ impl Packed {
                 if start >= self.outputs {
                     break;
                 }
-                let out = &mut out[start..start + (self.outputs - start).min(HALF)];
-                // As many vectors as the outputs need (a last block's padding is not summed).
-                let half = Half {
-                    w,
-                    x,
-                    nonzero,
-                    at: h * HALF,
-                };
-                match out.len().div_ceil(4) {
-                    1 => half.sums::<1>(bias, out),
-                    2 => half.sums::<2>(bias, out),
-                    3 => half.sums::<3>(bias, out),
-                    4 => half.sums::<4>(bias, out),
-                    5 => half.sums::<5>(bias, out),
-                    6 => half.sums::<6>(bias, out),
-                    7 => half.sums::<7>(bias, out),
-                    _ => half.sums::<8>(bias, out),
+                let mut acc = [Vec4::ZERO; VECTORS];
+                for (a, l) in acc.iter_mut().zip(bias.chunks_exact(4)) {
+                    *a = Vec4::from_slice(l);
                 }
+                for &i in nonzero {
+                    let i = i as usize;
+                    let xi = Vec4::splat(x[i]);
+                    let at = i * BLOCK + h * HALF;
+                    for (a, w) in acc.iter_mut().zip(w[at..at + HALF].chunks_exact(4)) {
+                        *a += Vec4::from_slice(w) * xi;
+                    }
+                }
+                let n = (self.outputs - start).min(HALF);
+                let mut lanes = [0.0; HALF];
+                for (l, a) in lanes.chunks_exact_mut(4).zip(&acc) {
+                    a.write_to_slice(l);
+                }
+                out[start..start + n].copy_from_slice(&lanes[..n]);
             }
-        }
-    }
-}
-
-/// One half of a block for [`Packed::forward_vec4`]: the block's weights `w`, the layer's
-/// input `x` and its listed non-zero entries, the half's first lane `at` within the block.
-struct Half<'a> {
-    w: &'a [f32],
-    x: &'a [f32],
-    nonzero: &'a [u32],
-    at: usize,
-}
-
-impl Half<'_> {
-    /// The first `4 · V` sums of the half (`out.len()` of them written), from `bias`.
-    #[inline]
-    fn sums<const V: usize>(&self, bias: &[f32], out: &mut [f32]) {
-        let mut acc = [Vec4::ZERO; V];
-        for (a, l) in acc.iter_mut().zip(bias.chunks_exact(4)) {
-            *a = Vec4::from_slice(l);
-        }
-        for &i in self.nonzero {
-            let i = i as usize;
-            let xi = Vec4::splat(self.x[i]);
-            let at = i * BLOCK + self.at;
-            for (a, w) in acc.iter_mut().zip(self.w[at..at + 4 * V].chunks_exact(4)) {
-                *a += Vec4::from_slice(w) * xi;
-            }
-        }
-        for (o, a) in out.chunks_mut(4).zip(&acc) {
-            o.copy_from_slice(&a.to_array()[..o.len()]);
         }
     }
 }

@@ -269,9 +269,10 @@ fn packed_forward_gives_the_bits_of_the_chained_layers() {
 }
 
 #[test]
-fn packed_forward_sums_only_the_vectors_a_last_block_needs_keeping_the_bits() {
+fn packed_forward_gives_the_bits_for_every_width_of_a_last_block() {
     // Every width of a layer's last block, 1 to 64 outputs past a full block and some within
-    // the first (each number of 8-lane vectors, each of 4-lane vectors in either half).
+    // the first: each number of 8-lane vectors the AVX kernels sum, and either half of the
+    // 4-lane pass's block.
     let mut rng = WorldRng::seed_from_u64(14);
     for outputs in (1..=72).chain([127, 128, 129]) {
         let net = QNet::new(random_layers(&mut rng, &[9, 70, outputs], |l, _| {
