@@ -2,7 +2,9 @@
 //!
 //! - `env_step_j20`: one environment step with 20 other UAVs (ORCA + radio + reward) followed
 //!   by the observation, mid-episode, in each world of other UAVs: `calibrated` (the default,
-//!   five ORCA sub-steps a step) and `non-cooperative` (one).
+//!   five ORCA sub-steps a step) and `non-cooperative` (one). Every iteration steps a copy of
+//!   the same world, so the branch predictor learns its pattern; `env_step_j20_varied` steps
+//!   the next of 400 worlds met along 40 missions instead, as an evaluation meets them.
 //! - `orca_agents`: ORCA new velocities for every agent of a crowd of 20 or 100.
 //! - `observation`: building the 59-float state with 20 other UAVs around.
 //! - `decision/*`: the shipped d3qn-s1 policy on the 1000 states it meets flying J = 20
@@ -56,6 +58,53 @@ fn env_step_j20(bencher: Bencher, preset: &str) {
         obs.observe(w, &mut out);
         black_box((o, &out));
     });
+}
+
+/// 400 worlds with 20 other UAVs, every 2nd step of the first 20 of 40 missions (fewer where a
+/// mission ends sooner; the others fill in).
+fn varied_worlds(preset: OthersPreset) -> Vec<World> {
+    let g = GeneratorConfig {
+        others: Range::new(20, 20),
+        nodes: Range::new(8, 8),
+        ..GeneratorConfig::default()
+    };
+    let cfg = EnvConfig {
+        others: preset.config(),
+        ..EnvConfig::default()
+    };
+    let mut worlds = Vec::new();
+    for m in 0..40 {
+        let s = generate(&g, &mut stream(43, m)).unwrap();
+        let mut w = World::new(&cfg, &s).unwrap();
+        for k in 0..20 {
+            if w.status().done || worlds.len() == 400 {
+                break;
+            }
+            if k % 2 == 0 {
+                worlds.push(w.clone());
+            }
+            w.step(31);
+        }
+    }
+    worlds
+}
+
+#[divan::bench(args = ["calibrated", "non-cooperative"])]
+fn env_step_j20_varied(bencher: Bencher, preset: &str) {
+    let worlds = varied_worlds(preset.parse().unwrap());
+    let mut obs = Observer::new();
+    let mut out = Vec::with_capacity(64);
+    let mut k = 0;
+    bencher
+        .with_inputs(|| {
+            k = (k + 1) % worlds.len();
+            worlds[k].clone()
+        })
+        .bench_local_refs(|w| {
+            let o = w.step(black_box(31));
+            obs.observe(w, &mut out);
+            black_box((o, &out));
+        });
 }
 
 #[divan::bench(args = [20, 100])]
