@@ -6,8 +6,8 @@
 //! (half the avoidance each), the 2-D linear program and, when infeasible, the 3-D one.
 //! Neighbours are found by brute force in index order, which returns what RVO2's k-d trees
 //! return (ties broken by index); up to 64 agents, those within range are picked out first
-//! without a branch, and only they are offered to RVO2's test. No randomness: callers perturb preferred velocities with
-//! their own seeded generator.
+//! without a branch, and only they are offered to RVO2's test. No randomness: callers perturb
+//! preferred velocities with their own seeded generator.
 
 mod candidates;
 mod lp;
