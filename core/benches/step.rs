@@ -60,8 +60,8 @@ fn env_step_j20(bencher: Bencher, preset: &str) {
     });
 }
 
-/// 400 worlds with 20 other UAVs, every 2nd step of the first 20 of 40 missions (fewer where a
-/// mission ends sooner; the others fill in).
+/// The worlds with 20 other UAVs at every 2nd of the first 20 steps of 40 missions: 400 (a
+/// mission that ended sooner would give fewer, none stepped after its end).
 fn varied_worlds(preset: OthersPreset) -> Vec<World> {
     let g = GeneratorConfig {
         others: Range::new(20, 20),
@@ -77,7 +77,7 @@ fn varied_worlds(preset: OthersPreset) -> Vec<World> {
         let s = generate(&g, &mut stream(43, m)).unwrap();
         let mut w = World::new(&cfg, &s).unwrap();
         for k in 0..20 {
-            if w.status().done || worlds.len() == 400 {
+            if w.status().done {
                 break;
             }
             if k % 2 == 0 {
