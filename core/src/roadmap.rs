@@ -161,15 +161,7 @@ impl Roadmap {
                 }
             }
         }
-        let first = (0..n)
-            .filter(|&i| {
-                dist[i].is_finite() && self.is_visible_with(from, self.nodes[i], first_clearance)
-            })
-            .min_by(|&a, &b| {
-                ((from - self.nodes[a]).length() + dist[a])
-                    .total_cmp(&((from - self.nodes[b]).length() + dist[b]))
-            });
-        let Some(mut i) = first else {
+        let Some(mut i) = self.first_node(from, &dist, first_clearance) else {
             return vec![goal];
         };
         let mut path = vec![self.nodes[i]];
@@ -179,6 +171,28 @@ impl Roadmap {
         }
         path.push(goal);
         path
+    }
+}
+
+impl Roadmap {
+    /// The node to fly to first from `from`, given each node's distance `dist` to the goal
+    /// along the roadmap: the cheapest path (`|from − node| + dist`, by `total_cmp`) among the
+    /// finite nodes that `from` sees keeping `clearance`, ties to the lowest index. A node that
+    /// costs no less than the best seen so far cannot be it, so its visibility (most of a
+    /// plan's cost) is not tested.
+    fn first_node(&self, from: Vec2, dist: &[f64], clearance: f64) -> Option<usize> {
+        let mut first: Option<(usize, f64)> = None;
+        for (i, (&node, &d)) in self.nodes.iter().zip(dist).enumerate() {
+            if !d.is_finite() {
+                continue;
+            }
+            let cost = (from - node).length() + d;
+            let cheaper = first.is_none_or(|(_, best)| cost.total_cmp(&best).is_lt());
+            if cheaper && self.is_visible_with(from, node, clearance) {
+                first = Some((i, cost));
+            }
+        }
+        first.map(|(i, _)| i)
     }
 }
 
@@ -296,6 +310,58 @@ mod tests {
                 .abs()
                 < 1e-12
         );
+    }
+
+    #[test]
+    fn the_first_node_is_the_cheapest_visible_one_ties_to_the_lowest_index() {
+        // Against the plain rule (test every finite node's visibility, then the minimum by
+        // `total_cmp`, the first of equals), from random points with random distances to the
+        // goal, some infinite, some pairs made to cost the same.
+        use rand::RngExt;
+        let map = Roadmap::new(&default_no_fly_zones(), &area(), 2.5);
+        let n = map.nodes().len();
+        let mut rng = crate::rng::stream(8, 0);
+        let (mut ties, mut found) = (0, 0);
+        for case in 0..5000 {
+            let from = Vec2::new(rng.random_range(0.0..100.0), rng.random_range(0.0..100.0));
+            let clearance: f64 = rng.random_range(0.0..4.0);
+            let mut dist: Vec<f64> = (0..n)
+                .map(|_| match rng.random_range(0..5) {
+                    0 => f64::INFINITY,
+                    _ => rng.random_range(0.0..150.0),
+                })
+                .collect();
+            if case % 2 == 0 {
+                // Two nodes whose paths cost the same x, less than most (where the rounding
+                // allows).
+                let i = rng.random_range(0..n);
+                let j = (i + rng.random_range(1..n)) % n;
+                let far = (from - map.nodes[i])
+                    .length()
+                    .max((from - map.nodes[j]).length());
+                let x = far + rng.random_range(0.0..5.0);
+                dist[i] = x - (from - map.nodes[i]).length();
+                dist[j] = x - (from - map.nodes[j]).length();
+            }
+            let cost = |i: usize| (from - map.nodes[i]).length() + dist[i];
+            let want = (0..n)
+                .filter(|&i| {
+                    dist[i].is_finite() && map.is_visible_with(from, map.nodes[i], clearance)
+                })
+                .min_by(|&a, &b| cost(a).total_cmp(&cost(b)));
+            assert_eq!(map.first_node(from, &dist, clearance), want, "case {case}");
+            found += usize::from(want.is_some());
+            if let Some(w) = want {
+                ties += usize::from((0..n).any(|i| {
+                    i != w
+                        && dist[i].is_finite()
+                        && cost(i) == cost(w)
+                        && map.is_visible_with(from, map.nodes[i], clearance)
+                }));
+            }
+        }
+        assert!(found > 2500, "only {found} cases with a first node");
+        assert!(ties > 200, "only {ties} ties");
     }
 
     #[test]

@@ -11,6 +11,7 @@
 
 mod candidates;
 mod lp;
+mod near;
 mod obstacles;
 
 pub use candidates::NeighborCandidates;
@@ -31,6 +32,19 @@ pub(crate) fn dist_sq_to_box(p: Vec2, min: Vec2, max: Vec2) -> f64 {
 #[inline]
 pub(crate) fn surely_beyond(d2: f64, limit_sq: f64) -> bool {
     d2 > limit_sq * (1.0 + 1e-9) + 1e-12
+}
+
+/// Up to this many agents, [`Orca::new_velocities`] picks out the agents within range of each
+/// agent without a branch (one bit each of a `u64`) before RVO2's test; beyond it, every agent
+/// goes through the test.
+pub const PICKED: usize = 64;
+
+/// Whether [`Orca::new_velocities`] finds the neighbours of `agents` agents faster than
+/// [`Orca::new_velocities_among`] with candidates listed once a step could: up to [`PICKED`]
+/// agents where the pick takes four at a time (AVX). One at a time (wasm), the candidates pay
+/// in a world of several ORCA updates a step. Both give the same velocities bit for bit.
+pub fn picks_faster(agents: usize) -> bool {
+    agents <= PICKED && near::vectorised()
 }
 
 /// ORCA parameters shared by all agents.
@@ -213,22 +227,21 @@ impl Orca {
                     insert_agent_neighbor(list, params.max_neighbors, &mut range_sq, dist_sq, j);
                 }
             }
-            None if agents.len() <= 64 => {
-                // Branch-free first: which agents are not beyond the range (RVO2's first test;
-                // an agent it turns away changes nothing, and the range only shrinks), then
-                // those alone, in index order: the full scan's list, bit for bit. A NaN
-                // distance or range turns nobody away (and a NaN distance can make the range
-                // NaN): scan all then.
-                let (mut near, mut nan) = (0u64, range_sq.is_nan());
-                for (j, other) in agents.iter().enumerate() {
-                    let dist_sq = (position - other.position).length_squared();
-                    near |= u64::from(dist_sq < range_sq) << j;
-                    nan |= dist_sq.is_nan();
-                }
-                if nan {
+            None if agents.len() <= PICKED => {
+                // Branch-free first (`near::within`, four agents at a time with AVX): which
+                // agents are not beyond the range (RVO2's first test; an agent it turns away
+                // changes nothing, and the range only shrinks), then those alone, in index
+                // order: the full scan's list, bit for bit. A NaN distance or range turns
+                // nobody away (and a NaN distance can make the range NaN): scan all then.
+                let near = if range_sq.is_nan() {
+                    None
+                } else {
+                    near::within(position, agents, range_sq)
+                };
+                let Some(mut near) = near else {
                     scan_all(me, agents, position, params.max_neighbors, range_sq, list);
                     return;
-                }
+                };
                 near &= !(1 << me);
                 while near != 0 {
                     let j = near.trailing_zeros() as usize;

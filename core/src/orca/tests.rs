@@ -560,3 +560,70 @@ fn agents_picked_within_range_first_give_the_full_scans_neighbours_bit_for_bit()
     }
     assert!(listed > 1000, "only {listed} neighbours in all");
 }
+
+#[test]
+fn the_pick_four_at_a_time_gives_the_bits_of_one_at_a_time() {
+    // Up to 64 agents (every tail length after the quads), stacked, at a range of exactly some
+    // agent's squared distance, at NaN or infinite positions, with ranges of 0, ∞ and NaN: the
+    // scalar pick against its definition, the AVX pick (where the CPU has it) against both.
+    let mut rng = WorldRng::seed_from_u64(29);
+    let (mut vectorised, mut picked) = (0, 0);
+    for case in 0..3000 {
+        let n = case % 65;
+        let side = [20.0, 100.0, 20_000.0][case % 3];
+        let mut agents: Vec<AgentState> = (0..n).map(|_| random_agent(&mut rng)).collect();
+        for a in &mut agents {
+            a.position = Vec2::new(rng.random_range(0.0..side), rng.random_range(0.0..side));
+        }
+        for k in 1..n {
+            let p = agents[k - 1].position;
+            agents[k].position = match rng.random_range(0..16) {
+                0 => p,
+                1 if case % 5 == 0 => Vec2::new(f64::NAN, p.y),
+                2 if case % 7 == 0 => Vec2::new(p.x, f64::INFINITY),
+                3 if case % 9 == 0 => Vec2::new(f64::NEG_INFINITY, p.y),
+                _ => agents[k].position,
+            };
+        }
+        let position = match case % 13 {
+            0 => Vec2::new(f64::INFINITY, 1.0),
+            _ => Vec2::new(rng.random_range(0.0..side), rng.random_range(0.0..side)),
+        };
+        let dist_sq = |a: &AgentState| (position - a.position).length_squared();
+        let range_sq = match rng.random_range(0..8) {
+            0 if n > 0 => dist_sq(&agents[rng.random_range(0..n)]),
+            1 => 0.0,
+            2 => f64::INFINITY,
+            3 => f64::NAN,
+            _ => rng.random_range(0.0..side * side / 4.0),
+        };
+        let want = (!agents.iter().any(|a| dist_sq(a).is_nan())).then(|| {
+            agents
+                .iter()
+                .enumerate()
+                .filter(|(_, a)| dist_sq(a) < range_sq)
+                .fold(0u64, |bits, (j, _)| bits | 1 << j)
+        });
+        let got = near::within_scalar(position, &agents, range_sq);
+        assert_eq!(got, want, "case {case}: one at a time");
+        picked += want.map_or(0, u64::count_ones);
+        #[cfg(target_arch = "x86_64")]
+        if std::is_x86_feature_detected!("avx") {
+            // SAFETY: the CPU has AVX (just checked).
+            #[allow(unsafe_code)]
+            let got = unsafe { near::avx::within(position, &agents, range_sq) };
+            assert_eq!(got, want, "case {case}: four at a time");
+            vectorised += 1;
+        }
+        assert_eq!(
+            near::within(position, &agents, range_sq),
+            want,
+            "case {case}"
+        );
+    }
+    assert!(picked > 5000, "only {picked} agents picked in all");
+    #[cfg(target_arch = "x86_64")]
+    if std::is_x86_feature_detected!("avx") {
+        assert_eq!(vectorised, 3000);
+    }
+}

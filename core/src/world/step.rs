@@ -7,7 +7,7 @@ use super::{StepOutcome, World};
 use crate::actions::{Action, ActionIndex};
 use crate::config::SensedVelocity;
 use crate::geometry::{Vec2, closest_approach_stopping, first_time_within, unit, wrap_angle};
-use crate::orca::{AgentState, OrcaParams};
+use crate::orca::{self, AgentState, OrcaParams};
 use crate::reward::{RewardTerms, StepFacts};
 use crate::scenario::sample_where;
 
@@ -229,7 +229,10 @@ impl World {
                     margin: oc.avoidance_margin,
                 });
             }
-            if k_sub == 1 {
+            // One ORCA update a step, or few agents on a CPU with AVX: the neighbours picked
+            // from all agents at every update; otherwise from candidates listed once a step
+            // (the same velocities either way).
+            if k_sub == 1 || orca::picks_faster(self.agents_buf.len()) {
                 self.orca.new_velocities(
                     &self.agents_buf,
                     moving,
