@@ -6,8 +6,9 @@
 //! (half the avoidance each), the 2-D linear program and, when infeasible, the 3-D one.
 //! Neighbours are found by brute force in index order, which returns what RVO2's k-d trees
 //! return (ties broken by index); up to 64 agents, those within range are picked out first
-//! without a branch, and only they are offered to RVO2's test. No randomness: callers perturb
-//! preferred velocities with their own seeded generator.
+//! without a branch (`near`: four at a time with AVX, for every moving agent at once), and only
+//! they are offered to RVO2's test. No randomness: callers perturb preferred velocities with
+//! their own seeded generator.
 
 mod candidates;
 mod lp;
@@ -87,6 +88,19 @@ pub struct Orca {
     proj_lines: Vec<Line>,
     agent_neighbors: Vec<(f64, usize)>,
     obstacle_neighbors: Vec<(f64, usize)>,
+    /// Per moving agent, the agents within the neighbour distance ([`near::within`]).
+    picked: Vec<Option<u64>>,
+}
+
+/// Where an agent's neighbours are looked for.
+#[derive(Clone, Copy)]
+enum Among<'a> {
+    /// The candidates listed for the step (which cover the agents).
+    Candidates(&'a NeighborCandidates),
+    /// The agents of the bits picked by [`near::within`] (`None`: a NaN distance or range).
+    Picked(Option<u64>),
+    /// Every agent.
+    All,
 }
 
 impl Orca {
@@ -141,8 +155,24 @@ impl Orca {
         out: &mut Vec<Vec2>,
     ) {
         out.clear();
+        if candidates.is_none() && agents.len() <= PICKED {
+            let mut picked = std::mem::take(&mut self.picked);
+            near::within(
+                agents,
+                0..moving,
+                params.neighbor_dist * params.neighbor_dist,
+                &mut picked,
+            );
+            for (i, &near) in picked.iter().enumerate() {
+                let v = self.new_velocity_among(i, agents, obstacles, params, Among::Picked(near));
+                out.push(v);
+            }
+            self.picked = picked;
+            return;
+        }
+        let among = candidates.map_or(Among::All, Among::Candidates);
         for i in 0..moving {
-            let v = self.new_velocity_among(i, agents, obstacles, params, candidates);
+            let v = self.new_velocity_among(i, agents, obstacles, params, among);
             out.push(v);
         }
     }
@@ -155,21 +185,37 @@ impl Orca {
         obstacles: &Obstacles,
         params: &OrcaParams,
     ) -> Vec2 {
-        self.new_velocity_among(me, agents, obstacles, params, None)
+        let among = self.among_for(me, agents, params);
+        self.new_velocity_among(me, agents, obstacles, params, among)
     }
 
-    /// [`Orca::new_velocity`] with the neighbours looked for among `candidates` (which must
-    /// cover `agents`) or, with `None`, among all.
+    /// Where [`Orca::new_velocity`] looks for `agents[me]`'s neighbours: among those
+    /// [`near::within`] picks, up to [`PICKED`] agents; among all beyond.
+    fn among_for(
+        &mut self,
+        me: usize,
+        agents: &[AgentState],
+        params: &OrcaParams,
+    ) -> Among<'static> {
+        if agents.len() > PICKED {
+            return Among::All;
+        }
+        let range_sq = params.neighbor_dist * params.neighbor_dist;
+        near::within(agents, me..me + 1, range_sq, &mut self.picked);
+        Among::Picked(self.picked[0])
+    }
+
+    /// [`Orca::new_velocity`] with the neighbours looked for `among` those given.
     fn new_velocity_among(
         &mut self,
         me: usize,
         agents: &[AgentState],
         obstacles: &Obstacles,
         params: &OrcaParams,
-        candidates: Option<&NeighborCandidates>,
+        among: Among<'_>,
     ) -> Vec2 {
         let agent = agents[me];
-        self.find_neighbors(me, agents, obstacles, params, candidates);
+        self.find_neighbors(me, agents, obstacles, params, among);
         self.lines.clear();
 
         self.add_obstacle_lines(&agent, obstacles, params);
@@ -203,7 +249,7 @@ impl Orca {
         agents: &[AgentState],
         obstacles: &Obstacles,
         params: &OrcaParams,
-        candidates: Option<&NeighborCandidates>,
+        among: Among<'_>,
     ) {
         let agent = &agents[me];
         let obst_range = params.time_horizon_obst * agent.max_speed + agent.radius;
@@ -220,28 +266,17 @@ impl Orca {
         let mut range_sq = params.neighbor_dist * params.neighbor_dist;
         let position = agent.position;
         let list = &mut self.agent_neighbors;
-        match candidates {
-            Some(c) => {
+        match among {
+            Among::Candidates(c) => {
                 for j in c.agents_of(me) {
                     let dist_sq = (position - agents[j].position).length_squared();
                     insert_agent_neighbor(list, params.max_neighbors, &mut range_sq, dist_sq, j);
                 }
             }
-            None if agents.len() <= PICKED => {
-                // Branch-free first (`near::within`, four agents at a time with AVX): which
-                // agents are not beyond the range (RVO2's first test; an agent it turns away
-                // changes nothing, and the range only shrinks), then those alone, in index
-                // order: the full scan's list, bit for bit. A NaN distance or range turns
-                // nobody away (and a NaN distance can make the range NaN): scan all then.
-                let near = if range_sq.is_nan() {
-                    None
-                } else {
-                    near::within(position, agents, range_sq)
-                };
-                let Some(mut near) = near else {
-                    scan_all(me, agents, position, params.max_neighbors, range_sq, list);
-                    return;
-                };
+            Among::Picked(Some(mut near)) => {
+                // The agents not beyond the range, picked without a branch (RVO2's first test;
+                // an agent it turns away changes nothing, and the range only shrinks), alone,
+                // in index order: the full scan's list, bit for bit.
                 near &= !(1 << me);
                 while near != 0 {
                     let j = near.trailing_zeros() as usize;
@@ -250,7 +285,11 @@ impl Orca {
                     insert_agent_neighbor(list, params.max_neighbors, &mut range_sq, dist_sq, j);
                 }
             }
-            None => scan_all(me, agents, position, params.max_neighbors, range_sq, list),
+            // A NaN distance or range turns nobody away (and a NaN distance can make the range
+            // NaN): every agent goes through RVO2's test then.
+            Among::Picked(None) | Among::All => {
+                scan_all(me, agents, position, params.max_neighbors, range_sq, list);
+            }
         }
     }
 

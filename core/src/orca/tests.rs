@@ -292,7 +292,7 @@ fn max_neighbours_keeps_the_nearest() {
     };
     let agents = [me, at(5.0), at(2.0), at(4.0), at(3.0)];
     let mut orca = Orca::new();
-    orca.find_neighbors(0, &agents, &Obstacles::new(), &params, None);
+    orca.find_neighbors(0, &agents, &Obstacles::new(), &params, Among::All);
     assert_eq!(
         orca.agent_neighbors.iter().map(|n| n.1).collect::<Vec<_>>(),
         vec![2, 4]
@@ -539,7 +539,8 @@ fn agents_picked_within_range_first_give_the_full_scans_neighbours_bit_for_bit()
             };
         }
         for i in 0..n {
-            orca.find_neighbors(i, &agents, &Obstacles::new(), &params, None);
+            let among = orca.among_for(i, &agents, &params);
+            orca.find_neighbors(i, &agents, &Obstacles::new(), &params, among);
             want.clear();
             let range_sq = params.neighbor_dist * params.neighbor_dist;
             scan_all(
@@ -563,11 +564,13 @@ fn agents_picked_within_range_first_give_the_full_scans_neighbours_bit_for_bit()
 
 #[test]
 fn the_pick_four_at_a_time_gives_the_bits_of_one_at_a_time() {
-    // Up to 64 agents (every tail length after the quads), stacked, at a range of exactly some
-    // agent's squared distance, at NaN or infinite positions, with ranges of 0, ∞ and NaN: the
-    // scalar pick against its definition, the AVX pick (where the CPU has it) against both.
+    // Up to 64 agents (every length of a last quad), stacked, at a range of exactly some
+    // agent's squared distance, at NaN or infinite positions, with ranges of 0, ∞ and NaN: for
+    // each agent asking, the scalar pick against its definition, the AVX pick (where the CPU
+    // has it) against both.
     let mut rng = WorldRng::seed_from_u64(29);
-    let (mut vectorised, mut picked) = (0, 0);
+    let (mut vectorised, mut picked, mut nan) = (0, 0, 0);
+    let (mut got, mut one_at_a_time) = (Vec::new(), Vec::new());
     for case in 0..3000 {
         let n = case % 65;
         let side = [20.0, 100.0, 20_000.0][case % 3];
@@ -577,7 +580,7 @@ fn the_pick_four_at_a_time_gives_the_bits_of_one_at_a_time() {
         }
         for k in 1..n {
             let p = agents[k - 1].position;
-            agents[k].position = match rng.random_range(0..16) {
+            agents[k].position = match rng.random_range(0..24) {
                 0 => p,
                 1 if case % 5 == 0 => Vec2::new(f64::NAN, p.y),
                 2 if case % 7 == 0 => Vec2::new(p.x, f64::INFINITY),
@@ -585,45 +588,55 @@ fn the_pick_four_at_a_time_gives_the_bits_of_one_at_a_time() {
                 _ => agents[k].position,
             };
         }
-        let position = match case % 13 {
-            0 => Vec2::new(f64::INFINITY, 1.0),
-            _ => Vec2::new(rng.random_range(0.0..side), rng.random_range(0.0..side)),
-        };
-        let dist_sq = |a: &AgentState| (position - a.position).length_squared();
+        let dist_sq = |a: &AgentState, b: &AgentState| (a.position - b.position).length_squared();
         let range_sq = match rng.random_range(0..8) {
-            0 if n > 0 => dist_sq(&agents[rng.random_range(0..n)]),
+            0 if n > 1 => dist_sq(&agents[0], &agents[rng.random_range(1..n)]),
             1 => 0.0,
             2 => f64::INFINITY,
             3 => f64::NAN,
             _ => rng.random_range(0.0..side * side / 4.0),
         };
-        let want = (!agents.iter().any(|a| dist_sq(a).is_nan())).then(|| {
-            agents
-                .iter()
-                .enumerate()
-                .filter(|(_, a)| dist_sq(a) < range_sq)
-                .fold(0u64, |bits, (j, _)| bits | 1 << j)
-        });
-        let got = near::within_scalar(position, &agents, range_sq);
-        assert_eq!(got, want, "case {case}: one at a time");
-        picked += want.map_or(0, u64::count_ones);
+        let from = rng.random_range(0..=n);
+        let who = from..rng.random_range(from..=n);
+        let want: Vec<Option<u64>> = agents[who.clone()]
+            .iter()
+            .map(|me| {
+                let nan = range_sq.is_nan() || agents.iter().any(|a| dist_sq(me, a).is_nan());
+                (!nan).then(|| {
+                    let near = agents
+                        .iter()
+                        .enumerate()
+                        .filter(|(_, a)| dist_sq(me, a) < range_sq);
+                    near.fold(0u64, |bits, (j, _)| bits | 1 << j)
+                })
+            })
+            .collect();
+        near::within(&agents, who.clone(), range_sq, &mut got);
+        assert_eq!(got, want, "case {case}");
+        picked += want.iter().flatten().map(|b| b.count_ones()).sum::<u32>();
+        nan += want.iter().filter(|w| w.is_none()).count();
+        if range_sq.is_nan() {
+            continue;
+        }
+        one_at_a_time.clear();
+        near::within_scalar(&agents, who.clone(), range_sq, &mut one_at_a_time);
+        assert_eq!(one_at_a_time, want, "case {case}: one at a time");
         #[cfg(target_arch = "x86_64")]
         if std::is_x86_feature_detected!("avx") {
+            got.clear();
             // SAFETY: the CPU has AVX (just checked).
             #[allow(unsafe_code)]
-            let got = unsafe { near::avx::within(position, &agents, range_sq) };
+            unsafe {
+                near::avx::within(&agents, who.clone(), range_sq, &mut got);
+            }
             assert_eq!(got, want, "case {case}: four at a time");
             vectorised += 1;
         }
-        assert_eq!(
-            near::within(position, &agents, range_sq),
-            want,
-            "case {case}"
-        );
     }
-    assert!(picked > 5000, "only {picked} agents picked in all");
+    assert!(picked > 50_000, "only {picked} agents picked in all");
+    assert!(nan > 1000, "only {nan} agents with a NaN distance or range");
     #[cfg(target_arch = "x86_64")]
     if std::is_x86_feature_detected!("avx") {
-        assert_eq!(vectorised, 3000);
+        assert!(vectorised > 2000, "{vectorised}");
     }
 }
