@@ -121,6 +121,9 @@ declare -A ARGS=(
   # ... and seed 8 of both (rule B over seven seeds of the pair).
   [d3qn-s1-long-seed8]="--algo d3qn --setting s1 --seed 8 --train-config docs/training/exp-a1-10.json --progress 0.5"
   [dueling-s1-long-seed8]="--algo dueling --setting s1 --seed 8 --train-config docs/training/exp-a1-10.json --progress 0.5"
+  # ... and seed 9 of both (rule B over eight seeds of the pair).
+  [d3qn-s1-long-seed9]="--algo d3qn --setting s1 --seed 9 --train-config docs/training/exp-a1-10.json --progress 0.5"
+  [dueling-s1-long-seed9]="--algo dueling --setting s1 --seed 9 --train-config docs/training/exp-a1-10.json --progress 0.5"
   # ... and seed 4 of DDQN and DQN (rule B over three seeds of that pair: their seed 1 does not
   # repeat on this machine, so it has no kept networks to choose from).
   [ddqn-s1-long-seed4]="--algo ddqn --setting s1 --seed 4 --train-config docs/training/exp-a1-10.json --progress 0.5"

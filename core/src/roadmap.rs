@@ -172,9 +172,7 @@ impl Roadmap {
         path.push(goal);
         path
     }
-}
 
-impl Roadmap {
     /// The node to fly to first from `from`, given each node's distance `dist` to the goal
     /// along the roadmap: the cheapest path (`|from − node| + dist`, by `total_cmp`) among the
     /// finite nodes that `from` sees keeping `clearance`, ties to the lowest index. A node that
