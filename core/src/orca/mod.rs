@@ -19,6 +19,8 @@ pub use candidates::NeighborCandidates;
 pub use lp::{Line, RVO_EPSILON, linear_program2, linear_program3};
 pub use obstacles::{ObstacleVertex, Obstacles, left_of};
 
+use std::ops::Range;
+
 use crate::geometry::{Vec2, det};
 
 /// Squared distance from `p` to the box `[min, max]` (0 inside).
@@ -155,23 +157,13 @@ impl Orca {
         out: &mut Vec<Vec2>,
     ) {
         out.clear();
-        if candidates.is_none() && agents.len() <= PICKED {
-            let mut picked = std::mem::take(&mut self.picked);
-            near::within(
-                agents,
-                0..moving,
-                params.neighbor_dist * params.neighbor_dist,
-                &mut picked,
-            );
-            for (i, &near) in picked.iter().enumerate() {
-                let v = self.new_velocity_among(i, agents, obstacles, params, Among::Picked(near));
-                out.push(v);
-            }
-            self.picked = picked;
-            return;
-        }
-        let among = candidates.map_or(Among::All, Among::Candidates);
+        let picked = candidates.is_none() && self.pick(agents, 0..moving, params);
         for i in 0..moving {
+            let among = match candidates {
+                Some(c) => Among::Candidates(c),
+                None if picked => Among::Picked(self.picked[i]),
+                None => Among::All,
+            };
             let v = self.new_velocity_among(i, agents, obstacles, params, among);
             out.push(v);
         }
@@ -197,12 +189,23 @@ impl Orca {
         agents: &[AgentState],
         params: &OrcaParams,
     ) -> Among<'static> {
+        if self.pick(agents, me..me + 1, params) {
+            Among::Picked(self.picked[0])
+        } else {
+            Among::All
+        }
+    }
+
+    /// Up to [`PICKED`] agents, fills `self.picked` with the agents within the neighbour
+    /// distance of each agent of `who` ([`near::within`], in `who`'s order) and returns true;
+    /// beyond, false.
+    fn pick(&mut self, agents: &[AgentState], who: Range<usize>, params: &OrcaParams) -> bool {
         if agents.len() > PICKED {
-            return Among::All;
+            return false;
         }
         let range_sq = params.neighbor_dist * params.neighbor_dist;
-        near::within(agents, me..me + 1, range_sq, &mut self.picked);
-        Among::Picked(self.picked[0])
+        near::within(agents, who, range_sq, &mut self.picked);
+        true
     }
 
     /// [`Orca::new_velocity`] with the neighbours looked for `among` those given.
