@@ -9,8 +9,8 @@
 # DDQN − DQN) paired by seed: the mean SR difference with a 95 % t interval over the seeds.
 # A network whose file is missing is listed as such.
 # Usage: scripts/table-vi-seeds.sh [OUT]   (OUT defaults to standard output)
-#        RECIPE=s1-long scripts/table-vi-seeds.sh   (the paper's recipe at its 10 000 episodes: seeds 1-9
-#          of D3QN and Dueling DQN, 1-7 of DDQN and DQN)
+#        RECIPE=s1-long scripts/table-vi-seeds.sh   (the paper's recipe at its 10 000 episodes: the
+#          seeds scripts/paper-recipe-seeds.sh lists)
 #        RULE=B RECIPE=s1-long scripts/table-vi-seeds.sh   (each run's network chosen by rule B,
 #          scripts/select-network.sh, instead: only the runs that kept every network; the others missing)
 set -euo pipefail
@@ -26,12 +26,14 @@ recipe="${RECIPE:-s1-guarded-dqfd-decay-long}"
 # ALGORITHM SEED RUN: each network is the shipped one (static/policies/RUN.json) or, for a run
 # not shipped, the one kept in docs/training/RUN/policy.json. The seeds each recipe has: the DQfD
 # recipe D3QN's 1, 2 and 4 (3's network did not survive) and the others' 1 and 2; the paper's
-# recipe at 10 000 episodes 1-9 of D3QN and Dueling DQN and 1-7 of DDQN and DQN (SEEDS: one list
-# per algorithm, in ALGORITHMS' order).
+# recipe at 10 000 episodes those of scripts/paper-recipe-seeds.sh (SEEDS: one list per
+# algorithm, in ALGORITHMS' order).
 ALGORITHMS=(D3QN:d3qn Dueling_DQN:dueling DDQN:ddqn DQN:dqn)
 case "$recipe" in
   s1-guarded-dqfd-decay-long) SEEDS=("1 2 4" "1 2" "1 2" "1 2") ;;
-  s1-long) SEEDS=("1 2 3 4 5 6 7 8 9" "1 2 3 4 5 6 7 8 9" "1 2 3 4 5 6 7" "1 2 3 4 5 6 7") ;;
+  s1-long)
+    source scripts/paper-recipe-seeds.sh
+    SEEDS=("$PAPER_SEEDS_D3QN_DUELING" "$PAPER_SEEDS_D3QN_DUELING" "$PAPER_SEEDS_DDQN_DQN" "$PAPER_SEEDS_DDQN_DQN") ;;
   *) SEEDS=("1 2" "1 2" "1 2" "1 2") ;;
 esac
 NETWORKS=$(for k in "${!ALGORITHMS[@]}"; do

@@ -27,9 +27,10 @@ FROM_EPISODE = 1000
 
 
 def runs_of(prefix, recipe):
-    """(seed, run directory) for every kept run of `prefix-recipe`, seeds 1-9."""
+    """(seed, run directory) for every kept run of `prefix-recipe`, seeds 1-99 (those trained
+    are listed by scripts/paper-recipe-seeds.sh)."""
     out = []
-    for seed in range(1, 10):
+    for seed in range(1, 100):
         name = f"{prefix}-{recipe}" + ("" if seed == 1 else f"-seed{seed}")
         d = os.path.join("docs/training", name)
         if os.path.exists(os.path.join(d, "metrics.csv")):

@@ -93,48 +93,6 @@ declare -A ARGS=(
   [dqn-s1-long]="--algo dqn --setting s1 --seed 1 --train-config docs/training/exp-a1-10.json --progress 0.5"
   [ddqn-s1-long]="--algo ddqn --setting s1 --seed 1 --train-config docs/training/exp-a1-10.json --progress 0.5"
   [dueling-s1-long]="--algo dueling --setting s1 --seed 1 --train-config docs/training/exp-a1-10.json --progress 0.5"
-  # ... and a second seed of all four (Table VI's ordering against seed-to-seed spread at the
-  # paper's recipe and length, as the DQfD recipe has).
-  [d3qn-s1-long-seed2]="--algo d3qn --setting s1 --seed 2 --train-config docs/training/exp-a1-10.json --progress 0.5"
-  [dueling-s1-long-seed2]="--algo dueling --setting s1 --seed 2 --train-config docs/training/exp-a1-10.json --progress 0.5"
-  [ddqn-s1-long-seed2]="--algo ddqn --setting s1 --seed 2 --train-config docs/training/exp-a1-10.json --progress 0.5"
-  [dqn-s1-long-seed2]="--algo dqn --setting s1 --seed 2 --train-config docs/training/exp-a1-10.json --progress 0.5"
-  # ... and a third seed of all four (2026-12-22: two seeds left D3QN under Dueling DQN at this
-  # recipe; a third asks whether that is the recipe or the draw).
-  [d3qn-s1-long-seed3]="--algo d3qn --setting s1 --seed 3 --train-config docs/training/exp-a1-10.json --progress 0.5"
-  [dueling-s1-long-seed3]="--algo dueling --setting s1 --seed 3 --train-config docs/training/exp-a1-10.json --progress 0.5"
-  [ddqn-s1-long-seed3]="--algo ddqn --setting s1 --seed 3 --train-config docs/training/exp-a1-10.json --progress 0.5"
-  [dqn-s1-long-seed3]="--algo dqn --setting s1 --seed 3 --train-config docs/training/exp-a1-10.json --progress 0.5"
-  # ... and seeds 4 and 5 of D3QN and Dueling DQN, the pair whose order three seeds left
-  # reversed, trained by a build that keeps every validated network (runs/NAME/networks/), so
-  # that the network can be chosen by scripts/select-network.sh's longer validation as well.
-  [d3qn-s1-long-seed4]="--algo d3qn --setting s1 --seed 4 --train-config docs/training/exp-a1-10.json --progress 0.5"
-  [dueling-s1-long-seed4]="--algo dueling --setting s1 --seed 4 --train-config docs/training/exp-a1-10.json --progress 0.5"
-  [d3qn-s1-long-seed5]="--algo d3qn --setting s1 --seed 5 --train-config docs/training/exp-a1-10.json --progress 0.5"
-  [dueling-s1-long-seed5]="--algo dueling --setting s1 --seed 5 --train-config docs/training/exp-a1-10.json --progress 0.5"
-  # ... and seed 6 of both (rule B over five seeds of the pair).
-  [d3qn-s1-long-seed6]="--algo d3qn --setting s1 --seed 6 --train-config docs/training/exp-a1-10.json --progress 0.5"
-  [dueling-s1-long-seed6]="--algo dueling --setting s1 --seed 6 --train-config docs/training/exp-a1-10.json --progress 0.5"
-  # ... and seed 7 of both (rule B over six seeds of the pair).
-  [d3qn-s1-long-seed7]="--algo d3qn --setting s1 --seed 7 --train-config docs/training/exp-a1-10.json --progress 0.5"
-  [dueling-s1-long-seed7]="--algo dueling --setting s1 --seed 7 --train-config docs/training/exp-a1-10.json --progress 0.5"
-  # ... and seed 8 of both (rule B over seven seeds of the pair).
-  [d3qn-s1-long-seed8]="--algo d3qn --setting s1 --seed 8 --train-config docs/training/exp-a1-10.json --progress 0.5"
-  [dueling-s1-long-seed8]="--algo dueling --setting s1 --seed 8 --train-config docs/training/exp-a1-10.json --progress 0.5"
-  # ... and seed 9 of both (rule B over eight seeds of the pair).
-  [d3qn-s1-long-seed9]="--algo d3qn --setting s1 --seed 9 --train-config docs/training/exp-a1-10.json --progress 0.5"
-  [dueling-s1-long-seed9]="--algo dueling --setting s1 --seed 9 --train-config docs/training/exp-a1-10.json --progress 0.5"
-  # ... and seed 4 of DDQN and DQN (rule B over three seeds of that pair: their seed 1 does not
-  # repeat on this machine, so it has no kept networks to choose from).
-  [ddqn-s1-long-seed4]="--algo ddqn --setting s1 --seed 4 --train-config docs/training/exp-a1-10.json --progress 0.5"
-  [dqn-s1-long-seed4]="--algo dqn --setting s1 --seed 4 --train-config docs/training/exp-a1-10.json --progress 0.5"
-  [ddqn-s1-long-seed5]="--algo ddqn --setting s1 --seed 5 --train-config docs/training/exp-a1-10.json --progress 0.5"
-  [dqn-s1-long-seed5]="--algo dqn --setting s1 --seed 5 --train-config docs/training/exp-a1-10.json --progress 0.5"
-  # ... and seeds 6 and 7 of both (five seeds left DDQN − DQN's interval at about ±2.3 points).
-  [ddqn-s1-long-seed6]="--algo ddqn --setting s1 --seed 6 --train-config docs/training/exp-a1-10.json --progress 0.5"
-  [dqn-s1-long-seed6]="--algo dqn --setting s1 --seed 6 --train-config docs/training/exp-a1-10.json --progress 0.5"
-  [ddqn-s1-long-seed7]="--algo ddqn --setting s1 --seed 7 --train-config docs/training/exp-a1-10.json --progress 0.5"
-  [dqn-s1-long-seed7]="--algo dqn --setting s1 --seed 7 --train-config docs/training/exp-a1-10.json --progress 0.5"
   [dqn-s1]="--algo dqn --setting s1 --seed 1 --train-config docs/training/exp-a1-10.json --progress 0.5"
   [ddqn-s1]="--algo ddqn --setting s1 --seed 1 --train-config docs/training/exp-a1-10.json --progress 0.5"
   [dueling-s1]="--algo dueling --setting s1 --seed 1 --train-config docs/training/exp-a1-10.json --progress 0.5"
@@ -146,6 +104,16 @@ declare -A ARGS=(
   [d3qn-s1-seed2]="--algo d3qn --setting s1 --seed 2 --train-config docs/training/exp-a1-10.json --progress 0.5"
   [d3qn-s1-seed3]="--algo d3qn --setting s1 --seed 3 --train-config docs/training/exp-a1-10.json --progress 0.5"
 )
+# The paper's recipe at 10 000 episodes beyond seed 1, one run per algorithm and seed
+# (scripts/paper-recipe-seeds.sh lists the seeds; docs/training/README.md says why each pair got
+# its seeds). Seeds 4 and up of D3QN and Dueling DQN, and 2 and up of DDQN and DQN once trained
+# again, were run by a build that keeps every validated network (runs/NAME/networks/), so that
+# scripts/select-network.sh's longer validation can choose among them too.
+source scripts/paper-recipe-seeds.sh
+for run in $(paper_recipe_seed_runs); do
+  algo=${run%%-s1-long-seed*}
+  ARGS[$run]="--algo $algo --setting s1 --seed ${run##*-seed} --train-config docs/training/exp-a1-10.json --progress 0.5"
+done
 ORDER=(d3qn-s1 d3qn-s1-long dqn-s1 ddqn-s1 dueling-s1 d3qn-noca-s1 d3qn-s3 d3qn-s2 d3qn-s1-seed2 d3qn-s1-seed3)
 # The 10 000-episode runs of the other three algorithms (Table VI at the paper's length:
 # dueling-s1-long ddqn-s1-long dqn-s1-long) are not in the default order: name them.
