@@ -388,9 +388,11 @@ impl Zone {
             }
             Zone::Polygon(p) => p.vertices(),
         };
-        let n = v.len();
-        (0..n)
-            .filter_map(|i| ray_segment(origin, dir, v[i], v[(i + 1) % n]))
+        // Edge by edge in order, the last closing the boundary (no `% n`: an integer division
+        // an edge where the closure is not inlined).
+        v.iter()
+            .zip(v.iter().skip(1).chain(v.first()))
+            .filter_map(|(&a, &b)| ray_segment(origin, dir, a, b))
             .reduce(f64::min)
     }
 
@@ -630,6 +632,13 @@ mod tests {
         assert!((zone.ray_distance(Vec2::ZERO, Vec2::X).unwrap() - 10.0).abs() < 1e-12);
         assert_eq!(zone.ray_distance(Vec2::ZERO, Vec2::Y), None);
         assert_eq!(zone.ray_distance(Vec2::new(11.0, 0.0), Vec2::Y), Some(0.0));
+        // A polygon's closing edge (last vertex to first) counts like the others: this ray
+        // enters through the edge from (0, 4) back to (0, 0), and leaves at t = 5.
+        let tri = Zone::Polygon(
+            Polygon::new(vec![Vec2::ZERO, Vec2::new(4.0, 0.0), Vec2::new(0.0, 4.0)]).unwrap(),
+        );
+        assert_eq!(tri.ray_distance(Vec2::new(-2.0, 1.0), Vec2::X), Some(2.0));
+        assert_eq!(tri.ray_distance(Vec2::new(-2.0, 5.0), Vec2::X), None);
         let area = Rect::new(Vec2::ZERO, Vec2::splat(100.0));
         assert!((area.exit_distance(Vec2::new(90.0, 50.0), Vec2::X) - 10.0).abs() < 1e-12);
         let diag = Vec2::new(1.0, 1.0).normalize();

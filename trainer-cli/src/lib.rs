@@ -6,6 +6,7 @@ pub mod commands;
 pub mod distil;
 pub mod evaluate;
 pub mod io;
+pub mod pages;
 pub mod policies;
 pub mod report;
 pub mod train;

@@ -20,8 +20,13 @@ use uav_core::config::Setting;
 use crate::cli::{Cli, Command, WorldArgs};
 use uav_core::policy::PolicyChoice;
 
-/// Runs the parsed command.
+/// Runs the parsed command. Every command but `train` runs on small memory pages
+/// ([`crate::pages`]): they need little memory, which huge pages would only zero in bulk;
+/// training keeps huge pages for its large buffers.
 pub fn run(cli: Cli) -> Result<()> {
+    if !matches!(cli.command, Command::Train(_)) {
+        crate::pages::use_small_pages();
+    }
     match cli.command {
         Command::Simulate(a) => simulate::run(a),
         Command::Eval(a) => eval::run(a),
