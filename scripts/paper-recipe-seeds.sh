@@ -3,7 +3,7 @@
 # (runs ALGO-s1-long for seed 1, ALGO-s1-long-seedN beyond; docs/training/README.md, "Table VI
 # at the paper's length"). A new seed is added here once, then trained, chosen and documented.
 # D3QN and Dueling DQN (paired by seed for D3QN - Dueling DQN):
-PAPER_SEEDS_D3QN_DUELING="1 2 3 4 5 6 7 8 9 10"
+PAPER_SEEDS_D3QN_DUELING="1 2 3 4 5 6 7 8 9 10 11"
 # DDQN and DQN (paired by seed for DDQN - DQN):
 PAPER_SEEDS_DDQN_DQN="1 2 3 4 5 6 7"
 
