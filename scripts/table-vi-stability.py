@@ -26,15 +26,29 @@ WINDOW = 500
 FROM_EPISODE = 1000
 
 
+def listed_seeds(prefix):
+    """The seeds scripts/paper-recipe-seeds.sh lists for `prefix`'s pair at the paper's recipe."""
+    var = "PAPER_SEEDS_D3QN_DUELING" if prefix in ("d3qn", "dueling") else "PAPER_SEEDS_DDQN_DQN"
+    with open("scripts/paper-recipe-seeds.sh") as f:
+        for line in f:
+            if line.startswith(var + "="):
+                return [int(s) for s in line.split("=", 1)[1].strip().strip('"').split()]
+    sys.exit(f"scripts/paper-recipe-seeds.sh: no {var} line")
+
+
 def runs_of(prefix, recipe):
-    """(seed, run directory) for every kept run of `prefix-recipe`, seeds 1-99 (those trained
-    are listed by scripts/paper-recipe-seeds.sh)."""
+    """(seed, run directory) for every kept run of `prefix-recipe`: at the paper's recipe
+    (`s1-long`) the seeds scripts/paper-recipe-seeds.sh lists (a listed run not kept is named on
+    standard error), for another recipe every kept seed of 1-99."""
+    seeds = listed_seeds(prefix) if recipe == "s1-long" else range(1, 100)
     out = []
-    for seed in range(1, 100):
+    for seed in seeds:
         name = f"{prefix}-{recipe}" + ("" if seed == 1 else f"-seed{seed}")
         d = os.path.join("docs/training", name)
         if os.path.exists(os.path.join(d, "metrics.csv")):
             out.append((seed, d))
+        elif recipe == "s1-long":
+            print(f"{name}: listed in scripts/paper-recipe-seeds.sh, not kept in {d}", file=sys.stderr)
     return out
 
 

@@ -26,25 +26,19 @@ pub fn use_small_pages() -> bool {
     }
 }
 
-/// Whether the kernel backs this process's memory with small pages only (`PR_GET_THP_DISABLE`):
-/// false where it cannot tell.
-pub fn small_pages_only() -> bool {
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Whether the kernel backs this process's memory with small pages only
+    /// (`PR_GET_THP_DISABLE`).
     #[cfg(target_os = "linux")]
-    {
+    fn small_pages_only() -> bool {
         // SAFETY: `prctl(PR_GET_THP_DISABLE, 0, 0, 0, 0)` only reads a flag of this process.
         #[allow(unsafe_code)]
         let status = unsafe { libc::prctl(libc::PR_GET_THP_DISABLE, 0, 0, 0, 0) };
         status == 1
     }
-    #[cfg(not(target_os = "linux"))]
-    {
-        false
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
 
     #[cfg(target_os = "linux")]
     #[test]
