@@ -5,7 +5,7 @@
 # D3QN and Dueling DQN (paired by seed for D3QN - Dueling DQN):
 PAPER_SEEDS_D3QN_DUELING="1 2 3 4 5 6 7 8 9 10 11"
 # DDQN and DQN (paired by seed for DDQN - DQN):
-PAPER_SEEDS_DDQN_DQN="1 2 3 4 5 6 7 8"
+PAPER_SEEDS_DDQN_DQN="1 2 3 4 5 6 7 8 9"
 
 # The runs beyond seed 1, pair by pair, seed by seed.
 paper_recipe_seed_runs() {
