@@ -19,6 +19,7 @@ episodes; s1-guarded-dqfd-decay-long: the shipped DQfD recipe)
 import csv
 import os
 import statistics
+import subprocess
 import sys
 
 ALGORITHMS = [("D3QN", "d3qn"), ("Dueling DQN", "dueling"), ("DDQN", "ddqn"), ("DQN", "dqn")]
@@ -27,13 +28,16 @@ FROM_EPISODE = 1000
 
 
 def listed_seeds(prefix):
-    """The seeds scripts/paper-recipe-seeds.sh lists for `prefix`'s pair at the paper's recipe."""
+    """The seeds scripts/paper-recipe-seeds.sh lists for `prefix`'s pair at the paper's recipe
+    (bash sources the file, as the shell scripts do)."""
     var = "PAPER_SEEDS_D3QN_DUELING" if prefix in ("d3qn", "dueling") else "PAPER_SEEDS_DDQN_DQN"
-    with open("scripts/paper-recipe-seeds.sh") as f:
-        for line in f:
-            if line.startswith(var + "="):
-                return [int(s) for s in line.split("=", 1)[1].strip().strip('"').split()]
-    sys.exit(f"scripts/paper-recipe-seeds.sh: no {var} line")
+    seeds = subprocess.run(
+        ["bash", "-c", f'source scripts/paper-recipe-seeds.sh && printf %s "${var}"'],
+        capture_output=True, text=True, check=True,
+    ).stdout.split()
+    if not seeds:
+        sys.exit(f"scripts/paper-recipe-seeds.sh: {var} lists no seeds")
+    return [int(s) for s in seeds]
 
 
 def runs_of(prefix, recipe):
