@@ -5,6 +5,9 @@
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
 
+mod units;
+pub use units::units;
+
 /// A 2-D vector (positions in area units, velocities in units per second).
 pub type Vec2 = glam::DVec2;
 

@@ -60,6 +60,11 @@ pub struct World {
     /// The last step's intermediate ORCA sub-step instants: times, and per instant the typical
     /// UAV's position followed by the others' (see [`World::substeps`]).
     sub_times: Vec<f64>,
+    /// The other UAVs' perturbation angles and magnitudes of a sub-step, and the angles' unit
+    /// vectors (computed four at a time, [`crate::geometry::units`]).
+    perturb_angles: Vec<f64>,
+    perturb_mags: Vec<f64>,
+    perturb_units: Vec<Vec2>,
     sub_positions: Vec<Vec2>,
 }
 
@@ -137,6 +142,9 @@ impl World {
             remaining_buf: Vec::new(),
             collected_buf: Vec::new(),
             sub_times: Vec::new(),
+            perturb_angles: Vec::new(),
+            perturb_mags: Vec::new(),
+            perturb_units: Vec::new(),
             sub_positions: Vec::new(),
         };
         world.load(scenario);

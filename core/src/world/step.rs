@@ -6,7 +6,9 @@ use rand::RngExt;
 use super::{StepOutcome, World};
 use crate::actions::{Action, ActionIndex};
 use crate::config::SensedVelocity;
-use crate::geometry::{Vec2, closest_approach_stopping, first_time_within, unit, wrap_angle};
+use crate::geometry::{
+    Vec2, closest_approach_stopping, first_time_within, unit, units, wrap_angle,
+};
 use crate::orca::{self, AgentState, OrcaParams};
 use crate::reward::{RewardTerms, StepFacts};
 use crate::scenario::sample_where;
@@ -192,15 +194,18 @@ impl World {
                 } else {
                     o.preferred_speed.min(dist / h)
                 };
-                let mut pref = if dist > 0.0 {
+                let pref = if dist > 0.0 {
                     to_goal / dist * speed
                 } else {
                     Vec2::ZERO
                 };
                 if oc.perturbation > 0.0 {
-                    let angle = self.rng.random::<f64>() * std::f64::consts::TAU;
-                    let mag = self.rng.random::<f64>() * oc.perturbation;
-                    pref += mag * unit(angle);
+                    // Drawn here, in the same order as ever; added below, once every angle's
+                    // unit vector is computed (`units`: four at a time, unit's bits).
+                    self.perturb_angles
+                        .push(self.rng.random::<f64>() * std::f64::consts::TAU);
+                    self.perturb_mags
+                        .push(self.rng.random::<f64>() * oc.perturbation);
                 }
                 self.agents_buf.push(AgentState {
                     position: o.position,
@@ -212,6 +217,16 @@ impl World {
                 });
             }
             let moving = self.agents_buf.len();
+            if oc.perturbation > 0.0 {
+                self.perturb_units.resize(moving, Vec2::ZERO);
+                units(&self.perturb_angles, &mut self.perturb_units);
+                let perturbed = self.agents_buf.iter_mut().zip(&self.perturb_mags);
+                for ((a, &mag), &u) in perturbed.zip(&self.perturb_units) {
+                    a.pref_velocity += mag * u;
+                }
+                self.perturb_angles.clear();
+                self.perturb_mags.clear();
+            }
             if oc.sense_typical {
                 // Others sense where the typical UAV is and how it is moving (in the
                 // `non-cooperative` preset: its last step's velocity at the first sub-step).
