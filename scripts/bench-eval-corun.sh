@@ -25,19 +25,17 @@ else
   bins=(target/release/trainer-cli)
   [ -x target/pgo/release/trainer-cli ] && bins+=(target/pgo/release/trainer-cli)
 fi
-substeps=1
-[ "$preset" = calibrated ] && substeps=5
-e=(eval --policy d3qn --weights static/policies/d3qn-s1.json --random "$missions" --seed 2
-  --others 20 20 --others-preset "$preset" --threads 1 --json)
-# dt = 1 s: the steps flown are the mission times summed (within one step a mission).
-steps=$("${bins[0]}" "${e[@]}" | python3 -c \
-  'import json, sys; r = json.load(sys.stdin); print(round(r["episodes"] * r["mission_time_s"]))')
+# shellcheck source=scripts/bench-eval-common.sh
+source scripts/bench-eval-common.sh
+bench_eval_args "$preset" "$missions"
+e=("${bench_eval[@]}")
+steps=$("${bins[0]}" "${e[@]}" | bench_steps)
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 echo "$preset: $missions missions at J = 20, $steps steps; user seconds"
 for _ in $(seq "$rounds"); do
   /usr/bin/time -f "%U" -o "$tmp/peer" \
-    python3 tests/tools/python_env_step.py --steps "$steps" --substeps "$substeps" >/dev/null &
+    python3 tests/tools/python_env_step.py --steps "$steps" --substeps "$bench_substeps" >/dev/null &
   peer=$!
   for i in "${!bins[@]}"; do : >"$tmp/$i"; done
   while kill -0 "$peer" 2>/dev/null; do

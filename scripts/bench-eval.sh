@@ -11,16 +11,15 @@ cd "$(dirname "$0")/.."
 bin=${BIN:-target/release/trainer-cli}
 missions=${MISSIONS:-400}
 now() { date +%s.%N; }
+# shellcheck source=scripts/bench-eval-common.sh
+source scripts/bench-eval-common.sh
 for preset in non-cooperative calibrated; do
-  substeps=1
-  [ "$preset" = calibrated ] && substeps=5
+  bench_eval_args "$preset" "$missions"
   t0=$(now)
-  report=$("$bin" eval --policy d3qn --weights static/policies/d3qn-s1.json --random "$missions" \
-    --seed 2 --others 20 20 --others-preset "$preset" --threads 1 --json)
+  report=$("$bin" "${bench_eval[@]}")
   t1=$(now)
-  # dt = 1 s: the steps flown are the mission times summed (within one step a mission).
-  steps=$(python3 -c 'import json,sys; r=json.loads(sys.argv[1]); print(round(r["episodes"] * r["mission_time_s"]))' "$report")
-  python3 tests/tools/python_env_step.py --steps "$steps" --substeps "$substeps" > /dev/null
+  steps=$(bench_steps <<<"$report")
+  python3 tests/tools/python_env_step.py --steps "$steps" --substeps "$bench_substeps" > /dev/null
   t2=$(now)
   python3 - "$preset" "$missions" "$steps" "$t0" "$t1" "$t2" <<'PY'
 import sys

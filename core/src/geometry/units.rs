@@ -7,9 +7,9 @@
 //! the same IEEE additions and multiplications in the same order as `libm`'s scalar code (no
 //! fused multiply-add: Rust never contracts), lane by lane: in 4-lane AVX vectors on x86-64
 //! CPUs that have it (detected at run time), otherwise four scalar lanes (wasm, where the step
-//! was never the browser's cost). An angle outside that range, or at one of the few high words where `libm`
-//! takes its careful "medium" reduction (near π/2, π, 3π/2, 2π), or below 2⁻²⁶, goes through
-//! the scalar [`unit`](super::unit) instead. The other UAVs' random perturbations, angles in
+//! was never the browser's cost). An angle outside that range, or at one of the few high words
+//! where `libm` takes its careful "medium" reduction (near π/2, π, 3π/2, 2π), or below 2⁻²⁶,
+//! goes through the scalar [`unit`](super::unit) instead. The other UAVs' random perturbations, angles in
 //! [0, 2π), meet the fast path nearly always (tested against `libm::cos` and `libm::sin` bit
 //! for bit).
 

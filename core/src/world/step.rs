@@ -218,7 +218,8 @@ impl World {
             }
             let moving = self.agents_buf.len();
             if oc.perturbation > 0.0 {
-                self.perturb_units.resize(moving, Vec2::ZERO);
+                self.perturb_units
+                    .resize(self.perturb_angles.len(), Vec2::ZERO);
                 units(&self.perturb_angles, &mut self.perturb_units);
                 let perturbed = self.agents_buf.iter_mut().zip(&self.perturb_mags);
                 for ((a, &mag), &u) in perturbed.zip(&self.perturb_units) {
