@@ -42,6 +42,7 @@ pub mod reward;
 pub mod rng;
 pub mod roadmap;
 pub mod scenario;
+pub mod scratch;
 pub mod shield;
 pub mod trajectory;
 pub mod world;

@@ -9,6 +9,7 @@
 
 use crate::geometry::{Rect, Vec2, Zone, dist_sq_point_segment};
 use crate::orca::surely_beyond;
+use crate::scratch::Scratch;
 
 /// Roadmap nodes outside the zones' convex corners and their mutual visibility.
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -93,7 +94,7 @@ impl Roadmap {
 
     /// Whether the segment a–b keeps 0.9 × clearance from every zone.
     pub fn is_visible(&self, a: Vec2, b: Vec2) -> bool {
-        self.is_visible_with(a, b, 0.9 * self.clearance)
+        self.is_visible_with(a, b, self.path_clearance())
     }
 
     /// Whether the segment a–b keeps `clearance` from every zone.
@@ -118,31 +119,60 @@ impl Roadmap {
     /// fly to (ending with `goal`). When the goal is directly visible, or no path exists, the
     /// list is just `[goal]`.
     pub fn plan(&self, from: Vec2, goal: Vec2) -> Vec<Vec2> {
-        self.plan_with(from, goal, 0.9 * self.clearance)
+        self.plan_with(from, goal, self.path_clearance())
     }
 
     /// [`Roadmap::plan`], where the first leg (from `from`) needs to keep only
     /// `first_clearance` from the zones: a flier that has come closer to a zone than the
     /// roadmap's clearance still finds its way out along the roadmap.
     pub fn plan_with(&self, from: Vec2, goal: Vec2, first_clearance: f64) -> Vec<Vec2> {
+        let mut path = Vec::new();
+        self.plan_into(
+            from,
+            goal,
+            first_clearance,
+            &mut PlanScratch::default(),
+            &mut path,
+        );
+        path
+    }
+
+    /// The clearance a path's legs keep from the zones, 0.9 × the nodes' ([`Roadmap::new`]):
+    /// what [`Roadmap::plan`] asks of the first leg too.
+    pub fn path_clearance(&self) -> f64 {
+        0.9 * self.clearance
+    }
+
+    /// [`Roadmap::plan_with`] into `path` (cleared first), with the search's buffers in
+    /// `scratch`: the same path, without allocating once the buffers have grown.
+    pub fn plan_into(
+        &self,
+        from: Vec2,
+        goal: Vec2,
+        first_clearance: f64,
+        scratch: &mut PlanScratch,
+        path: &mut Vec<Vec2>,
+    ) {
+        path.clear();
         if self.nodes.is_empty() || self.is_visible_with(from, goal, first_clearance) {
-            return vec![goal];
+            path.push(goal);
+            return;
         }
         let n = self.nodes.len();
         // Dijkstra from the goal over the nodes (n is small: O(n²)).
-        let mut dist: Vec<f64> = self
-            .nodes
-            .iter()
-            .map(|&v| {
-                if self.is_visible(v, goal) {
-                    (goal - v).length()
-                } else {
-                    f64::INFINITY
-                }
-            })
-            .collect();
-        let mut next: Vec<Option<usize>> = vec![None; n];
-        let mut done = vec![false; n];
+        let PlanScratch { dist, next, done } = scratch;
+        dist.clear();
+        dist.extend(self.nodes.iter().map(|&v| {
+            if self.is_visible(v, goal) {
+                (goal - v).length()
+            } else {
+                f64::INFINITY
+            }
+        }));
+        next.clear();
+        next.resize(n, None);
+        done.clear();
+        done.resize(n, false);
         for _ in 0..n {
             let Some(u) = (0..n)
                 .filter(|&i| !done[i] && dist[i].is_finite())
@@ -161,16 +191,16 @@ impl Roadmap {
                 }
             }
         }
-        let Some(mut i) = self.first_node(from, &dist, first_clearance) else {
-            return vec![goal];
+        let Some(mut i) = self.first_node(from, dist, first_clearance) else {
+            path.push(goal);
+            return;
         };
-        let mut path = vec![self.nodes[i]];
+        path.push(self.nodes[i]);
         while let Some(j) = next[i] {
             path.push(self.nodes[j]);
             i = j;
         }
         path.push(goal);
-        path
     }
 
     /// The node to fly to first from `from`, given each node's distance `dist` to the goal
@@ -192,6 +222,17 @@ impl Roadmap {
         }
         first.map(|(i, _)| i)
     }
+}
+
+/// The buffers of a [`Roadmap::plan_into`] search, kept from one plan to the next.
+#[derive(Clone, Debug, Default)]
+pub struct PlanScratch {
+    /// Each node's distance to the goal along the roadmap.
+    dist: Scratch<f64>,
+    /// Each node's next node towards the goal.
+    next: Scratch<Option<usize>>,
+    /// The nodes settled.
+    done: Scratch<bool>,
 }
 
 /// Length of the polyline from `from` through `path`.
@@ -360,6 +401,45 @@ mod tests {
         }
         assert!(found > 2500, "only {found} cases with a first node");
         assert!(ties > 200, "only {ties} ties");
+    }
+
+    #[test]
+    fn plans_into_reused_buffers_match_fresh_ones() {
+        // One scratch and one path kept across queries and across two maps of different sizes
+        // (stale distances, links and settled flags of a larger map must not leak into a
+        // smaller one's search) give the paths of fresh buffers.
+        use rand::RngExt;
+        let mut zones = default_no_fly_zones();
+        let small = Roadmap::new(&zones, &area(), 2.5);
+        zones.push(Zone::Rect(Rect::new(
+            Vec2::new(10.0, 25.0),
+            Vec2::new(25.0, 35.0),
+        )));
+        zones.push(Zone::Rect(Rect::new(
+            Vec2::new(55.0, 70.0),
+            Vec2::new(80.0, 80.0),
+        )));
+        let large = Roadmap::new(&zones, &area(), 2.5);
+        assert!(large.nodes().len() > small.nodes().len());
+        let mut rng = crate::rng::stream(9, 0);
+        let (mut scratch, mut path) = (PlanScratch::default(), vec![Vec2::splat(-1.0); 7]);
+        let mut detours = 0;
+        for case in 0..4000 {
+            let map = if rng.random_range(0..2) == 0 {
+                &small
+            } else {
+                &large
+            };
+            let mut point =
+                || Vec2::new(rng.random_range(0.0..100.0), rng.random_range(0.0..100.0));
+            let (from, goal) = (point(), point());
+            let first: f64 = rng.random_range(0.0..3.0);
+            map.plan_into(from, goal, first, &mut scratch, &mut path);
+            assert_eq!(path, map.plan_with(from, goal, first), "case {case}");
+            assert_eq!(path.last(), Some(&goal));
+            detours += usize::from(path.len() > 1);
+        }
+        assert!(detours > 500, "only {detours} detours");
     }
 
     #[test]

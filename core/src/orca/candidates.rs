@@ -12,21 +12,22 @@
 
 use super::{AgentState, OrcaParams, surely_beyond};
 use crate::geometry::Vec2;
+use crate::scratch::Scratch;
 
 /// Each moving agent's candidate agent neighbours for the sub-steps of one step (see the
 /// module's documentation). Reusable: [`NeighborCandidates::plan`] overwrites it.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct NeighborCandidates {
     /// Every agent's position when the candidates were listed.
-    origins: Vec<Vec2>,
+    origins: Scratch<Vec2>,
     /// Every agent's reach, squared.
-    reach_sq: Vec<f64>,
+    reach_sq: Scratch<f64>,
     /// Moving agents planned for.
     moving: usize,
     /// 64-bit words per row of `close`.
     words: usize,
     /// Per moving agent, `words` words: bit `j` set where agent `j` is a candidate.
-    close: Vec<u64>,
+    close: Scratch<u64>,
 }
 
 impl NeighborCandidates {

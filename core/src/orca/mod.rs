@@ -22,6 +22,7 @@ pub use obstacles::{ObstacleVertex, Obstacles, left_of};
 use std::ops::Range;
 
 use crate::geometry::{Vec2, det};
+use crate::scratch::Scratch;
 
 /// Squared distance from `p` to the box `[min, max]` (0 inside).
 #[inline]
@@ -86,12 +87,12 @@ pub struct AgentState {
 /// Reusable scratch space for ORCA (no allocation per call once warm).
 #[derive(Clone, Debug, Default)]
 pub struct Orca {
-    lines: Vec<Line>,
-    proj_lines: Vec<Line>,
-    agent_neighbors: Vec<(f64, usize)>,
-    obstacle_neighbors: Vec<(f64, usize)>,
+    lines: Scratch<Line>,
+    proj_lines: Scratch<Line>,
+    agent_neighbors: Scratch<(f64, usize)>,
+    obstacle_neighbors: Scratch<(f64, usize)>,
     /// Per moving agent, the agents within the neighbour distance ([`near::within`]).
-    picked: Vec<Option<u64>>,
+    picked: Scratch<Option<u64>>,
 }
 
 /// Where an agent's neighbours are looked for.

@@ -15,8 +15,9 @@ use crate::geometry::{Rect, Vec2, Zone, unit, wrap_angle};
 use crate::orca::{AgentState, NeighborCandidates, Obstacles, Orca};
 use crate::radio::Radio;
 use crate::rng::{SeedableRng, WorldRng};
-use crate::roadmap::Roadmap;
+use crate::roadmap::{PlanScratch, Roadmap};
 use crate::scenario::Scenario;
+use crate::scratch::Scratch;
 
 mod state;
 mod step;
@@ -38,6 +39,8 @@ pub struct World {
     others: Vec<OtherUav>,
     /// Each other UAV's remaining waypoints (the last one is its destination).
     routes: Vec<Vec<Vec2>>,
+    /// The buffers of the routes' searches.
+    plan_scratch: PlanScratch,
     nodes: Vec<Node>,
     time_s: f64,
     steps: u32,
@@ -51,21 +54,21 @@ pub struct World {
     /// The ORCA sub-steps' neighbour candidates, listed at a step's first sub-step.
     candidates: NeighborCandidates,
     /// Each ORCA agent's reach within the step (for `candidates`).
-    reach_buf: Vec<f64>,
-    agents_buf: Vec<AgentState>,
-    velocities_buf: Vec<Vec2>,
+    reach_buf: Scratch<f64>,
+    agents_buf: Scratch<AgentState>,
+    velocities_buf: Scratch<Vec2>,
     node_positions: Vec<Vec2>,
-    remaining_buf: Vec<f64>,
-    collected_buf: Vec<f64>,
+    remaining_buf: Scratch<f64>,
+    collected_buf: Scratch<f64>,
     /// The last step's intermediate ORCA sub-step instants: times, and per instant the typical
     /// UAV's position followed by the others' (see [`World::substeps`]).
-    sub_times: Vec<f64>,
+    sub_times: Scratch<f64>,
     /// The other UAVs' perturbation angles and magnitudes of a sub-step, and the angles' unit
     /// vectors (computed four at a time, [`crate::geometry::units`]).
-    perturb_angles: Vec<f64>,
-    perturb_mags: Vec<f64>,
-    perturb_units: Vec<Vec2>,
-    sub_positions: Vec<Vec2>,
+    perturb_angles: Scratch<f64>,
+    perturb_mags: Scratch<f64>,
+    perturb_units: Scratch<Vec2>,
+    sub_positions: Scratch<Vec2>,
 }
 
 fn check_config(cfg: &EnvConfig) -> Result<(), WorldError> {
@@ -125,6 +128,7 @@ impl World {
             },
             others: Vec::new(),
             routes: Vec::new(),
+            plan_scratch: PlanScratch::default(),
             nodes: Vec::new(),
             time_s: 0.0,
             steps: 0,
@@ -135,17 +139,17 @@ impl World {
             last: None,
             orca: Orca::new(),
             candidates: NeighborCandidates::new(),
-            reach_buf: Vec::new(),
-            agents_buf: Vec::new(),
-            velocities_buf: Vec::new(),
+            reach_buf: Scratch::new(),
+            agents_buf: Scratch::new(),
+            velocities_buf: Scratch::new(),
             node_positions: Vec::new(),
-            remaining_buf: Vec::new(),
-            collected_buf: Vec::new(),
-            sub_times: Vec::new(),
-            perturb_angles: Vec::new(),
-            perturb_mags: Vec::new(),
-            perturb_units: Vec::new(),
-            sub_positions: Vec::new(),
+            remaining_buf: Scratch::new(),
+            collected_buf: Scratch::new(),
+            sub_times: Scratch::new(),
+            perturb_angles: Scratch::new(),
+            perturb_mags: Scratch::new(),
+            perturb_units: Scratch::new(),
+            sub_positions: Scratch::new(),
         };
         world.load(scenario);
         Ok(world)
@@ -196,10 +200,14 @@ impl World {
             preferred_speed: o.preferred_speed.min(self.cfg.others.max_speed),
             destination: o.destination,
         }));
-        self.routes.clear();
-        for o in &self.others {
-            self.routes
-                .push(self.roadmap.plan(o.position, o.destination));
+        // Each route's allocation is kept for the next mission's.
+        self.routes.truncate(self.others.len());
+        self.routes.resize_with(self.others.len(), Vec::new);
+        let clearance = self.roadmap.path_clearance();
+        for (o, route) in self.others.iter().zip(&mut self.routes) {
+            let scratch = &mut self.plan_scratch;
+            self.roadmap
+                .plan_into(o.position, o.destination, clearance, scratch, route);
         }
         self.nodes.clear();
         self.nodes.extend(s.nodes.iter().map(|n| Node {

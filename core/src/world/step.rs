@@ -306,7 +306,13 @@ impl World {
                         })
                     {
                         self.others[i].destination = p;
-                        self.routes[i] = self.roadmap.plan(self.others[i].position, p);
+                        self.roadmap.plan_into(
+                            self.others[i].position,
+                            p,
+                            self.roadmap.path_clearance(),
+                            &mut self.plan_scratch,
+                            &mut self.routes[i],
+                        );
                     }
                 }
             }
