@@ -11,7 +11,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 if [ -z "${BINS:-}" ]; then
-  cargo bench -p uav-core --bench step --no-run --locked 2>/dev/null
+  cargo bench -p uav-core --bench step --no-run --locked --quiet
   BINS=$(ls -t target/release/deps/step-* | grep -v '\.d$' | head -1)
 fi
 read -r -a bins <<<"$BINS"
