@@ -5,7 +5,7 @@
 # shipped d3qn-s1, MISSIONS random missions of the test seed at J = 20, one thread) and
 # `bench_substeps` to the peer's RVO2 steps a step in PRESET (calibrated: five, else one).
 bench_eval_args() {
-  bench_eval=(eval --policy d3qn --weights static/policies/d3qn-s1.json --random "$2" --seed 2
+  bench_eval=(eval --policy d3qn --weights docs/training/d3qn-s1/policy.json --random "$2" --seed 2
     --others 20 20 --others-preset "$1" --threads 1 --json)
   bench_substeps=1
   if [ "$1" = calibrated ]; then bench_substeps=5; fi

@@ -33,7 +33,7 @@ bin=$target/release/trainer-cli
 for preset in non-cooperative calibrated; do
   for others in "2 10" "20 20"; do
     # shellcheck disable=SC2086 # $others is two numbers
-    "$bin" eval --policy d3qn --weights static/policies/d3qn-s1.json --random 300 --seed 1 \
+    "$bin" eval --policy d3qn --weights docs/training/d3qn-s1/policy.json --random 300 --seed 1 \
       --others $others --others-preset "$preset" --threads 1 --json >/dev/null
     # shellcheck disable=SC2086
     "$bin" eval --policy d3qn --weights static/policies/d3qn-s1-distilled.json --random 150 \

@@ -11,7 +11,7 @@ BIN=target/release/trainer-cli
 # The whole workspace (`-p trainer-cli` alone resolves other features and rebuilds burn).
 [ -x "$BIN" ] || cargo build --release --workspace --all-targets --locked
 mkdir -p runs/logs
-TEACHER=static/policies/d3qn-s1-guarded-dqfd-ensemble.json
+TEACHER=docs/training/d3qn-s1-guarded-dqfd-ensemble/policy.json
 # Ten rounds of 2 000 missions (round 0 flown by the teacher), 5 % random actions, four passes
 # over the data after each round, the ranking loss at weight 1.
 COMMON="--rounds 10 --missions 2000 --epsilon 0.05 --epochs 4 --ranking 1 --validate 500"
@@ -94,7 +94,7 @@ declare -A ARGS=(
   [d3qn-s1-distilled-all-seed13]="--seed 13 $COMMON --shielded-teacher --layout guarded-all --others 2 20"
 )
 # The S3 recipes' teacher (every d3qn-s3-distilled-* recipe; the others distil TEACHER).
-TEACHER_S3=static/policies/d3qn-s3-guarded-dqfd-a3-100-long.json
+TEACHER_S3=docs/training/d3qn-s3-guarded-dqfd-a3-100-long/policy.json
 ORDER="d3qn-s1-distilled-seed11 d3qn-s1-distilled-plain-teacher d3qn-s1-distilled-seed12 d3qn-s1-distilled-seed13 d3qn-noca-s1-distilled d3qn-noca-s1-distilled-plain-teacher d3qn-s1-distilled-no-ranking d3qn-s1-distilled-no-ranking-j20 d3qn-s3-distilled-seed13 d3qn-s3-distilled-seed11 d3qn-s3-distilled-seed12 d3qn-s3-ensemble-taught-seed13 d3qn-s3-ensemble-taught-m4-seed13 d3qn-s3-ensemble-taught-seed11 d3qn-s3-ensemble-taught-seed12 d3qn-s3-ensemble-taught-rw3-seed12 d3qn-s3-ensemble-taught-rw6-seed12 d3qn-s3-ensemble-taught-noise5-seed12 d3qn-s3-ensemble-taught-gap30-seed12 d3qn-s3-ensemble-taught-noise5-gap30-seed12 d3qn-s3-ensemble-taught-noise10-seed12 d3qn-s3-ensemble-taught-noise5-seed11 d3qn-s3-ensemble-taught-noise5-seed13 d3qn-s3-ensemble-taught-noise5-gap30-seed13 d3qn-s3-ensemble-taught-noise5-gap30-dense-seed12 d3qn-s3-ensemble-taught-noise5-gap30-seed11 d3qn-s3-ensemble-taught-noise5-gap100-seed12 d3qn-s3-ensemble-taught-noise5-gap30-margin3-seed12 d3qn-s3-ensemble-taught-noise5-gap30-margin4-seed12 d3qn-s3-ensemble-taught-noise5-gap30-all-seed11 d3qn-s3-ensemble-taught-noise5-gap30-all-seed12 d3qn-s3-ensemble-taught-noise5-gap30-all-seed13 d3qn-s1-distilled-all-seed11 d3qn-s1-distilled-all-seed12 d3qn-s1-distilled-all-seed13"
 names="${*:-$ORDER}"
 run() {

@@ -1,11 +1,12 @@
 #!/usr/bin/env bash
-# Copies each finished run's best policy (best greedy validation SR, policy-best.json) into
-# static/policies/, writes the app's manifest, and puts the run's metrics, validation log,
-# config and training curves under docs/training/NAME/.
+# Copies each finished run's best policy (best greedy validation SR, policy-best.json) to where
+# it is kept: static/policies/NAME.json for the app's lineup (the ids of
+# static/policies/index.json, a hand-curated manifest with labels, groups and descriptions),
+# docs/training/NAME/policy.json for every other policy the tables fly; and puts the run's
+# metrics, validation log, config and training curves under docs/training/NAME/.
 # Usage: scripts/ship-policies.sh TRAIN_COMMIT [NAME...]   (the commit whose trainer produced the
 #   runs; with NAMEs only those are shipped again, the others and their sections stay as they are)
 #   SHIP_FROM='d3qn-s3=d3qn-s3-c' scripts/ship-policies.sh ...   ships runs/d3qn-s3-c as d3qn-s3
-#   DEFAULT_POLICY=d3qn-s1-long scripts/ship-policies.sh ...      the app's default (first in the manifest)
 #   SHIP_FINAL='NAME ...' scripts/ship-policies.sh ...   ships those runs' final network (policy.json)
 #     instead of policy-best.json, where 2 000 validation missions preferred it (300 are noisy)
 #   Runs in SELECTED (below) also keep the network selection rule B chose
@@ -23,6 +24,12 @@ BIN=target/release/trainer-cli
 # The whole workspace (`-p trainer-cli` alone resolves other features and rebuilds burn).
 [ -x "$BIN" ] || cargo build --release --workspace --all-targets --locked
 mkdir -p static/policies
+# The app's lineup: the manifest's ids (its first entry is the app's default).
+LINEUP=$(python3 -c 'import json; print(" ".join(e["id"] for e in json.load(open("static/policies/index.json"))["policies"]))')
+# Where a shipped policy's file lives.
+policy_path() {
+  case " $LINEUP " in *" $1 "*) echo "static/policies/$1.json" ;; *) echo "docs/training/$1/policy.json" ;; esac
+}
 SHIPPED="d3qn-s1-distilled d3qn-s1-guarded-dqfd-ensemble d3qn-noca-s1-distilled d3qn-s1 d3qn-s1-long dueling-s1-long ddqn-s1-long dqn-s1-long d3qn-s1-flagged-long d3qn-s1-guarded-long d3qn-s1-guarded-dqfd-decay-long-seed2 d3qn-s2 d3qn-s3 dueling-s1 ddqn-s1 dqn-s1 d3qn-noca-s1 d3qn-s1-masked d3qn-s1-guarded-dqfd-decay-long dueling-s1-guarded-dqfd-decay-long ddqn-s1-guarded-dqfd-decay-long dqn-s1-guarded-dqfd-decay-long d3qn-s3-guarded-dqfd-decay-long d3qn-s3-guarded-dqfd-a3-100-long d3qn-s3-distilled d3qn-s3-ensemble-taught d3qn-noca-s1-guarded-dqfd-decay-long"
 # The paper's recipe at 10 000 episodes, seeds 2 and up of Table VI's four algorithms: documented,
 # not shipped; each keeps its network for scripts/table-vi-seeds.sh and rule B's choice as well
@@ -43,7 +50,7 @@ KEEP_NETWORK="$PAPER_RECIPE_SEEDS d3qn-s1-guarded-dqfd-decay-long-seed4 dueling-
 SELECTED="$PAPER_RECIPE_SEEDS"
 # Ensembles (beyond the paper): the mean Q of their members (trainer-cli ensemble), in this order.
 declare -A ENSEMBLE=(
-  [d3qn-s1-guarded-dqfd-ensemble]="docs/training/d3qn-s1-guarded-dqfd-decay-long/policy.json static/policies/d3qn-s1-guarded-dqfd-decay-long-seed2.json docs/training/d3qn-s1-guarded-dqfd-decay-long-seed4/policy.json"
+  [d3qn-s1-guarded-dqfd-ensemble]="docs/training/d3qn-s1-guarded-dqfd-decay-long/policy.json docs/training/d3qn-s1-guarded-dqfd-decay-long-seed2/policy.json docs/training/d3qn-s1-guarded-dqfd-decay-long-seed4/policy.json"
 )
 # Distilled students (scripts/distil-policies.sh, beyond the paper): NAME -> "RUN_DIR ROUND RECIPE
 # SEEDS", the round whose network 5 000 validation missions chose (best SR at J 2-10 among rounds
@@ -138,7 +145,8 @@ for name in $SHIPPED $DOCS_ONLY; do
     mkdir -p "docs/training/$name"
     cp "$run/distil.csv" "docs/training/$name/"
     case " $SHIPPED " in *" $name "*)
-      python3 - "$run/round-$round.json" "static/policies/$name.json" "$commit" "$run" "$name" "$round" "${recipe:-$name}" "${seeds:-three}" <<'PY'
+      mkdir -p "$(dirname "$(policy_path "$name")")"
+      python3 - "$run/round-$round.json" "$(policy_path "$name")" "$commit" "$run" "$name" "$round" "${recipe:-$name}" "${seeds:-three}" <<'PY'
 import json, sys
 src, dst, commit, run, name, round_, recipe, seeds = sys.argv[1:]
 p = json.load(open(src))
@@ -164,7 +172,7 @@ PY
   if [ -f "$run/machine.log" ]; then cp "$run/machine.log" "docs/training/$name/"; fi
   "$BIN" plot "$run" --out "docs/training/$name/curves" > /dev/null && rm -f "docs/training/$name/curves.svg"
   dst=""
-  case " $SHIPPED " in *" $name "*) dst="static/policies/$name.json" ;; esac
+  case " $SHIPPED " in *" $name "*) dst=$(policy_path "$name") ;; esac
   case " $KEEP_NETWORK " in *" $name "*) dst="docs/training/$name/policy.json" ;; esac
   if [ -n "$dst" ]; then
     file=policy-best.json
@@ -182,8 +190,9 @@ done
 for name in "${!ENSEMBLE[@]}"; do
   if [ -n "$ONLY" ]; then case " $ONLY " in *" $name "*) ;; *) continue ;; esac; fi
   # shellcheck disable=SC2086 # the member list splits into files
-  "$BIN" ensemble --name "$name" --out "static/policies/$name.json" ${ENSEMBLE[$name]}
-  python3 - "static/policies/$name.json" "$commit" <<'PY'
+  mkdir -p "$(dirname "$(policy_path "$name")")"
+  "$BIN" ensemble --name "$name" --out "$(policy_path "$name")" ${ENSEMBLE[$name]}
+  python3 - "$(policy_path "$name")" "$commit" <<'PY'
 import json, sys
 dst, commit = sys.argv[1:]
 p = json.load(open(dst))
@@ -194,49 +203,12 @@ json.dump(p, open(dst, "w"), separators=(",", ":"))
 PY
   echo "shipped $name (an ensemble)"
 done
-# The app flies the manifest's first entry by default: DEFAULT_POLICY (default d3qn-s1-distilled) goes first.
-DEFAULT_POLICY="${DEFAULT_POLICY:-d3qn-s1-distilled}" python3 - $SHIPPED <<'PY'
-import json, os, sys
-labels = {
-    "d3qn-s1-distilled": "D3QN guarded-all, one network distilled from the ensemble flying behind the shield, seeing every sensed UAV's clearance, S1: the best plain policy",
-    "d3qn-s1-guarded-dqfd-ensemble": "D3QN guarded + the planner's demonstrations, the mean Q of three seeds, S1",
-    "d3qn-noca-s1-distilled": "D3QN distilled blind to the other UAVs, S1: the no-collision-avoidance baseline",
-    "d3qn-s1": "D3QN, S1",
-    "d3qn-s1-long": "D3QN, S1, the paper's 10 000 episodes",
-    "dueling-s1-long": "Dueling DQN, S1, the paper's 10 000 episodes",
-    "ddqn-s1-long": "DDQN, S1, the paper's 10 000 episodes",
-    "dqn-s1-long": "DQN, S1, the paper's 10 000 episodes",
-    "d3qn-s1-flagged-long": "D3QN flagged, S1: sees each action's zone test (10 000 episodes)",
-    "d3qn-s1-guarded-long": "D3QN guarded, S1: sees each action's zone test and clearance (10 000 episodes)",
-    "d3qn-s1-guarded-dqfd-decay-long-seed2": "D3QN guarded + the planner's demonstrations, S1: collects all the data (10 000 episodes)",
-    "d3qn-s2": "D3QN, S2",
-    "d3qn-s3": "D3QN, S3",
-    "dueling-s1": "Dueling DQN, S1",
-    "ddqn-s1": "DDQN, S1",
-    "dqn-s1": "DQN, S1",
-    "d3qn-noca-s1": "D3QN, S1, trained without collision avoidance",
-    "d3qn-s1-masked": "D3QN, S1, trained behind the shield from the planner's demonstrations: fly it + shield",
-    "d3qn-s1-guarded-dqfd-decay-long": "D3QN guarded + the planner's demonstrations, S1, seed 1: Table VI at the shipped recipe",
-    "dueling-s1-guarded-dqfd-decay-long": "Dueling DQN guarded + the planner's demonstrations, S1: Table VI at the shipped recipe",
-    "ddqn-s1-guarded-dqfd-decay-long": "DDQN guarded + the planner's demonstrations, S1: Table VI at the shipped recipe",
-    "dqn-s1-guarded-dqfd-decay-long": "DQN guarded + the planner's demonstrations, S1: Table VI at the shipped recipe",
-    "d3qn-s3-guarded-dqfd-decay-long": "D3QN guarded + the planner's demonstrations, S3 (T_t 200 s): Tables IV and V at the shipped recipe",
-    "d3qn-s3-guarded-dqfd-a3-100-long": "D3QN guarded + the planner's demonstrations, S3 (T_t 200 s), α3 100",
-    "d3qn-s3-distilled": "D3QN guarded, one network distilled from the α3 100 policy flying behind the shield, S3 (T_t 200 s)",
-    "d3qn-s3-ensemble-taught": "D3QN guarded-all, one network distilled from the S1 ensemble flying S3's missions behind the shield, trained on noisy sensing with the shield's refusals labelled far below, seeing every sensed UAV's clearance, S3 (T_t 200 s): the best S3 policy",
-    "d3qn-noca-s1-guarded-dqfd-decay-long": "D3QN guarded + the planner's demonstrations, S1, blind to the other UAVs: the no-collision-avoidance baseline at the shipped recipe",
-}
-entries = []
-default = os.environ["DEFAULT_POLICY"]
-for name in sorted(sys.argv[1:], key=lambda n: n != default):
-    if not os.path.exists(f"static/policies/{name}.json"):
-        continue
-    entries.append({"id": name, "label": f"{labels[name]} ({name})", "file": f"{name}.json"})
-json.dump({"policies": entries}, open("static/policies/index.json", "w"), indent=2)
-print(f"manifest: {len(entries)} policies")
-PY
+# Every entry of the app's manifest has its file.
+for name in $LINEUP; do
+  [ -f "static/policies/$name.json" ] || { echo "static/policies/index.json lists $name, but static/policies/$name.json is missing" >&2; exit 1; }
+done
 # The provenance table of docs/training/README.md's "Policies" section.
-SHIP_COMMIT="$commit" ONLY="$ONLY" python3 - $SHIPPED $DOCS_ONLY <<'PY'
+SHIP_COMMIT="$commit" ONLY="$ONLY" LINEUP="$LINEUP" SHIPPED="$SHIPPED" python3 - $SHIPPED $DOCS_ONLY <<'PY'
 import csv, json, os, sys
 out = ["# The trained policies", "",
        "Generated by `scripts/ship-policies.sh`. Validation: greedy, 300 episodes of the run's own validation seed",
@@ -254,14 +226,19 @@ if os.path.exists("docs/training/policies.md"):
             old[current].append(line)
 runs = dict(pair.split("=", 1) for pair in os.environ.get("SHIP_FROM", "").split())
 only = os.environ.get("ONLY", "").split()
+lineup = os.environ["LINEUP"].split()
+shipped_names = os.environ["SHIPPED"].split()
+def kept(name):
+    """Where a shipped policy's file is: the app's lineup in static/, the rest beside their run's files."""
+    return f"static/policies/{name}.json" if name in lineup else f"docs/training/{name}/policy.json"
 for name in sys.argv[1:]:
     if only and name not in only:
         out += old.get(name, [])
         continue
     if os.path.exists(f"docs/training/{name}/distil.csv"):
-        shipped = os.path.exists(f"static/policies/{name}.json")
+        shipped = name in shipped_names and os.path.exists(kept(name))
         out += [f"## {name}", "", f"- recipe: `scripts/distil-policies.sh {name}` (`trainer-cli distil`, beyond the paper; docs/training/README.md)",
-                f"- shipped: {'static/policies/' + name + '.json, ' + json.load(open(f'static/policies/{name}.json'))['meta']['selected'] if shipped else 'not shipped (documented here only)'}",
+                f"- shipped: {kept(name) + ', ' + json.load(open(kept(name)))['meta']['selected'] if shipped else 'not shipped (documented here only)'}",
                 f"- files: [distil.csv]({name}/distil.csv)", "",
                 "Validation after each round: greedy, 500 missions of the trainer's validation seed, on the run's own missions.", "",
                 "| round | flown by | observations | agreement | regret (random) | loss | SR | DR | CR | zone |", "|---|---|---|---|---|---|---|---|---|---|"]
@@ -272,13 +249,13 @@ for name in sys.argv[1:]:
                 out.append(f"| {row['round']} | {row['driver']} | {row['total']} | {pct('agreement')} | {regret} | {float(row['loss']):.4f} | {pct('val_sr')} | {pct('val_dr')} | {pct('val_cr')} | {pct('val_zone')} |")
         out.append("")
         continue
-    src = f"static/policies/{name}.json" if os.path.exists(f"static/policies/{name}.json") else f"runs/{runs.get(name, name)}/policy-best.json"
+    src = kept(name) if name in shipped_names and os.path.exists(kept(name)) else f"runs/{runs.get(name, name)}/policy-best.json"
     if not os.path.exists(src) or not os.path.exists(f"docs/training/{name}/eval.csv"):
         out += old.get(name, [])
         continue
     meta = json.load(open(src))["meta"]
     out += [f"## {name}", "", f"- run: `{meta.get('run', 'runs/' + runs.get(name, name))}`", f"- command: `{meta['command']}`" + (f" (a resume; the recipe: `scripts/train-policies.sh {name}`, the full config below)" if "--resume" in meta["command"] else ""), f"- commit: {meta['commit'] if meta.get('commit', 'unknown') != 'unknown' else os.environ['SHIP_COMMIT']}",
-            f"- shipped: {'static/policies/' + name + '.json' if src.startswith('static') else 'not shipped (documented here only)'}, the network after {meta['episodes']} episodes ({meta['updates']} gradient steps)",
+            f"- shipped: {src if src == kept(name) else 'not shipped (documented here only)'}, the network after {meta['episodes']} episodes ({meta['updates']} gradient steps)",
             f"- files: [metrics.csv]({name}/metrics.csv), [eval.csv]({name}/eval.csv), [config.json]({name}/config.json)", "",
             "| episode | SR | DR | CR | zone | timeout | mission time (s) |", "|---|---|---|---|---|---|---|"]
     with open(f"docs/training/{name}/eval.csv") as f:

@@ -23,8 +23,8 @@ SEED="${SEED:-2}"
 # RECIPE: the runs' name without the algorithm (default the shipped DQfD recipe; `s1-long` for
 # the paper's seven's recipe at the paper's 10 000 episodes).
 recipe="${RECIPE:-s1-guarded-dqfd-decay-long}"
-# ALGORITHM SEED RUN: each network is the shipped one (static/policies/RUN.json) or, for a run
-# not shipped, the one kept in docs/training/RUN/policy.json. The seeds each recipe has: the DQfD
+# ALGORITHM SEED RUN: each network is the app's (static/policies/RUN.json) or, for a run
+# not in the app's lineup, the one kept in docs/training/RUN/policy.json. The seeds each recipe has: the DQfD
 # recipe D3QN's 1, 2 and 4 (3's network did not survive) and the others' 1 and 2; the paper's
 # recipe at 10 000 episodes those of scripts/paper-recipe-seeds.sh (SEEDS: one list per
 # algorithm, in ALGORITHMS' order).

@@ -1,20 +1,57 @@
 #!/usr/bin/env bash
-# Runs every test: formatting and clippy, the native workspace (unit, integration, property, golden, CLI, training),
-# the golden digests in wasm32 under Node and in headless Chromium, the decision benchmark in
-# wasm32 (Node and Chromium), and the end-to-end
-# browser test of the app (Playwright driving Debian's Chromium).
+# Runs every test: formatting, the file-size rule and clippy (native and wasm32), the native
+# workspace (unit, integration, property, golden, CLI, recipes, docs, training), the golden
+# digests in wasm32 under Node and in headless Chromium, the decision benchmark in wasm32 (Node
+# and Chromium), and the end-to-end browser test of the app (Playwright driving Debian's
+# Chromium).
+#
+# Every cargo command here uses the release profile (the wasm app its wasm-release profile,
+# which inherits it): the proc macros and build scripts are built once and serve clippy, the
+# native tests, the wasm tests and the app; the wasm tests share one build.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
-echo "== formatting and lints"
-cargo fmt --all --check
-cargo clippy --workspace --all-targets --locked -- -D warnings
-cargo clippy -p skyharvest-web --target wasm32-unknown-unknown --locked -- -D warnings
+# Each phase is timed; the table is printed at the end (and on failure, up to the failing phase).
+phase_names=()
+phase_secs=()
+phase_start=$SECONDS
+phase_name=""
+phase() {
+  if [ -n "$phase_name" ]; then
+    phase_names+=("$phase_name")
+    phase_secs+=($((SECONDS - phase_start)))
+  fi
+  phase_name="$1"
+  phase_start=$SECONDS
+  if [ -n "$1" ]; then echo "== $1"; fi
+}
+phase_report() {
+  phase ""
+  echo "== time by phase (seconds)"
+  local total=0
+  for i in "${!phase_names[@]}"; do
+    printf '%6d  %s\n' "${phase_secs[$i]}" "${phase_names[$i]}"
+    total=$((total + phase_secs[i]))
+  done
+  printf '%6d  total\n' "$total"
+}
+trap phase_report EXIT
 
-echo "== native tests (release: the training tests need optimised code)"
+phase "formatting and file sizes"
+cargo fmt --all --check
+bash scripts/check-file-size.sh
+python3 scripts/check-module-cycles.py core/src trainer-cli/src web/src
+
+phase "clippy, native"
+cargo clippy --release --workspace --all-targets --locked -- -D warnings
+
+phase "clippy, wasm32"
+cargo clippy --release -p skyharvest-web --target wasm32-unknown-unknown --locked -- -D warnings
+
+phase "native tests (release: the training tests need optimised code)"
 cargo test --workspace --release --locked
 
-echo "== tables smoke run (the shipped policies, 20 episodes per cell)"
+phase "tables smoke run (the shipped policies, 20 episodes per cell)"
 # The binary `cargo test --workspace` just built (a `cargo run -p trainer-cli` would resolve
 # other features and rebuild burn).
 target/release/trainer-cli tables --episodes 20 --only algorithms shield --out target/tables-smoke
@@ -24,29 +61,23 @@ test -s target/tables-smoke/algorithms.md && test -s target/tables-smoke/shield.
 test "$(grep -c '^algorithms,' target/tables-smoke/algorithms.csv)" -eq 13
 head -1 target/tables-smoke/algorithms.csv | grep -q ',paper_dr_pct$'
 
-echo "== wasm32: golden digests under Node"
-cargo test -p skyharvest-tests --target wasm32-unknown-unknown --test golden --locked
+phase "wasm32: golden digests under Node and in headless Chromium, the decision benchmark"
+# One release build of the wasm tests. The benchmark: 1000 decisions of d3qn-s1 at J = 20,
+# timed together; the actions must be the ones recorded natively (tests/data/decisions.txt).
+export CHROMEDRIVER="${CHROMEDRIVER:-/usr/bin/chromedriver}"
+cargo test -p skyharvest-tests --target wasm32-unknown-unknown --release --locked \
+  --test golden --test browser --test decisions_node --test decisions_browser -- --nocapture
 
-echo "== wasm32: uav-core in headless Chromium"
-CHROMEDRIVER="${CHROMEDRIVER:-/usr/bin/chromedriver}" \
-  cargo test -p skyharvest-tests --target wasm32-unknown-unknown --test browser --locked
-
-echo "== wasm32: the decision benchmark under Node and in headless Chromium (release builds)"
-# 1000 decisions of the shipped d3qn-s1 at J = 20, timed together; the actions must be the
-# ones recorded natively (tests/data/decisions.txt).
-cargo test -p skyharvest-tests --target wasm32-unknown-unknown --release --test decisions_node --locked -- --nocapture
-CHROMEDRIVER="${CHROMEDRIVER:-/usr/bin/chromedriver}" \
-  cargo test -p skyharvest-tests --target wasm32-unknown-unknown --release --test decisions_browser --locked -- --nocapture
-
-echo "== browser app end to end"
+phase "browser app: build"
 bash scripts/build-web.sh
+phase "browser app end to end"
 if [ ! -d tests/e2e/node_modules/playwright-core ]; then
   (cd tests/e2e && npm ci --no-audit --no-fund)
 fi
 port=$(python3 -c 'import socket; s=socket.socket(); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1]); s.close()')
 (cd dist && exec python3 -m http.server "$port" --bind 127.0.0.1 > /dev/null 2>&1) &
 server=$!
-trap 'kill $server 2>/dev/null || true' EXIT
+trap 'kill $server 2>/dev/null || true; phase_report' EXIT
 for _ in $(seq 50); do
   curl -sf "http://127.0.0.1:$port/" > /dev/null && break
   sleep 0.2

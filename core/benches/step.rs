@@ -167,7 +167,7 @@ mod decision {
     /// The shipped policy and the 1000 states it meets flying J = 20 missions, with their
     /// standardised observations.
     fn workload() -> (QPolicy, DecisionWorkload, Vec<f32>) {
-        let file = PolicyFile::from_json(include_str!("../../static/policies/d3qn-s1.json"))
+        let file = PolicyFile::from_json(include_str!("../../docs/training/d3qn-s1/policy.json"))
             .expect("the shipped policy loads");
         let mut policy = QPolicy::from_file(&file).unwrap();
         let g = GeneratorConfig {

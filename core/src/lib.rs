@@ -17,12 +17,14 @@
 //! - [`roadmap`]: the other UAVs' visibility roadmap around the no-fly zones.
 //! - [`actions`]: the kinematically permissible action set.
 //! - [`world`]: reset from a scenario, `step(action) -> StepOutcome`.
+//! - [`lookahead`]: each action's next step: zone entry and clearance to the sensed UAVs.
 //! - [`observation`]: the parameterised state of III-B (`paper` and `mapped` layouts).
 //! - [`reward`]: the six reward terms and the optional progress term.
 //! - [`scenario`]: the JSON scenario format (version 1) and the random generator.
 //! - [`trajectory`]: the trajectory file and rollouts.
 //! - [`lockstep`]: many missions flown side by side, one batched forward pass a step.
-//! - [`policy`]: the policy trait and the policies that need no learning.
+//! - [`policy`]: the policy trait, the policies that need no learning, the safety shield
+//!   ([`shield`]) and the choice of what flies.
 //! - [`qnet`]: the D3QN network's inference and the policy file format.
 //! - [`metrics`]: SR / DR / DSR / CR / mission time aggregation and Wilson intervals.
 
@@ -32,6 +34,7 @@ pub mod decisions;
 pub mod digest;
 pub mod geometry;
 pub mod lockstep;
+pub mod lookahead;
 pub mod metrics;
 pub mod observation;
 pub mod orca;
@@ -43,11 +46,12 @@ pub mod rng;
 pub mod roadmap;
 pub mod scenario;
 pub mod scratch;
-pub mod shield;
 pub mod trajectory;
 pub mod world;
 
 pub use config::{EnvConfig, Setting};
 pub use geometry::Vec2;
+/// The safety shield ([`policy::shield`]), a policy wrapper, at the crate's top level.
+pub use policy::shield;
 pub use scenario::{Scenario, ScenarioError};
 pub use world::{StepOutcome, World};

@@ -114,7 +114,7 @@ mod tests {
     use crate::trajectory::evaluate;
 
     fn shipped() -> QPolicy {
-        let file = PolicyFile::from_json(include_str!("../../static/policies/d3qn-s1.json"))
+        let file = PolicyFile::from_json(include_str!("../../docs/training/d3qn-s1/policy.json"))
             .expect("the shipped policy loads");
         QPolicy::from_file(&file).unwrap()
     }

@@ -24,9 +24,9 @@ use rand::RngExt;
 
 use crate::config::{EnvConfig, ObservationLayout, PowerScale, SensingConfig};
 use crate::geometry::{Vec2, angle_of, closest_approach, to_frame, unit, wrap_angle};
+use crate::lookahead::step_enters_zone;
 use crate::radio::linear_to_db;
 use crate::rng::WorldRng;
-use crate::shield::step_enters_zone;
 use crate::world::World;
 
 /// Floats of the typical UAV's own block.

@@ -8,20 +8,23 @@
 //! version. [`QNet::forward`] is a plain f32 forward pass whose sums run in a fixed order, so
 //! it gives the same bits natively and in wasm32.
 
-use base64::Engine as _;
 use serde::{Deserialize, Serialize};
-use std::collections::BTreeMap;
 use std::sync::Arc;
 
-use crate::actions::{Action, ActionIndex, ActionSet};
-use crate::config::{EnvConfig, Setting};
-use crate::observation::{Observer, SensingNoise, observation_len};
-use crate::policy::Policy;
+use crate::actions::ActionIndex;
+use crate::config::EnvConfig;
+use crate::observation::{Observer, SensingNoise};
 use crate::rng::{SeedableRng, WorldRng};
 use crate::world::World;
 
 mod ensemble;
+mod file;
 mod packed;
+
+#[cfg(test)]
+use file::encode_f32;
+pub use file::{LayerFile, PolicyError, PolicyFile, Standardizer};
+use file::{check_finite, decode_f32};
 
 pub use ensemble::ensemble;
 
@@ -274,233 +277,11 @@ pub fn argmax(q: &[f32]) -> usize {
     best
 }
 
-/// A layer in the file: shapes and base64 little-endian f32 data.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct LayerFile {
-    /// Inputs.
-    pub inputs: usize,
-    /// Outputs.
-    pub outputs: usize,
-    /// `inputs × outputs` weights, input-major, base64 of little-endian f32.
-    pub weights: String,
-    /// `outputs` biases, base64 of little-endian f32.
-    pub bias: String,
-}
-
-/// Observation standardisation: `(x − mean) / std`.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct Standardizer {
-    /// μ per feature.
-    pub mean: Vec<f32>,
-    /// σ per feature (constant features have σ = 1 so they map to 0).
-    pub std: Vec<f32>,
-}
-
-impl Standardizer {
-    /// Standardises `x` in place.
-    pub fn apply(&self, x: &mut [f32]) {
-        for ((v, m), s) in x.iter_mut().zip(&self.mean).zip(&self.std) {
-            *v = (*v - m) / s;
-        }
-    }
-}
-
-/// A trained policy on disk (JSON).
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct PolicyFile {
-    /// Always [`FORMAT`].
-    pub format: String,
-    /// [`FORMAT_VERSION`].
-    pub version: u32,
-    /// Short name, e.g. `d3qn-s1`.
-    pub name: String,
-    /// The algorithm it was trained with.
-    pub algo: Algo,
-    /// The reward setting it was trained with.
-    pub setting: Setting,
-    /// The training seed.
-    pub seed: u64,
-    /// The environment config it was trained in (observation layout, action set, ...).
-    pub env: EnvConfig,
-    /// The no-fly zones of its training episodes (the paper's state cannot see zones, so a
-    /// policy knows only this map). Default: SPEC.md's map.
-    #[serde(default = "crate::config::default_no_fly_zones")]
-    pub trained_zones: Vec<crate::geometry::Zone>,
-    /// The action set, spelled out (checked against `env.motion`).
-    pub actions: Vec<Action>,
-    /// Observation standardisation.
-    pub standardizer: Standardizer,
-    /// The folded network.
-    pub layers: Vec<LayerFile>,
-    /// Free-form provenance: command, commit, episodes, metrics.
-    #[serde(default)]
-    pub meta: BTreeMap<String, String>,
-}
-
-/// Why a policy file was rejected.
-#[derive(Clone, Debug, PartialEq, thiserror::Error)]
-pub enum PolicyError {
-    /// Not JSON, or not the schema.
-    #[error("policy file: {0}")]
-    Parse(String),
-    /// Another format or version.
-    #[error("policy file: {field}: {message}")]
-    Version {
-        /// `format` or `version`.
-        field: &'static str,
-        /// Why.
-        message: String,
-    },
-    /// A shape that does not fit.
-    #[error("policy file: {field}: {message}")]
-    Shape {
-        /// Where, e.g. `layers[1].inputs`.
-        field: String,
-        /// Why.
-        message: String,
-    },
-    /// NaN or infinite values.
-    #[error("policy file: {field}: holds a non-finite value at {index}")]
-    NotFinite {
-        /// Where.
-        field: String,
-        /// First bad index.
-        index: usize,
-    },
-}
-
-fn encode_f32(v: &[f32]) -> String {
-    let bytes: Vec<u8> = v.iter().flat_map(|x| x.to_le_bytes()).collect();
-    base64::engine::general_purpose::STANDARD.encode(bytes)
-}
-
-fn decode_f32(field: &str, s: &str) -> Result<Vec<f32>, PolicyError> {
-    let bytes = base64::engine::general_purpose::STANDARD
-        .decode(s)
-        .map_err(|e| PolicyError::Shape {
-            field: field.to_string(),
-            message: format!("not base64: {e}"),
-        })?;
-    if bytes.len() % 4 != 0 {
-        return Err(PolicyError::Shape {
-            field: field.to_string(),
-            message: format!("{} bytes is not a whole number of f32", bytes.len()),
-        });
-    }
-    Ok(bytes
-        .chunks_exact(4)
-        .map(|c| f32::from_le_bytes([c[0], c[1], c[2], c[3]]))
-        .collect())
-}
-
-fn check_finite(field: String, v: &[f32]) -> Result<(), PolicyError> {
-    match v.iter().position(|x| !x.is_finite()) {
-        Some(index) => Err(PolicyError::NotFinite { field, index }),
-        None => Ok(()),
-    }
-}
-
-impl LayerFile {
-    /// Encodes a dense layer.
-    pub fn from_dense(d: &Dense) -> Self {
-        Self {
-            inputs: d.inputs,
-            outputs: d.outputs,
-            weights: encode_f32(&d.weights),
-            bias: encode_f32(&d.bias),
-        }
-    }
-}
-
-impl PolicyFile {
-    /// Parses and validates a policy file.
-    pub fn from_json(text: &str) -> Result<Self, PolicyError> {
-        let file: PolicyFile =
-            serde_json::from_str(text).map_err(|e| PolicyError::Parse(e.to_string()))?;
-        file.network()?;
-        Ok(file)
-    }
-
-    /// Serialises to JSON.
-    pub fn to_json(&self) -> String {
-        serde_json::to_string_pretty(self).expect("a policy file always serialises")
-    }
-
-    /// Checks the format, the version and every shape, and decodes the network.
-    pub fn network(&self) -> Result<QNet, PolicyError> {
-        if self.format != FORMAT {
-            return Err(PolicyError::Version {
-                field: "format",
-                message: format!("expected `{FORMAT}`, got `{}`", self.format),
-            });
-        }
-        if self.version != FORMAT_VERSION {
-            return Err(PolicyError::Version {
-                field: "version",
-                message: format!(
-                    "unsupported version {}, this build reads version {FORMAT_VERSION}",
-                    self.version
-                ),
-            });
-        }
-        let shape = |field: String, message: String| PolicyError::Shape { field, message };
-        let set = ActionSet::new(&self.env.motion, self.env.world.dt)
-            .map_err(|e| shape("env.motion".into(), e.to_string()))?;
-        if set.actions() != self.actions.as_slice() {
-            return Err(shape(
-                "actions".into(),
-                format!(
-                    "{} actions do not match the {} of env.motion",
-                    self.actions.len(),
-                    set.len()
-                ),
-            ));
-        }
-        let obs_len = observation_len(&self.env);
-        for (name, v) in [
-            ("standardizer.mean", &self.standardizer.mean),
-            ("standardizer.std", &self.standardizer.std),
-        ] {
-            if v.len() != obs_len {
-                return Err(shape(
-                    name.into(),
-                    format!("has {} values, the observation has {obs_len}", v.len()),
-                ));
-            }
-            check_finite(name.into(), v)?;
-        }
-        if let Some(i) = self.standardizer.std.iter().position(|&s| s <= 0.0) {
-            return Err(shape(
-                "standardizer.std".into(),
-                format!("value {i} is not positive"),
-            ));
-        }
-        if let Some(first) = self.layers.first()
-            && first.inputs != obs_len
-        {
-            return Err(shape(
-                "layers[0].inputs".into(),
-                format!("is {}, expected {obs_len}", first.inputs),
-            ));
-        }
-        let net = QNet::from_layer_files(&self.layers)?;
-        if net.outputs() != set.len() {
-            return Err(shape(
-                format!("layers[{}].outputs", self.layers.len() - 1),
-                format!("is {}, the action set has {}", net.outputs(), set.len()),
-            ));
-        }
-        Ok(net)
-    }
-}
-
 /// A learned policy: observe, standardise, forward, argmax.
 #[derive(Clone, Debug)]
 pub struct QPolicy {
-    name: String,
+    /// The policy's name (the algorithm's), [`Policy::name`](crate::policy::Policy::name).
+    pub(crate) name: String,
     net: QNet,
     standardizer: Standardizer,
     env: EnvConfig,
@@ -580,7 +361,7 @@ impl QPolicy {
 
     /// The action for the Q values `q` of this policy's latest observation, computed
     /// elsewhere (a batched forward pass): keeps `q` as [`QPolicy::q_values`] and returns its
-    /// argmax, as [`Policy::act`] would have.
+    /// argmax, as [`Policy::act`](crate::policy::Policy::act) would have.
     pub fn act_on(&mut self, q: &[f32]) -> ActionIndex {
         argmax(self.keep_q(q))
     }
@@ -595,33 +376,6 @@ impl QPolicy {
     pub fn q_of(&mut self, x: &[f32]) -> &[f32] {
         self.net.forward(x, &mut self.scratch, &mut self.q);
         &self.q
-    }
-}
-
-impl Policy for QPolicy {
-    fn name(&self) -> &str {
-        &self.name
-    }
-
-    fn act(&mut self, world: &World) -> ActionIndex {
-        argmax(self.evaluate(world))
-    }
-
-    fn q_decision(&mut self) -> Option<&mut QPolicy> {
-        Some(self)
-    }
-
-    fn act_on_q(&mut self, _world: &World, q: &[f32]) -> ActionIndex {
-        self.act_on(q)
-    }
-
-    fn explain(&self, world: &World) -> Option<crate::policy::Explanation> {
-        let scores = self.clone().evaluate(world).to_vec();
-        Some(crate::policy::Explanation {
-            chosen: argmax(&scores),
-            scores,
-            ..Default::default()
-        })
     }
 }
 

@@ -19,6 +19,16 @@ const fail = (msg) => {
   process.exit(1);
 };
 
+// Chooses a policy in menu `which` ("a" or "b"): ID is a menu value with "+shield" for the
+// "+ safety shield" box beside the menu.
+const pick = async (page, which, id) => {
+  const base = id.replace(/\+shield$/, "");
+  await page.selectOption(`[data-testid=policy-${which}]`, base);
+  const box = page.locator(`[data-testid=shield-${which}]`);
+  if (base !== "planner") await box.setChecked(id.endsWith("+shield"));
+  await page.waitForFunction(() => document.querySelector("[data-testid=loading]") === null);
+};
+
 const browser = await chromium.launch({
   executablePath: process.env.CHROMIUM ?? "/usr/bin/chromium",
   args: ["--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run", "--disable-background-networking",
@@ -59,21 +69,39 @@ try {
   metrics.outcome = await banner.innerText();
   await page.screenshot({ path: shot });
 
-  // The learned policy behind the shield next to the plain one, on the same mission.
-  const shielded = await page.locator("[data-testid=policy-a] option[value='d3qn-s1+shield']").count();
-  if (shielded) {
-    await page.click("[data-testid=reset]");
-    await page.selectOption("[data-testid=policy-a]", "d3qn-s1+shield");
-    await page.waitForFunction(() => document.querySelector("[data-testid=loading]") === null);
-    await page.check("[data-testid=compare]");
-    await page.selectOption("[data-testid=policy-b]", "d3qn-s1");
-    await page.waitForFunction(() => document.querySelector("[data-testid=loading]") === null);
-    await page.click("[data-testid=play]");
-    await page.waitForFunction(() => document.querySelectorAll("[data-testid=outcome]").length === 2, null, { timeout: 60000 });
-    metrics.compare_outcomes = await page.locator("[data-testid=outcome]").allInnerTexts();
-    await page.screenshot({ path: shot.replace(/\.png$/, "-compare.png") });
-    await page.uncheck("[data-testid=compare]");
-  }
+  // The curated menu: the lineup in its groups (at most 8 learned policies), then the
+  // baselines; the chosen policy's sentence beside it; the map's legend.
+  metrics.menu_groups = await page.locator("[data-testid=policy-a] optgroup").evaluateAll((gs) => gs.map((g) => `${g.label} (${g.children.length})`));
+  const learned = await page.locator("[data-testid=policy-a] optgroup:not([label=Baselines]) option").count();
+  if (learned < 1 || learned > 8) fail(`menu: ${learned} learned policies`);
+  if (metrics.menu_groups[metrics.menu_groups.length - 1] !== "Baselines (3)") fail(`menu: ${metrics.menu_groups}`);
+  const labels = await page.locator("[data-testid=policy-a] option").allInnerTexts();
+  if (labels.some((l) => l.length > 40)) fail(`menu: a label over 40 characters: ${labels}`);
+  metrics.description = await page.locator("[data-testid=description]").innerText();
+  if (!metrics.description.endsWith(".")) fail(`description: ${metrics.description}`);
+  metrics.legend_items = await page.locator("[data-testid=legend] li").count();
+  if (metrics.legend_items < 10) fail(`legend: ${metrics.legend_items} items`);
+  // What the first page load downloaded (the page, the app's wasm and script, the manifest and
+  // the default policy: nothing else).
+  metrics.first_load = await page.evaluate(() => {
+    const nav = performance.getEntriesByType("navigation")[0];
+    const res = performance.getEntriesByType("resource");
+    return { bytes: nav.encodedBodySize + res.reduce((s, r) => s + r.encodedBodySize, 0), files: res.map((r) => new URL(r.name).pathname).sort() };
+  });
+  const policyFiles = metrics.first_load.files.filter((f) => f.startsWith("/policies/") && f !== "/policies/index.json");
+  if (policyFiles.length !== 1) fail(`first load fetched policies ${policyFiles}`);
+
+  // The best policy behind the shield next to the paper's D3QN, on the same mission.
+  await page.click("[data-testid=reset]");
+  await pick(page, "a", "d3qn-s1-distilled+shield");
+  await page.check("[data-testid=compare]");
+  await pick(page, "b", "d3qn-s1-long");
+  await page.click("[data-testid=play]");
+  await page.waitForFunction(() => document.querySelectorAll("[data-testid=outcome]").length === 2, null, { timeout: 60000 });
+  metrics.compare_outcomes = await page.locator("[data-testid=outcome]").allInnerTexts();
+  if (!metrics.compare_outcomes[0].includes("+ shield")) fail(`compare: ${metrics.compare_outcomes}`);
+  await page.screenshot({ path: shot.replace(/\.png$/, "-compare.png") });
+  await page.uncheck("[data-testid=compare]");
 
   // Frame rate with 20 other UAVs at 10x.
   await page.click("[data-testid=reset]");
@@ -102,7 +130,7 @@ try {
   // The planner (beyond the paper) in the worst-case world of other UAVs.
   await page.click("[data-testid=play]");
   await page.click("[data-testid=reset]");
-  await page.selectOption("[data-testid=policy-a]", "planner");
+  await pick(page, "a", "planner");
   await page.selectOption("[data-testid=world]", "non-cooperative");
   await sliders.first().fill("20");
   await page.click("[data-testid=play]");
@@ -211,9 +239,8 @@ try {
   const page4 = await browser.newPage();
   const close = Buffer.from(JSON.stringify({ version: 1, uav: { start: [5, 5], destination: [95, 95] }, nodes: [{ position: [50, 15], data: 1 }], others: [{ start: [8.5, 8.5], destination: [8, 90] }] })).toString("base64url");
   await page4.goto(url + "#s=" + close);
-  await page4.waitForFunction(() => document.querySelector("[data-testid=loading]") === null && document.querySelector("[data-testid=policy-a] option[value='d3qn-s1+shield']"));
-  await page4.selectOption("[data-testid=policy-a]", "d3qn-s1+shield");
-  await page4.waitForFunction(() => document.querySelector("[data-testid=loading]") === null);
+  await page4.waitForFunction(() => document.querySelector("[data-testid=loading]") === null && document.querySelector("[data-testid=policy-a] option[value='d3qn-s1-distilled']"));
+  await pick(page4, "a", "d3qn-s1-distilled+shield");
   await page4.check("[data-testid=explain]");
   const why = page4.locator("[data-testid=why]").first();
   await why.waitFor({ timeout: 10000 });
@@ -226,15 +253,14 @@ try {
   await page4.click("[data-testid=step]");
   if ((await page4.locator("[data-testid=time]").first().innerText()).startsWith("1 /") === false) fail("why: step did not advance");
   await why.waitFor();
-  await page4.selectOption("[data-testid=policy-a]", "planner");
+  await pick(page4, "a", "planner");
   await page4.waitForFunction(() => document.querySelector("[data-testid=why]")?.getAttribute("data-target") === "true", null, { timeout: 10000 });
   await page4.click("[data-testid=step]");
   await page4.screenshot({ path: shot.replace(/\.png$/, "-why-planner.png") });
 
   // An S3 policy (trained for T_t = 200 s) on this 100 s mission says so and offers its deadline.
   await page4.uncheck("[data-testid=explain]");
-  await page4.selectOption("[data-testid=policy-a]", "d3qn-s3-ensemble-taught");
-  await page4.waitForFunction(() => document.querySelector("[data-testid=loading]") === null);
+  await pick(page4, "a", "d3qn-s3-ensemble-taught");
   const note = page4.locator("[data-testid=deadline-note]");
   await note.waitFor({ timeout: 10000 });
   metrics.deadline_note = (await note.innerText()).replace(/\s*Use 200 s$/, "");

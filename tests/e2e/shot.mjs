@@ -1,8 +1,8 @@
 // A screenshot of the app flying the default mission to its end at 20x, with one policy or two
 // side by side (the README's pictures), printing the outcome banners:
 //   node tests/e2e/shot.mjs URL OUT.png POLICY_A [POLICY_B]
-// POLICY_* is a value of the policy menus, e.g. d3qn-s1-guarded-long, d3qn-s1-masked+shield,
-// planner (docs/screenshots/app-masked.png: d3qn-s1-masked+shield planner).
+// POLICY_* is a value of the policy menus, with "+shield" for the "+ safety shield" box beside
+// it, e.g. d3qn-s1-distilled, d3qn-s1-long+shield, planner.
 import { chromium } from "playwright-core";
 
 const [url, out, a, b] = process.argv.slice(2);
@@ -17,12 +17,16 @@ try {
   await page.goto(url);
   await page.waitForSelector("[data-testid=map-0]");
   await loaded();
-  await page.selectOption("[data-testid=policy-a]", a);
-  await loaded();
+  const pick = async (which, id) => {
+    const base = id.replace(/\+shield$/, "");
+    await page.selectOption(`[data-testid=policy-${which}]`, base);
+    if (base !== "planner") await page.locator(`[data-testid=shield-${which}]`).setChecked(id.endsWith("+shield"));
+    await loaded();
+  };
+  await pick("a", a);
   if (b) {
     await page.check("[data-testid=compare]");
-    await page.selectOption("[data-testid=policy-b]", b);
-    await loaded();
+    await pick("b", b);
   }
   await page.locator("input[type=range]").first().fill("20");
   await page.click("[data-testid=play]");

@@ -222,7 +222,7 @@ pub fn golden_lines() -> Vec<String> {
 }
 
 /// The shipped d3qn-s1 policy file (the decision benchmark's network).
-pub const SHIPPED_D3QN: &str = include_str!("../../static/policies/d3qn-s1.json");
+pub const SHIPPED_D3QN: &str = include_str!("../../docs/training/d3qn-s1/policy.json");
 
 /// What the decision benchmark measured.
 #[derive(Clone, Debug, PartialEq)]

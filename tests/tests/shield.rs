@@ -7,11 +7,12 @@ use proptest::prelude::*;
 use skyharvest_tests::random_policy_file;
 use uav_core::World;
 use uav_core::config::{EnvConfig, GeneratorConfig, Range};
+use uav_core::lookahead::assess;
 use uav_core::policy::Policy;
 use uav_core::qnet::QPolicy;
 use uav_core::rng::stream;
 use uav_core::scenario::generate;
-use uav_core::shield::{ShieldConfig, Shielded, assess};
+use uav_core::shield::{ShieldConfig, Shielded};
 use uav_core::trajectory::evaluate;
 
 proptest! {
@@ -80,8 +81,7 @@ fn the_shield_removes_collisions_and_zone_entries_of_a_random_network() {
 
 #[test]
 fn the_straight_baseline_behind_the_shield_avoids_what_it_used_to_hit() {
-    use uav_core::policy::Straight;
-    use uav_core::shield::GoalScores;
+    use uav_core::policy::{GoalScores, Straight};
     // In the calibrated world the other UAVs avoid a straight line themselves; the worst-case
     // preset, where they graze it, shows what the shield alone does.
     let cfg = EnvConfig {

@@ -1,17 +1,19 @@
-//! The policies the app and the tables use: every manifest entry of `static/policies/` loads,
-//! flies in the environment it was trained in, and the seven policies of the paper's tables
-//! (and the lists the tables fly beyond them: Table VI's four algorithms at the paper's length and
-//! at the shipped recipe, the S3 policies beyond the paper, the ablation at the shipped recipe)
-//! are all there. Each also clears a
-//! floor far below its measured rates (docs/RESULTS.md), so a broken export or a policy
-//! swapped for an untrained one fails here.
+//! The policies the app and the tables use. The app's lineup (`static/policies/index.json`) is
+//! curated: at most eight learned policies in the groups, short labels, a sentence
+//! each. Every policy that the app or the tables fly (the lineup in `static/policies/`, the rest
+//! kept beside their runs in `docs/training/NAME/policy.json`) loads, flies in the environment
+//! it was trained in, and the seven policies of the paper's tables (and the lists the tables
+//! fly beyond them: Table VI's four algorithms at the paper's length and at the shipped recipe,
+//! the S3 policies beyond the paper, the ablation at the shipped recipe) are all there. Each
+//! also clears a floor far below its measured rates (docs/RESULTS.md), so a broken export or a
+//! policy swapped for an untrained one fails here.
 #![cfg(not(target_arch = "wasm32"))]
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 use uav_core::config::{GeneratorConfig, Range, Setting};
 use uav_core::metrics::Tally;
-use uav_core::qnet::{PolicyFile, QPolicy};
+use uav_core::qnet::{Algo, PolicyFile, QPolicy};
 use uav_core::rng::stream;
 use uav_core::scenario::generate;
 use uav_core::shield::{ShieldConfig, Shielded};
@@ -21,23 +23,100 @@ use uav_core::trajectory::evaluate;
 // for the paper's 10 000 episodes, the shipped recipe), the S3 policies beyond the paper
 // (Tables IV and V) and the ablation at the shipped recipe.
 use trainer_cli::report::tables::{
-    NOCA_RECIPE, PAPER_ALGORITHMS, PAPER_LENGTH_ALGORITHMS, RECIPE_ALGORITHMS, S3_BEYOND_PAPER,
+    NOCA_RECIPE, PAPER_ALGORITHMS, PAPER_LENGTH_ALGORITHMS, Policies, RECIPE_ALGORITHMS,
+    S3_BEYOND_PAPER,
 };
 
 /// The paper's seven beyond Table VI's first block: settings S2 and S3 and the ablation.
 const PAPER_OTHERS: [&str; 3] = ["d3qn-s2", "d3qn-s3", "d3qn-noca-s1"];
 
-fn policies_dir() -> &'static Path {
-    Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../static/policies"))
+/// The tables' other policies beyond the paper (the shield table, the baselines, the best S1
+/// policies of Table IV).
+const TABLES_BEYOND: [&str; 6] = [
+    "d3qn-s1-flagged-long",
+    "d3qn-s1-guarded-long",
+    "d3qn-s1-guarded-dqfd-decay-long-seed2",
+    "d3qn-s1-guarded-dqfd-ensemble",
+    "d3qn-s1-masked",
+    "d3qn-noca-s1-distilled",
+];
+
+fn root() -> &'static Path {
+    Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/.."))
+}
+
+/// Where the tables look for policies, in their order (`trainer-cli tables --policies`).
+fn policies() -> Policies {
+    Policies::new(&[root().join("static/policies"), root().join("docs/training")])
+}
+
+fn manifest() -> Vec<serde_json::Value> {
+    let text = std::fs::read_to_string(root().join("static/policies/index.json")).unwrap();
+    let manifest: serde_json::Value = serde_json::from_str(&text).unwrap();
+    manifest["policies"]
+        .as_array()
+        .expect("a policies array")
+        .clone()
+}
+
+fn read(path: &Path) -> PolicyFile {
+    let text = std::fs::read_to_string(path).unwrap();
+    PolicyFile::from_json(&text).unwrap_or_else(|err| panic!("{}: {err}", path.display()))
 }
 
 #[test]
-fn every_shipped_policy_loads_and_flies() {
-    let manifest: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(policies_dir().join("index.json")).unwrap())
-            .unwrap();
-    let entries = manifest["policies"].as_array().expect("a policies array");
-    let ids: Vec<&str> = entries.iter().map(|e| e["id"].as_str().unwrap()).collect();
+fn the_lineup_is_curated() {
+    let entries = manifest();
+    assert!(entries.len() <= 8, "{} learned policies", entries.len());
+    let field = |e: &serde_json::Value, k: &str| e[k].as_str().unwrap_or_default().to_string();
+    let mut groups: Vec<(String, Vec<PolicyFile>)> = Vec::new();
+    for e in &entries {
+        let (id, label, description) = (field(e, "id"), field(e, "label"), field(e, "description"));
+        assert!(
+            !label.is_empty() && label.chars().count() <= 40,
+            "{id}: label `{label}`"
+        );
+        assert!(
+            description.ends_with('.') && description.matches(". ").count() == 0,
+            "{id}: one sentence, got `{description}`"
+        );
+        assert_eq!(field(e, "file"), format!("{id}.json"));
+        let file = read(&root().join("static/policies").join(field(e, "file")));
+        let group = field(e, "group");
+        match groups.iter_mut().find(|(g, _)| *g == group) {
+            Some((_, files)) => files.push(file),
+            None => groups.push((group, vec![file])),
+        }
+    }
+    let names: Vec<&str> = groups.iter().map(|(g, _)| g.as_str()).collect();
+    assert_eq!(
+        names,
+        ["Recommended", "The paper's algorithms", "Ablation"],
+        "the groups, in menu order"
+    );
+    // Recommended: the best S1 policy (the app's default, first) and the best S3 policy.
+    let settings: Vec<Setting> = groups[0].1.iter().map(|f| f.setting).collect();
+    assert_eq!(settings, [Setting::S1, Setting::S3]);
+    // The paper's four algorithms, one each, at the paper's recipe (S1, sighted, no
+    // demonstrations, no distillation).
+    let algos: Vec<Algo> = groups[1].1.iter().map(|f| f.algo).collect();
+    assert_eq!(algos, [Algo::D3qn, Algo::Dueling, Algo::Ddqn, Algo::Dqn]);
+    for f in &groups[1].1 {
+        assert!(f.setting == Setting::S1 && f.env.sensing.sense_others);
+        assert!(!f.meta.contains_key("demonstrations") && !f.meta.contains_key("distilled_from"));
+    }
+    // The ablation: blind to the other UAVs.
+    assert_eq!(groups[2].1.len(), 1);
+    assert!(!groups[2].1[0].env.sensing.sense_others);
+}
+
+#[test]
+fn every_policy_of_the_app_and_the_tables_loads_and_flies() {
+    let found = policies();
+    let mut names: Vec<String> = manifest()
+        .iter()
+        .map(|e| e["id"].as_str().unwrap().to_string())
+        .collect();
     for want in PAPER_ALGORITHMS
         .into_iter()
         .chain(PAPER_OTHERS)
@@ -45,17 +124,18 @@ fn every_shipped_policy_loads_and_flies() {
         .chain(RECIPE_ALGORITHMS)
         .chain(S3_BEYOND_PAPER.map(|(name, _)| name))
         .chain([NOCA_RECIPE])
+        .chain(TABLES_BEYOND)
     {
-        assert!(
-            ids.contains(&want),
-            "{want} is missing from static/policies/index.json"
-        );
+        if !names.iter().any(|n| n == want) {
+            names.push(want.to_string());
+        }
     }
-    for e in entries {
-        let id = e["id"].as_str().unwrap();
-        let text =
-            std::fs::read_to_string(policies_dir().join(e["file"].as_str().unwrap())).unwrap();
-        let file = PolicyFile::from_json(&text).unwrap_or_else(|err| panic!("{id}: {err}"));
+    for id in &names {
+        let path: PathBuf = found
+            .find(id)
+            .unwrap_or_else(|| panic!("{id}: in neither static/policies nor docs/training"));
+        let file = read(&path);
+        let id = id.as_str();
         assert!(
             file.meta.contains_key("command") && file.meta.contains_key("commit"),
             "{id}: provenance missing"
@@ -200,8 +280,7 @@ fn every_shipped_policy_loads_and_flies() {
 fn a_learned_policy_explains_its_next_move_without_changing_it() {
     use uav_core::policy::Policy;
     use uav_core::world::World;
-    let text = std::fs::read_to_string(policies_dir().join("d3qn-s1.json")).unwrap();
-    let file = PolicyFile::from_json(&text).unwrap();
+    let file = read(&root().join("docs/training/d3qn-s1/policy.json"));
     let env = file.env.for_evaluation();
     let s = generate(&GeneratorConfig::default(), &mut stream(5, 0)).unwrap();
     let plain = QPolicy::from_file(&file).unwrap();

@@ -8,6 +8,7 @@ pub mod evaluate;
 pub mod io;
 pub mod pages;
 pub mod policies;
+pub mod recipe;
 pub mod report;
 pub mod train;
 

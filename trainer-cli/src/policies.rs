@@ -26,6 +26,19 @@ pub fn read_policy_file(path: &std::path::Path) -> Result<PolicyFile> {
         .with_context(|| format!("{} is not a usable policy", path.display()))
 }
 
+/// The id of the policy in a file: its stem (`static/policies/d3qn-s1-distilled.json` is
+/// `d3qn-s1-distilled`), or its folder's name for a run's `NAME/policy.json`
+/// (`docs/training/d3qn-s1/policy.json` is `d3qn-s1`).
+pub fn policy_id(path: &std::path::Path) -> Option<String> {
+    let stem = path.file_stem()?.to_string_lossy().into_owned();
+    if stem == "policy"
+        && let Some(dir) = path.parent().and_then(|d| d.file_name())
+    {
+        return Some(dir.to_string_lossy().into_owned());
+    }
+    Some(stem)
+}
+
 /// Reads the policy flags (and the policy file).
 pub fn choose(args: &PolicyArgs) -> Result<PolicyChoice> {
     let plain = match args.policy {
@@ -39,9 +52,7 @@ pub fn choose(args: &PolicyArgs) -> Result<PolicyChoice> {
                 .as_ref()
                 .context("--policy d3qn needs --weights FILE")?;
             let file = read_policy_file(path)?;
-            let id = path
-                .file_stem()
-                .map_or_else(|| file.name.clone(), |s| s.to_string_lossy().into_owned());
+            let id = policy_id(path).unwrap_or_else(|| file.name.clone());
             PolicyChoice::learned(id, Arc::new(file))
                 .with_context(|| format!("{} is not a usable policy", path.display()))?
         }
@@ -51,4 +62,29 @@ pub fn choose(args: &PolicyArgs) -> Result<PolicyChoice> {
     } else {
         plain
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use std::path::Path;
+
+    use super::policy_id;
+
+    #[test]
+    fn a_policy_is_named_by_its_file_or_its_run_folder() {
+        let id = |p: &str| policy_id(Path::new(p));
+        assert_eq!(
+            id("static/policies/d3qn-s1-distilled.json").as_deref(),
+            Some("d3qn-s1-distilled")
+        );
+        assert_eq!(
+            id("docs/training/d3qn-s1/policy.json").as_deref(),
+            Some("d3qn-s1")
+        );
+        assert_eq!(id("policy.json").as_deref(), Some("policy"));
+        assert_eq!(
+            id("runs/x/policy-best.json").as_deref(),
+            Some("policy-best")
+        );
+    }
 }

@@ -297,8 +297,9 @@ fn the_shipped_paper_figure_scenarios_are_what_the_command_writes() {
 fn an_ensemble_of_policy_files_flies_and_a_mismatch_is_refused_by_field() {
     let dir = temp_dir("ensemble");
     let policies = concat!(env!("CARGO_MANIFEST_DIR"), "/../static/policies");
+    let kept = concat!(env!("CARGO_MANIFEST_DIR"), "/../docs/training");
     let (a, b) = (
-        format!("{policies}/d3qn-s1.json"),
+        format!("{kept}/d3qn-s1/policy.json"),
         format!("{policies}/d3qn-s1-long.json"),
     );
     let out = dir.join("pair.json");
@@ -340,7 +341,7 @@ fn an_ensemble_of_policy_files_flies_and_a_mismatch_is_refused_by_field() {
     assert_eq!(report["episodes"], 20);
 
     // d3qn-s1-guarded-long sees the guarded observation (139 floats), d3qn-s1 the paper's.
-    let guarded = format!("{policies}/d3qn-s1-guarded-long.json");
+    let guarded = format!("{kept}/d3qn-s1-guarded-long/policy.json");
     let refused = cli(&[
         "ensemble",
         "--name",
@@ -361,7 +362,7 @@ fn a_distilled_student_is_written_flies_and_bad_settings_are_refused_by_field() 
     let dir = temp_dir("distil");
     let teacher = concat!(
         env!("CARGO_MANIFEST_DIR"),
-        "/../static/policies/d3qn-s1.json"
+        "/../docs/training/d3qn-s1/policy.json"
     );
     let out = dir.join("student.json");
     let runs = dir.join("runs");

@@ -12,8 +12,14 @@ use wasm_bindgen_futures::JsFuture;
 pub struct Entry {
     /// Id, e.g. `d3qn-s1`.
     pub id: String,
-    /// Label for the menu.
+    /// Label for the menu (at most 40 characters).
     pub label: String,
+    /// The menu group it is listed under ("Recommended", "The paper's algorithms", ...).
+    #[serde(default)]
+    pub group: String,
+    /// One sentence shown beside the menu when it is chosen.
+    #[serde(default)]
+    pub description: String,
     /// File name beside the index (under `policies/` or `scenarios/`).
     pub file: String,
 }
@@ -62,8 +68,11 @@ mod tests {
     #[test]
     fn the_shipped_manifest_parses() {
         let m = parse_manifest(include_str!("../../static/policies/index.json")).unwrap();
+        assert!(m.policies.len() <= 8);
         for e in &m.policies {
             assert!(!e.id.is_empty() && e.file.ends_with(".json"));
+            assert!(!e.group.is_empty() && !e.description.is_empty(), "{}", e.id);
+            assert!(e.label.chars().count() <= 40, "{}", e.label);
         }
         assert!(parse_manifest("{}").is_err());
     }

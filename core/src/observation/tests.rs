@@ -219,7 +219,7 @@ fn flagged_layout_marks_the_actions_whose_step_enters_a_zone_or_leaves_the_area(
     // The flags are the shield's zone test, action by action, and the first 69 floats are
     // the mapped layout's.
     let mut safety = Vec::new();
-    crate::shield::assess(&w, &mut safety);
+    crate::lookahead::assess(&w, &mut safety);
     for (f, a) in flags.iter().zip(&safety) {
         assert_eq!(*f == 1.0, a.enters_zone);
     }
@@ -253,7 +253,7 @@ fn guarded_layout_holds_the_shields_clearance_per_action() {
     assert_eq!(o.len(), 139);
     let clearances = &o[104..];
     let mut safety = Vec::new();
-    crate::shield::assess(&w, &mut safety);
+    crate::lookahead::assess(&w, &mut safety);
     for (i, (c, a)) in clearances.iter().zip(&safety).enumerate() {
         let expected = a.clearance.min(cfg.sensing.radius);
         assert!(
@@ -294,7 +294,7 @@ fn guarded_all_layout_checks_every_sensed_uav_as_the_shield_does() {
     Observer::new().observe(&w, &mut all);
     assert_eq!(all.len(), 139);
     let mut safety = Vec::new();
-    crate::shield::assess(&w, &mut safety);
+    crate::lookahead::assess(&w, &mut safety);
     for (i, (c, a)) in all[104..].iter().zip(&safety).enumerate() {
         let expected = a.clearance.min(cfg.sensing.radius);
         assert!(

@@ -11,10 +11,10 @@ use std::sync::Arc;
 use crate::config::{EnvConfig, ObservationLayout, OthersConfig, Setting};
 use crate::observation::SensingNoise;
 use crate::policy::planner::Planner;
-use crate::policy::{Policy, Straight, Waypoints};
+use crate::policy::shield::{ShieldConfig, Shielded};
+use crate::policy::{GoalScores, Policy, Straight, Waypoints};
 use crate::qnet::{PolicyError, PolicyFile, QPolicy};
 use crate::scenario::Scenario;
-use crate::shield::{GoalScores, ShieldConfig, Shielded};
 
 /// The suffix of a policy id that asks for the safety shield (`d3qn-s1+shield`).
 pub const SHIELD_SUFFIX: &str = "+shield";
@@ -181,7 +181,7 @@ impl PolicyChoice {
         };
         match &self.kind {
             PolicyKind::Straight => format!("straight line{shield}"),
-            PolicyKind::Waypoints => "nodes as waypoints".into(),
+            PolicyKind::Waypoints => format!("nodes as waypoints{shield}"),
             PolicyKind::Planner if self.shield.is_some() => "planner (beyond the paper)".into(),
             PolicyKind::Planner => "planner without its shield".into(),
             PolicyKind::Learned { id, .. } => format!("{id}{shield}"),

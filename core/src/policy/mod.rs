@@ -1,15 +1,22 @@
 //! Policies: anything that picks an action index from the world. The baselines that need no
-//! learning live here, with the classical planner ([`planner`], beyond the paper) and the one
-//! type that names every policy a front end can fly ([`choice`]); the learned D3QN policy (in
-//! [`crate::qnet`]) implements the same trait.
+//! learning live here, with the classical planner ([`planner`], beyond the paper), the policies
+//! that score every action ([`scored`]), the learned D3QN policy's implementation of the trait
+//! (its network and file are [`crate::qnet`]'s), the safety shield over a scored policy
+//! ([`shield`], also at [`crate::shield`]) and the one type that names every policy a front end
+//! can fly ([`choice`]). Within the module each layer uses only those before it: the trait,
+//! [`explain`] and [`scored`]; the planner and the learned policy; the shield; the choice.
 
 pub mod choice;
 pub mod explain;
+mod learned;
 pub mod planner;
+pub mod scored;
+pub mod shield;
 
 pub use choice::{ChoiceError, PolicyChoice, PolicyKind};
 pub use explain::Explanation;
 pub use planner::{Planner, PlannerConfig};
+pub use scored::{GoalScores, Scored};
 
 use crate::actions::ActionIndex;
 use crate::geometry::{Vec2, angle_of, unit, wrap_angle};

@@ -28,10 +28,10 @@ use serde::{Deserialize, Serialize};
 
 use crate::actions::ActionIndex;
 use crate::geometry::{Vec2, angle_of, unit, wrap_angle};
-use crate::policy::{Policy, hold_tolerance};
+use crate::lookahead::step_enters_zone;
+use crate::policy::{Policy, Scored, hold_tolerance};
 use crate::qnet::argmax;
 use crate::roadmap::{Roadmap, path_length};
-use crate::shield::{Scored, step_enters_zone};
 use crate::world::World;
 
 /// The planner's settings.

@@ -1,6 +1,9 @@
 use super::*;
-use crate::config::ObservationLayout;
+use crate::actions::ActionSet;
+use crate::config::{ObservationLayout, Setting};
+use crate::observation::observation_len;
 use rand::RngExt;
+use std::collections::BTreeMap;
 
 /// A policy file with random weights for `env`.
 pub(crate) fn random_file(env: &EnvConfig, seed: u64) -> PolicyFile {

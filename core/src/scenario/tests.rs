@@ -1,5 +1,6 @@
 use super::*;
-use crate::rng::SeedableRng;
+use crate::config::GeneratorConfig;
+use crate::rng::{SeedableRng, WorldRng};
 
 const SPEC_EXAMPLE: &str = r#"{
   "version": 1,

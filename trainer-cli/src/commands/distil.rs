@@ -9,6 +9,11 @@ use crate::cli::DistilArgs;
 use crate::distil::{DistilConfig, distil};
 
 pub fn run(args: DistilArgs) -> Result<()> {
+    run_with(args, &crate::command_line())
+}
+
+/// `distil` with `command` recorded as the command that made the files (a recipe's stage).
+pub fn run_with(args: DistilArgs, command: &str) -> Result<()> {
     let text = fs::read_to_string(&args.teacher)
         .with_context(|| format!("cannot read {}", args.teacher.display()))?;
     let teacher = PolicyFile::from_json(&text)
@@ -36,7 +41,7 @@ pub fn run(args: DistilArgs) -> Result<()> {
             margin: args.shield_margin,
         });
     }
-    let meta = crate::provenance_meta(&crate::command_line());
+    let meta = crate::provenance_meta(command);
     let dir = args.runs.join(&args.name);
     let started = std::time::Instant::now();
     let out = distil(&cfg, &teacher, Some(&dir), meta, &mut |r| {

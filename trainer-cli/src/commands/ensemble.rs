@@ -8,6 +8,11 @@ use uav_core::qnet::{PolicyFile, ensemble};
 use crate::cli::EnsembleArgs;
 
 pub fn run(args: EnsembleArgs) -> Result<()> {
+    run_with(args, &crate::command_line())
+}
+
+/// `ensemble` with `command` recorded as the command that made the file (a recipe's stage).
+pub fn run_with(args: EnsembleArgs, command: &str) -> Result<()> {
     let mut members = Vec::with_capacity(args.members.len());
     for path in &args.members {
         let text =
@@ -17,9 +22,7 @@ pub fn run(args: EnsembleArgs) -> Result<()> {
         members.push(file);
     }
     let mut merged = ensemble(&args.name, &members).context("cannot merge these policies")?;
-    merged
-        .meta
-        .extend(crate::provenance_meta(&crate::command_line()));
+    merged.meta.extend(crate::provenance_meta(command));
     fs::write(&args.out, merged.to_json())
         .with_context(|| format!("cannot write {}", args.out.display()))?;
     println!(

@@ -5,6 +5,7 @@ mod ensemble;
 mod eval;
 mod figure;
 mod plot;
+mod recipe;
 mod scenario;
 mod simulate;
 mod tables;
@@ -24,7 +25,7 @@ use uav_core::policy::PolicyChoice;
 /// ([`crate::pages`]): they need little memory, which huge pages would only zero in bulk;
 /// training keeps huge pages for its large buffers.
 pub fn run(cli: Cli) -> Result<()> {
-    if !matches!(cli.command, Command::Train(_)) {
+    if !matches!(cli.command, Command::Train(_) | Command::Recipe(_)) {
         crate::pages::use_small_pages();
     }
     match cli.command {
@@ -37,6 +38,7 @@ pub fn run(cli: Cli) -> Result<()> {
         Command::Figure(a) => figure::run(a),
         Command::Ensemble(a) => ensemble::run(a),
         Command::Distil(a) => distil::run(a),
+        Command::Recipe(a) => recipe::run(a),
     }
 }
 

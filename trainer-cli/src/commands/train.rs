@@ -56,7 +56,8 @@ pub fn run(args: TrainArgs) -> Result<()> {
     Ok(())
 }
 
-fn config_from_args(a: &TrainArgs) -> Result<TrainConfig> {
+/// The training config of `train`'s flags (a fresh run's; `--resume` reads the run's own).
+pub fn config_from_args(a: &TrainArgs) -> Result<TrainConfig> {
     let setting: Setting = a.setting.into();
     let mut cfg = TrainConfig::new(&a.name, a.algo.into(), setting);
     cfg.seed = a.seed;

@@ -7,10 +7,11 @@ use std::sync::mpsc::{self, Receiver, SyncSender};
 use std::time::Instant;
 
 use anyhow::{Context, Result};
+use uav_core::lookahead::ActionSafety;
 use uav_core::observation::Observer;
 use uav_core::qnet::{QNet, Scratch, Standardizer};
 use uav_core::rng::WorldRng;
-use uav_core::shield::{ALL_ACTIONS, ActionSafety, action_mask, argmax_masked};
+use uav_core::shield::{ALL_ACTIONS, action_mask, argmax_masked};
 use uav_core::world::World;
 
 use super::burn_qnet::BurnQNet;

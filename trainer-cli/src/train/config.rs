@@ -4,7 +4,17 @@ use serde::{Deserialize, Serialize};
 use uav_core::config::{EnvConfig, GeneratorConfig, Setting};
 use uav_core::qnet::Algo;
 
-use super::learner::Loss;
+/// The loss between Q(s, a) and y.
+#[derive(
+    Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize, clap::ValueEnum,
+)]
+#[serde(rename_all = "lowercase")]
+pub enum Loss {
+    /// Mean squared error, as the paper writes it.
+    Mse,
+    /// Huber (smooth L1, δ = 1).
+    Huber,
+}
 
 /// The burn CPU backend the learner runs on.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]

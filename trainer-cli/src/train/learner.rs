@@ -7,19 +7,8 @@ use burn::optim::{AdamConfig, GradientsParams, ModuleOptimizer};
 use burn::tensor::{Device, Int, Tensor, TensorData};
 use uav_core::qnet::QNet;
 
+use super::config::{Loss, TrainConfig};
 use super::net::{QNetwork, RawNet, values};
-
-/// The loss between Q(s, a) and y.
-#[derive(
-    Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize, clap::ValueEnum,
-)]
-#[serde(rename_all = "lowercase")]
-pub enum Loss {
-    /// Mean squared error, as the paper writes it.
-    Mse,
-    /// Huber (smooth L1, δ = 1).
-    Huber,
-}
 
 /// The mean of `loss` over the differences `diff` between predictions and targets.
 fn mean_loss(diff: Tensor<2>, loss: Loss) -> Tensor<1> {
@@ -55,7 +44,7 @@ pub struct LearnerConfig {
 
 impl LearnerConfig {
     /// The optimiser settings of a training run.
-    pub fn of(cfg: &super::config::TrainConfig) -> Self {
+    pub fn of(cfg: &TrainConfig) -> Self {
         Self {
             lr: cfg.lr,
             l2: cfg.l2,

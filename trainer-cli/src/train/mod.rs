@@ -24,8 +24,7 @@ pub mod run;
 pub mod stats;
 mod transitions;
 
-pub use config::{Backend, DemoConfig, TrainConfig};
-pub use learner::Loss;
+pub use config::{Backend, DemoConfig, Loss, TrainConfig};
 pub use run::train;
 
 /// Runs `f` on a private one-thread rayon pool and returns its result.

@@ -234,7 +234,7 @@ fn validation_in_lockstep_equals_episodes_flown_one_by_one() {
         ),
     ] {
         let path = format!(
-            "{}/../static/policies/{name}.json",
+            "{}/../docs/training/{name}/policy.json",
             env!("CARGO_MANIFEST_DIR")
         );
         let file = read_policy(std::path::Path::new(&path));

@@ -27,12 +27,14 @@ mod animation;
 mod canvas;
 mod editing;
 mod files;
+mod legend;
 mod panel;
 
 use animation::start_animation;
 use canvas::MapCanvas;
 use editing::EditorControls;
 use files::{BatchControls, FileControls};
+use legend::Legend;
 use panel::{Banners, Messages, PlayerControls, RunStatus};
 
 /// What a click on the map does.
@@ -75,17 +77,23 @@ fn now() -> f64 {
         .map_or(0.0, |p| p.now())
 }
 
-fn baseline_entries() -> Vec<(String, String)> {
-    vec![
+/// The baselines' menu entries: id, label and description.
+fn baseline_entries() -> [(&'static str, &'static str, &'static str); 3] {
+    [
         (
-            "planner".into(),
-            "Planner + safety shield (beyond the paper, no learning)".into(),
+            "planner",
+            "Planner (no learning)",
+            "A classical planner beyond the paper: it orders the nodes, flies zone-free legs, collects above each node and always flies behind the safety shield.",
         ),
-        ("waypoints".into(), "Nodes as waypoints (baseline)".into()),
-        ("straight".into(), "Straight line (baseline)".into()),
         (
-            format!("straight{SHIELD_SUFFIX}"),
-            "Straight line + safety shield (baseline)".into(),
+            "waypoints",
+            "Nodes as waypoints",
+            "The paper's baseline: it flies to each node in turn on a held heading, then to the destination.",
+        ),
+        (
+            "straight",
+            "Straight line",
+            "Straight to the destination within the kinematic limits, collecting what it passes.",
         ),
     ]
 }
@@ -359,6 +367,7 @@ pub fn App() -> impl IntoView {
                     <MapCanvas ctx=ctx node_ref=canvas_b index=1 />
                 </div>
                 <Banners ctx=ctx />
+                <Legend />
             </section>
             <aside class="panel">
                 <Messages ctx=ctx />

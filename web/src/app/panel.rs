@@ -31,55 +31,134 @@ pub(super) fn Messages(ctx: Ctx) -> impl IntoView {
     }
 }
 
+/// A policy id's base (the menu's value) and whether it flies behind the shield.
+fn split_shield(id: &str) -> (&str, bool) {
+    match id.strip_suffix(SHIELD_SUFFIX) {
+        Some(base) => (base, true),
+        None => (id, false),
+    }
+}
+
+/// The id that flies `base`, behind the shield or not (the planner always flies behind it).
+fn with_shield(base: &str, shield: bool) -> String {
+    if shield && base != "planner" {
+        format!("{base}{SHIELD_SUFFIX}")
+    } else {
+        base.to_string()
+    }
+}
+
+/// The menu: the lineup in its groups, then the baselines.
 pub(super) fn policy_options(ctx: Ctx, selected: RwSignal<String>) -> impl IntoView {
     move || {
-        let mut entries: Vec<(String, String)> = Vec::new();
-        for e in ctx.manifest.get().iter() {
-            entries.push((e.id.clone(), e.label.clone()));
-            entries.push((
-                format!("{}{SHIELD_SUFFIX}", e.id),
-                format!("{} + safety shield", e.label),
-            ));
-        }
-        entries.extend(baseline_entries());
         let current = selected.get();
-        entries
+        let (current, _) = split_shield(&current);
+        let option = |id: &str, label: &str| {
+            let sel = id == current;
+            view! { <option value=id.to_string() selected=sel>{label.to_string()}</option> }
+        };
+        let mut groups: Vec<(String, Vec<_>)> = Vec::new();
+        for e in ctx.manifest.get().iter() {
+            let group = if e.group.is_empty() {
+                "Learned".to_string()
+            } else {
+                e.group.clone()
+            };
+            let o = option(&e.id, &e.label);
+            match groups.iter_mut().find(|(g, _)| *g == group) {
+                Some((_, options)) => options.push(o),
+                None => groups.push((group, vec![o])),
+            }
+        }
+        let baselines: Vec<_> = baseline_entries()
+            .iter()
+            .map(|(id, label, _)| option(id, label))
+            .collect();
+        groups.push(("Baselines".to_string(), baselines));
+        groups
             .into_iter()
-            .map(|(id, label)| {
-                let sel = id == current;
-                view! { <option value=id.clone() selected=sel>{label}</option> }
-            })
+            .map(|(g, options)| view! { <optgroup label=g>{options}</optgroup> })
             .collect::<Vec<_>>()
+    }
+}
+
+/// The one-sentence description of the policy `id` (its base).
+fn description(ctx: Ctx, id: &str) -> String {
+    let (base, _) = split_shield(id);
+    ctx.manifest
+        .with(|m| {
+            m.iter()
+                .find(|e| e.id == base)
+                .map(|e| e.description.clone())
+        })
+        .or_else(|| {
+            baseline_entries()
+                .iter()
+                .find(|(b, _, _)| *b == base)
+                .map(|(_, _, d)| d.to_string())
+        })
+        .unwrap_or_default()
+}
+
+/// A policy menu with its "+ safety shield" box; `which` names it for the tests (`a`, `b`).
+fn policy_picker(
+    ctx: Ctx,
+    selected: RwSignal<String>,
+    which: &'static str,
+    enabled: Signal<bool>,
+) -> impl IntoView {
+    let choose = move |base: String, shield: bool| {
+        let id = with_shield(&base, shield);
+        selected.set(id.clone());
+        ctx.ensure_loaded(id);
+    };
+    let on_menu = move |ev| {
+        let shield = split_shield(&selected.get_untracked()).1;
+        choose(event_target_value(&ev), shield);
+    };
+    let on_shield = move |ev| {
+        let current = selected.get_untracked();
+        let (base, _) = split_shield(&current);
+        choose(base.to_string(), event_target_checked(&ev));
+    };
+    let is_planner = move || split_shield(&selected.get()).0 == "planner";
+    view! {
+        <select data-testid=format!("policy-{which}") on:change=on_menu disabled=move || !enabled.get()>{policy_options(ctx, selected)}</select>
+        <label class="shield" title="Before each decision, drop the actions whose next step would come too close to a sensed UAV or end in a no-fly zone or off the map">
+            <input type="checkbox" data-testid=format!("shield-{which}")
+                prop:checked=move || split_shield(&selected.get()).1 || is_planner()
+                disabled=move || !enabled.get() || is_planner()
+                on:change=on_shield />
+            " + safety shield"
+        </label>
     }
 }
 
 /// Policy choice, play / pause / step / reset, speed.
 #[component]
 pub(super) fn PlayerControls(ctx: Ctx) -> impl IntoView {
-    let on_policy_a = move |ev| {
-        let id = event_target_value(&ev);
-        ctx.policy_a.set(id.clone());
-        ctx.ensure_loaded(id);
-    };
-    let on_policy_b = move |ev| {
-        let id = event_target_value(&ev);
-        ctx.policy_b.set(id.clone());
-        ctx.ensure_loaded(id);
-    };
     let toggle_play = move |_| ctx.toggle_play();
     let step = move |_| ctx.step_once();
     view! {
         <div class="section">
             <h2>"Policy"</h2>
-            <label class="row">
-                <select data-testid="policy-a" on:change=on_policy_a>{policy_options(ctx, ctx.policy_a)}</select>
-            </label>
-            <label class="row">
-                <input type="checkbox" data-testid="compare" prop:checked=move || ctx.compare.get()
-                    on:change=move |ev| { ctx.compare.set(event_target_checked(&ev)); ctx.reset(); } />
-                " compare with "
-                <select data-testid="policy-b" on:change=on_policy_b disabled=move || !ctx.compare.get()>{policy_options(ctx, ctx.policy_b)}</select>
-            </label>
+            <div class="row picker">
+                {policy_picker(ctx, ctx.policy_a, "a", Signal::derive(|| true))}
+            </div>
+            <div class="muted description" data-testid="description">{move || description(ctx, &ctx.policy_a.get())}</div>
+            <div class="row picker">
+                <label>
+                    <input type="checkbox" data-testid="compare" prop:checked=move || ctx.compare.get()
+                        on:change=move |ev| { ctx.compare.set(event_target_checked(&ev)); ctx.reset(); } />
+                    " compare with"
+                </label>
+            </div>
+            <div class="row picker">
+                {policy_picker(ctx, ctx.policy_b, "b", Signal::derive(move || ctx.compare.get()))}
+            </div>
+            <Show when=move || ctx.compare.get()>
+                <div class="muted description" data-testid="description-b">{move || description(ctx, &ctx.policy_b.get())}</div>
+            </Show>
             <div class="row buttons">
                 <button data-testid="play" on:click=toggle_play title="Space">{move || if ctx.playing.get() { "⏸ Pause" } else { "▶ Play" }}</button>
                 <button data-testid="step" on:click=step title="→">"Step"</button>

@@ -3,7 +3,7 @@
 //! interval; the Fig. 9 curve; the trajectory figures; and `RESULTS.md` putting them together.
 
 use std::fmt::Write as _;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 use anyhow::{Context, Result};
 use indicatif::ProgressBar;
@@ -42,29 +42,43 @@ pub const TABLES: [&str; 9] = [
     "figures",
 ];
 
-/// The shipped policies, loaded once.
+/// The policies the tables fly, each found once and loaded once.
 pub struct Policies {
-    dir: PathBuf,
+    dirs: Vec<PathBuf>,
     loaded: std::collections::BTreeMap<String, Option<PolicyChoice>>,
 }
 
 impl Policies {
-    /// Policies from `dir` (files `NAME.json`).
-    pub fn new(dir: &Path) -> Self {
+    /// Policies from `dirs`, searched in order: the app's lineup (`static/policies/NAME.json`)
+    /// and every other kept run (`docs/training/NAME/policy.json`).
+    pub fn new(dirs: &[PathBuf]) -> Self {
         Self {
-            dir: dir.to_path_buf(),
+            dirs: dirs.to_vec(),
             loaded: Default::default(),
         }
     }
 
+    /// Where the policy `name` is: the first of `DIR/NAME.json` and `DIR/NAME/policy.json`
+    /// over the folders in order.
+    pub fn find(&self, name: &str) -> Option<PathBuf> {
+        self.dirs.iter().find_map(|dir| {
+            [
+                dir.join(format!("{name}.json")),
+                dir.join(name).join("policy.json"),
+            ]
+            .into_iter()
+            .find(|p| p.is_file())
+        })
+    }
+
     fn get(&mut self, name: &str) -> Result<Option<PolicyChoice>> {
         if !self.loaded.contains_key(name) {
-            let path = self.dir.join(format!("{name}.json"));
-            let p = if path.exists() {
-                let file = crate::policies::read_policy_file(&path)?;
-                Some(PolicyChoice::learned(name, std::sync::Arc::new(file))?)
-            } else {
-                None
+            let p = match self.find(name) {
+                Some(path) => {
+                    let file = crate::policies::read_policy_file(&path)?;
+                    Some(PolicyChoice::learned(name, std::sync::Arc::new(file))?)
+                }
+                None => None,
             };
             self.loaded.insert(name.to_string(), p);
         }
@@ -160,13 +174,13 @@ impl Runner<'_> {
 }
 
 /// Runs the tables; returns the Markdown of RESULTS.md's generated part.
-pub fn run(opts: &Options, policies_dir: &Path, bar: ProgressBar) -> Result<String> {
+pub fn run(opts: &Options, policy_dirs: &[PathBuf], bar: ProgressBar) -> Result<String> {
     std::fs::create_dir_all(&opts.out)
         .with_context(|| format!("cannot create {}", opts.out.display()))?;
     let want = |name: &str| opts.only.is_empty() || opts.only.iter().any(|o| o == name);
     let mut r = Runner {
         opts,
-        policies: Policies::new(policies_dir),
+        policies: Policies::new(policy_dirs),
         bar,
     };
     let mut md = String::new();

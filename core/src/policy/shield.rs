@@ -7,12 +7,16 @@
 //! one with the largest clearance. It uses only what the typical UAV senses, never the other
 //! UAVs' intentions, and it never breaks the kinematic limits because it only chooses among the
 //! action set.
+//!
+//! The per-action tests themselves (zone entry, clearance) are [`crate::lookahead`]'s; this
+//! module holds the shield's settings, its choice among the actions, the action masks for
+//! training behind it, and the wrapper [`Shielded`], which sits above the policies it wraps.
 
 use serde::{Deserialize, Serialize};
 
 use crate::actions::ActionIndex;
-use crate::geometry::{Vec2, closest_approach_stopping, first_time_within, unit};
-use crate::policy::Policy;
+use crate::lookahead::{ActionSafety, assess};
+use crate::policy::{Explanation, Policy, Scored};
 use crate::qnet::QPolicy;
 use crate::world::World;
 
@@ -50,81 +54,11 @@ impl ShieldConfig {
     }
 }
 
-/// How safe one action is over the next step.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct ActionSafety {
-    /// Smallest gap between the typical UAV's disc and a sensed UAV's disc during the step,
-    /// the sensed UAV extrapolated at its current velocity and the typical UAV hovering from
-    /// its arrival on, as the world moves it (infinite when no UAV is sensed; negative means
-    /// contact).
-    pub clearance: f64,
-    /// Whether the step's midpoint or end point lies in a no-fly zone or outside the area
-    /// ([`step_enters_zone`]).
-    pub enters_zone: bool,
-}
-
+// `ActionSafety` is the lookahead's facts; which of them the shield allows is the shield's.
 impl ActionSafety {
     /// Whether the shield allows the action.
     pub fn allowed(&self, cfg: &ShieldConfig) -> bool {
         !self.enters_zone && self.clearance > cfg.margin
-    }
-}
-
-/// The safety of every action of the world's action set, in action order.
-pub fn assess(world: &World, out: &mut Vec<ActionSafety>) {
-    out.clear();
-    let uav = world.uav();
-    let w = &world.config().world;
-    let dt = w.dt;
-    let radius = world.config().sensing.radius;
-    for a in world.actions().actions() {
-        let v = a.velocity(uav.heading);
-        // A step that arrives stops where the world stops it: the UAV hovers from then on.
-        let arrive_at = step_arrival(world, v);
-        let move_time = arrive_at.unwrap_or(dt);
-        let mut clearance = f64::INFINITY;
-        for o in world.others() {
-            let rel = o.position - uav.position;
-            if rel.length() > radius {
-                continue;
-            }
-            let d = closest_approach_stopping(rel, o.velocity, v, move_time, dt);
-            clearance = clearance.min(d - uav.radius - o.radius);
-        }
-        out.push(ActionSafety {
-            clearance,
-            enters_zone: enters_zone_arriving(world, v, arrive_at),
-        });
-    }
-}
-
-/// Whether flying at velocity `v` from the typical UAV's position for one step puts the step's
-/// midpoint or end point in a no-fly zone or outside the area: the shield's zone test (the
-/// planner scores its actions with it, and the `flagged` and `guarded` observations carry it).
-/// A step whose path arrives (passes within the goal tolerance of p^D) ends where the world
-/// ends it: at p^D, the UAV hovering there from its arrival on, not past the landing area.
-pub fn step_enters_zone(world: &World, v: Vec2) -> bool {
-    enters_zone_arriving(world, v, step_arrival(world, v))
-}
-
-/// When, within the next step at velocity `v`, the typical UAV's path comes within the goal
-/// tolerance of p^D (where the world stops it), if it does: the world's own arrival test.
-fn step_arrival(world: &World, v: Vec2) -> Option<f64> {
-    let uav = world.uav();
-    let w = &world.config().world;
-    first_time_within(uav.position, v, uav.destination, w.goal_tolerance, w.dt)
-}
-
-/// [`step_enters_zone`] for a step whose arrival time, [`step_arrival`], is known.
-fn enters_zone_arriving(world: &World, v: Vec2, arrival: Option<f64>) -> bool {
-    let p = world.uav().position;
-    let dt = world.config().world.dt;
-    match arrival {
-        Some(arrive_at) => {
-            world.in_zone(world.uav().destination)
-                || world.in_zone(p + v * (0.5 * dt).min(arrive_at))
-        }
-        None => world.in_zone(p + v * dt) || world.in_zone(p + v * (0.5 * dt)),
     }
 }
 
@@ -199,65 +133,6 @@ pub fn argmax_masked(q: &[f32], mask: u64) -> ActionIndex {
         }
     }
     best.unwrap_or(0)
-}
-
-/// A policy that scores every action of the action set (higher is better); the shield takes
-/// the best-scored allowed one.
-pub trait Scored {
-    /// Short name (the shielded policy is called `NAME+shield`).
-    fn name(&self) -> &str;
-    /// Called once after the world is reset.
-    fn reset(&mut self, _world: &World) {}
-    /// One score per action, in action order.
-    fn scores(&mut self, world: &World) -> &[f32];
-    /// After `scores`: where a planner is heading and its planned path.
-    fn plan(&self, _world: &World) -> Option<(Vec2, Vec<Vec2>)> {
-        None
-    }
-    /// The Q-network policy whose values are the scores, if they are one's (for
-    /// [`Policy::q_decision`]); `None` by default.
-    fn as_q_policy(&mut self) -> Option<&mut QPolicy> {
-        None
-    }
-}
-
-impl Scored for QPolicy {
-    fn name(&self) -> &str {
-        Policy::name(self)
-    }
-    fn reset(&mut self, world: &World) {
-        Policy::reset(self, world);
-    }
-    fn scores(&mut self, world: &World) -> &[f32] {
-        self.evaluate(world)
-    }
-    fn as_q_policy(&mut self) -> Option<&mut QPolicy> {
-        Some(self)
-    }
-}
-
-/// The straight-line baseline as scores: minus the distance from each action's end point to
-/// the destination. Behind the shield it is a non-learning collision-avoiding baseline that
-/// shows what the shield alone achieves (it collects only the data on its way).
-#[derive(Clone, Debug, Default)]
-pub struct GoalScores {
-    scores: Vec<f32>,
-}
-
-impl Scored for GoalScores {
-    fn name(&self) -> &str {
-        "straight"
-    }
-    fn scores(&mut self, world: &World) -> &[f32] {
-        let uav = world.uav();
-        let dt = world.config().world.dt;
-        self.scores.clear();
-        for a in world.actions().actions() {
-            let end = uav.position + a.speed * dt * unit(uav.heading + a.rotation);
-            self.scores.push(-((uav.destination - end).length() as f32));
-        }
-        &self.scores
-    }
 }
 
 /// A scored policy behind the shield (by default a learned one).
@@ -345,13 +220,13 @@ impl<P: Scored + Clone> Policy for Shielded<P> {
         )
     }
 
-    fn explain(&self, world: &World) -> Option<crate::policy::Explanation> {
+    fn explain(&self, world: &World) -> Option<Explanation> {
         let mut inner = self.inner.clone();
         let scores = inner.scores(world).to_vec();
         let mut safety = Vec::new();
         assess(world, &mut safety);
         let (target, path) = inner.plan(world).unzip();
-        Some(crate::policy::Explanation {
+        Some(Explanation {
             chosen: choose(&scores, &safety, &self.cfg),
             vetoed: safety.iter().map(|a| !a.allowed(&self.cfg)).collect(),
             scores,
@@ -452,78 +327,5 @@ mod tests {
             }
         }
         assert!(narrowed > 100, "the shield narrowed only {narrowed} masks");
-    }
-
-    #[test]
-    fn the_zone_test_ends_an_arriving_step_where_the_world_does() {
-        use crate::config::EnvConfig;
-        // Heading +x at 5/s from x = 96 towards p^D at x = 99.5 by the area's edge (x = 100):
-        // the straight step would end at x = 101, off the area, but the path is within the
-        // goal tolerance (1) at x = 98.5, so the world stops it at p^D, inside.
-        let scenario = |start: f64, destination: f64| {
-            let mut s = crate::scenario::open_scenario(
-                Vec2::new(start, 50.0),
-                Vec2::new(destination, 50.0),
-            );
-            s.uav.heading = Some(0.0);
-            s
-        };
-        let v = Vec2::new(5.0, 0.0);
-        for (start, destination, enters) in [
-            (96.0, 99.5, false), // arrives at x = 98.5: ends at p^D
-            (96.0, 50.0, true),  // p^D behind it: ends at x = 101, off the area
-            (98.0, 95.0, true),  // the midpoint, x = 100.5, is already off the area
-        ] {
-            let mut w = World::new(&EnvConfig::default(), &scenario(start, destination)).unwrap();
-            assert_eq!(
-                step_enters_zone(&w, v),
-                enters,
-                "from x = {start} to {destination}"
-            );
-            let straight_at_full_speed = w.actions().index_of(4, 3);
-            let world_says = w.step(straight_at_full_speed).entered_zone;
-            assert_eq!(world_says, enters, "the world's step agrees");
-        }
-    }
-
-    #[test]
-    fn the_clearance_of_an_arriving_step_is_the_worlds() {
-        use crate::config::{EnvConfig, OthersConfig};
-        use crate::scenario::OtherSpec;
-        // Heading +x at 5/s from (50, 50) to p^D at (52, 50): within the goal tolerance (1)
-        // at x = 51 after 0.2 s, where the world stops the UAV. Another UAV hovers at
-        // (53.5, 50) (one ORCA update a step, blind to the typical UAV, no perturbation: it
-        // stays put for the step). Hovering at x = 51 the gap is 2.5 − 1 − 1 = 0.5; the
-        // straight step through to x = 55 would pass through it.
-        let mut s = crate::scenario::open_scenario(Vec2::new(50.0, 50.0), Vec2::new(52.0, 50.0));
-        s.uav.heading = Some(0.0);
-        s.others.push(OtherSpec {
-            start: Vec2::new(53.5, 50.0),
-            destination: Vec2::new(53.5, 50.0),
-            radius: 1.0,
-            preferred_speed: 3.0,
-        });
-        let cfg = EnvConfig {
-            others: OthersConfig {
-                orca_substeps: 1,
-                sense_typical: false,
-                perturbation: 0.0,
-                ..OthersConfig::default()
-            },
-            ..EnvConfig::default()
-        };
-        let mut w = World::new(&cfg, &s).unwrap();
-        let straight_at_full_speed = w.actions().index_of(4, 3);
-        let mut safety = Vec::new();
-        assess(&w, &mut safety);
-        let shield_says = safety[straight_at_full_speed].clearance;
-        assert!((shield_says - 0.5).abs() < 1e-9, "shield: {shield_says}");
-        let out = w.step(straight_at_full_speed);
-        assert!(out.arrived);
-        assert!(
-            (out.min_clearance - shield_says).abs() < 1e-9,
-            "world {} vs shield {shield_says}",
-            out.min_clearance
-        );
     }
 }

@@ -1,0 +1,231 @@
+//! Recipes: a shipped policy's whole pipeline as one file (`recipes/*.toml`), run end to end by
+//! `trainer-cli recipe FILE`.
+//!
+//! A recipe lists its stages, each one `trainer-cli` command line (`train`, `ensemble` or
+//! `distil`, exactly as a person would type it, with `{runs}` for the runs folder), and the file
+//! it ships. Running it again picks up where it stopped: a finished stage is skipped, a training
+//! run with a checkpoint resumes from it (bit for bit, as `train --resume` does), an unfinished
+//! distillation starts again (it is deterministic), and an ensemble is always rebuilt (it takes
+//! a second). Stages that two recipes share (the lineup's distilled policies share their
+//! teacher's three training runs) run once per runs folder. This module reads recipes;
+//! `commands::recipe` runs them.
+
+use std::path::{Path, PathBuf};
+
+use anyhow::{Context, Result, bail, ensure};
+use clap::Parser;
+use serde::Deserialize;
+
+use crate::cli::{Cli, Command, DistilArgs, EnsembleArgs, TrainArgs};
+
+/// A recipe file.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Recipe {
+    /// The id of the policy it makes (e.g. `d3qn-s1-distilled`).
+    pub policy: String,
+    /// One sentence: what the policy is.
+    pub about: String,
+    /// The stages, in order.
+    #[serde(rename = "stage")]
+    pub stages: Vec<Stage>,
+    /// The file the recipe ships, once every stage is done (`{runs}` for the runs folder).
+    pub ship: String,
+    /// Why that file (how the network was chosen), recorded in the shipped file's meta.
+    pub selected: String,
+}
+
+/// One stage of a recipe.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Stage {
+    /// What the stage is for.
+    #[serde(default)]
+    pub about: String,
+    /// Its `trainer-cli` command line: `train ...`, `ensemble ...` or `distil ...` (the
+    /// program's name may lead), `{runs}` for the runs folder.
+    pub run: String,
+}
+
+/// A stage's command, parsed.
+#[derive(Debug)]
+pub enum Step {
+    /// `trainer-cli train`.
+    Train(Box<TrainArgs>),
+    /// `trainer-cli ensemble`.
+    Ensemble(EnsembleArgs),
+    /// `trainer-cli distil`.
+    Distil(Box<DistilArgs>),
+}
+
+impl Recipe {
+    /// Reads and checks a recipe file: every stage parses as a `trainer-cli` command.
+    pub fn read(path: &Path) -> Result<Self> {
+        let text = std::fs::read_to_string(path)
+            .with_context(|| format!("cannot read {}", path.display()))?;
+        Self::parse(&text).with_context(|| format!("{} is not a usable recipe", path.display()))
+    }
+
+    /// Parses a recipe's text and checks its stages (with `runs` as the runs folder).
+    pub fn parse(text: &str) -> Result<Self> {
+        let recipe: Recipe = toml::from_str(text).map_err(|e| anyhow::anyhow!("{e}"))?;
+        ensure!(
+            !recipe.policy.is_empty(),
+            "policy: must name the policy the recipe makes"
+        );
+        ensure!(!recipe.stages.is_empty(), "stage: a recipe needs stages");
+        for i in 0..recipe.stages.len() {
+            recipe.step(i, Path::new("runs"))?;
+        }
+        Ok(recipe)
+    }
+
+    /// Stage `i`'s command with `{runs}` replaced, parsed; its own runs folder is `runs`.
+    pub fn step(&self, i: usize, runs: &Path) -> Result<Step> {
+        let stage = &self.stages[i];
+        let line = stage.run.replace("{runs}", &runs.to_string_lossy());
+        let words = shlex::split(&line)
+            .with_context(|| format!("stage[{i}].run: unbalanced quotes in `{}`", stage.run))?;
+        let mut argv = vec!["trainer-cli".to_string()];
+        argv.extend(words.into_iter().skip_while(|w| w.ends_with("trainer-cli")));
+        let cli = Cli::try_parse_from(&argv).map_err(|e| {
+            // clap's message without its usage lines ("error: ..." and what it names).
+            let text = e.to_string();
+            let said: Vec<&str> = text
+                .lines()
+                .map(str::trim)
+                .filter(|l| !l.is_empty())
+                .take_while(|l| !l.starts_with("Usage:") && !l.starts_with("For more"))
+                .collect();
+            anyhow::anyhow!(
+                "stage[{i}].run: {}",
+                said.join(" ").trim_start_matches("error: ")
+            )
+        })?;
+        Ok(match cli.command {
+            Command::Train(mut a) => {
+                ensure!(
+                    !a.resume,
+                    "stage[{i}].run: a recipe resumes its runs itself; drop --resume"
+                );
+                a.runs = runs.to_path_buf();
+                Step::Train(a)
+            }
+            Command::Ensemble(a) => Step::Ensemble(a),
+            Command::Distil(mut a) => {
+                a.runs = runs.to_path_buf();
+                Step::Distil(Box::new(a))
+            }
+            other => bail!(
+                "stage[{i}].run: a recipe's stage is `train`, `ensemble` or `distil`, got `{}`",
+                argv.get(1)
+                    .map_or_else(|| format!("{other:?}"), Clone::clone)
+            ),
+        })
+    }
+
+    /// The command line stage `i` records as its provenance (as a person would type it).
+    pub fn command(&self, i: usize, runs: &Path) -> String {
+        let line = self.stages[i]
+            .run
+            .replace("{runs}", &runs.to_string_lossy());
+        if line.trim_start().starts_with("trainer-cli") {
+            line
+        } else {
+            format!("trainer-cli {line}")
+        }
+    }
+
+    /// The shipped file's path in `runs`.
+    pub fn ship_path(&self, runs: &Path) -> PathBuf {
+        PathBuf::from(self.ship.replace("{runs}", &runs.to_string_lossy()))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const SHORT: &str = r#"
+policy = "tiny"
+about = "A tiny recipe."
+ship = "{runs}/tiny-distilled/round-1.json"
+selected = "round 1"
+
+[[stage]]
+about = "one training run"
+run = "trainer-cli train --name tiny-a --seed 3 --episodes 4"
+
+[[stage]]
+run = "ensemble --name tiny-e --out {runs}/tiny-e.json {runs}/tiny-a/policy.json {runs}/tiny-a/policy.json"
+
+[[stage]]
+run = "distil {runs}/tiny-e.json --name tiny-distilled --out '{runs}/tiny distilled.json' --rounds 2"
+"#;
+
+    #[test]
+    fn a_recipe_parses_into_its_commands_with_the_runs_folder_filled_in() {
+        let r = Recipe::parse(SHORT).unwrap();
+        assert_eq!(r.stages.len(), 3);
+        let runs = Path::new("/tmp/r");
+        match r.step(0, runs).unwrap() {
+            Step::Train(a) => {
+                assert_eq!(
+                    (a.name.as_str(), a.seed, a.episodes),
+                    ("tiny-a", 3, Some(4))
+                );
+                assert_eq!(a.runs, runs);
+            }
+            other => panic!("{other:?}"),
+        }
+        match r.step(1, runs).unwrap() {
+            Step::Ensemble(a) => {
+                assert_eq!(
+                    a.members,
+                    [
+                        runs.join("tiny-a/policy.json"),
+                        runs.join("tiny-a/policy.json")
+                    ]
+                )
+            }
+            other => panic!("{other:?}"),
+        }
+        match r.step(2, runs).unwrap() {
+            Step::Distil(a) => {
+                assert_eq!(a.out, runs.join("tiny distilled.json"));
+                assert_eq!((a.rounds, a.runs.as_path()), (2, runs));
+            }
+            other => panic!("{other:?}"),
+        }
+        assert_eq!(r.ship_path(runs), runs.join("tiny-distilled/round-1.json"));
+        assert_eq!(
+            r.command(1, runs),
+            "trainer-cli ensemble --name tiny-e --out /tmp/r/tiny-e.json /tmp/r/tiny-a/policy.json /tmp/r/tiny-a/policy.json"
+        );
+    }
+
+    #[test]
+    fn a_bad_recipe_names_the_field_and_why() {
+        let e = |text: &str| format!("{:#}", Recipe::parse(text).unwrap_err());
+        let base = "policy = \"p\"\nabout = \"a\"\nship = \"s\"\nselected = \"x\"\n";
+        assert!(e(base).contains("stage"), "{}", e(base));
+        let unknown = format!("{base}[[stage]]\nrun = \"scenario --random --seed 1\"\n");
+        assert!(
+            e(&unknown).contains("stage[0].run") && e(&unknown).contains("`scenario`"),
+            "{}",
+            e(&unknown)
+        );
+        let flag = format!("{base}[[stage]]\nrun = \"train --name a --no-such-flag\"\n");
+        assert!(
+            e(&flag).contains("stage[0].run") && e(&flag).contains("--no-such-flag"),
+            "{}",
+            e(&flag)
+        );
+        let resume = format!("{base}[[stage]]\nrun = \"train --name a --resume\"\n");
+        assert!(e(&resume).contains("drop --resume"), "{}", e(&resume));
+        let typo = format!("{base}[[stage]]\nrun = \"train --name a\"\nrn = 1\n");
+        assert!(e(&typo).contains("rn"), "{}", e(&typo));
+        let quotes = format!("{base}[[stage]]\nrun = \"train --name 'a\"\n");
+        assert!(e(&quotes).contains("quotes"), "{}", e(&quotes));
+    }
+}
