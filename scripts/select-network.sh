@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Chooses a run's network by a longer validation than the run's own (selection rule B, fixed
-# 2026-12-22 before any network was flown under it; docs/training/README.md, "Choosing the
-# network by 2 000 validation missions"):
+# 2026-12-22 before any network was flown under it; docs/training/README.md, "4. Table VI
+# over seeds"):
 #   every network the run kept (runs/NAME/networks/ep-NNNNNN.json, one per validation point)
 #   from episode FROM on (default: the second half of the run, episodes/2) is flown on the
 #   first MISSIONS (default 2 000) missions of the validation seed; the highest SR wins, ties

@@ -16,7 +16,7 @@ mkdir -p runs/logs
 DQFD="--algo d3qn --setting s1 --gamma 0.97 --progress 0.5 --n-step 10 --td-both --demonstrations 500 --demo-share 0.5 --pretrain-steps 5000 --demo-margin 5 5 --validate 500 300 --train-config"
 # The shipped DQfD recipe (the demonstrations' share decaying 0.5 -> 0.1 over 8 000 episodes).
 DECAY="$DQFD docs/training/exp-dqfd-a1-20-a2-50-a3-50-a4-2.json --demo-share-decay 0.1 8000"
-# ... in S3, and there with α3 100 (docs/training/README.md, "The shipped recipe in setting S3").
+# ... in S3, and there with α3 100 (docs/training/README.md, "S3's zone weight α3").
 DECAY_S3="${DECAY/--setting s1/--setting s3}"
 DECAY_S3_A3_100="${DECAY_S3/a3-50-a4-2/a3-100-a4-2}"
 # The recipe shared by every run (docs/training/README.md says why each value).
