@@ -12,6 +12,8 @@ mod tables;
 mod train;
 
 use std::fs;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
 
 use anyhow::{Context, Result};
 use indicatif::{ProgressBar, ProgressStyle};
@@ -40,6 +42,23 @@ pub fn run(cli: Cli) -> Result<()> {
         Command::Distil(a) => distil::run(a),
         Command::Recipe(a) => recipe::run(a),
     }
+}
+
+/// The interrupt flag of a long command: the first Ctrl-C or SIGTERM raises it (and says
+/// `what` happens next: the running training checkpoints at the end of its episode), a second
+/// exits at once.
+pub fn interrupt_flag(what: &'static str) -> Result<Arc<AtomicBool>> {
+    let stop = Arc::new(AtomicBool::new(false));
+    let raised = stop.clone();
+    ctrlc::set_handler(move || {
+        if raised.swap(true, Ordering::SeqCst) {
+            eprintln!("\nsecond interrupt: exiting without a checkpoint");
+            std::process::exit(130);
+        }
+        eprintln!("\ninterrupted: {what} (Ctrl-C again to quit at once)");
+    })
+    .context("cannot install the signal handler")?;
+    Ok(stop)
 }
 
 /// The setting and environment config of a command: `--setting`, else a learned policy's own,

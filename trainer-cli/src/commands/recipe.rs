@@ -36,20 +36,7 @@ pub fn run(args: RecipeArgs) -> Result<()> {
         );
         return Ok(());
     }
-    let stop = Arc::new(AtomicBool::new(false));
-    {
-        let stop = stop.clone();
-        ctrlc::set_handler(move || {
-            if stop.swap(true, Ordering::SeqCst) {
-                eprintln!("\nsecond interrupt: exiting without a checkpoint");
-                std::process::exit(130);
-            }
-            eprintln!(
-                "\ninterrupted: the running stage checkpoints (Ctrl-C again to quit at once)"
-            );
-        })
-        .context("cannot install the signal handler")?;
-    }
+    let stop = super::interrupt_flag("the running stage checkpoints")?;
     let bar = super::progress(r.stages.len() as u64 + 1, "recipe");
     bar.set_style(
         indicatif::ProgressStyle::with_template(

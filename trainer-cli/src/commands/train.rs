@@ -1,8 +1,5 @@
 //! `trainer-cli train`: flags → TrainConfig, signals → a clean checkpoint.
 
-use std::sync::Arc;
-use std::sync::atomic::{AtomicBool, Ordering};
-
 use anyhow::{Context, Result};
 use uav_core::config::Setting;
 
@@ -25,18 +22,7 @@ pub fn run(args: TrainArgs) -> Result<()> {
         config_from_args(&args)?
     };
 
-    let stop = Arc::new(AtomicBool::new(false));
-    {
-        let stop = stop.clone();
-        ctrlc::set_handler(move || {
-            if stop.swap(true, Ordering::SeqCst) {
-                eprintln!("\nsecond interrupt: exiting without a checkpoint");
-                std::process::exit(130);
-            }
-            eprintln!("\ninterrupted: checkpointing at the end of this episode (Ctrl-C again to quit at once)");
-        })
-        .context("cannot install the signal handler")?;
-    }
+    let stop = super::interrupt_flag("checkpointing at the end of this episode")?;
 
     let out = train::train(&cfg, &args.runs, args.resume, stop, !args.quiet, &command)?;
     let state = if out.interrupted {
