@@ -367,4 +367,13 @@ pub struct RecipeArgs {
     /// Print the stages and what running them would do, and run nothing.
     #[arg(long)]
     pub dry_run: bool,
+    /// Run the first stage for the recipe's `check.episodes` episodes (in a temporary folder)
+    /// and compare them row for row with the record of this CPU class: fails, naming the first
+    /// episode and column that differ, when training numerics changed. Ships nothing.
+    #[arg(long, conflicts_with = "dry_run")]
+    pub check: bool,
+    /// With --check: also write the brief run's metrics.csv here (a record for a CPU class the
+    /// recipe has none for; add it to the recipe's [check] table).
+    #[arg(long, value_name = "FILE", requires = "check")]
+    pub record: Option<PathBuf>,
 }

@@ -33,6 +33,36 @@ pub struct Recipe {
     pub ship: String,
     /// Why that file (how the network was chosen), recorded in the shipped file's meta.
     pub selected: String,
+    /// How `recipe --check` compares the first stage with what it gave when the policy was
+    /// shipped (none: the recipe has no check).
+    #[serde(default)]
+    pub check: Option<Check>,
+}
+
+/// The first stage's first episodes, run briefly and compared row for row with a record of
+/// what they gave: a change that alters training numerics shows at once.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Check {
+    /// How many episodes of the first stage (a `train` stage) are run and compared.
+    pub episodes: u64,
+    /// What those episodes gave, one record per CPU class (gemm's kernels are chosen by the
+    /// CPU's features, so training repeats to the bit only on the class that recorded it).
+    #[serde(rename = "record")]
+    pub records: Vec<CheckRecord>,
+}
+
+/// One record of a check: a `metrics.csv` and the CPU class that wrote it.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CheckRecord {
+    /// The CPU's features as a run's `machine.log` names them (`x86_64 sse4.1 ... avx2`).
+    pub cpu: String,
+    /// The run's `metrics.csv` (its first `episodes` rows are compared; `elapsed_s` is not).
+    pub metrics: PathBuf,
+    /// Where the record comes from (the shipped run's own log, or a later brief run).
+    #[serde(default)]
+    pub about: String,
 }
 
 /// One stage of a recipe.
@@ -76,6 +106,17 @@ impl Recipe {
         ensure!(!recipe.stages.is_empty(), "stage: a recipe needs stages");
         for i in 0..recipe.stages.len() {
             recipe.step(i, Path::new("runs"))?;
+        }
+        if let Some(check) = &recipe.check {
+            ensure!(check.episodes > 0, "check.episodes: must be at least 1");
+            ensure!(
+                !check.records.is_empty(),
+                "check.record: a check needs at least one record"
+            );
+            ensure!(
+                matches!(recipe.step(0, Path::new("runs"))?, Step::Train(_)),
+                "check: the first stage must be a `train` stage to be checked"
+            );
         }
         Ok(recipe)
     }
@@ -227,5 +268,15 @@ run = "distil {runs}/tiny-e.json --name tiny-distilled --out '{runs}/tiny distil
         assert!(e(&typo).contains("rn"), "{}", e(&typo));
         let quotes = format!("{base}[[stage]]\nrun = \"train --name 'a\"\n");
         assert!(e(&quotes).contains("quotes"), "{}", e(&quotes));
+        let stage = format!("{base}[[stage]]\nrun = \"train --name a\"\n");
+        let record = "[[check.record]]\ncpu = \"x86_64\"\nmetrics = \"m.csv\"\n";
+        let zero = format!("{stage}[check]\nepisodes = 0\n{record}");
+        assert!(e(&zero).contains("check.episodes"), "{}", e(&zero));
+        let none = format!("{stage}[check]\nepisodes = 3\nrecord = []\n");
+        assert!(e(&none).contains("check.record"), "{}", e(&none));
+        let ens = format!(
+            "{base}[[stage]]\nrun = \"ensemble --name e --out e.json a.json\"\n[check]\nepisodes = 3\n{record}"
+        );
+        assert!(e(&ens).contains("`train` stage"), "{}", e(&ens));
     }
 }

@@ -219,3 +219,55 @@ fn every_recipe_of_the_lineup_parses_and_ships_a_policy_of_the_manifest() {
         );
     }
 }
+
+/// Each lineup recipe's first stage, run for its `check.episodes`, repeats the record of
+/// what it gave when the policy was shipped (bit for bit on the recorded CPU class; on
+/// another, the episodes before the first gradient step). Recipes that share their first stage
+/// (the distilled policies share their teacher's training) are run once, and their [check]
+/// tables must agree.
+#[test]
+fn every_lineup_recipe_repeats_the_record_of_its_first_stage() {
+    let root = Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/.."));
+    let mut seen: Vec<(String, String)> = Vec::new();
+    let mut files: Vec<PathBuf> = std::fs::read_dir(root.join("recipes"))
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|x| x == "toml"))
+        .collect();
+    files.sort();
+    for path in files {
+        let text = std::fs::read_to_string(&path).unwrap();
+        let r = trainer_cli::recipe::Recipe::parse(&text).unwrap();
+        let check = r
+            .check
+            .as_ref()
+            .unwrap_or_else(|| panic!("{}: no [check] table", path.display()));
+        let key = r.stages[0].run.clone();
+        let table = format!("{} {:?}", check.episodes, check.records);
+        if let Some((_, t)) = seen.iter().find(|(k, _)| *k == key) {
+            assert_eq!(
+                *t,
+                table,
+                "{}: the same first stage, another check",
+                path.display()
+            );
+            continue;
+        }
+        seen.push((key, table));
+        let out = Command::new(BIN)
+            .current_dir(root)
+            .args(["recipe", path.to_str().unwrap(), "--check"])
+            .output()
+            .unwrap();
+        let said = String::from_utf8_lossy(&out.stdout);
+        assert!(
+            out.status.success(),
+            "{}: {said}{}",
+            path.display(),
+            String::from_utf8_lossy(&out.stderr)
+        );
+        assert!(said.contains("repeat"), "{said}");
+        eprintln!("{said}");
+    }
+    assert!(seen.len() >= 5, "{} distinct first stages", seen.len());
+}

@@ -6,6 +6,7 @@ mod eval;
 mod figure;
 mod plot;
 mod recipe;
+mod recipe_check;
 mod scenario;
 mod simulate;
 mod tables;
