@@ -29,6 +29,7 @@
 //! - [`metrics`]: SR / DR / DSR / CR / mission time aggregation and Wilson intervals.
 
 pub mod actions;
+pub mod bound;
 pub mod config;
 pub mod decisions;
 pub mod digest;

@@ -27,6 +27,19 @@ pub struct Tally {
     pub mission_time_arrived: f64,
     /// Σ mission time over successful episodes.
     pub mission_time_success: f64,
+    /// Σ the missions' lower bounds on their time ([`crate::bound`]), over the episodes
+    /// counted with one ([`Tally::add_bounded`]).
+    #[serde(default)]
+    pub bound_sum: f64,
+    /// Episodes counted with their bound.
+    #[serde(default)]
+    pub bounded: u64,
+    /// Σ mission time / bound over the arrivals counted with a positive bound.
+    #[serde(default)]
+    pub ratio_arrived: f64,
+    /// Arrivals counted with a positive bound.
+    #[serde(default)]
+    pub bounded_arrivals: u64,
 }
 
 impl Tally {
@@ -47,6 +60,18 @@ impl Tally {
         }
     }
 
+    /// Counts one episode whose mission's lower bound on its time is `bound_s`
+    /// ([`crate::bound::mission_bound`]).
+    pub fn add_bounded(&mut self, o: &Outcome, bound_s: f64) {
+        self.add(o);
+        self.bound_sum += bound_s;
+        self.bounded += 1;
+        if o.arrived && bound_s > 0.0 {
+            self.ratio_arrived += o.mission_time_s / bound_s;
+            self.bounded_arrivals += 1;
+        }
+    }
+
     /// Adds another tally's counts.
     pub fn merge(&mut self, other: &Tally) {
         self.episodes += other.episodes;
@@ -58,6 +83,10 @@ impl Tally {
         self.data_ratio_success += other.data_ratio_success;
         self.mission_time_arrived += other.mission_time_arrived;
         self.mission_time_success += other.mission_time_success;
+        self.bound_sum += other.bound_sum;
+        self.bounded += other.bounded;
+        self.ratio_arrived += other.ratio_arrived;
+        self.bounded_arrivals += other.bounded_arrivals;
     }
 
     /// The rates.
@@ -80,6 +109,8 @@ impl Tally {
             arrival_rate: rate(self.arrivals),
             mission_time_s: mean(self.mission_time_arrived, self.arrivals),
             mission_time_success_s: mean(self.mission_time_success, self.successes),
+            lower_bound_s: mean(self.bound_sum, self.bounded),
+            bound_ratio: mean(self.ratio_arrived, self.bounded_arrivals),
         }
     }
 }
@@ -119,6 +150,18 @@ pub struct Summary {
     pub mission_time_s: f64,
     /// Mean mission time over successful episodes.
     pub mission_time_success_s: f64,
+    /// Mean lower bound on the missions' time ([`crate::bound`]; NaN when no episode was
+    /// counted with its bound).
+    #[serde(default = "nan")]
+    pub lower_bound_s: f64,
+    /// Mean over arrivals of mission time / the mission's lower bound (the figure of merit
+    /// beside SR; NaN when none).
+    #[serde(default = "nan")]
+    pub bound_ratio: f64,
+}
+
+fn nan() -> f64 {
+    f64::NAN
 }
 
 /// The 95 % Wilson score interval for `k` successes in `n` trials.
@@ -181,6 +224,31 @@ mod tests {
         let mut t = a.iter().collect::<Tally>();
         t.merge(&b.iter().collect::<Tally>());
         assert_eq!(t, a.iter().chain(&b).collect::<Tally>());
+    }
+
+    #[test]
+    fn the_bound_is_averaged_over_all_episodes_and_the_ratio_over_arrivals() {
+        let mut t = Tally::default();
+        t.add_bounded(&outcome(true, false, 4.0, 60.0), 30.0); // ratio 2
+        t.add_bounded(&outcome(true, false, 4.0, 45.0), 30.0); // ratio 1.5
+        t.add_bounded(&outcome(false, true, 1.0, 100.0), 20.0); // did not arrive
+        let s = t.summary();
+        assert!(
+            (s.lower_bound_s - 80.0 / 3.0).abs() < 1e-12,
+            "{}",
+            s.lower_bound_s
+        );
+        assert!((s.bound_ratio - 1.75).abs() < 1e-12, "{}", s.bound_ratio);
+        let mut halves = Tally::default();
+        halves.add_bounded(&outcome(true, false, 4.0, 60.0), 30.0);
+        let mut rest = Tally::default();
+        rest.add_bounded(&outcome(true, false, 4.0, 45.0), 30.0);
+        rest.add_bounded(&outcome(false, true, 1.0, 100.0), 20.0);
+        halves.merge(&rest);
+        assert_eq!(halves, t);
+        // Unbounded tallies say NaN, not 0.
+        let plain: Tally = [outcome(true, false, 4.0, 60.0)].iter().collect();
+        assert!(plain.summary().lower_bound_s.is_nan() && plain.summary().bound_ratio.is_nan());
     }
 
     #[test]

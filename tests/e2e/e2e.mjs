@@ -49,7 +49,7 @@ try {
 
   // The mission's total data before and after adding a node by clicking the map.
   const totalData = async () => {
-    const text = await page.locator(".status table tr:nth-child(2) td:nth-child(2)").first().innerText();
+    const text = await page.locator("[data-testid=data]").first().innerText();
     return parseFloat(text.split(" of ")[1]);
   };
   await page.waitForFunction(() => document.querySelector("[data-testid=loading]") === null);
@@ -68,6 +68,11 @@ try {
   await banner.waitFor({ timeout: 60000 });
   metrics.outcome = await banner.innerText();
   await page.screenshot({ path: shot });
+  // The mission's lower bound beside the time, and a landing's ratio to it in the banner.
+  metrics.bound = await page.locator("[data-testid=bound]").first().innerText();
+  const boundS = Number(await page.locator("[data-testid=bound]").first().getAttribute("data-s"));
+  if (!(boundS > 10 && boundS < 100) || !/^\d+\.\d s \((flight|link);/.test(metrics.bound)) fail(`lower bound: ${boundS}, ${metrics.bound}`);
+  if (metrics.outcome.includes("Success") && !/\(\d+\.\d\dx the lower bound\)/.test(metrics.outcome)) fail(`banner without the ratio: ${metrics.outcome}`);
 
   // The curated menu: the lineup in its groups (at most 8 learned policies), then the
   // baselines; the chosen policy's sentence beside it; the map's legend.

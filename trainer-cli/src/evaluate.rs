@@ -8,6 +8,7 @@ use anyhow::{Context, Result};
 use indicatif::ProgressBar;
 use rayon::prelude::*;
 use uav_core::EnvConfig;
+use uav_core::bound::mission_bound;
 use uav_core::config::GeneratorConfig;
 use uav_core::lockstep::Lockstep;
 use uav_core::metrics::{Summary, Tally};
@@ -97,8 +98,9 @@ pub fn summary(
     bar: &ProgressBar,
 ) -> Result<Summary> {
     let mut tally = Tally::default();
-    for o in outcomes(source, env, make, bar)? {
-        tally.add(&o);
+    for (i, o) in outcomes(source, env, make, bar)?.iter().enumerate() {
+        let scenario = source.scenario(i as u64)?;
+        tally.add_bounded(o, mission_bound(env, &scenario).seconds());
     }
     Ok(tally.summary())
 }

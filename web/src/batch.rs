@@ -81,11 +81,12 @@ impl Batch {
     fn run_one(&mut self) -> Result<(), String> {
         let s = generate(&self.generator, &mut stream(self.seed, self.done))
             .map_err(|e| e.to_string())?;
-        let mut world =
-            World::new(&self.choice.env(None, &self.others), &s).map_err(|e| e.to_string())?;
+        let env = self.choice.env(None, &self.others);
+        let mut world = World::new(&env, &s).map_err(|e| e.to_string())?;
         let mut policy = self.choice.build();
         let o = uav_core::trajectory::run_with(&mut world, policy.as_mut(), |_| {});
-        self.tally.add(&o);
+        self.tally
+            .add_bounded(&o, uav_core::bound::mission_bound(&env, &s).seconds());
         self.done += 1;
         Ok(())
     }

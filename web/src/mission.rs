@@ -2,6 +2,7 @@
 //! side), each a `uav-core` world, a policy and the history the canvas draws. Nothing here
 //! knows the DOM; the app drives it and reads it.
 
+use uav_core::bound::{MissionBound, mission_bound};
 use uav_core::config::OthersConfig;
 use uav_core::decisions::DecisionWorkload;
 use uav_core::geometry::Vec2;
@@ -46,6 +47,8 @@ pub struct Run {
     pub decision: Option<DecisionTiming>,
     /// The next decision explained, and the step it was explained at.
     explained: Option<(u32, Explanation)>,
+    /// The mission's lower bound on its time (flight or link, whichever is longer).
+    pub bound: MissionBound,
 }
 
 impl Run {
@@ -55,8 +58,8 @@ impl Run {
         scenario: &Scenario,
         others: &OthersConfig,
     ) -> Result<Self, String> {
-        let world = World::new(&choice.env(None, others), scenario)
-            .map_err(|e: WorldError| e.to_string())?;
+        let env = choice.env(None, others);
+        let world = World::new(&env, scenario).map_err(|e: WorldError| e.to_string())?;
         let mut policy: Box<dyn Policy> = choice.build();
         policy.reset(&world);
         let prev_others: Vec<Vec2> = world.others().iter().map(|o| o.position).collect();
@@ -72,6 +75,7 @@ impl Run {
             min_separation: f64::INFINITY,
             decision: None,
             explained: None,
+            bound: mission_bound(&env, scenario),
         })
     }
 
@@ -142,6 +146,16 @@ impl Run {
         self.world.is_done().then(|| Outcome::of(&self.world))
     }
 
+    /// ` (1.92x the lower bound)`, or nothing where the bound is 0 or infinite.
+    fn ratio_text(&self, mission_time_s: f64) -> String {
+        let b = self.bound.seconds();
+        if b > 0.0 && b.is_finite() {
+            format!(" ({:.2}x the lower bound)", mission_time_s / b)
+        } else {
+            String::new()
+        }
+    }
+
     /// The banner text of an ended episode.
     pub fn banner(&self) -> Option<(&'static str, String)> {
         let o = self.outcome()?;
@@ -149,7 +163,11 @@ impl Run {
         Some(if o.success {
             (
                 "success",
-                format!("Success: landed at {:.1} s with {data}", o.mission_time_s),
+                format!(
+                    "Success: landed at {:.1} s{} with {data}",
+                    o.mission_time_s,
+                    self.ratio_text(o.mission_time_s)
+                ),
             )
         } else if o.collided_uav {
             ("collision", format!("Collision with another UAV ({data})"))

@@ -58,6 +58,7 @@ pub fn run(args: EvalArgs) -> Result<()> {
             "cr": summary.cr, "cr_ci95": summary.cr_ci,
             "zone_rate": summary.zone_rate, "timeout_rate": summary.timeout_rate, "arrival_rate": summary.arrival_rate,
             "mission_time_s": summary.mission_time_s, "mission_time_success_s": summary.mission_time_success_s,
+            "lower_bound_s": summary.lower_bound_s, "bound_ratio": summary.bound_ratio,
             "elapsed_s": elapsed,
         });
         println!("{}", serde_json::to_string_pretty(&report)?);
@@ -100,5 +101,9 @@ fn print_table(args: &EvalArgs, policy: &str, deadline: f64, s: &Summary, elapse
     println!(
         "  mission time {:.2} s (arrived), {:.2} s (successful)",
         s.mission_time_s, s.mission_time_success_s
+    );
+    println!(
+        "  lower bound {:.2} s (flight or link, whichever is longer); mission time / bound {:.2}x (arrived)",
+        s.lower_bound_s, s.bound_ratio
     );
 }

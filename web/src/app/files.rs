@@ -174,6 +174,8 @@ pub(super) fn BatchControls(ctx: Ctx) -> impl IntoView {
                     <tr><td>"CR"</td><td>{pct(s.cr)}</td></tr>
                     <tr><td>"zone entries"</td><td>{pct(s.zone_rate)}</td></tr>
                     <tr><td>"mission time"</td><td>{if s.mission_time_s.is_nan() { "—".to_string() } else { format!("{:.1} s", s.mission_time_s) }}</td></tr>
+                    <tr><td>"lower bound"</td><td>{if s.lower_bound_s.is_finite() { format!("{:.1} s", s.lower_bound_s) } else { "—".to_string() }}</td></tr>
+                    <tr><td>"time / bound"</td><td data-testid="batch-ratio">{if s.bound_ratio.is_nan() { "—".to_string() } else { format!("{:.2}x", s.bound_ratio) }}</td></tr>
                 </table>
             })}
         </div>

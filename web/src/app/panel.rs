@@ -192,6 +192,18 @@ pub(super) fn PlayerControls(ctx: Ctx) -> impl IntoView {
     }
 }
 
+/// The lower bound's cell: the bound, which of the two it is, and the other.
+fn bound_text(b: &uav_core::bound::MissionBound) -> String {
+    if b.link_s.is_infinite() {
+        return "none: no node can send".to_string();
+    }
+    if b.flight_s >= b.link_s {
+        format!("{:.1} s (flight; link {:.1} s)", b.flight_s, b.link_s)
+    } else {
+        format!("{:.1} s (link; flight {:.1} s)", b.link_s, b.flight_s)
+    }
+}
+
 /// Outcome banners over the canvases.
 #[component]
 pub(super) fn Banners(ctx: Ctx) -> impl IntoView {
@@ -275,7 +287,8 @@ pub(super) fn RunStatus(ctx: Ctx) -> impl IntoView {
                             {deadline_note}
                             <table>
                                 <tr><td>"time"</td><td data-testid="time">{format!("{:.0} / {:.0} s", w.time_s(), w.deadline_s())}</td></tr>
-                                <tr><td>"data"</td><td>{format!("{:.2} of {:.2}", w.collected(), w.total_data())}</td></tr>
+                                <tr><td>"lower bound"</td><td data-testid="bound" data-s=format!("{:.3}", r.bound.seconds()) title="no policy lands with all the data sooner: the straight flight at full speed, or every node's data one node at a time at the rate directly above it, whichever is longer">{bound_text(&r.bound)}</td></tr>
+                                <tr><td>"data"</td><td data-testid="data">{format!("{:.2} of {:.2}", w.collected(), w.total_data())}</td></tr>
                                 <tr><td>"link rate"</td><td>{format!("{rate:.3} units/s")}</td></tr>
                                 <tr><td>"min separation"</td><td>{sep}</td></tr>
                                 <tr><td>"decision"</td><td data-testid="decision" data-us=decision_us title="observation, forward pass and choice, timed together over this mission's states after a warm-up pass">{decision}</td></tr>
