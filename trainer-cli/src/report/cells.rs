@@ -119,8 +119,20 @@ impl PaperCell {
     }
 }
 
+/// A cell's mean ratio of mission time to the missions' lower bound (`1.96x`; `—` when no
+/// mission landed).
+pub fn ratio(s: &Summary) -> String {
+    if s.bound_ratio.is_finite() {
+        format!("{:.2}x", s.bound_ratio)
+    } else {
+        "—".into()
+    }
+}
+
 /// One CSV row of a cell: the table, the row, the episodes, SR and CR with their intervals,
-/// DR, DSR, the mission time and the paper's SR, CR and DR (NaN where it has none).
+/// DR, DSR, the mission time, the missions' mean lower bound on it and the mean ratio of
+/// mission time to it ([`uav_core::bound`]), and the paper's SR, CR and DR (NaN where it has
+/// none).
 pub fn csv_row(table: &str, row: &str, s: &Summary, paper: PaperCell) -> Vec<String> {
     vec![
         table.into(),
@@ -135,6 +147,8 @@ pub fn csv_row(table: &str, row: &str, s: &Summary, paper: PaperCell) -> Vec<Str
         format!("{:.4}", s.cr_ci.0),
         format!("{:.4}", s.cr_ci.1),
         format!("{:.3}", s.mission_time_s),
+        format!("{:.3}", s.lower_bound_s),
+        format!("{:.4}", s.bound_ratio),
         format!("{}", paper.sr),
         format!("{}", paper.cr),
         format!("{}", paper.dr),
@@ -142,7 +156,7 @@ pub fn csv_row(table: &str, row: &str, s: &Summary, paper: PaperCell) -> Vec<Str
 }
 
 /// The header of every table's CSV file.
-pub const CSV_HEADER: [&str; 15] = [
+pub const CSV_HEADER: [&str; 17] = [
     "table",
     "row",
     "episodes",
@@ -155,6 +169,8 @@ pub const CSV_HEADER: [&str; 15] = [
     "cr_lo",
     "cr_hi",
     "mission_time_s",
+    "lower_bound_s",
+    "bound_ratio",
     "paper_sr_pct",
     "paper_cr_pct",
     "paper_dr_pct",

@@ -11,7 +11,7 @@ use uav_core::observation::SensingNoise;
 use uav_core::policy::{PolicyChoice, PolicyKind};
 
 use super::{Runner, generator};
-use crate::report::cells::{CSV_HEADER, PaperCell, Rate, cell, csv_row, emit, missing};
+use crate::report::cells::{CSV_HEADER, PaperCell, Rate, cell, csv_row, emit, missing, ratio};
 use crate::report::chart::{Chart, err, write_svg_png};
 use crate::report::paper;
 
@@ -35,12 +35,13 @@ pub(super) fn baselines(r: &mut Runner) -> Result<String> {
             w0.mission_time_s,
             paper::baselines::MISSION_TIME_J0.0
         ),
+        ratio(&w0),
         "".into(),
     ]];
     let mut csv = vec![csv_row("baselines", "waypoints J=0", &w0, PaperCell::NONE)];
     let g20 = generator(100.0, (5, 10), (1.0, 3.0), (20, 20));
     let w20 = r.cell(&waypoints, &g20, SensingNoise::default())?;
-    rows[0][2] = cell(&w20, Rate::Cr, Some(paper::baselines::CR_J20.0));
+    rows[0][3] = cell(&w20, Rate::Cr, Some(paper::baselines::CR_J20.0));
     csv.push(csv_row(
         "baselines",
         "waypoints J=20",
@@ -51,6 +52,7 @@ pub(super) fn baselines(r: &mut Runner) -> Result<String> {
         let s = r.cell(f, &g20, SensingNoise::default())?;
         rows.push(vec![
             "D3QN without collision avoidance".into(),
+            "".into(),
             "".into(),
             cell(&s, Rate::Cr, Some(paper::baselines::CR_J20.1)),
         ]);
@@ -120,6 +122,7 @@ pub(super) fn baselines(r: &mut Runner) -> Result<String> {
         rows.push(vec![
             label.into(),
             time,
+            ratio(&t0),
             cell(&s20, Rate::Cr, Some(paper_cr)),
         ]);
         csv.push(csv_row(
@@ -141,14 +144,20 @@ pub(super) fn baselines(r: &mut Runner) -> Result<String> {
     rows.push(vec![
         "Planner + shield (beyond the paper, no learning)".into(),
         format!("{:.2}", p0.mission_time_s),
+        ratio(&p0),
         cell(&p20, Rate::Cr, None),
     ]);
     csv.push(csv_row("baselines", "planner J=0", &p0, PaperCell::NONE));
     csv.push(csv_row("baselines", "planner J=20", &p20, PaperCell::NONE));
-    let header: Vec<String> = ["", "mission time, J = 0 (s)", "CR, J = 20"]
-        .iter()
-        .map(|s| s.to_string())
-        .collect();
+    let header: Vec<String> = [
+        "",
+        "mission time, J = 0 (s)",
+        "time / bound, J = 0",
+        "CR, J = 20",
+    ]
+    .iter()
+    .map(|s| s.to_string())
+    .collect();
     md += &emit(&r.opts.out, "baselines", &header, &rows, &csv, &CSV_HEADER)?;
     md += "\nMission times at J = 0 are means over the missions that arrived, with T_t = 100 s for both (the paper's waypoint baseline, 112.54 s, must have had a longer deadline). The paper's D3QN row at J = 20 is setting S3 (CR 0.6 %); d3qn-s1 is shown here, d3qn-s3 in the noise table.\n\n";
 

@@ -10,7 +10,7 @@ use uav_core::shield::ShieldConfig;
 use super::baselines::NOCA_RECIPE;
 use super::paper_tables::S3_BEYOND_PAPER;
 use super::{Runner, generator};
-use crate::report::cells::{CSV_HEADER, PaperCell, Rate, cell, csv_row, emit, missing, pct};
+use crate::report::cells::{CSV_HEADER, PaperCell, Rate, cell, csv_row, emit, missing, pct, ratio};
 
 /// Beyond the paper: every shipped policy with and without the safety shield.
 pub(super) fn shield(r: &mut Runner) -> Result<String> {
@@ -159,6 +159,7 @@ pub(super) fn worlds(r: &mut Runner) -> Result<String> {
         "zone entries",
         "timeouts",
         "mission time (s)",
+        "time / bound",
     ]
     .iter()
     .map(|s| s.to_string())
@@ -185,6 +186,7 @@ pub(super) fn worlds(r: &mut Runner) -> Result<String> {
                     pct(s.zone_rate),
                     pct(s.timeout_rate),
                     format!("{:.2}", s.mission_time_s),
+                    ratio(&s),
                 ]);
                 csv.push(csv_row(
                     "worlds",
