@@ -67,8 +67,22 @@ pub fn outcomes(
     make: &(dyn Fn(u64) -> Box<dyn Policy + Send> + Sync),
     bar: &ProgressBar,
 ) -> Result<Vec<Outcome>> {
+    Ok(flown(source, env, make, bar)?
+        .into_iter()
+        .map(|(o, _)| o)
+        .collect())
+}
+
+/// [`outcomes`], each beside its mission's lower bound on its time (in s), taken from the
+/// scenario while it is at hand.
+fn flown(
+    source: &Source,
+    env: &EnvConfig,
+    make: &(dyn Fn(u64) -> Box<dyn Policy + Send> + Sync),
+    bar: &ProgressBar,
+) -> Result<Vec<(Outcome, f64)>> {
     let n = source.len();
-    let chunks: Vec<Vec<Outcome>> = (0..n.div_ceil(LOCKSTEP))
+    let chunks: Vec<Vec<(Outcome, f64)>> = (0..n.div_ceil(LOCKSTEP))
         .into_par_iter()
         .map_init(Lockstep::new, |lockstep, c| {
             let episodes = c * LOCKSTEP..((c + 1) * LOCKSTEP).min(n);
@@ -81,7 +95,11 @@ pub fn outcomes(
                 .evaluate(env, &scenarios, &mut policies)
                 .into_iter()
                 .zip(episodes)
-                .map(|(o, i)| o.with_context(|| format!("episode {i}")))
+                .zip(&scenarios)
+                .map(|((o, i), s)| {
+                    let o = o.with_context(|| format!("episode {i}"))?;
+                    Ok((o, mission_bound(env, s).seconds()))
+                })
                 .collect::<Result<Vec<_>>>()?;
             bar.inc(out.len() as u64);
             Ok(out)
@@ -90,7 +108,7 @@ pub fn outcomes(
     Ok(chunks.into_iter().flatten().collect())
 }
 
-/// [`outcomes`] tallied.
+/// [`outcomes`] tallied, with each mission's lower bound.
 pub fn summary(
     source: &Source,
     env: &EnvConfig,
@@ -98,9 +116,8 @@ pub fn summary(
     bar: &ProgressBar,
 ) -> Result<Summary> {
     let mut tally = Tally::default();
-    for (i, o) in outcomes(source, env, make, bar)?.iter().enumerate() {
-        let scenario = source.scenario(i as u64)?;
-        tally.add_bounded(o, mission_bound(env, &scenario).seconds());
+    for (o, bound_s) in flown(source, env, make, bar)? {
+        tally.add_bounded(&o, bound_s);
     }
     Ok(tally.summary())
 }

@@ -19,40 +19,7 @@ pub fn run(args: RecipeArgs) -> Result<()> {
         .unwrap_or_else(|| args.runs.join("recipes").join(format!("{}.json", r.policy)));
     if args.check {
         let verdict = super::recipe_check::run(&r, &args.file, args.record.as_deref())?;
-        match verdict {
-            super::recipe_check::Verdict::BitExact { episodes, record } => println!(
-                "{}: the first {episodes} episodes of stage 1 repeat {} bit for bit",
-                r.policy,
-                record.display()
-            ),
-            super::recipe_check::Verdict::BeforeLearning {
-                episodes,
-                record,
-                cpu,
-            } => {
-                let recorded: Vec<&str> = r
-                    .check
-                    .iter()
-                    .flat_map(|c| c.records.iter().map(|x| x.cpu.as_str()))
-                    .collect();
-                let compared = if episodes == 0 {
-                    "nothing before its first gradient step could be compared (it pretrains \
-                     first)"
-                        .to_string()
-                } else {
-                    format!(
-                        "the {episodes} episodes before the first gradient step repeat {}",
-                        record.display()
-                    )
-                };
-                println!(
-                    "{}: no record for this CPU ({cpu}): {compared}; the rest repeats only on \
-                     the recorded CPUs ({}). Add a record with --record FILE",
-                    r.policy,
-                    recorded.join("; ")
-                )
-            }
-        }
+        println!("{}: {}", r.policy, verdict.describe());
         return Ok(());
     }
     if args.dry_run {

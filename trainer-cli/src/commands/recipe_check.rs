@@ -26,19 +26,7 @@ struct Metrics {
 
 impl Metrics {
     fn read(path: &Path) -> Result<Self> {
-        let text = std::fs::read_to_string(path)
-            .with_context(|| format!("cannot read {}", path.display()))?;
-        let mut lines = text.lines();
-        let header: Vec<String> = lines
-            .next()
-            .with_context(|| format!("{}: empty file", path.display()))?
-            .split(',')
-            .map(str::to_string)
-            .collect();
-        let rows = lines
-            .filter(|l| !l.is_empty())
-            .map(|l| l.split(',').map(str::to_string).collect())
-            .collect();
+        let (header, rows) = crate::train::metrics::read_cells(path)?;
         Ok(Self { header, rows })
     }
 
@@ -58,7 +46,43 @@ pub enum Verdict {
         episodes: usize,
         record: PathBuf,
         cpu: String,
+        /// The CPU classes the recipe has records of.
+        recorded: Vec<String>,
     },
+}
+
+impl Verdict {
+    /// What the check found, in a sentence.
+    pub fn describe(&self) -> String {
+        match self {
+            Verdict::BitExact { episodes, record } => format!(
+                "the first {episodes} episodes of stage 1 repeat {} bit for bit",
+                record.display()
+            ),
+            Verdict::BeforeLearning {
+                episodes,
+                record,
+                cpu,
+                recorded,
+            } => {
+                let compared = if *episodes == 0 {
+                    "nothing before its first gradient step could be compared (it pretrains \
+                     first)"
+                        .to_string()
+                } else {
+                    format!(
+                        "the {episodes} episodes before the first gradient step repeat {}",
+                        record.display()
+                    )
+                };
+                format!(
+                    "no record for this CPU ({cpu}): {compared}; the rest repeats only on the \
+                     recorded CPUs ({}). Add a record with --record FILE",
+                    recorded.join("; ")
+                )
+            }
+        }
+    }
 }
 
 /// Runs the check of `recipe` (read from `file`); with `record`, also writes the brief run's
@@ -137,6 +161,7 @@ fn compare(check: &Check, got: &Metrics, cpu: &str) -> Result<Verdict> {
         episodes: before,
         record: rec.metrics.clone(),
         cpu: cpu.to_string(),
+        recorded: check.records.iter().map(|r| r.cpu.clone()).collect(),
     })
 }
 
@@ -246,7 +271,8 @@ mod tests {
             Verdict::BeforeLearning {
                 episodes: 2,
                 record: c.records[0].metrics.clone(),
-                cpu: "x86_64 avx512f".into()
+                cpu: "x86_64 avx512f".into(),
+                recorded: vec!["x86_64 avx2".into()],
             }
         );
         let world_moved = metrics(&["0,-1.5,NaN,0,9", "1,2.75,NaN,0,9", "2,3.0,4.25,10,9"]);

@@ -116,12 +116,27 @@ impl CsvLog {
 
 /// Reads `metrics.csv` back (for plots and tests): every column as f64.
 pub fn read(path: &Path) -> Result<(Vec<String>, Vec<Vec<f64>>)> {
+    let (header, rows) = read_cells(path)?;
+    let rows = rows
+        .into_iter()
+        .map(|row| {
+            row.iter()
+                .map(|x| x.parse::<f64>().unwrap_or(f64::NAN))
+                .collect()
+        })
+        .collect();
+    Ok((header, rows))
+}
+
+/// Reads a CSV log back as written: its header and every row's cells as text (a row with
+/// another number of cells than the header is refused, naming its line).
+pub fn read_cells(path: &Path) -> Result<(Vec<String>, Vec<Vec<String>>)> {
     let text =
         std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
     let mut lines = text.lines();
     let header: Vec<String> = lines
         .next()
-        .context("empty CSV")?
+        .with_context(|| format!("{}: empty CSV", path.display()))?
         .split(',')
         .map(str::to_string)
         .collect();
@@ -130,10 +145,7 @@ pub fn read(path: &Path) -> Result<(Vec<String>, Vec<Vec<f64>>)> {
         if l.trim().is_empty() {
             continue;
         }
-        let row: Vec<f64> = l
-            .split(',')
-            .map(|x| x.parse::<f64>().unwrap_or(f64::NAN))
-            .collect();
+        let row: Vec<String> = l.split(',').map(str::to_string).collect();
         anyhow::ensure!(
             row.len() == header.len(),
             "{} line {}: {} columns, expected {}",
