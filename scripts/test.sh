@@ -58,7 +58,7 @@ target/release/trainer-cli tables --episodes 20 --only algorithms shield --out t
 test -s target/tables-smoke/algorithms.md && test -s target/tables-smoke/shield.csv
 # Table VI has its three blocks (the four algorithms at the paper's seven's recipe for 2 000 and
 # for 10 000 episodes, and at the shipped one) and the planner, each with the paper's DR column.
-test "$(grep -c '^algorithms,' target/tables-smoke/algorithms.csv)" -eq 13
+test "$(grep -c '^algorithms,' target/tables-smoke/algorithms.csv)" -eq 14
 head -1 target/tables-smoke/algorithms.csv | grep -q ',paper_dr_pct$'
 
 phase "wasm32: golden digests under Node and in headless Chromium, the decision benchmark"

@@ -40,6 +40,9 @@ pub struct Tally {
     /// Arrivals counted with a positive bound.
     #[serde(default)]
     pub bounded_arrivals: u64,
+    /// Sum of the squared mission times of the arrivals (for the mean's interval).
+    #[serde(default)]
+    pub mission_time_arrived_sq: f64,
 }
 
 impl Tally {
@@ -57,6 +60,7 @@ impl Tally {
         }
         if o.arrived {
             self.mission_time_arrived += o.mission_time_s;
+            self.mission_time_arrived_sq += o.mission_time_s * o.mission_time_s;
         }
     }
 
@@ -87,6 +91,7 @@ impl Tally {
         self.bounded += other.bounded;
         self.ratio_arrived += other.ratio_arrived;
         self.bounded_arrivals += other.bounded_arrivals;
+        self.mission_time_arrived_sq += other.mission_time_arrived_sq;
     }
 
     /// The rates.
@@ -108,6 +113,11 @@ impl Tally {
             timeout_rate: rate(self.timeouts),
             arrival_rate: rate(self.arrivals),
             mission_time_s: mean(self.mission_time_arrived, self.arrivals),
+            mission_time_half_ci_s: mean_half_interval(
+                self.mission_time_arrived,
+                self.mission_time_arrived_sq,
+                self.arrivals,
+            ),
             mission_time_success_s: mean(self.mission_time_success, self.successes),
             lower_bound_s: mean(self.bound_sum, self.bounded),
             bound_ratio: mean(self.ratio_arrived, self.bounded_arrivals),
@@ -121,6 +131,18 @@ impl<'a> FromIterator<&'a Outcome> for Tally {
         iter.into_iter().for_each(|o| t.add(o));
         t
     }
+}
+
+/// Half the width of the 95 % normal interval of a mean, from the sum and the sum of squares of
+/// `k` values (NaN below two values).
+pub fn mean_half_interval(sum: f64, sum_sq: f64, k: u64) -> f64 {
+    if k < 2 {
+        return f64::NAN;
+    }
+    let n = k as f64;
+    let mean = sum / n;
+    let var = ((sum_sq - n * mean * mean) / (n - 1.0)).max(0.0);
+    1.96 * (var / n).sqrt()
 }
 
 /// Rates over a set of episodes (fractions in [0, 1]; times in s; NaN where undefined).
@@ -148,6 +170,9 @@ pub struct Summary {
     pub arrival_rate: f64,
     /// Mean mission time over episodes that arrived.
     pub mission_time_s: f64,
+    /// Half the width of its 95 % interval (normal approximation).
+    #[serde(default)]
+    pub mission_time_half_ci_s: f64,
     /// Mean mission time over successful episodes.
     pub mission_time_success_s: f64,
     /// Mean lower bound on the missions' time ([`crate::bound`]; NaN when no episode was
@@ -182,6 +207,14 @@ pub fn wilson(k: u64, n: u64) -> (f64, f64) {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_mean_times_interval_is_the_normal_one() {
+        // 10, 20, 30: mean 20, sample sd 10, 1.96 * 10 / sqrt(3) = 11.316.
+        let h = mean_half_interval(60.0, 1400.0, 3);
+        assert!((h - 11.316).abs() < 1e-3, "{h}");
+        assert!(mean_half_interval(10.0, 100.0, 1).is_nan());
+    }
 
     fn outcome(success: bool, collided: bool, collected: f64, time: f64) -> Outcome {
         Outcome {

@@ -58,23 +58,26 @@ fn without_the_shield_it_still_keeps_out_of_zones_and_off_the_edges() {
     // actions were scored with the zones, corners passed at full speed and held headings cut
     // into a zone or over the edge in about 21 % of missions.
     let cfg = EnvConfig::default();
-    let choice = PolicyChoice::plain(uav_core::policy::PolicyKind::Planner);
-    let mut tally = Tally::default();
-    for i in 0..300 {
-        let s = generate(&GeneratorConfig::default(), &mut stream(45, i)).unwrap();
-        let mut world = World::new(&cfg, &s).unwrap();
-        let o = run_with(&mut world, choice.build().as_mut(), |w| {
-            assert!(
-                !w.in_zone(w.uav().position),
-                "mission {i}: inside a zone or off the area at {}",
-                w.uav().position
-            )
-        });
-        tally.add(&o);
+    use uav_core::policy::{PlannerStyle, PolicyKind};
+    for style in [PlannerStyle::DataAware, PlannerStyle::Hover] {
+        let choice = PolicyChoice::plain(PolicyKind::Planner(style));
+        let mut tally = Tally::default();
+        for i in 0..300 {
+            let s = generate(&GeneratorConfig::default(), &mut stream(45, i)).unwrap();
+            let mut world = World::new(&cfg, &s).unwrap();
+            let o = run_with(&mut world, choice.build().as_mut(), |w| {
+                assert!(
+                    !w.in_zone(w.uav().position),
+                    "mission {i}: inside a zone or off the area at {}",
+                    w.uav().position
+                )
+            });
+            tally.add(&o);
+        }
+        let s = tally.summary();
+        assert_eq!(tally.timeouts, 0, "{style:?}: {tally:?}");
+        assert!(s.dr >= 0.99, "{style:?}: DR {}", s.dr);
     }
-    let s = tally.summary();
-    assert_eq!(tally.timeouts, 0, "{tally:?}");
-    assert!(s.dr >= 0.99, "DR {}", s.dr);
 }
 
 #[test]
@@ -128,13 +131,17 @@ fn on_maps_it_has_never_seen_it_still_keeps_out() {
 
 #[test]
 fn explaining_a_decision_changes_nothing_and_names_the_next_action() {
-    use uav_core::policy::PolicyKind;
+    use uav_core::policy::{PlannerStyle, PolicyKind};
     use uav_core::trajectory::Outcome;
     let cfg = EnvConfig::default();
     let g = GeneratorConfig::default();
     for (choice, shielded) in [
         (PolicyChoice::planner(), true),
-        (PolicyChoice::plain(PolicyKind::Planner), false),
+        (PolicyChoice::planner_hover(), true),
+        (
+            PolicyChoice::plain(PolicyKind::Planner(PlannerStyle::DataAware)),
+            false,
+        ),
     ] {
         for i in 0..4 {
             let s = generate(&g, &mut stream(17, i)).unwrap();

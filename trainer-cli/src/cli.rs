@@ -54,9 +54,13 @@ pub enum PolicyName {
     Straight,
     /// The paper's nodes-as-waypoints baseline.
     Waypoints,
-    /// The classical planner (beyond the paper): zone-aware tour, collection over the nodes,
-    /// deadline-aware skipping, always behind the safety shield.
+    /// The data-aware planner (beyond the paper): a route through the nodes' radio ranges
+    /// chosen by simulating the mission, collection on the way, deadline-aware skipping,
+    /// always behind the safety shield.
     Planner,
+    /// The hovering planner: a zone-aware tour over the nodes, hovering above each until it is
+    /// empty, deadline-aware skipping, always behind the safety shield.
+    PlannerHover,
     /// A trained network (any of the four algorithms), from --weights.
     D3qn,
 }

@@ -46,6 +46,9 @@ pub fn choose(args: &PolicyArgs) -> Result<PolicyChoice> {
         PolicyName::Waypoints => PolicyChoice::plain(PolicyKind::Waypoints),
         // The planner always flies behind the shield (--shield-margin still sets its margin).
         PolicyName::Planner => return Ok(PolicyChoice::planner().shielded(shield_config(args)?)?),
+        PolicyName::PlannerHover => {
+            return Ok(PolicyChoice::planner_hover().shielded(shield_config(args)?)?);
+        }
         PolicyName::D3qn => {
             let path = args
                 .weights

@@ -2,15 +2,16 @@
 //! flies, whether the safety shield is on, its id (`d3qn-s1+shield`, `planner`), its setting
 //! and the environment it flies in.
 //!
-//! Ids: `straight`, `waypoints`, `planner` (always behind the shield; `planner-unshielded` is
-//! the planner alone, for the ablation), a learned policy's manifest id (e.g. `d3qn-s1`), and
-//! any of `straight` or a learned id followed by [`SHIELD_SUFFIX`].
+//! Ids: `straight`, `waypoints`, `planner` (the data-aware planner, always behind the shield;
+//! `planner-unshielded` is the planner alone, for the ablation), `planner-hover` (the planner
+//! that hovers above every node, and `planner-hover-unshielded`), a learned policy's manifest
+//! id (e.g. `d3qn-s1`), and any of `straight` or a learned id followed by [`SHIELD_SUFFIX`].
 
 use std::sync::Arc;
 
 use crate::config::{EnvConfig, ObservationLayout, OthersConfig, Setting};
 use crate::observation::SensingNoise;
-use crate::policy::planner::Planner;
+use crate::policy::planner::{Planner, PlannerConfig, PlannerStyle};
 use crate::policy::shield::{ShieldConfig, Shielded};
 use crate::policy::{GoalScores, Policy, Straight, Waypoints};
 use crate::qnet::{PolicyError, PolicyFile, QPolicy};
@@ -22,6 +23,12 @@ pub const SHIELD_SUFFIX: &str = "+shield";
 /// The id of the planner without its shield.
 pub const PLANNER_UNSHIELDED: &str = "planner-unshielded";
 
+/// The id of the hovering planner.
+pub const PLANNER_HOVER: &str = "planner-hover";
+
+/// The id of the hovering planner without its shield.
+pub const PLANNER_HOVER_UNSHIELDED: &str = "planner-hover-unshielded";
+
 /// What flies.
 #[derive(Clone, Debug)]
 pub enum PolicyKind {
@@ -29,8 +36,8 @@ pub enum PolicyKind {
     Straight,
     /// The paper's nodes-as-waypoints baseline ([`Waypoints`]).
     Waypoints,
-    /// The classical planner ([`Planner`], beyond the paper).
-    Planner,
+    /// The classical planner ([`Planner`], beyond the paper) in one of its styles.
+    Planner(PlannerStyle),
     /// A trained network.
     Learned {
         /// Its id (the manifest's, or the file's name).
@@ -80,10 +87,20 @@ impl PolicyChoice {
         Self { kind, shield: None }
     }
 
-    /// The planner as it is meant to fly: behind the shield.
+    /// The (data-aware) planner as it is meant to fly: behind the shield.
     pub fn planner() -> Self {
+        Self::planner_in(PlannerStyle::DataAware)
+    }
+
+    /// The planner that hovers above every node, behind the shield.
+    pub fn planner_hover() -> Self {
+        Self::planner_in(PlannerStyle::Hover)
+    }
+
+    /// The planner of `style` behind the shield.
+    pub fn planner_in(style: PlannerStyle) -> Self {
         Self {
-            kind: PolicyKind::Planner,
+            kind: PolicyKind::Planner(style),
             shield: Some(ShieldConfig::default()),
         }
     }
@@ -132,7 +149,13 @@ impl PolicyChoice {
             "straight" => Self::plain(PolicyKind::Straight),
             "waypoints" => Self::plain(PolicyKind::Waypoints),
             "planner" => return Ok(Self::planner()),
-            PLANNER_UNSHIELDED if !shield => return Ok(Self::plain(PolicyKind::Planner)),
+            PLANNER_HOVER => return Ok(Self::planner_hover()),
+            PLANNER_UNSHIELDED if !shield => {
+                return Ok(Self::plain(PolicyKind::Planner(PlannerStyle::DataAware)));
+            }
+            PLANNER_HOVER_UNSHIELDED if !shield => {
+                return Ok(Self::plain(PolicyKind::Planner(PlannerStyle::Hover)));
+            }
             other => match learned(other) {
                 Some(choice) => choice.unshielded(),
                 None => {
@@ -156,11 +179,12 @@ impl PolicyChoice {
         let base = match &self.kind {
             PolicyKind::Straight => "straight",
             PolicyKind::Waypoints => "waypoints",
-            PolicyKind::Planner => {
-                return if self.shield.is_some() {
-                    "planner".into()
-                } else {
-                    PLANNER_UNSHIELDED.into()
+            PolicyKind::Planner(style) => {
+                return match (style, self.shield.is_some()) {
+                    (PlannerStyle::DataAware, true) => "planner".into(),
+                    (PlannerStyle::DataAware, false) => PLANNER_UNSHIELDED.into(),
+                    (PlannerStyle::Hover, true) => PLANNER_HOVER.into(),
+                    (PlannerStyle::Hover, false) => PLANNER_HOVER_UNSHIELDED.into(),
                 };
             }
             PolicyKind::Learned { id, .. } => id,
@@ -182,8 +206,16 @@ impl PolicyChoice {
         match &self.kind {
             PolicyKind::Straight => format!("straight line{shield}"),
             PolicyKind::Waypoints => format!("nodes as waypoints{shield}"),
-            PolicyKind::Planner if self.shield.is_some() => "planner (beyond the paper)".into(),
-            PolicyKind::Planner => "planner without its shield".into(),
+            PolicyKind::Planner(PlannerStyle::DataAware) if self.shield.is_some() => {
+                "planner (beyond the paper)".into()
+            }
+            PolicyKind::Planner(PlannerStyle::DataAware) => "planner without its shield".into(),
+            PolicyKind::Planner(PlannerStyle::Hover) if self.shield.is_some() => {
+                "hovering planner (beyond the paper)".into()
+            }
+            PolicyKind::Planner(PlannerStyle::Hover) => {
+                "hovering planner without its shield".into()
+            }
             PolicyKind::Learned { id, .. } => format!("{id}{shield}"),
         }
     }
@@ -248,8 +280,17 @@ impl PolicyChoice {
                 Box::new(Shielded::new(GoalScores::default(), cfg))
             }
             (PolicyKind::Waypoints, _) => Box::new(Waypoints::default()),
-            (PolicyKind::Planner, None) => Box::new(Planner::default()),
-            (PolicyKind::Planner, Some(cfg)) => Box::new(Shielded::new(Planner::default(), cfg)),
+            (PolicyKind::Planner(style), None) => Box::new(Planner::new(PlannerConfig {
+                style: *style,
+                ..PlannerConfig::default()
+            })),
+            (PolicyKind::Planner(style), Some(cfg)) => Box::new(Shielded::new(
+                Planner::new(PlannerConfig {
+                    style: *style,
+                    ..PlannerConfig::default()
+                }),
+                cfg,
+            )),
             (PolicyKind::Learned { policy, .. }, None) => Box::new(learned(policy)),
             (PolicyKind::Learned { policy, .. }, Some(cfg)) => {
                 Box::new(Shielded::new(learned(policy), cfg))

@@ -15,7 +15,7 @@ pub mod shield;
 
 pub use choice::{ChoiceError, PolicyChoice, PolicyKind};
 pub use explain::Explanation;
-pub use planner::{Planner, PlannerConfig};
+pub use planner::{Planner, PlannerConfig, PlannerStyle};
 pub use scored::{GoalScores, Scored};
 
 use crate::actions::ActionIndex;

@@ -31,8 +31,12 @@ use crate::geometry::{Vec2, angle_of, unit, wrap_angle};
 use crate::lookahead::step_enters_zone;
 use crate::policy::{Policy, Scored, hold_tolerance};
 use crate::qnet::argmax;
+use crate::radio::Radio;
 use crate::roadmap::{Roadmap, path_length};
 use crate::world::World;
+
+mod route;
+use route::{RouteSim, SimScratch, Stop};
 
 /// The planner's settings.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -50,6 +54,25 @@ pub struct PlannerConfig {
     pub reach: f64,
     /// Improve the nearest-neighbour order by 2-opt. Default true.
     pub two_opt: bool,
+    /// How the route is chosen and the data collected. Default [`PlannerStyle::DataAware`].
+    pub style: PlannerStyle,
+}
+
+/// How the planner routes and collects.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum PlannerStyle {
+    /// The route is chosen by simulating the mission ([`route`]): each node's waypoint is the
+    /// point within its radio's reach that makes the mission shortest, nodes whose data the
+    /// route collects on the way get no stop of their own, the order is improved by 2-opt on
+    /// the simulated time; every step the rest of the route is simulated again and a node it
+    /// would miss gets a stop back. The id `planner`.
+    #[default]
+    DataAware,
+    /// Every node's collection point is the node itself (or the nearest free point), in the
+    /// order of the shortest tour through them, hovering there until the node is empty. The id
+    /// `planner-hover`.
+    Hover,
 }
 
 impl Default for PlannerConfig {
@@ -61,6 +84,17 @@ impl Default for PlannerConfig {
             reserve_s: 4.0,
             reach: 1.0,
             two_opt: true,
+            style: PlannerStyle::DataAware,
+        }
+    }
+}
+
+impl PlannerConfig {
+    /// The defaults with [`PlannerStyle::Hover`].
+    pub fn hover() -> Self {
+        Self {
+            style: PlannerStyle::Hover,
+            ..Self::default()
         }
     }
 }
@@ -79,6 +113,11 @@ pub enum Target {
 pub struct Planner {
     cfg: PlannerConfig,
     roadmap: Roadmap,
+    /// Each node's collection point (the node, or the nearest free point).
+    centres: Vec<Vec2>,
+    /// The world's radio with [`SIM_SUBSTEPS`] sub-steps: what the route's simulation uses.
+    radio: Radio,
+    /// Each node's waypoint: its collection point, or (data-aware) its stop's waypoint.
     points: Vec<Vec2>,
     order: Vec<usize>,
     skipped: Vec<bool>,
@@ -89,6 +128,8 @@ pub struct Planner {
     /// off the heading, so a turn the shield chose counts too).
     prev_heading: Option<f64>,
     last_turn: f64,
+    /// The data-aware route's simulated mission time at reset.
+    planned_s: Option<f64>,
 }
 
 impl Default for Planner {
@@ -101,6 +142,14 @@ impl Default for Planner {
 /// zone than the roadmap's clearance, e.g. after a shield veto).
 const FIRST_LEG_CLEARANCE: f64 = 0.25;
 
+/// How much lower the data-aware planner scores a step that would land while a stop is left
+/// (below every other action that keeps out of the zones).
+const LANDING_PENALTY: f32 = 1.0e4;
+
+/// Sub-steps of the radio in the route's simulation (the world's are 10: the rate changes
+/// little over a step, and the simulation runs thousands of times a plan).
+const SIM_SUBSTEPS: u32 = 4;
+
 /// How much lower an action that enters a zone scores than it would (the scores of the
 /// actions that stay out span less than 1200: minus a time to go, plus 100 for holding the
 /// heading, or 1000 minus the arrival time).
@@ -112,6 +161,8 @@ impl Planner {
         Self {
             cfg,
             roadmap: Roadmap::default(),
+            centres: Vec::new(),
+            radio: Radio::new(&crate::config::RadioConfig::default(), 50.0, -5.0),
             points: Vec::new(),
             order: Vec::new(),
             skipped: Vec::new(),
@@ -120,16 +171,24 @@ impl Planner {
             scores: Vec::new(),
             prev_heading: None,
             last_turn: 0.0,
+            planned_s: None,
         }
     }
 
-    /// The nodes in visiting order (after `reset`).
+    /// The nodes in visiting order (after `reset`; data-aware, the nodes with a stop of their
+    /// own, the rest being collected on the way).
     pub fn order(&self) -> &[usize] {
         &self.order
     }
 
-    /// Each node's collection point (after `reset`).
+    /// Each node's collection point (after `reset`): the node, or the nearest free point.
     pub fn collection_points(&self) -> &[Vec2] {
+        &self.centres
+    }
+
+    /// Each node's waypoint (after `reset`): its collection point, or (data-aware) where the
+    /// route aims for it.
+    pub fn waypoints(&self) -> &[Vec2] {
         &self.points
     }
 
@@ -263,6 +322,9 @@ impl Planner {
         if time_left <= self.with_reserve(self.distance_from(p, dest) / v) {
             return Target::Destination;
         }
+        if self.cfg.style == PlannerStyle::DataAware {
+            self.repair_route(world);
+        }
         for k in 0..self.order.len() {
             let i = self.order[k];
             let node = &world.nodes()[i];
@@ -284,6 +346,112 @@ impl Planner {
             self.skipped[i] = true;
         }
         Target::Destination
+    }
+
+    /// The simulation of the route in `world`.
+    fn route_sim<'a>(&'a self, world: &'a World) -> RouteSim<'a> {
+        RouteSim {
+            radio: &self.radio,
+            nodes: world.node_positions(),
+            roadmap: &self.roadmap,
+            destination: world.uav().destination,
+            goal_tolerance: world.config().world.goal_tolerance,
+            speed: world.uav().max_speed,
+            dt: world.config().world.dt,
+            reach: self.cfg.reach,
+        }
+    }
+
+    /// Each node's remaining data, 0 for the nodes given up.
+    fn remaining(&self, world: &World) -> Vec<f64> {
+        world
+            .nodes()
+            .iter()
+            .zip(&self.skipped)
+            .map(|(n, &s)| if s { 0.0 } else { n.remaining })
+            .collect()
+    }
+
+    /// The route from the UAV's position: the stops of the order still to be made.
+    fn stops(&self, world: &World) -> Vec<Stop> {
+        self.order
+            .iter()
+            .filter(|&&i| !self.skipped[i] && world.nodes()[i].is_active())
+            .map(|&i| Stop {
+                node: i,
+                waypoint: self.points[i],
+            })
+            .collect()
+    }
+
+    /// Simulates the rest of the route from the UAV's position; a node it would land without
+    /// emptying gets a stop at its collection point where that costs least (repeated, since the
+    /// new stop changes what the others collect).
+    fn repair_route(&mut self, world: &World) {
+        let p = world.uav().position;
+        let remaining = self.remaining(world);
+        let mut stops = self.stops(world);
+        let first = FIRST_LEG_CLEARANCE.min(0.9 * self.roadmap.distance_to_zones(p));
+        let mut changed = false;
+        {
+            let sim = self.route_sim(world);
+            let mut scratch = SimScratch::default();
+            for _ in 0..remaining.len() {
+                let Some(j) = sim.leftover(p, &remaining, &stops, first, &mut scratch) else {
+                    break;
+                };
+                if stops.iter().any(|s| s.node == j) {
+                    break;
+                }
+                let plan = route::with_margin(&remaining);
+                let free = |q| self.is_free(world, q);
+                route::insert(&sim, p, &plan, &mut stops, j, self.centres[j], first, &free);
+                changed = true;
+            }
+        }
+        if changed {
+            for s in &stops {
+                self.points[s.node] = s.waypoint;
+            }
+            self.order = stops.iter().map(|s| s.node).collect();
+        }
+    }
+
+    /// The data-aware route from the start: [`route::optimise_from`] the tour through the
+    /// collection points and from the nodes in the order of their projection on the line from
+    /// the start to the destination.
+    fn optimise_route(&mut self, world: &World) {
+        let start = world.uav().position;
+        let axis = world.uav().destination - start;
+        let remaining = route::with_margin(&self.remaining(world));
+        let mut sweep: Vec<usize> = (0..self.centres.len()).collect();
+        sweep.sort_by(|&a, &b| {
+            let pa = (self.centres[a] - start).dot(axis);
+            let pb = (self.centres[b] - start).dot(axis);
+            pa.total_cmp(&pb).then(a.cmp(&b))
+        });
+        let starts = [self.order.clone(), sweep];
+        let first = FIRST_LEG_CLEARANCE.min(0.9 * self.roadmap.distance_to_zones(start));
+        let (stops, planned) = route::optimise_from(
+            &self.route_sim(world),
+            start,
+            &remaining,
+            &starts,
+            &self.centres,
+            first,
+            |q| self.is_free(world, q),
+        );
+        for s in &stops {
+            self.points[s.node] = s.waypoint;
+        }
+        self.order = stops.iter().map(|s| s.node).collect();
+        self.planned_s = Some(planned);
+    }
+
+    /// The data-aware route's simulated mission time when it was planned (after `reset`;
+    /// `None` for the hovering planner).
+    pub fn planned_time_s(&self) -> Option<f64> {
+        self.planned_s
     }
 
     /// The first node after `after` in the order that is still to be visited.
@@ -424,6 +592,21 @@ impl Planner {
             {
                 score = 1000.0 - t;
             }
+            // Data-aware, a stop's waypoint may lie beyond the destination: a step that would
+            // land there with data left comes last but for entering a zone.
+            if self.cfg.style == PlannerStyle::DataAware
+                && self.target != Target::Destination
+                && crate::geometry::first_time_within(
+                    p,
+                    v,
+                    uav.destination,
+                    world.config().world.goal_tolerance,
+                    dt,
+                )
+                .is_some()
+            {
+                score -= f64::from(LANDING_PENALTY);
+            }
             self.scores.push(score as f32);
         }
         // Hold the heading: the best action that keeps it comes first (only that one, so that
@@ -445,13 +628,20 @@ impl Scored for Planner {
 
     fn reset(&mut self, world: &World) {
         self.roadmap = Roadmap::new(world.zones(), world.area(), self.cfg.zone_clearance);
-        self.points = world
+        self.centres = world
             .nodes()
             .iter()
             .map(|n| self.collection_point(world, n.position))
             .collect();
+        self.points = self.centres.clone();
+        self.radio = world.radio().clone();
+        self.radio.substeps = self.radio.substeps.min(SIM_SUBSTEPS);
+        self.planned_s = None;
         self.skipped = vec![false; self.points.len()];
         self.plan_order(world.uav().position, world.uav().destination);
+        if self.cfg.style == PlannerStyle::DataAware {
+            self.optimise_route(world);
+        }
         self.target = Target::Destination;
         self.path.clear();
         self.prev_heading = None;

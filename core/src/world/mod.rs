@@ -265,6 +265,10 @@ impl World {
     pub fn nodes(&self) -> &[Node] {
         &self.nodes
     }
+    /// The IoT nodes' positions (in the order of [`World::nodes`]).
+    pub fn node_positions(&self) -> &[Vec2] {
+        &self.node_positions
+    }
     /// Elapsed time in s.
     pub fn time_s(&self) -> f64 {
         self.time_s

@@ -74,7 +74,8 @@ pub(super) fn demonstrations(cfg: &TrainConfig, ctx: &mut Actor) -> Result<Repla
     // About 80 steps a mission (more with td_both).
     let per = if cfg.td_both && cfg.n_step > 1 { 2 } else { 1 };
     let mut memory = Replay::new((d.episodes as usize * 120 * per).max(1), obs_len);
-    let planner = uav_core::policy::PolicyChoice::planner();
+    // The demonstrations are the hovering planner's (what the shipped teachers learned from).
+    let planner = uav_core::policy::PolicyChoice::planner_hover();
     let mut s = Vec::with_capacity(obs_len);
     let mut s_next = Vec::with_capacity(obs_len);
     for i in 0..d.episodes {

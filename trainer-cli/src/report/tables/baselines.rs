@@ -138,17 +138,39 @@ pub(super) fn baselines(r: &mut Runner) -> Result<String> {
             PaperCell::cr(paper_cr),
         ));
     }
-    let planner = PolicyChoice::planner();
-    let p0 = r.cell(&planner, &g0, SensingNoise::default())?;
-    let p20 = r.cell(&planner, &g20, SensingNoise::default())?;
-    rows.push(vec![
-        "Planner + shield (beyond the paper, no learning)".into(),
-        format!("{:.2}", p0.mission_time_s),
-        ratio(&p0),
-        cell(&p20, Rate::Cr, None),
-    ]);
-    csv.push(csv_row("baselines", "planner J=0", &p0, PaperCell::NONE));
-    csv.push(csv_row("baselines", "planner J=20", &p20, PaperCell::NONE));
+    for (planner, label, key) in [
+        (
+            PolicyChoice::planner(),
+            "Data-aware planner + shield (beyond the paper, no learning)",
+            "planner",
+        ),
+        (
+            PolicyChoice::planner_hover(),
+            "Hovering planner + shield (beyond the paper, no learning)",
+            "planner-hover",
+        ),
+    ] {
+        let p0 = r.cell(&planner, &g0, SensingNoise::default())?;
+        let p20 = r.cell(&planner, &g20, SensingNoise::default())?;
+        rows.push(vec![
+            label.into(),
+            format!("{:.2}", p0.mission_time_s),
+            ratio(&p0),
+            cell(&p20, Rate::Cr, None),
+        ]);
+        csv.push(csv_row(
+            "baselines",
+            &format!("{key} J=0"),
+            &p0,
+            PaperCell::NONE,
+        ));
+        csv.push(csv_row(
+            "baselines",
+            &format!("{key} J=20"),
+            &p20,
+            PaperCell::NONE,
+        ));
+    }
     let header: Vec<String> = [
         "",
         "mission time, J = 0 (s)",

@@ -80,7 +80,7 @@ pub(super) fn shield(r: &mut Runner) -> Result<String> {
     ));
     let planner = PolicyChoice::planner();
     pairs.push((
-        "planner (no learning)",
+        "data-aware planner (no learning)",
         "planner",
         planner.clone().unshielded(),
         planner,
@@ -141,6 +141,7 @@ pub(super) fn worlds(r: &mut Runner) -> Result<String> {
         PolicyChoice::plain(PolicyKind::Waypoints),
         PolicyChoice::plain(PolicyKind::Straight),
         PolicyChoice::planner(),
+        PolicyChoice::planner_hover(),
     ];
     match r.learned("d3qn-s1")? {
         Some(p) => {

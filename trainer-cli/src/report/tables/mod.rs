@@ -19,6 +19,7 @@ use crate::evaluate::{Source, summary};
 mod baselines;
 mod beyond;
 mod figures;
+mod mission_time;
 mod paper_tables;
 
 /// The policies the tables name as lists: Table VI's three blocks (the paper's seven's
@@ -30,7 +31,7 @@ pub use paper_tables::{
 };
 
 /// The tables, by name (`--only`).
-pub const TABLES: [&str; 9] = [
+pub const TABLES: [&str; 10] = [
     "by-nodes",
     "by-data",
     "by-others",
@@ -39,6 +40,7 @@ pub const TABLES: [&str; 9] = [
     "baselines",
     "shield",
     "worlds",
+    "mission-time",
     "figures",
 ];
 
@@ -220,6 +222,10 @@ pub fn run(opts: &Options, policy_dirs: &[PathBuf], bar: ProgressBar) -> Result<
 
     if want("worlds") {
         md += &beyond::worlds(&mut r)?;
+    }
+
+    if want("mission-time") {
+        md += &mission_time::mission_time(&mut r)?;
     }
 
     if want("figures") {

@@ -375,20 +375,33 @@ pub(super) fn algorithms(r: &mut Runner) -> Result<String> {
             csv.push(csv_row("algorithms", key, &s, p));
         }
     }
-    // Beyond the paper: the classical planner (no learning) every learned policy must beat.
-    let s = r.cell(
-        &PolicyChoice::planner(),
-        &generator(100.0, (5, 10), (1.0, 3.0), (2, 10)),
-        SensingNoise::default(),
-    )?;
-    rows.push(vec![
-        "Planner + shield (beyond the paper, no learning)".into(),
-        cell(&s, Rate::Sr, None),
-        pct(s.dr),
-        pct(s.dsr),
-        cell(&s, Rate::Cr, None),
-    ]);
-    csv.push(csv_row("algorithms", "planner", &s, PaperCell::NONE));
+    // Beyond the paper: the classical planners (no learning) every learned policy must beat.
+    for (planner, label, key) in [
+        (
+            PolicyChoice::planner(),
+            "Data-aware planner + shield (beyond the paper, no learning)",
+            "planner",
+        ),
+        (
+            PolicyChoice::planner_hover(),
+            "Hovering planner + shield (beyond the paper, no learning)",
+            "planner-hover",
+        ),
+    ] {
+        let s = r.cell(
+            &planner,
+            &generator(100.0, (5, 10), (1.0, 3.0), (2, 10)),
+            SensingNoise::default(),
+        )?;
+        rows.push(vec![
+            label.into(),
+            cell(&s, Rate::Sr, None),
+            pct(s.dr),
+            pct(s.dsr),
+            cell(&s, Rate::Cr, None),
+        ]);
+        csv.push(csv_row("algorithms", key, &s, PaperCell::NONE));
+    }
     if !rows.is_empty() {
         md += &emit(&r.opts.out, "algorithms", &header, &rows, &csv, &CSV_HEADER)?;
         md += "\n";
