@@ -25,7 +25,7 @@ const pick = async (page, which, id) => {
   const base = id.replace(/\+shield$/, "");
   await page.selectOption(`[data-testid=policy-${which}]`, base);
   const box = page.locator(`[data-testid=shield-${which}]`);
-  if (base !== "planner") await box.setChecked(id.endsWith("+shield"));
+  if (!base.startsWith("planner")) await box.setChecked(id.endsWith("+shield"));
   await page.waitForFunction(() => document.querySelector("[data-testid=loading]") === null);
 };
 

@@ -1,20 +1,28 @@
 //! A classical planner for the typical UAV (beyond the paper): what a careful engineer would
-//! deploy without learning, and the opponent every learned policy is measured against.
+//! deploy without learning, and the opponent every learned policy is measured against. It sees
+//! everything: the nodes, their data, the radio.
 //!
 //! At reset it orders the nodes by nearest neighbour, then 2-opt, on zone-aware distances
 //! (shortest paths along a visibility roadmap around the no-fly zones, the kind the other UAVs
 //! use, with the planner's own clearance), from the start to the destination. Each node gets a
 //! collection point: the node itself (directly above it the link is best) or, for a node inside
-//! or close to a zone, the nearest point outside that keeps the clearance. Then, every step:
+//! or close to a zone, the nearest point outside that keeps the clearance. In the
+//! [`PlannerStyle::Hover`] style each node's waypoint is its collection point. In the
+//! [`PlannerStyle::DataAware`] style (the default) the route is then chosen by simulating the
+//! mission ([`route`]): each node's waypoint moves to where, within its radio's reach, the
+//! mission is shortest, nodes whose data the route collects on the way lose their stop, and the
+//! order is improved on the simulated time. Then, every step:
 //!
 //! 1. When the time left no longer covers the flight to the destination (its roadmap length at
 //!    full speed, times a reserve factor, plus a reserve), it flies home.
-//! 2. Otherwise it targets the first node of the order that still has data and can be emptied
-//!    with time left for the flight home (fly to the collection point, collect the rest at the
-//!    rate there, fly home, with the same reserve); a node that cannot be is skipped for good.
-//! 3. It flies the roadmap path to the target on held headings (no turn while the bearing is
+//! 2. (Data-aware.) It simulates the rest of the route; a node the flight would land without
+//!    emptying gets a stop back.
+//! 3. Otherwise it targets the first node of the order that still has data and can be emptied
+//!    with time left for the flight home (fly to the waypoint, collect the rest at the rate
+//!    there, fly home, with the same reserve); a node that cannot be is skipped for good.
+//! 4. It flies the roadmap path to the target on held headings (no turn while the bearing is
 //!    within half a rotation step), passing the roadmap's corners at full speed, and hovers at
-//!    the collection point until the node is empty, turning towards the next leg meanwhile.
+//!    the waypoint until the node is empty, turning towards the next leg meanwhile.
 //!
 //! Data flows whenever a node is in range, so most nodes are emptied on the approach and are
 //! then passed by. The planner scores every action (higher is better: the held heading first,

@@ -78,12 +78,17 @@ fn now() -> f64 {
 }
 
 /// The baselines' menu entries: id, label and description.
-fn baseline_entries() -> [(&'static str, &'static str, &'static str); 3] {
+fn baseline_entries() -> [(&'static str, &'static str, &'static str); 4] {
     [
         (
             "planner",
             "Planner (no learning)",
-            "A classical planner beyond the paper: it orders the nodes, flies zone-free legs, collects above each node and always flies behind the safety shield.",
+            "A classical planner beyond the paper: it simulates the mission to choose where to pass each node (collecting on the way, hovering only where the link needs it), flies zone-free legs and always flies behind the safety shield.",
+        ),
+        (
+            "planner-hover",
+            "Planner, hovering (no learning)",
+            "The planner before it learned to collect on the way: the shortest tour over the nodes, hovering above each until it is empty, behind the safety shield.",
         ),
         (
             "waypoints",

@@ -39,9 +39,14 @@ fn split_shield(id: &str) -> (&str, bool) {
     }
 }
 
-/// The id that flies `base`, behind the shield or not (the planner always flies behind it).
+/// Whether `base` is one of the planners (they always fly behind the shield).
+fn is_planner_id(base: &str) -> bool {
+    matches!(base, "planner" | "planner-hover")
+}
+
+/// The id that flies `base`, behind the shield or not (the planners always fly behind it).
 fn with_shield(base: &str, shield: bool) -> String {
-    if shield && base != "planner" {
+    if shield && !is_planner_id(base) {
         format!("{base}{SHIELD_SUFFIX}")
     } else {
         base.to_string()
@@ -121,7 +126,7 @@ fn policy_picker(
         let (base, _) = split_shield(&current);
         choose(base.to_string(), event_target_checked(&ev));
     };
-    let is_planner = move || split_shield(&selected.get()).0 == "planner";
+    let is_planner = move || is_planner_id(split_shield(&selected.get()).0);
     view! {
         <select data-testid=format!("policy-{which}") on:change=on_menu disabled=move || !enabled.get()>{policy_options(ctx, selected)}</select>
         <label class="shield" title="Before each decision, drop the actions whose next step would come too close to a sensed UAV or end in a no-fly zone or off the map">
