@@ -43,8 +43,9 @@ use crate::radio::Radio;
 use crate::roadmap::{Roadmap, path_length};
 use crate::world::World;
 
+mod data_aware;
 mod route;
-use route::{RouteSim, SimScratch, Stop};
+mod tour;
 
 /// The planner's settings.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -261,61 +262,6 @@ impl Planner {
         q
     }
 
-    /// Nearest neighbour then 2-opt over the open path start → nodes → destination.
-    fn plan_order(&mut self, start: Vec2, destination: Vec2) {
-        let n = self.points.len();
-        // Index 0 = start, 1..=n the nodes, n + 1 the destination.
-        let mut sites = Vec::with_capacity(n + 2);
-        sites.push(start);
-        sites.extend_from_slice(&self.points);
-        sites.push(destination);
-        let m = sites.len();
-        let mut d = vec![0.0; m * m];
-        for i in 0..m {
-            for j in (i + 1)..m {
-                let dij = self.distance(sites[i], sites[j]);
-                d[i * m + j] = dij;
-                d[j * m + i] = dij;
-            }
-        }
-        let mut seq = vec![0usize];
-        let mut left: Vec<usize> = (1..=n).collect();
-        while !left.is_empty() {
-            let at = *seq.last().expect("the sequence starts with the start");
-            let (k, _) = left
-                .iter()
-                .enumerate()
-                .fold((0, f64::INFINITY), |best, (k, &j)| {
-                    if d[at * m + j] < best.1 {
-                        (k, d[at * m + j])
-                    } else {
-                        best
-                    }
-                });
-            seq.push(left.remove(k));
-        }
-        seq.push(n + 1);
-        if self.cfg.two_opt {
-            for _ in 0..100 {
-                let mut improved = false;
-                for i in 1..seq.len() - 2 {
-                    for k in (i + 1)..seq.len() - 1 {
-                        let (a, b, c, e) = (seq[i - 1], seq[i], seq[k], seq[k + 1]);
-                        let delta = d[a * m + c] + d[b * m + e] - d[a * m + b] - d[c * m + e];
-                        if delta < -1e-9 {
-                            seq[i..=k].reverse();
-                            improved = true;
-                        }
-                    }
-                }
-                if !improved {
-                    break;
-                }
-            }
-        }
-        self.order = seq[1..seq.len() - 1].iter().map(|&s| s - 1).collect();
-    }
-
     /// Time estimate with the reserve.
     fn with_reserve(&self, seconds: f64) -> f64 {
         seconds * self.cfg.reserve_factor + self.cfg.reserve_s
@@ -354,112 +300,6 @@ impl Planner {
             self.skipped[i] = true;
         }
         Target::Destination
-    }
-
-    /// The simulation of the route in `world`.
-    fn route_sim<'a>(&'a self, world: &'a World) -> RouteSim<'a> {
-        RouteSim {
-            radio: &self.radio,
-            nodes: world.node_positions(),
-            roadmap: &self.roadmap,
-            destination: world.uav().destination,
-            goal_tolerance: world.config().world.goal_tolerance,
-            speed: world.uav().max_speed,
-            dt: world.config().world.dt,
-            reach: self.cfg.reach,
-        }
-    }
-
-    /// Each node's remaining data, 0 for the nodes given up.
-    fn remaining(&self, world: &World) -> Vec<f64> {
-        world
-            .nodes()
-            .iter()
-            .zip(&self.skipped)
-            .map(|(n, &s)| if s { 0.0 } else { n.remaining })
-            .collect()
-    }
-
-    /// The route from the UAV's position: the stops of the order still to be made.
-    fn stops(&self, world: &World) -> Vec<Stop> {
-        self.order
-            .iter()
-            .filter(|&&i| !self.skipped[i] && world.nodes()[i].is_active())
-            .map(|&i| Stop {
-                node: i,
-                waypoint: self.points[i],
-            })
-            .collect()
-    }
-
-    /// Simulates the rest of the route from the UAV's position; a node it would land without
-    /// emptying gets a stop at its collection point where that costs least (repeated, since the
-    /// new stop changes what the others collect).
-    fn repair_route(&mut self, world: &World) {
-        let p = world.uav().position;
-        let remaining = self.remaining(world);
-        let mut stops = self.stops(world);
-        let first = FIRST_LEG_CLEARANCE.min(0.9 * self.roadmap.distance_to_zones(p));
-        let mut changed = false;
-        {
-            let sim = self.route_sim(world);
-            let mut scratch = SimScratch::default();
-            for _ in 0..remaining.len() {
-                let Some(j) = sim.leftover(p, &remaining, &stops, first, &mut scratch) else {
-                    break;
-                };
-                if stops.iter().any(|s| s.node == j) {
-                    break;
-                }
-                let plan = route::with_margin(&remaining);
-                let free = |q| self.is_free(world, q);
-                route::insert(&sim, p, &plan, &mut stops, j, self.centres[j], first, &free);
-                changed = true;
-            }
-        }
-        if changed {
-            for s in &stops {
-                self.points[s.node] = s.waypoint;
-            }
-            self.order = stops.iter().map(|s| s.node).collect();
-        }
-    }
-
-    /// The data-aware route from the start: [`route::optimise_from`] the tour through the
-    /// collection points and from the nodes in the order of their projection on the line from
-    /// the start to the destination.
-    fn optimise_route(&mut self, world: &World) {
-        let start = world.uav().position;
-        let axis = world.uav().destination - start;
-        let remaining = route::with_margin(&self.remaining(world));
-        let mut sweep: Vec<usize> = (0..self.centres.len()).collect();
-        sweep.sort_by(|&a, &b| {
-            let pa = (self.centres[a] - start).dot(axis);
-            let pb = (self.centres[b] - start).dot(axis);
-            pa.total_cmp(&pb).then(a.cmp(&b))
-        });
-        let starts = [self.order.clone(), sweep];
-        let first = FIRST_LEG_CLEARANCE.min(0.9 * self.roadmap.distance_to_zones(start));
-        let (stops, planned) = route::optimise_from(
-            &self.route_sim(world),
-            start,
-            &remaining,
-            &starts,
-            &self.centres,
-            first,
-            |q| self.is_free(world, q),
-        );
-        for s in &stops {
-            self.points[s.node] = s.waypoint;
-        }
-        self.order = stops.iter().map(|s| s.node).collect();
-        self.planned_s = Some(planned);
-    }
-
-    /// The data-aware route's simulated mission time when it was planned (after `reset`;
-    /// `None` for the hovering planner).
-    pub fn planned_time_s(&self) -> Option<f64> {
-        self.planned_s
     }
 
     /// The first node after `after` in the order that is still to be visited.

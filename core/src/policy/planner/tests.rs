@@ -201,8 +201,10 @@ fn the_route_simulation_hovers_until_a_stop_is_empty_and_charges_what_is_left() 
 fn the_data_aware_planner_lands_with_everything_sooner_than_the_hovering_one() {
     // 60 random missions without other UAVs: both planners land with every unit; the
     // data-aware one flies about as its simulation planned and is much faster on the whole.
-    let mut generator = crate::config::GeneratorConfig::default();
-    generator.others = crate::config::Range::new(0, 0);
+    let generator = crate::config::GeneratorConfig {
+        others: crate::config::Range::new(0, 0),
+        ..Default::default()
+    };
     let (mut hover, mut aware, mut planned) = (0.0, 0.0, 0.0);
     for i in 0..60 {
         let s = crate::scenario::generate(&generator, &mut crate::rng::stream(99, i)).unwrap();
