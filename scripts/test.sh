@@ -51,6 +51,10 @@ cargo clippy --release -p skyharvest-web --target wasm32-unknown-unknown --locke
 phase "native tests (release: the training tests need optimised code)"
 cargo test --workspace --release --locked
 
+phase "fuzz: 20 000 mutated inputs per parser (scripts/fuzz.sh runs a million)"
+# The binary `cargo test --workspace` just built (the tests package's bin).
+target/release/fuzz --count 20000 --seed 1
+
 phase "tables smoke run (the shipped policies, 20 episodes per cell)"
 # The binary `cargo test --workspace` just built (a `cargo run -p trainer-cli` would resolve
 # other features and rebuild burn).

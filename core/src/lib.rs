@@ -30,6 +30,7 @@
 
 pub mod actions;
 pub mod bound;
+pub mod clip;
 pub mod config;
 pub mod decisions;
 pub mod digest;

@@ -167,8 +167,8 @@ pub enum ScenarioError {
 impl ScenarioError {
     fn field(path: impl Into<String>, message: impl Into<String>) -> Self {
         Self::Field {
-            path: path.into(),
-            message: message.into(),
+            path: crate::clip::clip(&path.into()),
+            message: crate::clip::clip(&message.into()),
         }
     }
 
@@ -194,7 +194,7 @@ impl Scenario {
                 | serde_json::error::Category::Io => ScenarioError::Syntax {
                     line: inner.line(),
                     column: inner.column(),
-                    message: strip_position(&inner.to_string()),
+                    message: crate::clip::clip(&strip_position(&inner.to_string())),
                 },
                 serde_json::error::Category::Data => {
                     let message = strip_position(&inner.to_string());

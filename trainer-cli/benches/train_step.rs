@@ -12,6 +12,10 @@
 
 use divan::{Bencher, black_box};
 use rand::RngExt;
+/// The binary's allocator (mimalloc: burn's activation-sized buffers, see `main.rs`).
+#[global_allocator]
+static GLOBAL: mimalloc::MiMalloc = mimalloc::MiMalloc;
+
 use trainer_cli::train::Backend;
 use trainer_cli::train::TrainConfig;
 use trainer_cli::train::burn_qnet::BurnQNet;

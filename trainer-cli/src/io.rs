@@ -19,16 +19,20 @@ pub fn read_scenario(path: &Path) -> Result<Scenario> {
 pub fn read_batch(path: &Path) -> Result<Vec<Scenario>> {
     let text =
         fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
+    parse_batch(&text, &path.display().to_string())
+}
+
+/// Parses a JSON-lines batch read from `source` (named in the errors with the line).
+pub fn parse_batch(text: &str, source: &str) -> Result<Vec<Scenario>> {
     let mut out = Vec::new();
     for (i, line) in text.lines().enumerate() {
         if line.trim().is_empty() {
             continue;
         }
-        let s = Scenario::from_json(line)
-            .with_context(|| format!("{} line {}", path.display(), i + 1))?;
+        let s = Scenario::from_json(line).with_context(|| format!("{source} line {}", i + 1))?;
         out.push(s);
     }
-    anyhow::ensure!(!out.is_empty(), "{} holds no scenarios", path.display());
+    anyhow::ensure!(!out.is_empty(), "{source} holds no scenarios");
     Ok(out)
 }
 

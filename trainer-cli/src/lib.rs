@@ -35,9 +35,9 @@ pub fn provenance_meta(command: &str) -> std::collections::BTreeMap<String, Stri
     ])
 }
 
-/// burn allocates and frees activation-sized buffers (256 KB for a 256 × 256 f32 tensor) at
-/// every operation; glibc serves allocations of that size with mmap/munmap, and the page faults
-/// that follow cost a large share of a training step. mimalloc keeps and reuses them.
+/// The allocator of the unit tests (the binary's, see `main.rs`; a program that links this
+/// library chooses its own, e.g. the fuzz harness its counting one).
+#[cfg(test)]
 #[global_allocator]
 static GLOBAL: mimalloc::MiMalloc = mimalloc::MiMalloc;
 

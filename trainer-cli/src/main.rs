@@ -5,6 +5,12 @@ use std::process::ExitCode;
 
 use clap::Parser;
 
+/// burn allocates and frees activation-sized buffers (256 KB for a 256 × 256 f32 tensor) at
+/// every operation; glibc serves allocations of that size with mmap/munmap, and the page faults
+/// that follow cost a large share of a training step. mimalloc keeps and reuses them.
+#[global_allocator]
+static GLOBAL: mimalloc::MiMalloc = mimalloc::MiMalloc;
+
 fn main() -> ExitCode {
     match trainer_cli::commands::run(trainer_cli::cli::Cli::parse()) {
         Ok(()) => ExitCode::SUCCESS,

@@ -88,6 +88,9 @@ pub enum Step {
     Distil(Box<DistilArgs>),
 }
 
+/// The longest command a stage may have, in bytes.
+pub const MAX_RUN: usize = 4096;
+
 impl Recipe {
     /// Reads and checks a recipe file: every stage parses as a `trainer-cli` command.
     pub fn read(path: &Path) -> Result<Self> {
@@ -96,14 +99,29 @@ impl Recipe {
         Self::parse(&text).with_context(|| format!("{} is not a usable recipe", path.display()))
     }
 
-    /// Parses a recipe's text and checks its stages (with `runs` as the runs folder).
+    /// Parses a recipe's text and checks its stages (with `runs` as the runs folder); the
+    /// refusal is clipped ([`uav_core::clip`]: a stage's command or a TOML line is quoted).
     pub fn parse(text: &str) -> Result<Self> {
-        let recipe: Recipe = toml::from_str(text).map_err(|e| anyhow::anyhow!("{e}"))?;
+        Self::parse_unclipped(text)
+            .map_err(|e| anyhow::anyhow!(uav_core::clip::clip(&format!("{e:#}"))))
+    }
+
+    fn parse_unclipped(text: &str) -> Result<Self> {
+        let recipe: Recipe = toml::from_str(text)
+            .map_err(|e| anyhow::anyhow!(uav_core::clip::clip(&e.to_string())))?;
         ensure!(
             !recipe.policy.is_empty(),
             "policy: must name the policy the recipe makes"
         );
         ensure!(!recipe.stages.is_empty(), "stage: a recipe needs stages");
+        for (i, stage) in recipe.stages.iter().enumerate() {
+            // Longer commands than any recipe needs make clap's suggestions slow (fuzzing).
+            ensure!(
+                stage.run.len() <= MAX_RUN,
+                "stage[{i}].run: {} characters, more than the {MAX_RUN} a command may have",
+                stage.run.len()
+            );
+        }
         for i in 0..recipe.stages.len() {
             recipe.step(i, Path::new("runs"))?;
         }

@@ -109,6 +109,8 @@ pub fn plain_error(context: &str, e: &ScenarioError) -> String {
         },
         other => other.to_string(),
     };
+    // Rounding a hostile number to one decimal writes all its digits: clip again.
+    let text = uav_core::clip::clip(&text);
     if context.is_empty() {
         text
     } else {

@@ -156,8 +156,8 @@ impl LayerFile {
 impl PolicyFile {
     /// Parses and validates a policy file.
     pub fn from_json(text: &str) -> Result<Self, PolicyError> {
-        let file: PolicyFile =
-            serde_json::from_str(text).map_err(|e| PolicyError::Parse(e.to_string()))?;
+        let file: PolicyFile = serde_json::from_str(text)
+            .map_err(|e| PolicyError::Parse(crate::clip::clip(&e.to_string())))?;
         file.network()?;
         Ok(file)
     }
@@ -172,7 +172,7 @@ impl PolicyFile {
         if self.format != FORMAT {
             return Err(PolicyError::Version {
                 field: "format",
-                message: format!("expected `{FORMAT}`, got `{}`", self.format),
+                message: crate::clip::clip(&format!("expected `{FORMAT}`, got `{}`", self.format)),
             });
         }
         if self.version != FORMAT_VERSION {

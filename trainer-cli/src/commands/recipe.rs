@@ -91,7 +91,7 @@ pub fn state(step: &Step) -> Result<State> {
             let want = super::train::config_from_args(a)?;
             let text = std::fs::read_to_string(run.config())
                 .with_context(|| format!("cannot read {}", run.config().display()))?;
-            let have: TrainConfig = serde_json::from_str(&text)
+            let have = TrainConfig::from_json(&text)
                 .with_context(|| format!("{} is not a training config", run.config().display()))?;
             ensure!(
                 serde_json::to_value(&have)? == serde_json::to_value(&want)?,

@@ -12,7 +12,7 @@ pub fn run(args: TrainArgs) -> Result<()> {
         let path = args.runs.join(&args.name).join("config.json");
         let text = std::fs::read_to_string(&path)
             .with_context(|| format!("cannot read {}", path.display()))?;
-        let mut cfg: TrainConfig = serde_json::from_str(&text)
+        let mut cfg = TrainConfig::from_json(&text)
             .with_context(|| format!("{} is not a training config", path.display()))?;
         if let Some(e) = args.episodes {
             cfg.episodes = e;

@@ -229,6 +229,12 @@ impl TrainConfig {
         self
     }
 
+    /// Parses a run's `config.json` (its refusal clipped: [`uav_core::clip`]).
+    pub fn from_json(text: &str) -> anyhow::Result<Self> {
+        serde_json::from_str(text)
+            .map_err(|e| anyhow::anyhow!(uav_core::clip::clip(&format!("training config: {e}"))))
+    }
+
     /// Checks the values that would make a run fail later.
     pub fn validate(&self) -> anyhow::Result<()> {
         anyhow::ensure!(
