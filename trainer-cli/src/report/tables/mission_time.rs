@@ -100,6 +100,6 @@ pub(super) fn mission_time(r: &mut Runner) -> Result<String> {
         &csv,
         &CSV_HEADER,
     )?;
-    md += "\nThe bound ignores where the nodes lie: a node far from the straight line costs a detour that no bound term counts, so no policy reaches 1.0x; the data-aware planner's own plan (its simulation of the mission) is within about 2 % of what it flies.\n\n";
+    md += "\nMission time counts every mission that arrived, whatever data it carries: a policy that leaves data behind (d3qn-s1-long, DR 83 %) lands sooner than one that collects it all. The bound takes the flight and the link apart, and no mission overlaps them fully (data flows only within 30.15 of a node, at 0.40 units/s at that edge against 0.588 directly above), so no policy reaches 1.0x.\n\n";
     Ok(md)
 }
