@@ -42,7 +42,7 @@ pub struct GoldenCase {
 /// A policy of a golden case.
 #[derive(Clone, Copy, Debug)]
 pub enum GoldenPolicy {
-    /// A policy that needs no file, by id (`straight`, `waypoints`, `planner`).
+    /// A policy that needs no file, by id (`straight`, `waypoints`, `planner`, `planner-hover`).
     Baseline(&'static str),
     /// A 59 → 256 → 256 → 35 network with seeded random weights (exercises the inference path).
     RandomNet(u64),
@@ -106,7 +106,7 @@ pub fn golden_cases() -> Vec<GoldenCase> {
             OthersPreset::NonCooperative => "noncoop-",
         };
         let policies: &[&'static str] = if world == OthersPreset::Calibrated {
-            &["straight", "waypoints", "planner"]
+            &["straight", "waypoints", "planner", "planner-hover"]
         } else {
             &["straight", "waypoints"]
         };
@@ -128,7 +128,7 @@ pub fn golden_cases() -> Vec<GoldenCase> {
             ..GeneratorConfig::for_setting(Setting::S3)
         };
         let crowded_policies: &[&'static str] = if world == OthersPreset::Calibrated {
-            &["straight", "planner"]
+            &["straight", "planner", "planner-hover"]
         } else {
             &["straight"]
         };
@@ -149,7 +149,7 @@ pub fn golden_cases() -> Vec<GoldenCase> {
                 .expect("a valid polygon"),
         );
         let polygon_policies: &[&'static str] = if world == OthersPreset::Calibrated {
-            &["waypoints", "planner"]
+            &["waypoints", "planner", "planner-hover"]
         } else {
             &["waypoints"]
         };
