@@ -27,12 +27,27 @@ impl Action {
     }
 }
 
+/// The most actions an action set may have (the paper's has 35; a network's output layer is one
+/// unit per action).
+pub const MAX_ACTIONS: usize = 1024;
+
 /// Why a motion config cannot produce a valid action set.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum ActionSetError {
     /// No speeds or no rotations.
     #[error("motion: the action set is empty (speeds: {speeds}, rotations: {rotations})")]
     Empty {
+        /// Number of speeds.
+        speeds: usize,
+        /// Number of rotations.
+        rotations: usize,
+    },
+    /// More speeds × rotations than [`MAX_ACTIONS`] (refused before allocating them).
+    #[error(
+        "motion: {speeds} speeds × {rotations} rotations is more than the {} actions a set may have",
+        MAX_ACTIONS
+    )]
+    TooMany {
         /// Number of speeds.
         speeds: usize,
         /// Number of rotations.
@@ -73,6 +88,12 @@ impl ActionSet {
     pub fn new(motion: &MotionConfig, dt: f64) -> Result<Self, ActionSetError> {
         if motion.speeds.is_empty() || motion.rotations.is_empty() {
             return Err(ActionSetError::Empty {
+                speeds: motion.speeds.len(),
+                rotations: motion.rotations.len(),
+            });
+        }
+        if motion.speeds.len().saturating_mul(motion.rotations.len()) > MAX_ACTIONS {
+            return Err(ActionSetError::TooMany {
                 speeds: motion.speeds.len(),
                 rotations: motion.rotations.len(),
             });
@@ -149,6 +170,31 @@ impl Default for ActionSet {
 mod tests {
     use super::*;
     use std::f64::consts::PI;
+
+    #[test]
+    fn a_set_of_a_million_actions_is_refused_before_it_is_built() {
+        let motion = MotionConfig {
+            speeds: vec![1.0; 1000],
+            rotations: vec![0.0; 1000],
+            ..MotionConfig::default()
+        };
+        let e = ActionSet::new(&motion, 1.0).unwrap_err();
+        assert!(
+            matches!(
+                e,
+                ActionSetError::TooMany {
+                    speeds: 1000,
+                    rotations: 1000
+                }
+            ),
+            "{e:?}"
+        );
+        assert!(
+            e.to_string()
+                .starts_with("motion: 1000 speeds × 1000 rotations"),
+            "{e}"
+        );
+    }
 
     #[test]
     fn default_set_has_35_actions_in_speed_major_order() {

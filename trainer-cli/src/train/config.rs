@@ -174,6 +174,15 @@ fn one() -> usize {
     1
 }
 
+/// The most hidden layers a trained network may have.
+pub const MAX_HIDDEN_LAYERS: usize = 8;
+/// The most units a hidden layer may have.
+pub const MAX_UNITS: usize = 4096;
+/// The largest replay memory, in transitions.
+pub const MAX_REPLAY: usize = 10_000_000;
+/// The most demonstration episodes.
+pub const MAX_DEMONSTRATIONS: u64 = 100_000;
+
 impl TrainConfig {
     /// The defaults for `algo` in `setting`.
     pub fn new(name: &str, algo: Algo, setting: Setting) -> Self {
@@ -268,7 +277,11 @@ impl TrainConfig {
             (0.0..=1.0).contains(&self.gamma),
             "--gamma must be in [0, 1]"
         );
-        anyhow::ensure!(self.lr > 0.0, "--lr must be > 0");
+        anyhow::ensure!(
+            self.lr.is_finite() && self.lr > 0.0,
+            "--lr must be finite and > 0, got {}",
+            self.lr
+        );
         anyhow::ensure!(
             (0.0..=1.0).contains(&self.eps_start) && (0.0..=1.0).contains(&self.eps_end),
             "ε must be in [0, 1]"
@@ -281,6 +294,25 @@ impl TrainConfig {
         anyhow::ensure!(
             !self.hidden.is_empty() && self.hidden.iter().all(|&h| h > 0),
             "hidden layers must be non-empty"
+        );
+        // Refused before a network or a memory is allocated.
+        anyhow::ensure!(
+            self.hidden.len() <= MAX_HIDDEN_LAYERS && self.hidden.iter().all(|&h| h <= MAX_UNITS),
+            "hidden: at most {MAX_HIDDEN_LAYERS} layers of at most {MAX_UNITS} units, got {:?}",
+            self.hidden
+                .iter()
+                .take(MAX_HIDDEN_LAYERS + 1)
+                .collect::<Vec<_>>()
+        );
+        anyhow::ensure!(
+            self.replay <= MAX_REPLAY,
+            "--replay must be at most {MAX_REPLAY}, got {}",
+            self.replay
+        );
+        anyhow::ensure!(
+            self.demonstrations.episodes <= MAX_DEMONSTRATIONS,
+            "demonstrations.episodes must be at most {MAX_DEMONSTRATIONS}, got {}",
+            self.demonstrations.episodes
         );
         anyhow::ensure!(
             self.checkpoint_every > 0,

@@ -292,6 +292,24 @@ fn the_demonstration_share_decays_linearly_then_holds() {
     assert!(err.contains("share_end"), "{err}");
 }
 
+#[test]
+fn a_config_that_would_diverge_or_exhaust_memory_is_refused_before_the_first_episode() {
+    let refused = |edit: &dyn Fn(&mut TrainConfig)| {
+        let mut cfg = tiny("refused", 1);
+        edit(&mut cfg);
+        cfg.validate().unwrap_err().to_string()
+    };
+    assert!(refused(&|c| c.lr = f64::NAN).starts_with("--lr must be finite"));
+    assert!(refused(&|c| c.lr = f64::INFINITY).starts_with("--lr must be finite"));
+    assert!(refused(&|c| c.batch = 0).starts_with("--batch must be in 1..=--replay"));
+    assert!(refused(&|c| c.hidden = vec![1_000_000_000]).starts_with("hidden: at most 8 layers"));
+    assert!(refused(&|c| c.replay = usize::MAX).starts_with("--replay must be at most"));
+    assert!(
+        refused(&|c| c.demonstrations.episodes = u64::MAX)
+            .starts_with("demonstrations.episodes must be at most")
+    );
+}
+
 /// `tiny` learning from two planner episodes, with 10 pre-training steps and 3-step returns.
 fn tiny_dqfd(name: &str, episodes: u64, share_end: Option<f64>) -> TrainConfig {
     let mut cfg = tiny(name, episodes);
