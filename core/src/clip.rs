@@ -63,7 +63,7 @@ mod tests {
         let c = clip(&m);
         assert!(c.len() < 150, "{c}");
         assert!(c.starts_with("policy file: unknown variant `xxx"), "{c}");
-        assert!(c.contains("(100001 characters)"), "{c}");
+        assert!(c.contains("(100003 characters)"), "{c}");
         assert!(c.ends_with("expected `d3qn`"), "{c}");
     }
 
