@@ -39,6 +39,9 @@ pub mod limits {
     pub const DATA: f64 = 1e6;
     /// Largest extent of the area along an axis.
     pub const AREA: f64 = 1e6;
+    /// Longest scenario text in bytes (a scenario at every other limit, pretty-printed, is
+    /// smaller): a longer one is refused before it is parsed.
+    pub const TEXT_BYTES: usize = 4 << 20;
 }
 
 /// A mission: the map, the typical UAV, the IoT nodes and the other UAVs.
@@ -184,6 +187,16 @@ impl ScenarioError {
 impl Scenario {
     /// Parses and validates a scenario file.
     pub fn from_json(text: &str) -> Result<Self, ScenarioError> {
+        if text.len() > limits::TEXT_BYTES {
+            return Err(ScenarioError::field(
+                "scenario",
+                format!(
+                    "is {} bytes long, more than the {} a scenario may have",
+                    text.len(),
+                    limits::TEXT_BYTES
+                ),
+            ));
+        }
         let de = &mut serde_json::Deserializer::from_str(text);
         let scenario: Scenario = serde_path_to_error::deserialize(de).map_err(|e| {
             let path = e.path().to_string();

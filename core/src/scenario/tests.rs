@@ -401,3 +401,33 @@ fn random_maps_with_impossible_sizes_are_errors() {
     let err = generate(&cfg(&rz), &mut WorldRng::seed_from_u64(1)).unwrap_err();
     assert!(matches!(err, GenerateError::Crowded { .. }), "{err}");
 }
+
+#[test]
+fn a_scenario_at_every_limit_fits_the_text_limit_and_a_longer_text_is_refused_unparsed() {
+    // 64 polygon zones of 256 vertices, 200 nodes and 500 other UAVs, pretty-printed, with
+    // long decimals: the largest scenario the limits allow is well under TEXT_BYTES.
+    let vertex = "[12.345678901234567, 98.76543210987654]";
+    let polygon = format!(
+        r#"{{"polygon": [{}]}}"#,
+        vec![vertex; limits::POLYGON_VERTICES].join(", ")
+    );
+    let zones = vec![polygon.as_str(); limits::ZONES].join(",\n    ");
+    let node = r#"{"position": [12.345678901234567, 98.76543210987654], "data": 2.5}"#;
+    let other = r#"{"start": [12.345678901234567, 98.76543210987654], "destination": [98.76543210987654, 12.345678901234567], "radius": 1.0, "preferred_speed": 3.0}"#;
+    let text = format!(
+        r#"{{"version": 1, "no_fly_zones": [{zones}], "uav": {{"start": [5, 5], "destination": [95, 95]}}, "nodes": [{}], "others": [{}]}}"#,
+        vec![node; limits::NODES].join(",\n    "),
+        vec![other; limits::OTHERS].join(",\n    ")
+    );
+    assert!(text.len() < limits::TEXT_BYTES / 2, "{} bytes", text.len());
+    // A longer text is refused by its length alone (here it is not even JSON).
+    let long = " ".repeat(limits::TEXT_BYTES + 1);
+    assert_eq!(
+        error(&long),
+        format!(
+            "scenario: is {} bytes long, more than the {} a scenario may have",
+            limits::TEXT_BYTES + 1,
+            limits::TEXT_BYTES
+        )
+    );
+}
