@@ -79,7 +79,7 @@ try {
   metrics.menu_groups = await page.locator("[data-testid=policy-a] optgroup").evaluateAll((gs) => gs.map((g) => `${g.label} (${g.children.length})`));
   const learned = await page.locator("[data-testid=policy-a] optgroup:not([label=Baselines]) option").count();
   if (learned < 1 || learned > 8) fail(`menu: ${learned} learned policies`);
-  if (metrics.menu_groups[metrics.menu_groups.length - 1] !== "Baselines (3)") fail(`menu: ${metrics.menu_groups}`);
+  if (metrics.menu_groups[metrics.menu_groups.length - 1] !== "Baselines (4)") fail(`menu: ${metrics.menu_groups}`);
   const labels = await page.locator("[data-testid=policy-a] option").allInnerTexts();
   if (labels.some((l) => l.length > 40)) fail(`menu: a label over 40 characters: ${labels}`);
   metrics.description = await page.locator("[data-testid=description]").innerText();
