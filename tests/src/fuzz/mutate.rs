@@ -137,14 +137,10 @@ fn nth_node<'a>(v: &'a mut Value, n: usize, seen: &mut usize) -> Option<&'a mut 
     }
     *seen += 1;
     match v {
-        Value::Array(a) => a.iter_mut().find_map(|c| nth_node_inner(c, n, seen)),
-        Value::Object(o) => o.values_mut().find_map(|c| nth_node_inner(c, n, seen)),
+        Value::Array(a) => a.iter_mut().find_map(|c| nth_node(c, n, seen)),
+        Value::Object(o) => o.values_mut().find_map(|c| nth_node(c, n, seen)),
         _ => None,
     }
-}
-
-fn nth_node_inner<'a>(v: &'a mut Value, n: usize, seen: &mut usize) -> Option<&'a mut Value> {
-    nth_node(v, n, seen)
 }
 
 fn mutate_node(rng: &mut impl Rng, v: &mut Value) -> bool {

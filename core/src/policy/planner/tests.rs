@@ -8,14 +8,7 @@ use crate::scenario::Scenario;
 use crate::policy::tests::scenario_with as scenario;
 
 fn fly(s: &Scenario) -> (World, Planner) {
-    let mut w = World::new(&EnvConfig::default(), s).unwrap();
-    let mut p = Planner::default();
-    Policy::reset(&mut p, &w);
-    while !w.is_done() {
-        let a = p.act(&w);
-        w.step(a);
-    }
-    (w, p)
+    fly_with(s, Planner::default())
 }
 
 #[test]

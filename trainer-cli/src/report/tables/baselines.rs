@@ -138,18 +138,7 @@ pub(super) fn baselines(r: &mut Runner) -> Result<String> {
             PaperCell::cr(paper_cr),
         ));
     }
-    for (planner, label, key) in [
-        (
-            PolicyChoice::planner(),
-            "Data-aware planner + shield (beyond the paper, no learning)",
-            "planner",
-        ),
-        (
-            PolicyChoice::planner_hover(),
-            "Hovering planner + shield (beyond the paper, no learning)",
-            "planner-hover",
-        ),
-    ] {
+    for (planner, label, key) in super::planners() {
         let p0 = r.cell(&planner, &g0, SensingNoise::default())?;
         let p20 = r.cell(&planner, &g20, SensingNoise::default())?;
         rows.push(vec![

@@ -122,6 +122,22 @@ fn generator(
     }
 }
 
+/// The two planners as the tables' rows name them: the policy, its label and its CSV key.
+fn planners() -> [(PolicyChoice, &'static str, &'static str); 2] {
+    [
+        (
+            PolicyChoice::planner(),
+            "Data-aware planner + shield (beyond the paper, no learning)",
+            "planner",
+        ),
+        (
+            PolicyChoice::planner_hover(),
+            "Hovering planner + shield (beyond the paper, no learning)",
+            "planner-hover",
+        ),
+    ]
+}
+
 /// The seed of a cell's sensing noise: `base` mixed with the FNV-1a digest of the cell's
 /// definition (the policy's id, the generator, the noise and the world of other UAVs).
 fn cell_seed(

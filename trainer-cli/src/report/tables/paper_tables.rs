@@ -6,7 +6,6 @@ use std::fmt::Write as _;
 use anyhow::Result;
 use uav_core::config::Setting;
 use uav_core::observation::SensingNoise;
-use uav_core::policy::PolicyChoice;
 
 use super::{Runner, generator};
 use crate::report::cells::{CSV_HEADER, PaperCell, Rate, cell, csv_row, emit, missing, pct};
@@ -376,18 +375,7 @@ pub(super) fn algorithms(r: &mut Runner) -> Result<String> {
         }
     }
     // Beyond the paper: the classical planners (no learning) every learned policy must beat.
-    for (planner, label, key) in [
-        (
-            PolicyChoice::planner(),
-            "Data-aware planner + shield (beyond the paper, no learning)",
-            "planner",
-        ),
-        (
-            PolicyChoice::planner_hover(),
-            "Hovering planner + shield (beyond the paper, no learning)",
-            "planner-hover",
-        ),
-    ] {
+    for (planner, label, key) in super::planners() {
         let s = r.cell(
             &planner,
             &generator(100.0, (5, 10), (1.0, 3.0), (2, 10)),
