@@ -3,6 +3,7 @@
 
 use serde::{Deserialize, Serialize};
 
+use crate::clip::Num;
 use crate::config::MotionConfig;
 use crate::geometry::{Vec2, unit};
 
@@ -54,7 +55,11 @@ pub enum ActionSetError {
         rotations: usize,
     },
     /// A speed outside [0, v_max].
-    #[error("motion.speeds[{index}]: {value} is outside [0, max_speed = {max}]")]
+    #[error(
+        "motion.speeds[{index}]: {} is outside [0, max_speed = {}]",
+        Num(*value),
+        Num(*max)
+    )]
     Speed {
         /// Position in the list.
         index: usize,
@@ -64,7 +69,11 @@ pub enum ActionSetError {
         max: f64,
     },
     /// A rotation beyond the rotation limit.
-    #[error("motion.rotations[{index}]: |{value}| exceeds max_rotation = {max}")]
+    #[error(
+        "motion.rotations[{index}]: |{}| exceeds max_rotation = {}",
+        Num(*value),
+        Num(*max)
+    )]
     Rotation {
         /// Position in the list.
         index: usize,

@@ -2,6 +2,22 @@
 //! number or its line of 50 000 braces is cut here, so that the message still names the field
 //! and the reason and stays short enough to read ([`clip`]).
 
+/// A number as a refusal quotes it: as Rust writes it when that is short (`7`, `0.35`), in
+/// scientific notation otherwise (`1e300`, not 301 digits).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Num(pub f64);
+
+impl std::fmt::Display for Num {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let plain = format!("{}", self.0);
+        if plain.len() <= 24 {
+            f.write_str(&plain)
+        } else {
+            write!(f, "{:e}", self.0)
+        }
+    }
+}
+
 /// Words (runs without spaces) longer than this are cut.
 pub const MAX_WORD: usize = 48;
 
@@ -47,6 +63,15 @@ pub fn clip(message: &str) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn numbers_are_quoted_short() {
+        assert_eq!(Num(7.0).to_string(), "7");
+        assert_eq!(Num(-0.35).to_string(), "-0.35");
+        assert_eq!(Num(1e300).to_string(), "1e300");
+        assert_eq!(Num(-1.5e-300).to_string(), "-1.5e-300");
+        assert_eq!(Num(f64::NAN).to_string(), "NaN");
+    }
 
     #[test]
     fn a_short_message_is_kept_as_it_is() {

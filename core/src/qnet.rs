@@ -23,7 +23,7 @@ mod packed;
 
 #[cfg(test)]
 use file::encode_f32;
-pub use file::{LayerFile, PolicyError, PolicyFile, Standardizer};
+pub use file::{LayerFile, MAX_FILE_BYTES, PolicyError, PolicyFile, Standardizer};
 use file::{check_finite, decode_f32};
 
 pub use ensemble::ensemble;

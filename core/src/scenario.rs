@@ -28,9 +28,9 @@ pub mod limits {
     /// Most vertices of one polygon.
     pub const POLYGON_VERTICES: usize = 256;
     /// Most IoT nodes.
-    pub const NODES: usize = 200;
+    pub const NODES: usize = crate::config::MAX_NODES;
     /// Most other UAVs.
-    pub const OTHERS: usize = 500;
+    pub const OTHERS: usize = crate::config::MAX_OTHERS;
     /// Longest deadline in seconds.
     pub const DEADLINE_S: f64 = 10_000.0;
     /// Largest radius of any UAV.

@@ -40,7 +40,7 @@ fn every_input_that_once_failed_gets_a_plain_answer() {
 #[test]
 fn the_mutations_of_each_parser_start_from_inputs_it_accepts() {
     for p in Parser::ALL {
-        let seeds = p.seeds();
+        let seeds = p.seed_texts();
         assert!(!seeds.is_empty(), "{}: no seeds", p.name());
         for (k, s) in seeds.iter().enumerate() {
             assert_eq!(p.parse(s.as_bytes()), Ok(()), "{} seed {k}", p.name());

@@ -13,7 +13,7 @@
 use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result, bail, ensure};
-use clap::Parser;
+use clap::{CommandFactory, FromArgMatches};
 use serde::Deserialize;
 
 use crate::cli::{Cli, Command, DistilArgs, EnsembleArgs, TrainArgs};
@@ -91,6 +91,10 @@ pub enum Step {
 /// The longest command a stage may have, in bytes.
 pub const MAX_RUN: usize = 4096;
 
+/// The longest recipe file in bytes (the lineup's are under 4 KB): a longer one is refused
+/// before it is parsed.
+pub const MAX_TEXT: usize = 1 << 20;
+
 impl Recipe {
     /// Reads and checks a recipe file: every stage parses as a `trainer-cli` command.
     pub fn read(path: &Path) -> Result<Self> {
@@ -107,6 +111,11 @@ impl Recipe {
     }
 
     fn parse_unclipped(text: &str) -> Result<Self> {
+        ensure!(
+            text.len() <= MAX_TEXT,
+            "recipe: is {} bytes long, more than the {MAX_TEXT} a recipe may have",
+            text.len()
+        );
         let recipe: Recipe = toml::from_str(text)
             .map_err(|e| anyhow::anyhow!(uav_core::clip::clip(&e.to_string())))?;
         ensure!(
@@ -147,7 +156,7 @@ impl Recipe {
             .with_context(|| format!("stage[{i}].run: unbalanced quotes in `{}`", stage.run))?;
         let mut argv = vec!["trainer-cli".to_string()];
         argv.extend(words.into_iter().skip_while(|w| w.ends_with("trainer-cli")));
-        let cli = Cli::try_parse_from(&argv).map_err(|e| {
+        let cli = parse_cli(&argv).map_err(|e| {
             // clap's message without its usage lines ("error: ..." and what it names).
             let text = e.to_string();
             let said: Vec<&str> = text
@@ -199,6 +208,19 @@ impl Recipe {
     pub fn ship_path(&self, runs: &Path) -> PathBuf {
         PathBuf::from(self.ship.replace("{runs}", &runs.to_string_lossy()))
     }
+}
+
+/// `argv` parsed as `Cli::try_parse_from` does, by one `clap::Command` per thread built once:
+/// building trainer-cli's command (every subcommand's arguments) costs more than parsing a
+/// stage, and a recipe has several.
+fn parse_cli(argv: &[String]) -> Result<Cli, clap::Error> {
+    thread_local! {
+        static COMMAND: std::cell::RefCell<clap::Command> = std::cell::RefCell::new(Cli::command());
+    }
+    COMMAND.with_borrow_mut(|cmd| {
+        let mut matches = cmd.try_get_matches_from_mut(argv)?;
+        Cli::from_arg_matches_mut(&mut matches).map_err(|e| e.format(cmd))
+    })
 }
 
 #[cfg(test)]
@@ -296,5 +318,11 @@ run = "distil {runs}/tiny-e.json --name tiny-distilled --out '{runs}/tiny distil
             "{base}[[stage]]\nrun = \"ensemble --name e --out e.json a.json\"\n[check]\nepisodes = 3\n{record}"
         );
         assert!(e(&ens).contains("`train` stage"), "{}", e(&ens));
+        let long = format!("{stage}# {}\n", "x".repeat(MAX_TEXT));
+        assert!(
+            e(&long).starts_with("recipe: is 1048") && e(&long).contains("1048576 a recipe"),
+            "{}",
+            e(&long)
+        );
     }
 }

@@ -33,7 +33,8 @@ pub struct Manifest {
 
 /// Parses the manifest.
 pub fn parse_manifest(text: &str) -> Result<Manifest, String> {
-    serde_json::from_str(text).map_err(|e| format!("policies/index.json: {e}"))
+    serde_json::from_str(text)
+        .map_err(|e| uav_core::clip::clip(&format!("policies/index.json: {e}")))
 }
 
 /// Fetches `url` as text.

@@ -20,7 +20,8 @@ pub struct Index {
 
 /// Parses the index.
 pub fn parse_index(text: &str) -> Result<Index, String> {
-    serde_json::from_str(text).map_err(|e| format!("scenarios/index.json: {e}"))
+    serde_json::from_str(text)
+        .map_err(|e| uav_core::clip::clip(&format!("scenarios/index.json: {e}")))
 }
 
 /// Fetches the index.

@@ -8,7 +8,9 @@ use std::f64::consts::PI;
 
 use crate::geometry::{Rect, Vec2, Zone};
 
+mod check;
 mod others;
+pub use check::{ConfigError, MAX_NODES, MAX_OTHERS, MAX_RAYS};
 pub use others::{OthersConfig, OthersPreset, SensedVelocity};
 
 /// Everything that shapes an episode except the scenario itself.

@@ -77,6 +77,10 @@ pub struct PolicyFile {
     pub meta: BTreeMap<String, String>,
 }
 
+/// The longest policy file in bytes: an ensemble of a dozen networks of the paper's shape fits
+/// (the shipped three-member teacher is 3.9 MB); a longer file is refused before it is parsed.
+pub const MAX_FILE_BYTES: usize = 16 << 20;
+
 /// Why a policy file was rejected.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum PolicyError {
@@ -156,6 +160,12 @@ impl LayerFile {
 impl PolicyFile {
     /// Parses and validates a policy file.
     pub fn from_json(text: &str) -> Result<Self, PolicyError> {
+        if text.len() > MAX_FILE_BYTES {
+            return Err(PolicyError::Parse(format!(
+                "is {} bytes long, more than the {MAX_FILE_BYTES} a policy file may have",
+                text.len()
+            )));
+        }
         let file: PolicyFile = serde_json::from_str(text)
             .map_err(|e| PolicyError::Parse(crate::clip::clip(&e.to_string())))?;
         file.network()?;
@@ -185,6 +195,9 @@ impl PolicyFile {
             });
         }
         let shape = |field: String, message: String| PolicyError::Shape { field, message };
+        self.env
+            .check()
+            .map_err(|e| shape(format!("env.{}", e.field), e.message))?;
         let set = ActionSet::new(&self.env.motion, self.env.world.dt)
             .map_err(|e| shape("env.motion".into(), e.to_string()))?;
         if set.actions() != self.actions.as_slice() {

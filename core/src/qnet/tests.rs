@@ -187,6 +187,17 @@ fn bad_files_get_errors_naming_the_problem() {
             .starts_with("policy file: ")
     );
     assert!(PolicyFile::from_json(r#"{"format": "skyharvest-policy"}"#).is_err());
+    // An environment no world accepts: refused before its observation length is computed.
+    let mut f = good.clone();
+    f.env.sensing.max_nodes = usize::MAX;
+    check(f, "policy file: env.sensing.max_nodes: must be <= 200");
+    // A file longer than any ensemble needs is refused before it is parsed (no 16 MB of JSON
+    // read first).
+    let long = format!("{{{}", " ".repeat(MAX_FILE_BYTES));
+    assert_eq!(
+        PolicyFile::from_json(&long).unwrap_err().to_string(),
+        "policy file: is 16777217 bytes long, more than the 16777216 a policy file may have"
+    );
 }
 
 /// Random layers of `sizes`, weights spanning seven orders of magnitude; `zero_outside(l, o)`

@@ -71,42 +71,10 @@ pub struct World {
     sub_positions: Scratch<Vec2>,
 }
 
-fn check_config(cfg: &EnvConfig) -> Result<(), WorldError> {
-    let bad = |field, message: String| Err(WorldError::Config { field, message });
-    if !(cfg.world.dt > 0.0 && cfg.world.dt.is_finite()) {
-        return bad("world.dt", format!("must be > 0, got {}", cfg.world.dt));
-    }
-    if cfg.world.goal_tolerance.is_nan() || cfg.world.goal_tolerance < 0.0 {
-        return bad(
-            "world.goal_tolerance",
-            format!("must be >= 0, got {}", cfg.world.goal_tolerance),
-        );
-    }
-    if cfg.motion.max_speed.is_nan() || cfg.motion.max_speed <= 0.0 {
-        return bad(
-            "motion.max_speed",
-            format!("must be > 0, got {}", cfg.motion.max_speed),
-        );
-    }
-    if !(cfg.others.time_horizon > 0.0 && cfg.others.time_horizon_obst > 0.0) {
-        return bad(
-            "others.time_horizon",
-            "time horizons must be > 0".to_string(),
-        );
-    }
-    if cfg.others.orca_substeps == 0 || cfg.radio.substeps == 0 {
-        return bad("substeps", "sub-step counts must be >= 1".to_string());
-    }
-    if cfg.others.orca_substeps > 1000 || cfg.radio.substeps > 1000 {
-        return bad("substeps", "sub-step counts must be <= 1000".to_string());
-    }
-    Ok(())
-}
-
 impl World {
     /// Builds the world of `scenario` under `cfg`.
     pub fn new(cfg: &EnvConfig, scenario: &Scenario) -> Result<Self, WorldError> {
-        check_config(cfg)?;
+        cfg.check()?;
         scenario.validate()?;
         let actions = ActionSet::new(&cfg.motion, cfg.world.dt)?;
         let mut world = World {

@@ -121,11 +121,6 @@ pub enum WorldError {
     #[error(transparent)]
     Actions(#[from] ActionSetError),
     /// A config value is unusable.
-    #[error("config.{field}: {message}")]
-    Config {
-        /// The field.
-        field: &'static str,
-        /// Why.
-        message: String,
-    },
+    #[error(transparent)]
+    Config(#[from] crate::config::ConfigError),
 }

@@ -282,6 +282,28 @@ fn bad_configs_are_named() {
             .to_string()
             .starts_with("motion.speeds[5]")
     );
+    // Counts that size the observation are bounded (a hostile --config is refused, not
+    // allocated).
+    let mut cfg = EnvConfig::default();
+    cfg.sensing.max_nodes = usize::MAX;
+    assert_eq!(
+        World::new(&cfg, &s).unwrap_err().to_string(),
+        format!(
+            "config.sensing.max_nodes: must be <= 200, got {}",
+            usize::MAX
+        )
+    );
+    let mut cfg = EnvConfig::default();
+    cfg.sensing.rays = 361;
+    assert_eq!(
+        World::new(&cfg, &s).unwrap_err().to_string(),
+        "config.sensing.rays: must be <= 360, got 361"
+    );
+    let mut cfg = EnvConfig::default();
+    cfg.sensing.max_neighbors = 200;
+    cfg.sensing.max_nodes = 200;
+    cfg.sensing.rays = 360;
+    assert!(World::new(&cfg, &s).is_ok(), "the largest allowed counts");
 }
 
 /// One other UAV flying head-on at `speed` at the typical UAV, which flies straight at full

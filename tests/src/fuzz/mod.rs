@@ -13,9 +13,8 @@ use std::time::{Duration, Instant};
 
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
-use serde_json::Value;
 
-pub use parsers::Parser;
+pub use parsers::{Parser, Seed};
 
 /// No input may take longer than this.
 pub const SLOW: Duration = Duration::from_millis(100);
@@ -141,13 +140,12 @@ pub fn judge(
 /// generators seeded with `seed` (thread k's with `seed + k`).
 pub fn run(parser: Parser, count: u64, seed: u64, threads: u64, memory: &dyn PeakMemory) -> Report {
     let seeds = parser.seeds();
-    let trees: Vec<Option<Value>> = seeds.iter().map(|s| serde_json::from_str(s).ok()).collect();
     let threads = threads.max(1);
     let mut total = Report::default();
     std::thread::scope(|scope| {
         let handles: Vec<_> = (0..threads)
             .map(|k| {
-                let (seeds, trees) = (&seeds, &trees);
+                let seeds = &seeds;
                 let n = count / threads + u64::from(k < count % threads);
                 // The main thread's stack (8 MB): what a front end parses on.
                 std::thread::Builder::new()
@@ -157,7 +155,7 @@ pub fn run(parser: Parser, count: u64, seed: u64, threads: u64, memory: &dyn Pea
                         let mut r = Report::default();
                         for i in 0..n {
                             let s = (i as usize) % seeds.len();
-                            let input = parser.mutate(&mut rng, &seeds[s], trees[s].as_ref());
+                            let input = parser.mutate(&mut rng, &seeds[s]);
                             if let Some(path) = std::env::var_os("FUZZ_TRACE") {
                                 // Each input on disk before it is parsed (an abort leaves it there).
                                 let _ = std::fs::write(path, &input);

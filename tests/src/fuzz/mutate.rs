@@ -6,14 +6,24 @@
 use rand::{Rng, RngExt};
 use serde_json::{Map, Value};
 
-/// How long the long arrays are: most are 10 000 elements, one in [`HUGE_EVERY`] of them
-/// 10^6 (the input a parser must refuse without a runaway allocation), within a budget of
-/// text ([`LONG_BYTES`], [`HUGE_BYTES`]) so that the inputs themselves stay a few MB.
+/// How long the long arrays are: most are 1 000 elements, one in [`LONG_EVERY`] of them
+/// 10 000 and one in [`HUGE_EVERY`] 10^6 (the input a parser must refuse without a runaway
+/// allocation), each within a budget of text ([`SHORT_BYTES`], [`LONG_BYTES`], [`HUGE_BYTES`])
+/// so that the inputs themselves stay a few MB. Parsing a long array costs milliseconds, so
+/// they are drawn rarely enough that a million inputs per parser take minutes.
+const SHORT_ARRAY: usize = 1_000;
 const LONG_ARRAY: usize = 10_000;
 const HUGE_ARRAY: usize = 1_000_000;
-const HUGE_EVERY: u32 = 200;
+const LONG_EVERY: u32 = 20;
+const HUGE_EVERY: u32 = 2_000;
+const SHORT_BYTES: usize = 64 << 10;
 const LONG_BYTES: usize = 2 << 20;
 const HUGE_BYTES: usize = 48 << 20;
+
+/// What stands in a tree for a long array until the text is written: a string no valid file
+/// holds, replaced in the text by the array (its element's text repeated), so that a long
+/// array is neither cloned element by element nor serialised twice.
+const LONG_MARK: &str = "\u{1}long array\u{1}";
 
 /// How deep the deep nesting of a tree goes (serde_json's limit is 128); raw mutations nest
 /// [`DEEP_TEXT`] deep.
@@ -25,16 +35,16 @@ pub fn mutate(rng: &mut impl Rng, text: &str, tree: Option<&Value>) -> Vec<u8> {
     match (tree, rng.random_range(0..10u32)) {
         (Some(tree), 0..=6) => {
             let mut v = tree.clone();
-            let mut long = false;
+            let mut long = None;
             for _ in 0..rng.random_range(1..=3u32) {
-                if mutate_tree(rng, &mut v) {
-                    // An array grew long: no more mutations (they would walk every element),
-                    // and no indentation (it would multiply the text).
-                    long = true;
+                long = mutate_tree(rng, &mut v);
+                if long.is_some() {
+                    // An array grew long: no more mutations, and no indentation (it would
+                    // multiply the text).
                     break;
                 }
             }
-            let mut out = if long || rng.random_bool(0.5) {
+            let mut out = if long.is_some() || rng.random_bool(0.5) {
                 serde_json::to_string(&v)
             } else {
                 serde_json::to_string_pretty(&v)
@@ -45,6 +55,9 @@ pub fn mutate(rng: &mut impl Rng, text: &str, tree: Option<&Value>) -> Vec<u8> {
             }
             if rng.random_bool(0.1) {
                 out = duplicate_key(rng, &out);
+            }
+            if let Some(long) = long {
+                out = long.write_into(&out);
             }
             out.into_bytes()
         }
@@ -112,15 +125,40 @@ pub fn mutate_bytes(rng: &mut impl Rng, bytes: &[u8]) -> Vec<u8> {
     b
 }
 
-/// Applies one structured mutation at a random node of `v`; whether an array grew long.
-fn mutate_tree(rng: &mut impl Rng, v: &mut Value) -> bool {
+/// An array grown long: its element's text and its length, written in place of [`LONG_MARK`].
+struct LongArray {
+    element: String,
+    len: usize,
+}
+
+impl LongArray {
+    /// `text` (a tree's JSON) with the mark replaced by the array.
+    fn write_into(&self, text: &str) -> String {
+        let mark = serde_json::to_string(LONG_MARK).unwrap_or_default();
+        let Some(at) = text.find(&mark) else {
+            return text.to_string();
+        };
+        let mut out = String::with_capacity(text.len() + self.len * (self.element.len() + 1));
+        out.push_str(&text[..at]);
+        out.push('[');
+        for k in 0..self.len {
+            if k > 0 {
+                out.push(',');
+            }
+            out.push_str(&self.element);
+        }
+        out.push(']');
+        out.push_str(&text[at + mark.len()..]);
+        out
+    }
+}
+
+/// Applies one structured mutation at a random node of `v`; the array that grew long, if one did.
+fn mutate_tree(rng: &mut impl Rng, v: &mut Value) -> Option<LongArray> {
     let count = count_nodes(v);
     let target = rng.random_range(0..count);
     let mut seen = 0;
-    match nth_node(v, target, &mut seen) {
-        Some(node) => mutate_node(rng, node),
-        None => false,
-    }
+    nth_node(v, target, &mut seen).and_then(|node| mutate_node(rng, node))
 }
 
 fn count_nodes(v: &Value) -> usize {
@@ -143,7 +181,7 @@ fn nth_node<'a>(v: &'a mut Value, n: usize, seen: &mut usize) -> Option<&'a mut 
     }
 }
 
-fn mutate_node(rng: &mut impl Rng, v: &mut Value) -> bool {
+fn mutate_node(rng: &mut impl Rng, v: &mut Value) -> Option<LongArray> {
     match v {
         Value::Object(o) if !o.is_empty() && rng.random_bool(0.5) => {
             let keys: Vec<String> = o.keys().cloned().collect();
@@ -167,15 +205,19 @@ fn mutate_node(rng: &mut impl Rng, v: &mut Value) -> bool {
                 a.remove(rng.random_range(0..a.len()));
             }
             2 if !a.is_empty() => {
-                let e = a[rng.random_range(0..a.len())].clone();
-                let size = serde_json::to_string(&e).map_or(1, |t| t.len() + 1);
-                let len = if rng.random_ratio(1, HUGE_EVERY) {
-                    HUGE_ARRAY.min(HUGE_BYTES / size)
+                let e = &a[rng.random_range(0..a.len())];
+                let element = serde_json::to_string(e).unwrap_or_default();
+                let size = element.len() + 1;
+                let (n, budget) = if rng.random_ratio(1, HUGE_EVERY) {
+                    (HUGE_ARRAY, HUGE_BYTES)
+                } else if rng.random_ratio(1, LONG_EVERY) {
+                    (LONG_ARRAY, LONG_BYTES)
                 } else {
-                    LONG_ARRAY.min(LONG_BYTES / size)
+                    (SHORT_ARRAY, SHORT_BYTES)
                 };
-                a.resize(len.max(a.len()), e);
-                return true;
+                let len = n.min(budget / size).max(a.len());
+                *v = Value::from(LONG_MARK);
+                return Some(LongArray { element, len });
             }
             _ if !a.is_empty() => {
                 let e = a[rng.random_range(0..a.len())].clone();
@@ -226,7 +268,7 @@ fn mutate_node(rng: &mut impl Rng, v: &mut Value) -> bool {
             };
         }
     }
-    false
+    None
 }
 
 /// Replaces one number of the JSON text `s` by `NaN`, `Infinity`, `-Infinity` or `1e999`.

@@ -7,11 +7,57 @@ use std::sync::Arc;
 use base64::Engine as _;
 use rand::{Rng, RngExt};
 use serde_json::Value;
+use uav_core::EnvConfig;
+use uav_core::config::Setting;
+use uav_core::observation::Observer;
 use uav_core::policy::PolicyChoice;
+use uav_core::qnet::Algo;
 use uav_core::qnet::{Dense, LayerFile, PolicyFile};
 use uav_core::scenario::Scenario;
+use uav_core::world::World;
 
 use super::mutate::{mutate, mutate_bytes};
+
+/// A valid input, prepared once for its mutations: its text, its JSON tree when it has one, and
+/// the parts a parser mutates one by one (a batch's lines; a share link's scenario, decoded),
+/// each with its tree.
+#[derive(Clone, Debug)]
+pub struct Seed {
+    /// The input as the parser reads it.
+    pub text: String,
+    /// Its JSON tree, if it is JSON.
+    pub tree: Option<Value>,
+    /// Its parts, each with its JSON tree.
+    pub parts: Vec<(String, Option<Value>)>,
+}
+
+impl Seed {
+    fn new(parser: Parser, text: String) -> Seed {
+        let tree = |t: &str| serde_json::from_str::<Value>(t).ok();
+        let parts: Vec<String> = match parser {
+            Parser::Batch => text.lines().map(str::to_string).collect(),
+            Parser::Share => {
+                let data = text.split_once("s=").map_or(text.as_str(), |(_, d)| d);
+                let json = base64::engine::general_purpose::URL_SAFE_NO_PAD
+                    .decode(data)
+                    .unwrap_or_default();
+                vec![String::from_utf8_lossy(&json).into_owned()]
+            }
+            _ => Vec::new(),
+        };
+        Seed {
+            tree: tree(&text),
+            parts: parts
+                .into_iter()
+                .map(|p| {
+                    let t = tree(&p);
+                    (p, t)
+                })
+                .collect(),
+            text,
+        }
+    }
+}
 
 /// A parser of user input.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
@@ -29,17 +75,28 @@ pub enum Parser {
     Recipe,
     /// A training config (`config.json` of `train --resume`).
     TrainConfig,
+    /// An environment config overlay (`--config FILE` of eval, simulate, train), overlaid on
+    /// the defaults, then a world built with it, observed and stepped three times.
+    EnvConfig,
+    /// A training config overlay (`train --train-config FILE`), overlaid on the defaults and
+    /// checked as `train` checks it before its first episode.
+    TrainOverlay,
+    /// The app's policy menu (`policies/index.json`).
+    PolicyIndex,
 }
 
 impl Parser {
     /// Every parser.
-    pub const ALL: [Parser; 6] = [
+    pub const ALL: [Parser; 9] = [
         Parser::Scenario,
         Parser::Batch,
         Parser::Policy,
         Parser::Share,
         Parser::Recipe,
         Parser::TrainConfig,
+        Parser::EnvConfig,
+        Parser::TrainOverlay,
+        Parser::PolicyIndex,
     ];
 
     /// Its name (`scripts/fuzz.sh`'s argument, the regression files' prefix).
@@ -51,6 +108,9 @@ impl Parser {
             Parser::Share => "share",
             Parser::Recipe => "recipe",
             Parser::TrainConfig => "train-config",
+            Parser::EnvConfig => "env-config",
+            Parser::TrainOverlay => "train-overlay",
+            Parser::PolicyIndex => "policy-index",
         }
     }
 
@@ -82,11 +142,26 @@ impl Parser {
             Parser::TrainConfig => trainer_cli::train::TrainConfig::from_json(text)
                 .and_then(|cfg| cfg.validate())
                 .map_err(|e| format!("{e:#}")),
+            Parser::EnvConfig => fly_env(text),
+            Parser::TrainOverlay => {
+                trainer_cli::commands::overlay_text(train_base(), text, "train-config")
+                    .and_then(|cfg| cfg.validate())
+                    .map_err(|e| format!("{e:#}"))
+            }
+            Parser::PolicyIndex => skyharvest_web::policies::parse_manifest(text).map(drop),
         }
     }
 
+    /// The valid inputs its mutations start from, prepared.
+    pub fn seeds(self) -> Vec<Seed> {
+        self.seed_texts()
+            .into_iter()
+            .map(|t| Seed::new(self, t))
+            .collect()
+    }
+
     /// The valid inputs its mutations start from.
-    pub fn seeds(self) -> Vec<String> {
+    pub fn seed_texts(self) -> Vec<String> {
         match self {
             Parser::Scenario => scenarios(),
             Parser::Batch => {
@@ -109,6 +184,28 @@ impl Parser {
                 })
                 .collect(),
             Parser::Recipe => files(&root().join("recipes"), "toml"),
+            Parser::EnvConfig => {
+                let full = serde_json::to_string_pretty(&EnvConfig::default())
+                    .expect("the default config serialises");
+                let mut out = vec![full];
+                // The env parts of the training overlays: what a person writes by hand.
+                for t in files(&root().join("docs/training"), "json") {
+                    if let Some(env) = serde_json::from_str::<Value>(&t)
+                        .ok()
+                        .and_then(|v| v.get("env").cloned())
+                    {
+                        out.push(env.to_string());
+                    }
+                }
+                out.sort();
+                out.dedup();
+                out
+            }
+            Parser::TrainOverlay => files(&root().join("docs/training"), "json"),
+            Parser::PolicyIndex => vec![
+                std::fs::read_to_string(root().join("static/policies/index.json"))
+                    .expect("the shipped policy index"),
+            ],
             Parser::TrainConfig => {
                 let mut out = Vec::new();
                 for name in ["d3qn-s1-long", "d3qn-s1-guarded-dqfd-decay-long"] {
@@ -122,19 +219,18 @@ impl Parser {
         }
     }
 
-    /// One mutated input from `seed` (its JSON tree when it has one).
-    pub fn mutate(self, rng: &mut impl Rng, seed: &str, tree: Option<&Value>) -> Vec<u8> {
+    /// One mutated input from `seed`.
+    pub fn mutate(self, rng: &mut impl Rng, seed: &Seed) -> Vec<u8> {
         match self {
             Parser::Batch => {
                 // Each line of the batch mutated as a scenario, or the whole text's bytes.
                 if rng.random_bool(0.3) {
-                    return mutate_bytes(rng, seed.as_bytes());
+                    return mutate_bytes(rng, seed.text.as_bytes());
                 }
                 let mut out = Vec::new();
-                for line in seed.lines() {
-                    let t: Option<Value> = serde_json::from_str(line).ok();
+                for (line, tree) in &seed.parts {
                     let m = if rng.random_bool(0.5) {
-                        mutate(rng, line, t.as_ref())
+                        mutate(rng, line, tree.as_ref())
                     } else {
                         line.as_bytes().to_vec()
                     };
@@ -144,16 +240,12 @@ impl Parser {
                 out
             }
             Parser::Share => {
-                let (head, data) = seed.split_once("s=").unwrap_or(("#", seed));
+                let head = seed.text.split_once("s=").map_or("#", |(h, _)| h);
                 match rng.random_range(0..10u32) {
                     0..=5 => {
                         // A mutated scenario, well encoded.
-                        let json = base64::engine::general_purpose::URL_SAFE_NO_PAD
-                            .decode(data)
-                            .unwrap_or_default();
-                        let text = String::from_utf8_lossy(&json).into_owned();
-                        let tree: Option<Value> = serde_json::from_str(&text).ok();
-                        let m = mutate(rng, &text, tree.as_ref());
+                        let (text, tree) = &seed.parts[0];
+                        let m = mutate(rng, text, tree.as_ref());
                         let enc = base64::engine::general_purpose::URL_SAFE_NO_PAD.encode(m);
                         format!("{head}s={enc}").into_bytes()
                     }
@@ -161,19 +253,51 @@ impl Parser {
                         // A 10 MB link.
                         format!("{head}s={}", "A".repeat(10 << 20)).into_bytes()
                     }
-                    _ => mutate_bytes(rng, seed.as_bytes()),
+                    _ => mutate_bytes(rng, seed.text.as_bytes()),
                 }
             }
             Parser::Recipe => {
                 if rng.random_bool(0.5) {
-                    mutate_lines(rng, seed).into_bytes()
+                    mutate_lines(rng, &seed.text).into_bytes()
                 } else {
-                    mutate_bytes(rng, seed.as_bytes())
+                    mutate_bytes(rng, seed.text.as_bytes())
                 }
             }
-            _ => mutate(rng, seed, tree),
+            _ => mutate(rng, &seed.text, seed.tree.as_ref()),
         }
     }
+}
+
+/// The training config an overlay is laid on (`train`'s defaults for D3QN in S1).
+fn train_base() -> trainer_cli::train::TrainConfig {
+    trainer_cli::train::TrainConfig::new("fuzz", Algo::D3qn, Setting::S1)
+}
+
+/// `text` overlaid on the default environment config, then a world of a shipped scenario built
+/// with it, observed and stepped three times (what `eval --config` does first).
+fn fly_env(text: &str) -> Result<(), String> {
+    thread_local! {
+        static SCENARIO: Scenario = Scenario::from_json(
+            &std::fs::read_to_string(root().join("static/scenarios/fig6-n10.json"))
+                .expect("a shipped scenario"),
+        )
+        .expect("a shipped scenario parses");
+    }
+    let cfg = trainer_cli::commands::overlay_text(EnvConfig::default(), text, "config")
+        .map_err(|e| format!("{e:#}"))?;
+    let mut world = SCENARIO
+        .with(|s| World::new(&cfg, s))
+        .map_err(|e| e.to_string())?;
+    let mut obs = Vec::new();
+    let mut observer = Observer::new();
+    for _ in 0..3 {
+        observer.observe(&world, &mut obs);
+        if world.is_done() {
+            break;
+        }
+        world.step(0);
+    }
+    Ok(())
 }
 
 /// Line mutations of a TOML text: a line dropped, repeated, or a value replaced.

@@ -82,12 +82,33 @@ pub fn overlay<T: serde::Serialize + serde::de::DeserializeOwned>(
     let Some(path) = path else { return Ok(base) };
     let text =
         fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
-    let mut value: serde_json::Value =
-        serde_json::from_str(&text).with_context(|| format!("{} is not JSON", path.display()))?;
+    overlay_text(base, &text, &path.display().to_string())
+}
+
+/// Overlays the JSON text `text` (from `source`, which refusals name) on `base`; omitted fields
+/// keep their values. The refusal names the field (`motion.max_speed: invalid type ...`).
+pub fn overlay_text<T: serde::Serialize + serde::de::DeserializeOwned>(
+    base: T,
+    text: &str,
+    source: &str,
+) -> Result<T> {
+    let most = crate::train::config::MAX_CONFIG_BYTES;
+    anyhow::ensure!(
+        text.len() <= most,
+        "{source}: is {} bytes long, more than the {most} a config may have",
+        text.len()
+    );
+    let mut value: serde_json::Value = serde_json::from_str(text)
+        .map_err(|e| anyhow::anyhow!(uav_core::clip::clip(&e.to_string())))
+        .with_context(|| format!("{source} is not JSON"))?;
     let mut base = serde_json::to_value(base)?;
     merge(&mut base, value.take());
-    serde_json::from_value(base)
-        .with_context(|| format!("{} does not fit the config's fields", path.display()))
+    serde_path_to_error::deserialize(base)
+        .map_err(|e| {
+            let path = e.path().to_string();
+            anyhow::anyhow!(uav_core::clip::clip(&format!("{path}: {}", e.into_inner())))
+        })
+        .with_context(|| format!("{source} does not fit the config's fields"))
 }
 
 fn merge(base: &mut serde_json::Value, patch: serde_json::Value) {

@@ -210,14 +210,54 @@ pub fn resume_dir(run: &RunDir) -> Result<PathBuf> {
     anyhow::bail!("{} has no checkpoint to resume from", run.root.display())
 }
 
-/// Reads the actor state and the replay memory.
+/// Reads the actor state and the replay memory; a file that is missing, truncated or corrupt is
+/// named in the refusal.
 pub fn read_actor(dir: &Path) -> Result<(ActorState, Replay)> {
-    let actor: ActorState = serde_json::from_str(
-        &fs::read_to_string(dir.join("actor.json")).context("cannot read actor.json")?,
-    )
-    .context("actor.json is corrupt")?;
-    let mut r =
-        BufReader::new(fs::File::open(dir.join("replay.bin")).context("cannot open replay.bin")?);
-    let replay = Replay::read_from(&mut r).context("replay.bin is corrupt")?;
+    let path = dir.join("actor.json");
+    let text =
+        fs::read_to_string(&path).with_context(|| format!("cannot read {}", path.display()))?;
+    let actor: ActorState = serde_json::from_str(&text).map_err(|e| {
+        anyhow::anyhow!(
+            "{} is truncated or corrupt ({}): the checkpoint cannot be resumed",
+            path.display(),
+            uav_core::clip::clip(&e.to_string())
+        )
+    })?;
+    let path = dir.join("replay.bin");
+    let mut r = BufReader::new(
+        fs::File::open(&path).with_context(|| format!("cannot open {}", path.display()))?,
+    );
+    let replay = Replay::read_from(&mut r).map_err(|e| {
+        anyhow::anyhow!(
+            "{} is truncated or corrupt ({e}): the checkpoint cannot be resumed",
+            path.display()
+        )
+    })?;
     Ok((actor, replay))
+}
+
+/// The episodes the checkpoint in `dir` was written after, if it holds one that reads.
+pub fn episodes_of(dir: &Path) -> Option<u64> {
+    #[derive(Deserialize)]
+    struct Head {
+        next_episode: u64,
+    }
+    let text = fs::read_to_string(dir.join("actor.json")).ok()?;
+    serde_json::from_str::<Head>(&text)
+        .ok()
+        .map(|h| h.next_episode)
+}
+
+/// Writes `text` to `path` through a temporary file beside it and a rename, so that a failed
+/// write (a full disk) leaves the previous file whole; the temporary file is removed then.
+pub fn write_atomically(path: &Path, text: &str) -> Result<()> {
+    let mut tmp = path.as_os_str().to_owned();
+    tmp.push(".tmp");
+    let tmp = PathBuf::from(tmp);
+    let written = fs::write(&tmp, text).and_then(|()| fs::rename(&tmp, path));
+    if let Err(e) = written {
+        let _ = fs::remove_file(&tmp);
+        return Err(e).with_context(|| format!("cannot write {}", path.display()));
+    }
+    Ok(())
 }

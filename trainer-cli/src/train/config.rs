@@ -182,6 +182,9 @@ pub const MAX_UNITS: usize = 4096;
 pub const MAX_REPLAY: usize = 10_000_000;
 /// The most demonstration episodes.
 pub const MAX_DEMONSTRATIONS: u64 = 100_000;
+/// The longest training config or config overlay in bytes (a run's `config.json` is a few KB):
+/// a longer one is refused before it is parsed.
+pub const MAX_CONFIG_BYTES: usize = 256 << 10;
 
 impl TrainConfig {
     /// The defaults for `algo` in `setting`.
@@ -240,6 +243,11 @@ impl TrainConfig {
 
     /// Parses a run's `config.json` (its refusal clipped: [`uav_core::clip`]).
     pub fn from_json(text: &str) -> anyhow::Result<Self> {
+        anyhow::ensure!(
+            text.len() <= MAX_CONFIG_BYTES,
+            "training config: is {} bytes long, more than the {MAX_CONFIG_BYTES} a training config may have",
+            text.len()
+        );
         serde_json::from_str(text)
             .map_err(|e| anyhow::anyhow!(uav_core::clip::clip(&format!("training config: {e}"))))
     }

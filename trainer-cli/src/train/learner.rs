@@ -197,13 +197,15 @@ impl Learner {
         optim_path: &std::path::Path,
     ) -> anyhow::Result<()> {
         self.model().sync_running_stats();
-        self.model()
-            .clone()
-            .save_file(model_path)
-            .map_err(|e| anyhow::anyhow!("cannot save the network: {e:?}"))?;
-        self.optim
-            .save(optim_path)
-            .map_err(|e| anyhow::anyhow!("cannot save the optimiser: {e:?}"))?;
+        self.model().clone().save_file(model_path).map_err(|e| {
+            anyhow::anyhow!("cannot save the network to {}: {e:?}", model_path.display())
+        })?;
+        self.optim.save(optim_path).map_err(|e| {
+            anyhow::anyhow!(
+                "cannot save the optimiser to {}: {e:?}",
+                optim_path.display()
+            )
+        })?;
         Ok(())
     }
 
@@ -217,15 +219,21 @@ impl Learner {
     ) -> anyhow::Result<()> {
         self.steps = steps;
         let model = self.model.take().expect("the model is present");
-        self.model = Some(
-            model
-                .try_load_file(model_path)
-                .map_err(|e| anyhow::anyhow!("cannot load the network: {e:?}"))?,
-        );
+        self.model = Some(model.try_load_file(model_path).map_err(|e| {
+            anyhow::anyhow!(
+                "{} is truncated or corrupt ({}): the checkpoint cannot be resumed",
+                model_path.display(),
+                uav_core::clip::clip(&format!("{e:?}"))
+            )
+        })?);
         let optim = std::mem::replace(&mut self.optim, AdamConfig::new().init());
-        self.optim = optim
-            .load(optim_path)
-            .map_err(|e| anyhow::anyhow!("cannot load the optimiser: {e:?}"))?;
+        self.optim = optim.load(optim_path).map_err(|e| {
+            anyhow::anyhow!(
+                "{} is truncated or corrupt ({}): the checkpoint cannot be resumed",
+                optim_path.display(),
+                uav_core::clip::clip(&format!("{e:?}"))
+            )
+        })?;
         Ok(())
     }
 }

@@ -212,11 +212,18 @@ fn run(
         resume_from,
         initial_steps,
     )?;
-    let first = learner
-        .published
-        .recv()
-        .context("the learner thread failed to start")?
-        .fold();
+    let first = match learner.published.recv() {
+        Ok(p) => p.fold(),
+        // The thread ended before its first network: its error (a checkpoint that does not
+        // load) says why.
+        Err(_) => {
+            return Err(match learner.handle.join() {
+                Ok(Err(e)) => e,
+                Ok(Ok(_)) => anyhow::anyhow!("the learner thread stopped before it started"),
+                Err(_) => anyhow::anyhow!("the learner thread panicked"),
+            });
+        }
+    };
     let (mut actor, mut replay) = restored.unwrap_or_else(|| fresh_state(cfg, &first, obs_len));
     anyhow::ensure!(
         replay.capacity() == cfg.replay,
@@ -312,9 +319,9 @@ fn run(
         .map_err(|_| anyhow::anyhow!("the learner thread panicked"))??;
     if !interrupted {
         let meta = policy_meta(cfg, command, e, learner.steps());
-        std::fs::write(
-            run.policy(),
-            export(cfg, &std_, &learner.folded(), meta).to_json(),
+        checkpoint::write_atomically(
+            &run.policy(),
+            &export(cfg, &std_, &learner.folded(), meta).to_json(),
         )?;
     }
     let secs = started.elapsed().as_secs_f64().max(1e-9);
@@ -359,7 +366,20 @@ fn checkpoint_and_export(
     replay: &Replay,
     command: &str,
 ) -> Result<()> {
-    save_checkpoint(run, ctx, actor, replay)?;
+    if let Err(e) = save_checkpoint(run, ctx, actor, replay) {
+        // Free what the failed write took; the previous checkpoint was not touched.
+        let _ = std::fs::remove_dir_all(run.root.join("checkpoint.new"));
+        let kept = match checkpoint::episodes_of(&run.checkpoint()) {
+            Some(n) => format!(
+                "the previous checkpoint (after episode {n}) is intact: free space and run the same command with --resume"
+            ),
+            None => "no earlier checkpoint was kept".to_string(),
+        };
+        return Err(e.context(format!(
+            "the checkpoint after episode {} could not be written; {kept}",
+            actor.next_episode
+        )));
+    }
     let net = ctx.latest_net()?;
     let file = export(
         cfg,
@@ -367,8 +387,7 @@ fn checkpoint_and_export(
         &net,
         policy_meta(cfg, command, actor.next_episode, ctx.requests_sent),
     );
-    std::fs::write(run.policy(), file.to_json())?;
-    Ok(())
+    checkpoint::write_atomically(&run.policy(), &file.to_json())
 }
 
 /// Greedy validation of the current network after `episode` episodes; its row goes to

@@ -308,6 +308,16 @@ fn a_config_that_would_diverge_or_exhaust_memory_is_refused_before_the_first_epi
         refused(&|c| c.demonstrations.episodes = u64::MAX)
             .starts_with("demonstrations.episodes must be at most")
     );
+    // A config file longer than any run's is refused before it is parsed.
+    let json = serde_json::to_string(&tiny("long", 1)).unwrap();
+    assert!(TrainConfig::from_json(&json).is_ok());
+    let long = format!("{json}{}", " ".repeat(super::config::MAX_CONFIG_BYTES));
+    let err = TrainConfig::from_json(&long).unwrap_err().to_string();
+    assert!(
+        err.starts_with("training config: is ")
+            && err.ends_with("more than the 262144 a training config may have"),
+        "{err}"
+    );
 }
 
 /// `tiny` learning from two planner episodes, with 10 pre-training steps and 3-step returns.
