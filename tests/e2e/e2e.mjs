@@ -4,7 +4,9 @@
 //   node tests/e2e/e2e.mjs http://127.0.0.1:8080/ [screenshot.png] [metrics.json]
 //
 // It loads the page, adds a node, presses play, waits for the outcome banner and saves a
-// screenshot; checks that a hostile share link is reported and leaves the default mission; and
+// screenshot; checks that a hostile share link is reported and leaves the default mission, and
+// that a 10 MB link, a file of 10 000 zones and a wrong-shaped policy are refused plainly, the
+// mission kept, with a frame within 200 ms; and
 // measures the first render, the frame rate with 20 other UAVs at 10x and the decision time
 // (`decision_us`: the app's mean over 1000 decisions at J = 20).
 import { chromium } from "playwright-core";
@@ -158,6 +160,54 @@ try {
   // The default mission is still there and flies.
   await page2.click("[data-testid=step]");
   if (!(await page2.locator("[data-testid=time]").first().innerText()).startsWith("1 /")) fail("the default mission did not step");
+
+  // Hostile input: a 10 MB share link pasted into the open tab (Chromium refuses to navigate to
+  // a URL over 2 MB, so a link that long can only arrive this way), a scenario file with 10 000
+  // zones, a policy file of the wrong shape. Each gets a plain message, the mission stays, and
+  // the page draws a frame within 200 ms of the refusal.
+  {
+    const page3 = await browser.newPage();
+    await page3.goto(url);
+    await page3.waitForSelector("[data-testid=map-0]");
+    const mission = () => page3.evaluate(() => document.querySelector(".status details")?.textContent ?? "");
+    const before = await mission();
+    const refused = async (what, start) => {
+      const err = page3.locator("[data-testid=error]");
+      await err.waitFor({ timeout: 20000 });
+      const waited = await page3.evaluate(() => new Promise((r) => { const t0 = performance.now(); requestAnimationFrame(() => r(performance.now() - t0)); }));
+      const message = (await err.innerText()).replace(/\n×$/, "");
+      if (waited > 200) fail(`${what}: no frame for ${waited} ms after the refusal`);
+      if ((await mission()) !== before) fail(`${what}: the mission changed: ${before} -> ${await mission()}`);
+      if (!(await page3.locator("[data-testid=policy-a]").inputValue()).startsWith("d3qn-s1-distilled")) fail(`${what}: the menu does not show the policy that flies`);
+      await page3.locator("[data-testid=error] .dismiss").click();
+      return { message, frame_ms: Math.round(waited * 10) / 10, refused_ms: Math.round(Date.now() - start) };
+    };
+    metrics.hostile = {};
+    let t = Date.now();
+    await page3.evaluate(() => { location.hash = "s=" + "A".repeat(10 << 20); });
+    metrics.hostile.link_10mb = await refused("10 MB link", t);
+    if (!metrics.hostile.link_10mb.message.startsWith("share link: the scenario is 10485760 characters long, more than the 200000 accepted")) fail(`10 MB link: ${metrics.hostile.link_10mb.message}`);
+    const zones = { version: 1, uav: { start: [5, 5], destination: [95, 95] }, nodes: [{ position: [50, 50], data: 1 }],
+      no_fly_zones: Array.from({ length: 10000 }, (_, k) => ({ min: [k % 90, 40], max: [k % 90 + 1, 41] })) };
+    t = Date.now();
+    await page3.setInputFiles("[data-testid=import]", { name: "zones.json", mimeType: "application/json", buffer: Buffer.from(JSON.stringify(zones)) });
+    metrics.hostile.zones_10000 = await refused("10 000 zones", t);
+    if (!metrics.hostile.zones_10000.message.startsWith("zones.json:") || !metrics.hostile.zones_10000.message.includes("64")) fail(`10 000 zones: ${metrics.hostile.zones_10000.message}`);
+    // The served file of a policy, one layer of the wrong shape.
+    await page3.route("**/policies/d3qn-s1-long.json", async (route) => {
+      const response = await route.fetch();
+      const file = await response.json();
+      file.layers[0].inputs += 1;
+      await route.fulfill({ response, json: file });
+    });
+    t = Date.now();
+    await page3.selectOption("[data-testid=policy-a]", "d3qn-s1-long");
+    metrics.hostile.policy_shape = await refused("wrong-shaped policy", t);
+    if (!metrics.hostile.policy_shape.message.startsWith("policies/d3qn-s1-long.json: policy file: layers[0]")) fail(`wrong-shaped policy: ${metrics.hostile.policy_shape.message}`);
+    await page3.click("[data-testid=step]");
+    if (!(await page3.locator("[data-testid=time]").first().innerText()).startsWith("1 /")) fail("after the hostile input the mission did not step");
+    await page3.close();
+  }
 
   // Keyboard: → steps, R resets, Space plays and pauses (focus on the page, not a control).
   await page2.locator("header.top").click();

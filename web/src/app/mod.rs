@@ -242,8 +242,33 @@ impl Ctx {
         }
     }
 
-    /// Makes sure the policy `id` is loaded, then resets.
-    fn ensure_loaded(&self, id: String) {
+    /// After `id` failed to load: `back`'s menu shows its previous policy again.
+    fn go_back(&self, id: &str, back: Option<(RwSignal<String>, String)>) {
+        if let Some((menu, previous)) = back
+            && menu.get_untracked() == id
+            && previous != id
+        {
+            menu.set(previous);
+        }
+    }
+
+    /// Loads the share link in the URL's fragment, if it holds one; a broken one is reported and
+    /// the mission kept.
+    fn on_hash(&self) {
+        let hash = web_sys::window()
+            .and_then(|w| w.location().hash().ok())
+            .unwrap_or_default();
+        match crate::share::decode(&hash) {
+            Ok(Some(s)) => self.apply(Ok(s)),
+            Ok(None) => {}
+            Err(e) => self.error.set(Some(e)),
+        }
+    }
+
+    /// Makes sure the policy `id` is loaded, then resets. If it cannot be loaded (the file is
+    /// missing or of the wrong shape) the error says why and `back`'s menu, if it still shows
+    /// `id`, goes back to the policy it showed before, so the mission still flies.
+    fn ensure_loaded(&self, id: String, back: Option<(RwSignal<String>, String)>) {
         if self.choice(&id).is_some() {
             self.reset();
             return;
@@ -254,6 +279,7 @@ impl Ctx {
             .with_untracked(|m| m.iter().find(|e| e.id == base).cloned())
         else {
             self.error.set(Some(format!("unknown policy `{id}`")));
+            self.go_back(&id, back);
             return;
         };
         let ctx = *self;
@@ -273,9 +299,15 @@ impl Ctx {
                             ctx.error.set(None);
                         }
                     }
-                    Err(e) => ctx.error.set(Some(format!("policies/{}: {e}", entry.id))),
+                    Err(e) => {
+                        ctx.error.set(Some(format!("policies/{}: {e}", entry.id)));
+                        ctx.go_back(&id, back);
+                    }
                 },
-                Err(e) => ctx.error.set(Some(e)),
+                Err(e) => {
+                    ctx.error.set(Some(e));
+                    ctx.go_back(&id, back);
+                }
             }
             ctx.loading.set(None);
             ctx.reset();
@@ -344,8 +376,9 @@ pub fn App() -> impl IntoView {
                 let first = m.policies.first().map(|e| e.id.clone());
                 ctx.manifest.set(m.policies);
                 if let Some(id) = first {
+                    let before = ctx.policy_a.get_untracked();
                     ctx.policy_a.set(id.clone());
-                    ctx.ensure_loaded(id);
+                    ctx.ensure_loaded(id, Some((ctx.policy_a, before)));
                 }
             }
             Err(e) => ctx.notice.set(Some(format!(
@@ -359,6 +392,10 @@ pub fn App() -> impl IntoView {
     start_animation(ctx, [canvas_a, canvas_b]);
     let keys = window_event_listener(leptos::ev::keydown, move |ev| ctx.on_key(&ev));
     on_cleanup(move || keys.remove());
+    // A share link pasted into this tab changes only the fragment (the page does not reload):
+    // it is loaded as one opened in a new tab is.
+    let hash = window_event_listener(leptos::ev::hashchange, move |_| ctx.on_hash());
+    on_cleanup(move || hash.remove());
 
     view! {
         <header class="top">

@@ -114,8 +114,9 @@ fn policy_picker(
 ) -> impl IntoView {
     let choose = move |base: String, shield: bool| {
         let id = with_shield(&base, shield);
+        let before = selected.get_untracked();
         selected.set(id.clone());
-        ctx.ensure_loaded(id);
+        ctx.ensure_loaded(id, Some((selected, before)));
     };
     let on_menu = move |ev| {
         let shield = split_shield(&selected.get_untracked()).1;
