@@ -28,32 +28,41 @@ pub const MAX_MESSAGE: usize = 400;
 /// and last 8 characters around `…(N characters)…`, and the whole cut to [`MAX_MESSAGE`]
 /// characters (ending in `…`).
 pub fn clip(message: &str) -> String {
+    // One pass: each word is a slice of `message`, counted once (a refusal quoting 10^5
+    // characters is clipped in linear time).
     let mut out = String::with_capacity(message.len().min(MAX_MESSAGE + 64));
-    let mut word = String::new();
-    let flush = |word: &mut String, out: &mut String| {
+    let mut count = 0;
+    let push_word = |word: &str, out: &mut String, count: &mut usize| {
         let n = word.chars().count();
         if n > MAX_WORD {
             let head: String = word.chars().take(24).collect();
             let tail: String = word.chars().skip(n - 8).collect();
-            out.push_str(&format!("{head}…({n} characters)…{tail}"));
+            let piece = format!("{head}…({n} characters)…{tail}");
+            *count += piece.chars().count();
+            out.push_str(&piece);
         } else {
+            *count += n;
             out.push_str(word);
         }
-        word.clear();
     };
-    for c in message.chars() {
+    let mut start = 0;
+    let mut full = false;
+    for (i, c) in message.char_indices() {
         if c.is_whitespace() {
-            flush(&mut word, &mut out);
+            push_word(&message[start..i], &mut out, &mut count);
             out.push(c);
-        } else {
-            word.push(c);
-        }
-        if out.chars().count() > MAX_MESSAGE {
-            break;
+            count += 1;
+            start = i + c.len_utf8();
+            if count > MAX_MESSAGE {
+                full = true;
+                break;
+            }
         }
     }
-    flush(&mut word, &mut out);
-    if out.chars().count() > MAX_MESSAGE {
+    if !full {
+        push_word(&message[start..], &mut out, &mut count);
+    }
+    if count > MAX_MESSAGE {
         out = out.chars().take(MAX_MESSAGE).collect();
         out.push('…');
     }
@@ -71,6 +80,62 @@ mod tests {
         assert_eq!(Num(1e300).to_string(), "1e300");
         assert_eq!(Num(-1.5e-300).to_string(), "-1.5e-300");
         assert_eq!(Num(f64::NAN).to_string(), "NaN");
+    }
+
+    /// The definition, one character at a time (quadratic: the test's reference only).
+    fn reference(message: &str) -> String {
+        let mut out = String::new();
+        let mut word = String::new();
+        let flush = |word: &mut String, out: &mut String| {
+            let n = word.chars().count();
+            if n > MAX_WORD {
+                let head: String = word.chars().take(24).collect();
+                let tail: String = word.chars().skip(n - 8).collect();
+                out.push_str(&format!("{head}…({n} characters)…{tail}"));
+            } else {
+                out.push_str(word);
+            }
+            word.clear();
+        };
+        for c in message.chars() {
+            if c.is_whitespace() {
+                flush(&mut word, &mut out);
+                out.push(c);
+            } else {
+                word.push(c);
+            }
+            if out.chars().count() > MAX_MESSAGE {
+                break;
+            }
+        }
+        flush(&mut word, &mut out);
+        if out.chars().count() > MAX_MESSAGE {
+            out = out.chars().take(MAX_MESSAGE).collect();
+            out.push('…');
+        }
+        out
+    }
+
+    #[test]
+    fn clipping_in_one_pass_matches_the_definition() {
+        use rand::{RngExt, SeedableRng};
+        let mut rng = crate::rng::WorldRng::seed_from_u64(3);
+        for _ in 0..2000 {
+            let mut m = String::new();
+            for _ in 0..rng.random_range(0..40) {
+                let len = match rng.random_range(0..4) {
+                    0 => rng.random_range(0..5),
+                    1 => rng.random_range(40..60),
+                    2 => rng.random_range(0..300),
+                    _ => rng.random_range(0..20),
+                };
+                for _ in 0..len {
+                    m.push(['a', 'é', '9', '"', '…'][rng.random_range(0..5)]);
+                }
+                m.push([' ', '\n', '\t'][rng.random_range(0..3)]);
+            }
+            assert_eq!(clip(&m), reference(&m), "{m:?}");
+        }
     }
 
     #[test]

@@ -31,8 +31,18 @@ pub struct Manifest {
     pub policies: Vec<Entry>,
 }
 
+/// The longest index (`policies/index.json`, `scenarios/index.json`) in bytes; the shipped ones
+/// are a few KB.
+pub const MAX_INDEX_BYTES: usize = 1 << 20;
+
 /// Parses the manifest.
 pub fn parse_manifest(text: &str) -> Result<Manifest, String> {
+    if text.len() > MAX_INDEX_BYTES {
+        return Err(format!(
+            "policies/index.json: is {} bytes long, more than the {MAX_INDEX_BYTES} an index may have",
+            text.len()
+        ));
+    }
     serde_json::from_str(text)
         .map_err(|e| uav_core::clip::clip(&format!("policies/index.json: {e}")))
 }
@@ -76,5 +86,10 @@ mod tests {
             assert!(e.label.chars().count() <= 40, "{}", e.label);
         }
         assert!(parse_manifest("{}").is_err());
+        let long = format!("{{{}}}", " ".repeat(MAX_INDEX_BYTES));
+        assert_eq!(
+            parse_manifest(&long).unwrap_err(),
+            "policies/index.json: is 1048578 bytes long, more than the 1048576 an index may have"
+        );
     }
 }

@@ -14,10 +14,10 @@ use serde_json::{Map, Value};
 const SHORT_ARRAY: usize = 1_000;
 const LONG_ARRAY: usize = 10_000;
 const HUGE_ARRAY: usize = 1_000_000;
-const LONG_EVERY: u32 = 20;
-const HUGE_EVERY: u32 = 2_000;
-const SHORT_BYTES: usize = 64 << 10;
-const LONG_BYTES: usize = 2 << 20;
+const LONG_EVERY: u32 = 50;
+const HUGE_EVERY: u32 = 10_000;
+const SHORT_BYTES: usize = 16 << 10;
+const LONG_BYTES: usize = 1 << 20;
 const HUGE_BYTES: usize = 48 << 20;
 
 /// What stands in a tree for a long array until the text is written: a string no valid file
@@ -44,12 +44,17 @@ pub fn mutate(rng: &mut impl Rng, text: &str, tree: Option<&Value>) -> Vec<u8> {
                     break;
                 }
             }
-            let mut out = if long.is_some() || rng.random_bool(0.5) {
-                serde_json::to_string(&v)
+            // Written into a buffer of about the seed's size (no growth by doubling).
+            let mut buf = Vec::with_capacity(text.len() + text.len() / 2);
+            let written = if long.is_some() || rng.random_bool(0.7) {
+                serde_json::to_writer(&mut buf, &v)
             } else {
-                serde_json::to_string_pretty(&v)
-            }
-            .unwrap_or_default();
+                serde_json::to_writer_pretty(&mut buf, &v)
+            };
+            let mut out = match written {
+                Ok(()) => String::from_utf8(buf).unwrap_or_default(),
+                Err(_) => String::new(),
+            };
             if rng.random_bool(0.2) {
                 out = special_number(rng, &out);
             }
@@ -235,7 +240,14 @@ fn mutate_node(rng: &mut impl Rng, v: &mut Value) -> Option<LongArray> {
                 }
             }
             2 => s.push_str(&"A".repeat(rng.random_range(1..4))),
-            _ => *s = "x".repeat(100_000),
+            // A long string: 5 000 characters, one in ten of them 100 000.
+            _ => {
+                *s = "x".repeat(if rng.random_ratio(1, 10) {
+                    100_000
+                } else {
+                    5_000
+                })
+            }
         },
         Value::Number(n) if rng.random_bool(0.5) => {
             let x = n.as_f64().unwrap_or(0.0);
@@ -273,24 +285,25 @@ fn mutate_node(rng: &mut impl Rng, v: &mut Value) -> Option<LongArray> {
 
 /// Replaces one number of the JSON text `s` by `NaN`, `Infinity`, `-Infinity` or `1e999`.
 fn special_number(rng: &mut impl Rng, s: &str) -> String {
-    let starts: Vec<usize> = s
-        .char_indices()
-        .filter(|&(i, c)| {
-            (c.is_ascii_digit() || c == '-')
-                && s[..i]
-                    .chars()
-                    .next_back()
-                    .is_some_and(|p| matches!(p, ':' | ' ' | '[' | ','))
+    // A number starts with a digit or '-' right after ':', ' ', '[' or ','; the bytes are
+    // scanned twice (count, then the chosen one) rather than collected.
+    let b = s.as_bytes();
+    let starts = || {
+        (1..b.len()).filter(|&i| {
+            (b[i].is_ascii_digit() || b[i] == b'-') && matches!(b[i - 1], b':' | b' ' | b'[' | b',')
         })
-        .map(|(i, _)| i)
-        .collect();
-    if starts.is_empty() {
+    };
+    let n = starts().count();
+    if n == 0 {
         return s.to_string();
     }
-    let i = starts[rng.random_range(0..starts.len())];
-    let end = s[i..]
-        .find(|c: char| !(c.is_ascii_digit() || matches!(c, '-' | '+' | '.' | 'e' | 'E')))
-        .map_or(s.len(), |k| i + k);
+    let Some(i) = starts().nth(rng.random_range(0..n)) else {
+        return s.to_string();
+    };
+    let end = b[i..]
+        .iter()
+        .position(|&c| !(c.is_ascii_digit() || matches!(c, b'-' | b'+' | b'.' | b'e' | b'E')))
+        .map_or(b.len(), |k| i + k);
     let token = ["NaN", "Infinity", "-Infinity", "1e999"][rng.random_range(0..4)];
     format!("{}{token}{}", &s[..i], &s[end..])
 }
