@@ -65,12 +65,12 @@ test -s target/tables-smoke/algorithms.md && test -s target/tables-smoke/shield.
 test "$(grep -c '^algorithms,' target/tables-smoke/algorithms.csv)" -eq 14
 head -1 target/tables-smoke/algorithms.csv | grep -q ',paper_dr_pct$'
 
-phase "wasm32: golden digests under Node and in headless Chromium, the decision benchmark"
+phase "wasm32: golden digests under Node and in headless Chromium, the decision benchmark, share links fuzzed"
 # One release build of the wasm tests. The benchmark: 1000 decisions of d3qn-s1 at J = 20,
 # timed together; the actions must be the ones recorded natively (tests/data/decisions.txt).
 export CHROMEDRIVER="${CHROMEDRIVER:-/usr/bin/chromedriver}"
 cargo test -p skyharvest-tests --target wasm32-unknown-unknown --release --locked \
-  --test golden --test browser --test decisions_node --test decisions_browser -- --nocapture
+  --test golden --test browser --test decisions_node --test decisions_browser --test share_fuzz_node -- --nocapture
 
 phase "browser app: build"
 bash scripts/build-web.sh

@@ -12,6 +12,7 @@ use crate::config::default_no_fly_zones;
 use crate::geometry::{Rect, Vec2, Zone};
 
 mod generator;
+pub mod share;
 mod validation;
 
 pub use generator::{

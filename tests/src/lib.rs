@@ -3,7 +3,6 @@
 //! intended and the golden file is regenerated (`UPDATE_GOLDEN=1 cargo test -p skyharvest-tests
 //! --test golden`).
 
-#[cfg(not(target_arch = "wasm32"))]
 pub mod fuzz;
 
 use uav_core::actions::ActionSet;

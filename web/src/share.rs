@@ -1,47 +1,24 @@
-//! Share links: the scenario file, base64url-encoded in the URL's fragment (`#s=...`), so a
-//! link carries the whole mission and nothing is sent to a server. Decoding checks the size, the
-//! encoding and then the scenario itself, and every failure says what was wrong.
+//! Share links (`uav_core::scenario::share`: the scenario file, base64url-encoded in the URL's
+//! fragment, `#s=...`), with a scenario's refusal in the page's words (`crate::plain`).
 
-use base64::Engine as _;
-use base64::engine::general_purpose::URL_SAFE_NO_PAD;
 use uav_core::scenario::Scenario;
+use uav_core::scenario::share::ShareError;
+pub use uav_core::scenario::share::{KEY, MAX_LEN, encode};
 
-/// The fragment key.
-pub const KEY: &str = "s=";
-/// Longest fragment accepted (a scenario with every limit maxed out is far smaller).
-pub const MAX_LEN: usize = 200_000;
-
-/// The fragment (without `#`) that encodes `s`.
-pub fn encode(s: &Scenario) -> String {
-    format!("{KEY}{}", URL_SAFE_NO_PAD.encode(s.to_json_line()))
-}
-
-/// Decodes a fragment (with or without the leading `#`). `Ok(None)` when it holds no
-/// scenario at all.
+/// Decodes a fragment (with or without the leading `#`), a scenario's refusal in the page's
+/// words. `Ok(None)` when it holds no scenario at all.
 pub fn decode(fragment: &str) -> Result<Option<Scenario>, String> {
-    let f = fragment.strip_prefix('#').unwrap_or(fragment);
-    let Some(data) = f.split('&').find_map(|part| part.strip_prefix(KEY)) else {
-        return Ok(None);
-    };
-    if data.len() > MAX_LEN {
-        return Err(format!(
-            "share link: the scenario is {} characters long, more than the {MAX_LEN} accepted",
-            data.len()
-        ));
-    }
-    let bytes = URL_SAFE_NO_PAD
-        .decode(data.trim_end_matches('='))
-        .map_err(|e| format!("share link: not a valid encoding ({e})"))?;
-    let text = String::from_utf8(bytes)
-        .map_err(|_| "share link: the scenario is not UTF-8 text".to_string())?;
-    Scenario::from_json(&text)
-        .map(Some)
-        .map_err(|e| crate::plain::plain_error("share link", &e))
+    uav_core::scenario::share::decode(fragment).map_err(|e| match e {
+        ShareError::Scenario(e) => crate::plain::plain_error("share link", &e),
+        other => other.to_string(),
+    })
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use base64::Engine as _;
+    use base64::engine::general_purpose::URL_SAFE_NO_PAD;
     use uav_core::config::GeneratorConfig;
     use uav_core::rng::stream;
     use uav_core::scenario::generate;

@@ -3,6 +3,7 @@
 //! deep nesting, long strings, corrupt base64) and raw ones on its bytes (bits flipped, bytes
 //! that are not UTF-8, ranges cut, repeated or truncated).
 
+use base64::Engine as _;
 use rand::{Rng, RngExt};
 use serde_json::{Map, Value};
 
@@ -67,6 +68,27 @@ pub fn mutate(rng: &mut impl Rng, text: &str, tree: Option<&Value>) -> Vec<u8> {
             out.into_bytes()
         }
         _ => mutate_bytes(rng, text.as_bytes()),
+    }
+}
+
+/// A mutated share link from a valid one: `head` (what precedes `s=`), its scenario's JSON text
+/// and tree, and the whole link `raw`. Six in ten are a mutated scenario, well encoded; one in
+/// 500 a 10 MB link; the rest the link's bytes mutated.
+pub fn share_link(
+    rng: &mut impl Rng,
+    head: &str,
+    scenario: &str,
+    tree: Option<&Value>,
+    raw: &[u8],
+) -> Vec<u8> {
+    match rng.random_range(0..10u32) {
+        0..=5 => {
+            let m = mutate(rng, scenario, tree);
+            let enc = base64::engine::general_purpose::URL_SAFE_NO_PAD.encode(m);
+            format!("{head}s={enc}").into_bytes()
+        }
+        6 if rng.random_ratio(1, 50) => format!("{head}s={}", "A".repeat(10 << 20)).into_bytes(),
+        _ => mutate_bytes(rng, raw),
     }
 }
 

@@ -241,20 +241,8 @@ impl Parser {
             }
             Parser::Share => {
                 let head = seed.text.split_once("s=").map_or("#", |(h, _)| h);
-                match rng.random_range(0..10u32) {
-                    0..=5 => {
-                        // A mutated scenario, well encoded.
-                        let (text, tree) = &seed.parts[0];
-                        let m = mutate(rng, text, tree.as_ref());
-                        let enc = base64::engine::general_purpose::URL_SAFE_NO_PAD.encode(m);
-                        format!("{head}s={enc}").into_bytes()
-                    }
-                    6 if rng.random_ratio(1, 50) => {
-                        // A 10 MB link.
-                        format!("{head}s={}", "A".repeat(10 << 20)).into_bytes()
-                    }
-                    _ => mutate_bytes(rng, seed.text.as_bytes()),
-                }
+                let (text, tree) = &seed.parts[0];
+                super::mutate::share_link(rng, head, text, tree.as_ref(), seed.text.as_bytes())
             }
             Parser::Recipe => {
                 if rng.random_bool(0.5) {
