@@ -23,7 +23,9 @@ fn every_input_that_once_failed_gets_a_plain_answer() {
             .max_by_key(|p| p.name().len())
             .unwrap_or_else(|| panic!("{name}: no parser of that name"));
         let input = std::fs::read(&path).unwrap();
-        let (verdict, _, _, _, message) = fuzz::judge(parser, &input, &NoMemory);
+        let fuzz::Judgement {
+            verdict, message, ..
+        } = fuzz::judge(parser, &input, &NoMemory);
         // Time is the fuzz run's to judge (a test machine may be slow): only the rest here.
         if let Err(f) = verdict {
             assert!(matches!(f, Failure::Slow(_)), "{name}: {f:?}");

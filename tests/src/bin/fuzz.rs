@@ -114,13 +114,14 @@ mod native {
         if let Some(path) = replay {
             let input = std::fs::read(&path).expect("the replayed file reads");
             for p in &parsers {
-                let (verdict, _, took, bytes, _) = fuzz::judge(*p, &input, &Measured);
+                let j = fuzz::judge(*p, &input, &Measured);
                 let answer = p.parse(&input);
                 println!(
-                    "{}: {verdict:?}, {:.1} ms, {:.1} MB: {answer:?}",
+                    "{}: {:?}, {:.1} ms, {:.1} MB: {answer:?}",
                     p.name(),
-                    took.as_secs_f64() * 1e3,
-                    bytes as f64 / (1 << 20) as f64
+                    j.verdict,
+                    j.took.as_secs_f64() * 1e3,
+                    j.bytes as f64 / (1 << 20) as f64
                 );
             }
             return;

@@ -88,12 +88,23 @@ impl Report {
     }
 }
 
+/// What one input got.
+#[derive(Clone, Debug)]
+pub struct Judgement {
+    /// Passed, or how it failed.
+    pub verdict: Result<(), Failure>,
+    /// Whether the parser accepted it.
+    pub accepted: bool,
+    /// How long the parser took.
+    pub took: Duration,
+    /// The most bytes it held at once.
+    pub bytes: usize,
+    /// The length of its refusal (0 when accepted).
+    pub message: usize,
+}
+
 /// Feeds one input to `parser`, judging it.
-pub fn judge(
-    parser: Parser,
-    input: &[u8],
-    memory: &dyn PeakMemory,
-) -> (Result<(), Failure>, bool, Duration, usize, usize) {
+pub fn judge(parser: Parser, input: &[u8], memory: &dyn PeakMemory) -> Judgement {
     memory.start();
     let t = Instant::now();
     let answer = catch_unwind(AssertUnwindSafe(|| parser.parse(input)));
@@ -123,7 +134,13 @@ pub fn judge(
             Ok(())
         }
     });
-    (verdict, accepted, took, bytes, message)
+    Judgement {
+        verdict,
+        accepted,
+        took,
+        bytes,
+        message,
+    }
 }
 
 /// Runs `count` mutated inputs through `parser` on `threads` threads, the inputs drawn from
@@ -150,18 +167,17 @@ pub fn run(parser: Parser, count: u64, seed: u64, threads: u64, memory: &dyn Pea
                                 // Each input on disk before it is parsed (an abort leaves it there).
                                 let _ = std::fs::write(path, &input);
                             }
-                            let (verdict, accepted, took, bytes, message) =
-                                judge(parser, &input, memory);
+                            let j = judge(parser, &input, memory);
                             r.inputs += 1;
-                            if accepted {
+                            if j.accepted {
                                 r.accepted += 1;
                             } else {
                                 r.refused += 1;
                             }
-                            r.slowest = r.slowest.max(took);
-                            r.peak_bytes = r.peak_bytes.max(bytes);
-                            r.longest_message = r.longest_message.max(message);
-                            if let Err(f) = verdict {
+                            r.slowest = r.slowest.max(j.took);
+                            r.peak_bytes = r.peak_bytes.max(j.bytes);
+                            r.longest_message = r.longest_message.max(j.message);
+                            if let Err(f) = j.verdict {
                                 r.failure_count += 1;
                                 if r.failures.len() < KEPT_FAILURES {
                                     r.failures.push((f, input));
