@@ -35,16 +35,24 @@ pub struct Manifest {
 /// are a few KB.
 pub const MAX_INDEX_BYTES: usize = 1 << 20;
 
-/// Parses the manifest.
-pub fn parse_manifest(text: &str) -> Result<Manifest, String> {
+/// Parses an index served beside the app (`name`, e.g. `policies/index.json`, heads its
+/// refusals): refused unread over [`MAX_INDEX_BYTES`], serde's refusal clipped.
+pub fn parse_index_file<T: serde::de::DeserializeOwned>(
+    text: &str,
+    name: &str,
+) -> Result<T, String> {
     if text.len() > MAX_INDEX_BYTES {
         return Err(format!(
-            "policies/index.json: is {} bytes long, more than the {MAX_INDEX_BYTES} an index may have",
+            "{name}: is {} bytes long, more than the {MAX_INDEX_BYTES} an index may have",
             text.len()
         ));
     }
-    serde_json::from_str(text)
-        .map_err(|e| uav_core::clip::clip(&format!("policies/index.json: {e}")))
+    serde_json::from_str(text).map_err(|e| uav_core::clip::clip(&format!("{name}: {e}")))
+}
+
+/// Parses the manifest.
+pub fn parse_manifest(text: &str) -> Result<Manifest, String> {
+    parse_index_file(text, "policies/index.json")
 }
 
 /// Fetches `url` as text.

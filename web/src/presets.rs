@@ -5,7 +5,7 @@
 use serde::Deserialize;
 use uav_core::scenario::Scenario;
 
-use crate::policies::{MAX_INDEX_BYTES, fetch_text};
+use crate::policies::fetch_text;
 
 /// One entry of the menu: id (e.g. `fig6-n8`), label and file name under `scenarios/`, the
 /// same shape as a policy manifest's entry.
@@ -20,14 +20,7 @@ pub struct Index {
 
 /// Parses the index.
 pub fn parse_index(text: &str) -> Result<Index, String> {
-    if text.len() > MAX_INDEX_BYTES {
-        return Err(format!(
-            "scenarios/index.json: is {} bytes long, more than the {MAX_INDEX_BYTES} an index may have",
-            text.len()
-        ));
-    }
-    serde_json::from_str(text)
-        .map_err(|e| uav_core::clip::clip(&format!("scenarios/index.json: {e}")))
+    crate::policies::parse_index_file(text, "scenarios/index.json")
 }
 
 /// Fetches the index.

@@ -6,7 +6,7 @@ use std::time::{Duration, Instant};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
-pub use super::MAX_MESSAGE;
+use super::MAX_MESSAGE;
 pub use super::parsers::{Parser, Seed};
 
 /// No input may take longer than this.
