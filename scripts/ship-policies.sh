@@ -38,49 +38,48 @@ SHIPPED="d3qn-s1-distilled d3qn-s1-guarded-dqfd-ensemble d3qn-noca-s1-distilled 
 # scripts/paper-recipe-seeds.sh lists them.
 source scripts/paper-recipe-seeds.sh
 PAPER_RECIPE_SEEDS=$(paper_recipe_seed_runs | tr "\n" " ")
-DOCS_ONLY="$PAPER_RECIPE_SEEDS dueling-s1-guarded-dqfd-decay-long-seed2 ddqn-s1-guarded-dqfd-decay-long-seed2 dqn-s1-guarded-dqfd-decay-long-seed2 d3qn-s1-distilled-seed13 d3qn-s1-distilled-all-seed12 d3qn-s1-distilled-all-seed13 d3qn-s3-ensemble-taught-noise5-gap30-seed11 d3qn-s3-ensemble-taught-noise5-gap30-all-seed11 d3qn-s3-ensemble-taught-noise5-gap30-all-seed12 d3qn-s3-ensemble-taught-noise5-gap30-margin3-seed12 d3qn-s3-ensemble-taught-noise5-gap30-margin4-seed12 d3qn-s3-ensemble-taught-noise5-seed12 d3qn-s3-ensemble-taught-noise10-seed12 d3qn-s3-ensemble-taught-noise5-gap30-seed12 d3qn-s3-ensemble-taught-noise5-gap30-seed13 d3qn-s3-ensemble-taught-noise5-gap30-dense-seed12 d3qn-s3-ensemble-taught-noise5-gap100-seed12 d3qn-s3-ensemble-taught-seed12 d3qn-s3-ensemble-taught-seed11 d3qn-s3-ensemble-taught-seed13 d3qn-s3-ensemble-taught-rw3-seed12 d3qn-s3-ensemble-taught-rw6-seed12 d3qn-s3-ensemble-taught-gap30-seed12 d3qn-s3-ensemble-taught-m4-seed13 d3qn-s3-distilled-seed11 d3qn-s3-distilled-seed12 d3qn-s3-guarded-dqfd-a3-100-fixed-long d3qn-s1-distilled-seed11 d3qn-s1-distilled-seed12 d3qn-noca-s1-distilled-plain-teacher d3qn-s1-distilled-plain-teacher d3qn-s1-distilled-no-ranking d3qn-s1-distilled-no-ranking-j20 d3qn-s1-guarded-dqfd-decay-long-seed4 d3qn-s1-guarded-dqfd d3qn-s1-guarded-dqfd-long d3qn-s1-guarded-dqfd-a4-2 d3qn-s1-guarded-dqfd-a4-2-long d3qn-s1-guarded-dqfd-turn-long d3qn-s1-guarded-dqfd-decay-long-seed3 d3qn-s1-guarded-dqfd-decay-14k d3qn-s1-guarded-dqfd-decay-14k-seed2 d3qn-s1-guarded-long-seed2 d3qn-s1-guarded-long-seed3 d3qn-s1-seed2 d3qn-s1-seed3 d3qn-s1-masked-seed2 d3qn-s1-masked-seed3"
+DOCS_ONLY="$PAPER_RECIPE_SEEDS d3qn-s1-teacher d3qn-s1-teacher-seed2 d3qn-s1-teacher-seed4 dueling-s1-guarded-dqfd-decay-long-seed2 ddqn-s1-guarded-dqfd-decay-long-seed2 dqn-s1-guarded-dqfd-decay-long-seed2 d3qn-s1-distilled-seed13 d3qn-s1-distilled-all-seed12 d3qn-s1-distilled-all-seed13 d3qn-s3-ensemble-taught-noise5-gap30-seed11 d3qn-s3-ensemble-taught-noise5-gap30-all-seed11 d3qn-s3-ensemble-taught-noise5-gap30-all-seed13 d3qn-s3-ensemble-taught-noise5-gap30-margin3-seed12 d3qn-s3-ensemble-taught-noise5-gap30-margin4-seed12 d3qn-s3-ensemble-taught-noise5-seed12 d3qn-s3-ensemble-taught-noise10-seed12 d3qn-s3-ensemble-taught-noise5-gap30-seed12 d3qn-s3-ensemble-taught-noise5-gap30-seed13 d3qn-s3-ensemble-taught-noise5-gap30-dense-seed12 d3qn-s3-ensemble-taught-noise5-gap100-seed12 d3qn-s3-ensemble-taught-seed12 d3qn-s3-ensemble-taught-seed11 d3qn-s3-ensemble-taught-seed13 d3qn-s3-ensemble-taught-rw3-seed12 d3qn-s3-ensemble-taught-rw6-seed12 d3qn-s3-ensemble-taught-gap30-seed12 d3qn-s3-ensemble-taught-m4-seed13 d3qn-s3-distilled-seed11 d3qn-s3-distilled-seed12 d3qn-s3-guarded-dqfd-a3-100-fixed-long d3qn-s1-distilled-seed11 d3qn-s1-distilled-seed12 d3qn-noca-s1-distilled-plain-teacher d3qn-s1-distilled-plain-teacher d3qn-s1-distilled-no-ranking d3qn-s1-distilled-no-ranking-j20 d3qn-s1-guarded-dqfd-decay-long-seed4 d3qn-s1-guarded-dqfd d3qn-s1-guarded-dqfd-long d3qn-s1-guarded-dqfd-a4-2 d3qn-s1-guarded-dqfd-a4-2-long d3qn-s1-guarded-dqfd-turn-long d3qn-s1-guarded-dqfd-decay-long-seed3 d3qn-s1-guarded-dqfd-decay-14k d3qn-s1-guarded-dqfd-decay-14k-seed2 d3qn-s1-guarded-long-seed2 d3qn-s1-guarded-long-seed3 d3qn-s1-seed2 d3qn-s1-seed3 d3qn-s1-masked-seed2 d3qn-s1-masked-seed3"
 # Documented runs whose network an ensemble uses (kept in docs/training/NAME/policy.json).
 # d3qn-s1-guarded-dqfd-decay-long's (its 9 000-episode best validation; runs/ did not survive) is
 # shipped again as Table VI's D3QN at the shipped recipe: `git show 20c6f67:static/policies/d3qn-s1-guarded-dqfd-decay-long.json`,
 # the same network as docs/training/d3qn-s1-guarded-dqfd-decay-long/policy.json (the ensemble's member).
 # Table VI's other seeds of the shipped recipe and of the paper's recipe at 10 000 episodes keep
 # theirs for scripts/table-vi-seeds.sh.
-KEEP_NETWORK="$PAPER_RECIPE_SEEDS d3qn-s1-guarded-dqfd-decay-long-seed4 dueling-s1-guarded-dqfd-decay-long-seed2 ddqn-s1-guarded-dqfd-decay-long-seed2 dqn-s1-guarded-dqfd-decay-long-seed2"
+KEEP_NETWORK="$PAPER_RECIPE_SEEDS d3qn-s1-teacher d3qn-s1-teacher-seed2 d3qn-s1-teacher-seed4 d3qn-s1-guarded-dqfd-decay-long-seed4 dueling-s1-guarded-dqfd-decay-long-seed2 ddqn-s1-guarded-dqfd-decay-long-seed2 dqn-s1-guarded-dqfd-decay-long-seed2"
+# Where the network a run keeps was chosen by a recipe, not by its own validation.
+TEACHER_WHY="the network the teacher's ensemble stage takes (recipes/d3qn-s1-distilled.toml)"
+declare -A WHY=(
+  [d3qn-s1-teacher]="$TEACHER_WHY: the best greedy validation SR (300 episodes, validation seed; never the test seed 2)"
+  [d3qn-s1-teacher-seed2]="$TEACHER_WHY: the run's final network"
+  [d3qn-s1-teacher-seed4]="$TEACHER_WHY: the run's final network"
+)
 # Runs chosen by rule B as well.
 SELECTED="$PAPER_RECIPE_SEEDS"
 # Ensembles (beyond the paper): the mean Q of their members (trainer-cli ensemble), in this order.
 declare -A ENSEMBLE=(
-  [d3qn-s1-guarded-dqfd-ensemble]="docs/training/d3qn-s1-guarded-dqfd-decay-long/policy.json docs/training/d3qn-s1-guarded-dqfd-decay-long-seed2/policy.json docs/training/d3qn-s1-guarded-dqfd-decay-long-seed4/policy.json"
+  [d3qn-s1-guarded-dqfd-ensemble]="docs/training/d3qn-s1-teacher/policy.json docs/training/d3qn-s1-teacher-seed2/policy.json docs/training/d3qn-s1-teacher-seed4/policy.json"
 )
-# Distilled students (scripts/distil-policies.sh, beyond the paper): NAME -> "RUN_DIR ROUND RECIPE
-# SEEDS", the round whose network 5 000 validation missions chose (best SR at J 2-10 among rounds
-# 4-9, as scripts/validate-rounds.sh prints them; never the test seed). d3qn-s1-distilled is the best of its recipe's three seeds with the
-# student observing every sensed UAV's clearance (--layout guarded-all: seed 11's round 7, 99.44 %;
-# seed 12's round 9 99.36, seed 13's round 4 99.34); the recipe without it, shipped before, chose
-# seed 13's round 4 (99.38 %; now d3qn-s1-distilled-seed13; seed 11's round 4 99.24, seed 12's
-# round 6 99.10); d3qn-s3-distilled the
-# best of its two (seed 13's round 6: 96.68 %; seed 11's round 6 96.24; seed 12, run after the
-# choice, round 7 96.16). d3qn-s3-ensemble-taught: its recipe without noise has three seeds
-# (seed 12's round 8: 99.62 %; seed 13's round 5 99.44, seed 11's round 8 99.56; the margin-4
-# variant's best, round 9, 99.18); the variants of seed 12 were compared at J = 20 over rounds
-# 4-9 (the S3 goal's row), where the student trained on noisy sensing (--noise 5) collided least
-# (CR 1.8-3.1 % against 3.2-3.9 %; its round 8, 99.60 %, shipped first); noise 5 with the shield's
-# refused actions labelled 30 below (--shield-gap 30) less again (CR 0.7-1.3 %; noise 10, gap 100
-# and dense traffic no better), so that recipe ran in three seeds and the rule chose seed 11's
-# round 8 (99.86 %; seed 12's round 7 99.84, seed 13's round 5 99.74; shipped first); a teacher's
-# shield of margin 3 or 4 no better; the same recipe with the student observing every sensed
-# UAV's clearance (--layout guarded-all) less again at J = 20 (CR 0.26-0.60 % over rounds 4-9 of
-# three seeds), and the rule chose seed 13's round 7 (99.94 %, tied with its round 8 and taken
-# for the lower CR at J 2-10, 0.04 against 0.06 %; seed 11's round 5 99.92, seed 12's round 8
-# 99.80). A shipped one's file is that round's network; the others keep their distil.csv only.
+# Distilled students (beyond the paper): NAME -> "RUN_DIR ROUND RECIPE SEEDS", the round whose
+# network 5 000 validation missions chose (best SR at J 2-10 among rounds 4-9, as
+# scripts/validate-rounds.sh prints them; never the test seed). The lineup's three students are
+# distilled from the teacher as its recipe makes it at HEAD (docs/training/d3qn-s1-teacher*,
+# runs/reship/ on the machine that made them) and shipped by their recipe
+# (`trainer-cli recipe recipes/NAME.toml --runs $RECIPE_RUNS`, default runs/reship), which
+# names the chosen seed's distillation and round:
+# - d3qn-s1-distilled: seed 11's round 4, 99.58 % (seed 12's round 8 99.44, seed 13's round 9 99.36);
+# - d3qn-s3-ensemble-taught: seed 12's round 8, 99.90 % (seed 11's round 9 99.88, seed 13's
+#   round 9 99.86); how its flags were chosen among the variants below: docs/training/README.md;
+# - d3qn-noca-s1-distilled: its one seed's round 7, 90.92 %.
+# The other entries are earlier recipes and variants, distilled from the teachers of their time
+# (documented only: their distil.csv; d3qn-s3-distilled's file is kept for the tables).
 declare -A DISTILLED=(
-  [d3qn-s1-distilled]="runs/d3qn-s1-distilled-all-seed11 7 d3qn-s1-distilled-all-seed11"
-  [d3qn-s1-distilled-all-seed12]="runs/d3qn-s1-distilled-all-seed12 9"
-  [d3qn-s1-distilled-all-seed13]="runs/d3qn-s1-distilled-all-seed13 4"
+  [d3qn-s1-distilled]="runs/reship/d3qn-s1-distilled-all-seed11 4 d3qn-s1-distilled-all-seed11"
+  [d3qn-s1-distilled-all-seed12]="runs/reship/d3qn-s1-distilled-all-seed12 8"
+  [d3qn-s1-distilled-all-seed13]="runs/reship/d3qn-s1-distilled-all-seed13 9"
   [d3qn-s1-distilled-seed13]="runs/d3qn-s1-distilled-seed13 4"
   [d3qn-s1-distilled-seed11]="runs/distil-d 4"
   [d3qn-s1-distilled-seed12]="runs/d3qn-s1-distilled-seed12 6"
-  [d3qn-noca-s1-distilled]="runs/d3qn-noca-s1-distilled 7"
+  [d3qn-noca-s1-distilled]="runs/reship/d3qn-noca-s1-distilled 7"
   [d3qn-noca-s1-distilled-plain-teacher]="runs/d3qn-noca-s1-distilled-plain-teacher 8"
   [d3qn-s1-distilled-plain-teacher]="runs/distil-c 6"
   [d3qn-s1-distilled-no-ranking]="runs/distil-a 8"
@@ -88,9 +87,9 @@ declare -A DISTILLED=(
   [d3qn-s3-distilled]="runs/d3qn-s3-distilled-seed13 6 d3qn-s3-distilled-seed13 two"
   [d3qn-s3-distilled-seed11]="runs/d3qn-s3-distilled-seed11 6"
   [d3qn-s3-distilled-seed12]="runs/d3qn-s3-distilled-seed12 7"
-  [d3qn-s3-ensemble-taught]="runs/d3qn-s3-ensemble-taught-noise5-gap30-all-seed13 7 d3qn-s3-ensemble-taught-noise5-gap30-all-seed13 three"
-  [d3qn-s3-ensemble-taught-noise5-gap30-all-seed11]="runs/d3qn-s3-ensemble-taught-noise5-gap30-all-seed11 5"
-  [d3qn-s3-ensemble-taught-noise5-gap30-all-seed12]="runs/d3qn-s3-ensemble-taught-noise5-gap30-all-seed12 8"
+  [d3qn-s3-ensemble-taught]="runs/reship/d3qn-s3-ensemble-taught-noise5-gap30-all-seed12 8 d3qn-s3-ensemble-taught-noise5-gap30-all-seed12 three"
+  [d3qn-s3-ensemble-taught-noise5-gap30-all-seed11]="runs/reship/d3qn-s3-ensemble-taught-noise5-gap30-all-seed11 9"
+  [d3qn-s3-ensemble-taught-noise5-gap30-all-seed13]="runs/reship/d3qn-s3-ensemble-taught-noise5-gap30-all-seed13 9"
   [d3qn-s3-ensemble-taught-noise5-gap30-seed11]="runs/d3qn-s3-ensemble-taught-noise5-gap30-seed11 8"
   [d3qn-s3-ensemble-taught-noise5-gap30-margin3-seed12]="runs/d3qn-s3-ensemble-taught-noise5-gap30-margin3-seed12 8"
   [d3qn-s3-ensemble-taught-noise5-gap30-margin4-seed12]="runs/d3qn-s3-ensemble-taught-noise5-gap30-margin4-seed12 6"
@@ -113,9 +112,9 @@ declare -A DISTILLED=(
 # resumed run, the recipe of NAME (the shipped name, not DST's file name: a kept network's file
 # is docs/training/NAME/policy.json).
 export_network() {
-  python3 - "$1" "$2" "$3" "$commit" "$run" <<'PY'
+  python3 - "$1" "$2" "$3" "$commit" "$run" "${WHY[$3]:-}" <<'PY'
 import json, sys
-src, dst, name, commit, run = sys.argv[1:]
+src, dst, name, commit, run, why = sys.argv[1:]
 p = json.load(open(src))
 p["meta"]["run"] = run
 if p["meta"].get("commit", "unknown") == "unknown":
@@ -128,6 +127,8 @@ else:
         p["meta"]["selected"] = "best greedy validation SR (300 episodes, validation seed; never the test seed 2)"
     else:
         p["meta"]["selected"] = "the run's final network: better than its best 300-episode validation on 2 000 validation missions (validation seed; never the test seed 2)"
+if why:
+    p["meta"]["selected"] = why
 if "--resume" in p["meta"].get("command", ""):
     p["meta"]["recipe"] = f"scripts/train-policies.sh {name} (the command above resumed the run; its full config: docs/training/{name}/config.json)"
 json.dump(p, open(dst, "w"), separators=(",", ":"))
@@ -146,6 +147,27 @@ for name in $SHIPPED $DOCS_ONLY; do
     cp "$run/distil.csv" "docs/training/$name/"
     case " $SHIPPED " in *" $name "*)
       mkdir -p "$(dirname "$(policy_path "$name")")"
+      if [ -f "recipes/$name.toml" ]; then
+        # A lineup policy: its recipe ships it (every stage done in the runs folder).
+        python3 - "recipes/$name.toml" "$run/round-$round.json" "${RECIPE_RUNS:-runs/reship}" <<'PY'
+import sys, tomllib
+recipe, want, runs = sys.argv[1:]
+ship = tomllib.load(open(recipe, "rb"))["ship"].replace("{runs}", runs)
+if ship != want:
+    sys.exit(f"{recipe} ships {ship}, but DISTILLED in scripts/ship-policies.sh names {want}")
+PY
+        "$BIN" recipe "recipes/$name.toml" --runs "${RECIPE_RUNS:-runs/reship}" --out "$(policy_path "$name")"
+        python3 - "$(policy_path "$name")" "$commit" <<'PY'
+import json, sys
+dst, commit = sys.argv[1:]
+p = json.load(open(dst))
+if p["meta"].get("commit", "unknown") == "unknown":
+    p["meta"]["commit"] = commit
+json.dump(p, open(dst, "w"), separators=(",", ":"))
+PY
+        echo "shipped $name (its recipe: round $round of $run)"
+        continue
+      fi
       python3 - "$run/round-$round.json" "$(policy_path "$name")" "$commit" "$run" "$name" "$round" "${recipe:-$name}" "${seeds:-three}" <<'PY'
 import json, sys
 src, dst, commit, run, name, round_, recipe, seeds = sys.argv[1:]
@@ -213,7 +235,7 @@ DISTIL_RUNS=$(for name in "${!DISTILLED[@]}"; do
   read -r _ _ recipe _ <<< "${DISTILLED[$name]}"
   echo "$name=${recipe:-$name}"
 done | tr "\n" " ")
-SHIP_COMMIT="$commit" ONLY="$ONLY" LINEUP="$LINEUP" SHIPPED="$SHIPPED" DISTIL_RUNS="$DISTIL_RUNS" python3 - $SHIPPED $DOCS_ONLY <<'PY'
+SHIP_COMMIT="$commit" ONLY="$ONLY" LINEUP="$LINEUP" SHIPPED="$SHIPPED" KEEP_NETWORK="$KEEP_NETWORK" DISTIL_RUNS="$DISTIL_RUNS" python3 - $SHIPPED $DOCS_ONLY <<'PY'
 import csv, json, os, sys
 out = ["# The trained policies", "",
        "Generated by `scripts/ship-policies.sh`. Validation: greedy, 300 episodes of the run's own validation seed",
@@ -233,6 +255,7 @@ runs = dict(pair.split("=", 1) for pair in os.environ.get("SHIP_FROM", "").split
 only = os.environ.get("ONLY", "").split()
 lineup = os.environ["LINEUP"].split()
 shipped_names = os.environ["SHIPPED"].split()
+keep_network = os.environ.get("KEEP_NETWORK", "").split()
 distil_runs = dict(pair.split("=", 1) for pair in os.environ.get("DISTIL_RUNS", "").split())
 def kept(name):
     """Where a shipped policy's file is: the app's lineup in static/, the rest beside their run's files."""
@@ -257,13 +280,19 @@ for name in sys.argv[1:]:
                 out.append(f"| {row['round']} | {row['driver']} | {row['total']} | {pct('agreement')} | {regret} | {float(row['loss']):.4f} | {pct('val_sr')} | {pct('val_dr')} | {pct('val_cr')} | {pct('val_zone')} |")
         out.append("")
         continue
-    src = kept(name) if name in shipped_names and os.path.exists(kept(name)) else f"runs/{runs.get(name, name)}/policy-best.json"
+    keep = f"docs/training/{name}/policy.json"
+    if name in shipped_names and os.path.exists(kept(name)):
+        src = kept(name)
+    elif name in keep_network and os.path.exists(keep):
+        src = keep
+    else:
+        src = f"runs/{runs.get(name, name)}/policy-best.json"
     if not os.path.exists(src) or not os.path.exists(f"docs/training/{name}/eval.csv"):
         out += old.get(name, [])
         continue
     meta = json.load(open(src))["meta"]
     out += [f"## {name}", "", f"- run: `{meta.get('run', 'runs/' + runs.get(name, name))}`", f"- command: `{meta['command']}`" + (f" (a resume; the recipe: `scripts/train-policies.sh {name}`, the full config below)" if "--resume" in meta["command"] else ""), f"- commit: {meta['commit'] if meta.get('commit', 'unknown') != 'unknown' else os.environ['SHIP_COMMIT']}",
-            f"- shipped: {src if src == kept(name) else 'not shipped (documented here only)'}, the network after {meta['episodes']} episodes ({meta['updates']} gradient steps)",
+            f"- shipped: {src if src == kept(name) else (src + ' (kept: ' + meta.get('selected', 'its network') + ')' if src == keep else 'not shipped (documented here only)')}, the network after {meta['episodes']} episodes ({meta['updates']} gradient steps)",
             f"- files: [metrics.csv]({name}/metrics.csv), [eval.csv]({name}/eval.csv), [config.json]({name}/config.json)", "",
             "| episode | SR | DR | CR | zone | timeout | mission time (s) |", "|---|---|---|---|---|---|---|"]
     with open(f"docs/training/{name}/eval.csv") as f:

@@ -4,13 +4,15 @@
 # (default 5000), and prints SR / DR / CR for each. scripts/ship-policies.sh ships the round with
 # the best SR at J 2-10 among a recipe's seeds (DISTILLED there); variants were compared at J = 20.
 # A round's deadline is its file's setting's (T_t 200 s for the S3 students).
-# Usage: scripts/validate-rounds.sh RUN_NAME...   (runs/RUN_NAME/round-K.json)
+# Usage: scripts/validate-rounds.sh RUN_NAME...   ($RUNS/RUN_NAME/round-K.json; RUNS=runs by default:
+#   RUNS=runs/reship for a recipe run with --runs runs/reship)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 BIN=target/release/trainer-cli
 MISSIONS="${MISSIONS:-5000}"
 SEED="${SEED:-25483649309}"
 ROUNDS="${ROUNDS:-4 5 6 7 8 9}"
+RUNS="${RUNS:-runs}"
 [ $# -gt 0 ] || { echo "usage: scripts/validate-rounds.sh RUN_NAME..." >&2; exit 2; }
 [ -x "$BIN" ] || cargo build --release --workspace --all-targets --locked
 row() {
@@ -19,7 +21,7 @@ row() {
 }
 for run in "$@"; do
   for k in $ROUNDS; do
-    f="runs/$run/round-$k.json"
+    f="$RUNS/$run/round-$k.json"
     [ -f "$f" ] || { echo "$run round $k: no $f" >&2; continue; }
     echo "$run round $k | J 2-10 SR DR CR: $(row "$f")| J 20 SR DR CR: $(row "$f" --others 20 20)"
   done

@@ -195,7 +195,19 @@ fn every_recipe_of_the_lineup_parses_and_ships_a_policy_of_the_manifest() {
         )
         .unwrap();
         let recorded = shipped["meta"]["command"].as_str().unwrap();
-        let last = r.command(r.stages.len() - 1, Path::new("runs"));
+        // The recorded run may have named its runs folder (`--runs DIR`, where the recipe's
+        // `{runs}` was then); the recipe's command in that folder is the same run.
+        let mut recorded: Vec<String> = shlex::split(recorded).unwrap();
+        let runs = match recorded.iter().position(|w| w == "--runs") {
+            Some(i) => {
+                let dir = recorded.remove(i + 1);
+                recorded.remove(i);
+                dir
+            }
+            None => "runs".to_string(),
+        };
+        let recorded = shlex::try_join(recorded.iter().map(String::as_str)).unwrap();
+        let last = r.command(r.stages.len() - 1, Path::new(&runs));
         let words = |s: &str| -> Vec<String> {
             let mut w: Vec<String> = shlex::split(s)
                 .unwrap()
@@ -206,12 +218,6 @@ fn every_recipe_of_the_lineup_parses_and_ships_a_policy_of_the_manifest() {
             w.sort();
             w
         };
-        // The recorded command named the teacher where it was then kept (static/policies);
-        // the recipe builds it in the runs folder.
-        let recorded = recorded.replace(
-            "static/policies/d3qn-s1-guarded-dqfd-ensemble.json",
-            "runs/d3qn-s1-guarded-dqfd-ensemble.json",
-        );
         assert_eq!(
             words(&last),
             words(&recorded),
