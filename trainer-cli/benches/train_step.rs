@@ -88,7 +88,14 @@ fn targets(online: &QNet, target: &QNet, batch: &Batch, device: &burn::tensor::D
         .collect()
 }
 
-#[divan::bench(args = [Backend::Flex, Backend::Ndarray])]
+/// The backends this build has (ndarray with the `ndarray` feature:
+/// `cargo bench -p trainer-cli --bench train_step --features ndarray`).
+#[cfg(feature = "ndarray")]
+const BACKENDS: &[Backend] = &[Backend::Flex, Backend::Ndarray];
+#[cfg(not(feature = "ndarray"))]
+const BACKENDS: &[Backend] = &[Backend::Flex];
+
+#[divan::bench(args = BACKENDS)]
 fn learner_step(bencher: Bencher, backend: Backend) {
     let replay = filled_replay();
     let mut l = learner(backend);
@@ -99,7 +106,7 @@ fn learner_step(bencher: Bencher, backend: Backend) {
     bencher.bench_local(|| black_box(l.step(&batch.states, &batch.actions, &y)));
 }
 
-#[divan::bench(args = [Backend::Flex, Backend::Ndarray])]
+#[divan::bench(args = BACKENDS)]
 fn targets_256(bencher: Bencher, backend: Backend) {
     let replay = filled_replay();
     let net = learner(backend).folded();
@@ -120,7 +127,7 @@ fn sample_256(bencher: Bencher) {
     });
 }
 
-#[divan::bench(args = [Backend::Flex, Backend::Ndarray])]
+#[divan::bench(args = BACKENDS)]
 fn training_step(bencher: Bencher, backend: Backend) {
     let replay = filled_replay();
     let mut l = learner(backend);
@@ -169,6 +176,7 @@ mod inference {
         bencher.bench_local(|| black_box(net.forward_batch(&xs, n, &device)));
     }
 
+    #[cfg(feature = "ndarray")]
     #[divan::bench(args = [1, 64])]
     fn burn_ndarray(bencher: Bencher, n: usize) {
         let device = Backend::Ndarray.device();

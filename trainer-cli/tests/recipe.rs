@@ -230,7 +230,8 @@ fn every_recipe_of_the_lineup_parses_and_ships_a_policy_of_the_manifest() {
 /// what it gave when the policy was shipped (bit for bit on the recorded CPU class; on
 /// another, the episodes before the first gradient step). Recipes that share their first stage
 /// (the distilled policies share their teacher's training) are run once, and their [check]
-/// tables must agree.
+/// tables must agree. The checks run two at a time (each is a trainer with an actor and a
+/// learner thread, about one core).
 #[test]
 fn every_lineup_recipe_repeats_the_record_of_its_first_stage() {
     let root = Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/.."));
@@ -241,6 +242,7 @@ fn every_lineup_recipe_repeats_the_record_of_its_first_stage() {
         .filter(|p| p.extension().is_some_and(|x| x == "toml"))
         .collect();
     files.sort();
+    let mut checks: Vec<PathBuf> = Vec::new();
     for path in files {
         let text = std::fs::read_to_string(&path).unwrap();
         let r = trainer_cli::recipe::Recipe::parse(&text).unwrap();
@@ -260,20 +262,34 @@ fn every_lineup_recipe_repeats_the_record_of_its_first_stage() {
             continue;
         }
         seen.push((key, table));
-        let out = Command::new(BIN)
-            .current_dir(root)
-            .args(["recipe", path.to_str().unwrap(), "--check"])
-            .output()
-            .unwrap();
-        let said = String::from_utf8_lossy(&out.stdout);
-        assert!(
-            out.status.success(),
-            "{}: {said}{}",
-            path.display(),
-            String::from_utf8_lossy(&out.stderr)
-        );
-        assert!(said.contains("repeat"), "{said}");
-        eprintln!("{said}");
+        checks.push(path);
     }
     assert!(seen.len() >= 5, "{} distinct first stages", seen.len());
+    for pair in checks.chunks(2) {
+        let running: Vec<_> = pair
+            .iter()
+            .map(|path| {
+                let child = Command::new(BIN)
+                    .current_dir(root)
+                    .args(["recipe", path.to_str().unwrap(), "--check"])
+                    .stdout(Stdio::piped())
+                    .stderr(Stdio::piped())
+                    .spawn()
+                    .unwrap();
+                (path, child)
+            })
+            .collect();
+        for (path, child) in running {
+            let out = child.wait_with_output().unwrap();
+            let said = String::from_utf8_lossy(&out.stdout);
+            assert!(
+                out.status.success(),
+                "{}: {said}{}",
+                path.display(),
+                String::from_utf8_lossy(&out.stderr)
+            );
+            assert!(said.contains("repeat"), "{said}");
+            eprintln!("{said}");
+        }
+    }
 }

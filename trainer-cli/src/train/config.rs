@@ -22,17 +22,31 @@ pub enum Loss {
 pub enum Backend {
     /// burn-flex, pure Rust (the default).
     Flex,
-    /// burn-ndarray (deprecated in burn 0.22, offered for comparison).
+    /// burn-ndarray (deprecated in burn 0.22, offered for comparison); in a trainer built with
+    /// the `ndarray` feature (`cargo build --release --workspace --features trainer-cli/ndarray`).
     Ndarray,
 }
 
 impl Backend {
-    /// The device.
+    /// Whether this build has the backend (ndarray only with the `ndarray` feature: compiling
+    /// burn-ndarray takes longer than the rest of the workspace's dependencies together).
+    pub fn available(self) -> bool {
+        match self {
+            Backend::Flex => true,
+            Backend::Ndarray => cfg!(feature = "ndarray"),
+        }
+    }
+
+    /// The device. Panics for a backend this build does not have (`available`; a training
+    /// config is checked for it before its first episode).
     pub fn device(self) -> burn::tensor::Device {
         match self {
             Backend::Flex => burn::tensor::Device::flex(),
+            #[cfg(feature = "ndarray")]
             #[allow(deprecated)]
             Backend::Ndarray => burn::tensor::Device::ndarray(),
+            #[cfg(not(feature = "ndarray"))]
+            Backend::Ndarray => panic!("this trainer-cli was built without the ndarray feature"),
         }
     }
 }
@@ -263,6 +277,11 @@ impl TrainConfig {
             self.name
         );
         anyhow::ensure!(self.episodes > 0, "--episodes must be at least 1");
+        anyhow::ensure!(
+            self.backend.available(),
+            "--backend ndarray: this trainer-cli was built without it (build with \
+             `cargo build --release --workspace --locked --features trainer-cli/ndarray`)"
+        );
         if self.shield_mask.is_some() {
             let actions = uav_core::actions::ActionSet::new(&self.env.motion, self.env.world.dt)?;
             anyhow::ensure!(

@@ -369,3 +369,19 @@ fn a_demonstration_run_resumes_exactly_and_its_file_says_it_learned_from_the_pla
     assert!(!decay.meta.contains_key("shield_mask"));
     let _ = std::fs::remove_dir_all(&runs);
 }
+
+#[test]
+fn a_backend_this_build_lacks_is_refused_by_name() {
+    let mut cfg = tiny("backend", 1);
+    cfg.backend = Backend::Ndarray;
+    if Backend::Ndarray.available() {
+        cfg.validate().unwrap();
+    } else {
+        let err = cfg.validate().unwrap_err().to_string();
+        assert!(
+            err.contains("--backend ndarray") && err.contains("--features trainer-cli/ndarray"),
+            "{err}"
+        );
+    }
+    assert!(Backend::Flex.available());
+}
