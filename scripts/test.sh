@@ -65,6 +65,14 @@ test -s target/tables-smoke/algorithms.md && test -s target/tables-smoke/shield.
 test "$(grep -c '^algorithms,' target/tables-smoke/algorithms.csv)" -eq 14
 head -1 target/tables-smoke/algorithms.csv | grep -q ',paper_dr_pct$'
 
+phase "Slurm: a four-task sweep through a one-node cluster, one task requeued (scripts/slurm-local.sh)"
+# The daemons run as root (CI does); elsewhere the phase says why it cannot run.
+if [ "$(id -u)" = 0 ]; then
+  bash scripts/slurm-local.sh
+else
+  echo "skipped: scripts/slurm-local.sh starts munged, slurmctld and slurmd as root; run test.sh as root"
+fi
+
 phase "wasm32: golden digests under Node and in headless Chromium, the decision benchmark, share links fuzzed"
 # One release build of the wasm tests. The benchmark: 1000 decisions of d3qn-s1 at J = 20,
 # timed together; the actions must be the ones recorded natively (tests/data/decisions.txt).

@@ -5,8 +5,10 @@ use std::path::PathBuf;
 use clap::{Args, Parser, Subcommand, ValueEnum};
 use uav_core::config::{GeneratorConfig, Range, Setting};
 
+mod sweep;
 mod training;
 
+pub use sweep::{SweepAction, SweepArgs, SweepGatherArgs, SweepPlanArgs, SweepRunArgs};
 pub use training::{AlgoArg, DistilArgs, EnsembleArgs, LayoutArg, TrainArgs};
 
 /// skyharvest: a UAV that learns to collect IoT data on its way to landing while dodging
@@ -45,6 +47,9 @@ pub enum Command {
     /// Run a recipe file (recipes/*.toml): a shipped policy's whole pipeline (training runs,
     /// ensemble, distillation), end to end; run it again to resume after an interruption.
     Recipe(RecipeArgs),
+    /// Many runs as one sweep (sweeps/*.toml: stages x a grid of values): plan it into tasks and
+    /// a Slurm array script, run a task (or all of them on this machine), gather the table.
+    Sweep(SweepArgs),
 }
 
 /// The policy to fly.

@@ -10,6 +10,7 @@ pub mod pages;
 pub mod policies;
 pub mod recipe;
 pub mod report;
+pub mod sweep;
 pub mod train;
 
 /// The commit this binary was built from (`SKYHARVEST_COMMIT` at build time), for the

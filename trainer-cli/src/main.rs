@@ -14,6 +14,14 @@ static GLOBAL: mimalloc::MiMalloc = mimalloc::MiMalloc;
 fn main() -> ExitCode {
     match trainer_cli::commands::run(trainer_cli::cli::Cli::parse()) {
         Ok(()) => ExitCode::SUCCESS,
+        Err(e)
+            if e.downcast_ref::<trainer_cli::commands::Interrupted>()
+                .is_some() =>
+        {
+            // A sweep's task that checkpointed: the array script requeues it on this status.
+            eprintln!("{e:#}");
+            ExitCode::from(trainer_cli::sweep::slurm::INTERRUPTED as u8)
+        }
         Err(e) => {
             // A user's mistake gets its message and its causes, never a stack trace (anyhow
             // prints one in `Debug` form when RUST_BACKTRACE is set).

@@ -15,6 +15,59 @@ pub fn run(args: EvalArgs) -> Result<()> {
             .build_global()
             .context("cannot set the thread count")?;
     }
+    let started = std::time::Instant::now();
+    let pb = super::progress(0, "evaluating");
+    let Evaluated {
+        policy,
+        setting,
+        deadline_s,
+        summary,
+    } = evaluate(&args, &pb)?;
+    pb.finish_and_clear();
+    let elapsed = started.elapsed().as_secs_f64();
+
+    if args.json {
+        let report = serde_json::json!({
+            "policy": policy,
+            "weights": args.policy.weights.as_ref().map(|p| p.display().to_string()),
+            "setting": setting.name(),
+            "source": if args.batch.is_some() { "batch" } else { "random" },
+            "seed": args.seed,
+            "nodes": args.generator.nodes,
+            "others": args.generator.others,
+            "data": args.generator.data,
+            "deadline_s": deadline_s,
+            "episodes": summary.episodes,
+            "sr": summary.sr, "sr_ci95": summary.sr_ci,
+            "dr": summary.dr, "dsr": summary.dsr,
+            "cr": summary.cr, "cr_ci95": summary.cr_ci,
+            "zone_rate": summary.zone_rate, "timeout_rate": summary.timeout_rate, "arrival_rate": summary.arrival_rate,
+            "mission_time_s": summary.mission_time_s, "mission_time_success_s": summary.mission_time_success_s,
+            "lower_bound_s": summary.lower_bound_s, "bound_ratio": summary.bound_ratio,
+            "elapsed_s": elapsed,
+        });
+        println!("{}", serde_json::to_string_pretty(&report)?);
+    } else {
+        print_table(&args, &policy, deadline_s, &summary, elapsed);
+    }
+    Ok(())
+}
+
+/// What `eval` measured: the policy's id, the missions' deadline and the tally.
+pub struct Evaluated {
+    /// The policy's id (`--policy`, or the weights' name).
+    pub policy: String,
+    /// The setting flown (`--setting`, else the policy's own, else S1).
+    pub setting: uav_core::config::Setting,
+    /// The missions' deadline T_t in seconds.
+    pub deadline_s: f64,
+    /// The tally.
+    pub summary: Summary,
+}
+
+/// Flies `args`' episodes (ticking `bar`, whose length it sets) and tallies them: `eval`'s
+/// work without its printing (`sweep gather` evaluates each task's network with it).
+pub fn evaluate(args: &EvalArgs, bar: &indicatif::ProgressBar) -> Result<Evaluated> {
     let chosen = policies::choose(&args.policy)?;
     let (cfg, setting) = super::env_config(&args.world, &chosen)?;
     let generator = args.generator.to_config(setting)?;
@@ -34,38 +87,14 @@ pub fn run(args: EvalArgs) -> Result<()> {
         !source.is_empty(),
         "nothing to evaluate: --random needs at least 1 episode"
     );
-
-    let pb = super::progress(source.len(), "evaluating");
-    let started = std::time::Instant::now();
-    let summary = summary(&source, &cfg, &|_| chosen.build(), &pb)?;
-    pb.finish_and_clear();
-    let elapsed = started.elapsed().as_secs_f64();
-
-    if args.json {
-        let report = serde_json::json!({
-            "policy": chosen.id(),
-            "weights": args.policy.weights.as_ref().map(|p| p.display().to_string()),
-            "setting": setting.name(),
-            "source": if args.batch.is_some() { "batch" } else { "random" },
-            "seed": args.seed,
-            "nodes": args.generator.nodes,
-            "others": args.generator.others,
-            "data": args.generator.data,
-            "deadline_s": generator.deadline_s,
-            "episodes": summary.episodes,
-            "sr": summary.sr, "sr_ci95": summary.sr_ci,
-            "dr": summary.dr, "dsr": summary.dsr,
-            "cr": summary.cr, "cr_ci95": summary.cr_ci,
-            "zone_rate": summary.zone_rate, "timeout_rate": summary.timeout_rate, "arrival_rate": summary.arrival_rate,
-            "mission_time_s": summary.mission_time_s, "mission_time_success_s": summary.mission_time_success_s,
-            "lower_bound_s": summary.lower_bound_s, "bound_ratio": summary.bound_ratio,
-            "elapsed_s": elapsed,
-        });
-        println!("{}", serde_json::to_string_pretty(&report)?);
-    } else {
-        print_table(&args, &chosen.id(), generator.deadline_s, &summary, elapsed);
-    }
-    Ok(())
+    bar.set_length(source.len());
+    let summary = summary(&source, &cfg, &|_| chosen.build(), bar)?;
+    Ok(Evaluated {
+        policy: chosen.id(),
+        setting,
+        deadline_s: generator.deadline_s,
+        summary,
+    })
 }
 
 fn print_table(args: &EvalArgs, policy: &str, deadline: f64, s: &Summary, elapsed: f64) {

@@ -9,8 +9,11 @@ mod recipe;
 mod recipe_check;
 mod scenario;
 mod simulate;
+mod sweep;
 mod tables;
 mod train;
+
+pub use sweep::Interrupted;
 
 use std::fs;
 use std::sync::Arc;
@@ -28,7 +31,10 @@ use uav_core::policy::PolicyChoice;
 /// ([`crate::pages`]): they need little memory, which huge pages would only zero in bulk;
 /// training keeps huge pages for its large buffers.
 pub fn run(cli: Cli) -> Result<()> {
-    if !matches!(cli.command, Command::Train(_) | Command::Recipe(_)) {
+    if !matches!(
+        cli.command,
+        Command::Train(_) | Command::Recipe(_) | Command::Sweep(_)
+    ) {
         crate::pages::use_small_pages();
     }
     match cli.command {
@@ -42,6 +48,7 @@ pub fn run(cli: Cli) -> Result<()> {
         Command::Ensemble(a) => ensemble::run(a),
         Command::Distil(a) => distil::run(a),
         Command::Recipe(a) => recipe::run(a),
+        Command::Sweep(a) => sweep::run(a),
     }
 }
 
@@ -57,6 +64,21 @@ pub fn interrupt_flag(what: &'static str) -> Result<Arc<AtomicBool>> {
             std::process::exit(130);
         }
         eprintln!("\ninterrupted: {what} (Ctrl-C again to quit at once)");
+    })
+    .context("cannot install the signal handler")?;
+    Ok(stop)
+}
+
+/// Like [`interrupt_flag`], for a process that a scheduler signals (a sweep's task): every
+/// signal after the first is ignored, so that a second SIGTERM (Slurm's to the whole job and
+/// the array script's, passed on) cannot cut the checkpoint short.
+pub fn patient_interrupt_flag(what: &'static str) -> Result<Arc<AtomicBool>> {
+    let stop = Arc::new(AtomicBool::new(false));
+    let raised = stop.clone();
+    ctrlc::set_handler(move || {
+        if !raised.swap(true, Ordering::SeqCst) {
+            eprintln!("\ninterrupted: {what}");
+        }
     })
     .context("cannot install the signal handler")?;
     Ok(stop)
