@@ -102,29 +102,8 @@ done
 echo "slurm-local: a one-node cluster is up ($(sinfo -h -o '%N %c CPUs %m MB') ) after $((SECONDS - started)) s"
 
 # A four-task sweep of short runs, one CPU a task: two run at once on this two-core machine.
-cat > "$STATE/sweep.toml" << 'EOF'
-name = "slurm-local"
-about = "Four short runs through a one-node Slurm cluster."
-[[vary]]
-name = "algo"
-values = ["d3qn", "dqn"]
-[[vary]]
-name = "seed"
-values = [3, 4]
-[task]
-name = "{algo}-seed{seed}"
-stages = ["trainer-cli train --name {task} --algo {algo} --seed {seed} --episodes 60 --epsilon 1 0.1 60 --hidden 32 32 --batch 32 --replay 5000 --learn-start 64 --target-update 50 --stats-samples 2000 --checkpoint-every 3 --validate 30 4 --others 2 4 --quiet"]
-network = "{runs}/{task}/policy.json"
-[slurm]
-cpus = 1
-time = "00:10:00"
-mem = "1G"
-[gather]
-eval = "--random 200 --seed 2"
-group = "algo"
-pair = "seed"
-compare = [["d3qn", "dqn"]]
-EOF
+# tests/data/sweep-tiny.toml: the sweep trainer-cli/tests/sweep.rs runs on this machine.
+cp tests/data/sweep-tiny.toml "$STATE/sweep.toml"
 "$BIN" sweep plan "$STATE/sweep.toml" --out "$STATE/cluster" > /dev/null
 t_submit=$SECONDS
 job=$(sbatch --parsable "$STATE/cluster/sweep.sbatch") || fail "sbatch refused the array script"
@@ -139,7 +118,6 @@ done
 first_start=$((SECONDS - t_submit))
 scontrol requeue "${job}_1" || fail "scontrol requeue ${job}_1 refused"
 echo "slurm-local: requeued task 1 after $first_start s"
-t_requeue=$SECONDS
 for _ in $(seq 1500); do
   left=$(squeue -h -j "$job" 2> /dev/null | wc -l)
   [ "$left" = 0 ] && break
@@ -147,7 +125,6 @@ for _ in $(seq 1500); do
 done
 [ "$left" = 0 ] || fail "the array job did not finish: $(squeue -h -j "$job")"
 t_cluster=$((SECONDS - t_submit))
-restarted=$(grep -c "restart 1" "$STATE/cluster/logs/task-1.log" || true)
 for name in d3qn-seed3 d3qn-seed4 dqn-seed3 dqn-seed4; do
   [ -f "$STATE/cluster/done/$name.json" ] || fail "task $name did not finish: $(cat "$STATE/cluster/status/$name" 2> /dev/null); $(tail -n 5 "$STATE"/cluster/logs/task-*.log)"
 done

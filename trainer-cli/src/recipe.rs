@@ -111,13 +111,7 @@ impl Recipe {
     }
 
     fn parse_unclipped(text: &str) -> Result<Self> {
-        ensure!(
-            text.len() <= MAX_TEXT,
-            "recipe: is {} bytes long, more than the {MAX_TEXT} a recipe may have",
-            text.len()
-        );
-        let recipe: Recipe = toml::from_str(text)
-            .map_err(|e| anyhow::anyhow!(uav_core::clip::clip(&e.to_string())))?;
+        let recipe: Recipe = parse_toml(text, "recipe", MAX_TEXT)?;
         ensure!(
             !recipe.policy.is_empty(),
             "policy: must name the policy the recipe makes"
@@ -208,6 +202,21 @@ impl Recipe {
     pub fn ship_path(&self, runs: &Path) -> PathBuf {
         PathBuf::from(self.ship.replace("{runs}", &runs.to_string_lossy()))
     }
+}
+
+/// A TOML file's text (a recipe's, a sweep's) parsed as `T`: refused unread when it is longer
+/// than `max` bytes, its refusal clipped ([`uav_core::clip`]: a TOML line is quoted).
+pub(crate) fn parse_toml<T: serde::de::DeserializeOwned>(
+    text: &str,
+    what: &str,
+    max: usize,
+) -> Result<T> {
+    ensure!(
+        text.len() <= max,
+        "{what}: is {} bytes long, more than the {max} a {what} may have",
+        text.len()
+    );
+    toml::from_str(text).map_err(|e| anyhow::anyhow!(uav_core::clip::clip(&e.to_string())))
 }
 
 /// `argv` parsed as `Cli::try_parse_from` does, by one `clap::Command` per thread built once:

@@ -11,35 +11,9 @@ use std::time::{Duration, Instant};
 
 const BIN: &str = env!("CARGO_BIN_EXE_trainer-cli");
 
-/// Four tiny training runs: two algorithms, two seeds; checkpoints every 3 episodes.
-const SWEEP: &str = r#"
-name = "tiny"
-about = "Four tiny runs: two algorithms, two seeds."
-
-[[vary]]
-name = "algo"
-values = ["d3qn", "dqn"]
-
-[[vary]]
-name = "seed"
-values = [3, 4]
-
-[task]
-name = "{algo}-seed{seed}"
-stages = ["trainer-cli train --name {task} --algo {algo} --seed {seed} --episodes 40 --epsilon 1 0.1 40 --hidden 32 32 --batch 32 --replay 5000 --learn-start 64 --target-update 50 --stats-samples 2000 --checkpoint-every 3 --validate 20 4 --others 2 4 --quiet"]
-network = "{runs}/{task}/policy.json"
-
-[slurm]
-cpus = 1
-time = "00:10:00"
-
-[gather]
-eval = "--random 40 --seed 2"
-group = "algo"
-pair = "seed"
-compare = [["d3qn", "dqn"]]
-paper = { d3qn = 94.1, dqn = 90.0 }
-"#;
+/// Four tiny training runs: two algorithms, two seeds; checkpoints every 3 episodes (the
+/// sweep scripts/slurm-local.sh runs through Slurm too).
+const SWEEP: &str = include_str!("../../tests/data/sweep-tiny.toml");
 
 fn temp_dir(name: &str) -> PathBuf {
     let dir = std::env::temp_dir().join(format!("skyharvest-sweep-{name}-{}", std::process::id()));

@@ -56,28 +56,31 @@ pub fn run(cli: Cli) -> Result<()> {
 /// `what` happens next: the running training checkpoints at the end of its episode), a second
 /// exits at once.
 pub fn interrupt_flag(what: &'static str) -> Result<Arc<AtomicBool>> {
-    let stop = Arc::new(AtomicBool::new(false));
-    let raised = stop.clone();
-    ctrlc::set_handler(move || {
-        if raised.swap(true, Ordering::SeqCst) {
-            eprintln!("\nsecond interrupt: exiting without a checkpoint");
-            std::process::exit(130);
-        }
-        eprintln!("\ninterrupted: {what} (Ctrl-C again to quit at once)");
-    })
-    .context("cannot install the signal handler")?;
-    Ok(stop)
+    flag_on_signal(what, true)
 }
 
 /// Like [`interrupt_flag`], for a process that a scheduler signals (a sweep's task): every
 /// signal after the first is ignored, so that a second SIGTERM (Slurm's to the whole job and
 /// the array script's, passed on) cannot cut the checkpoint short.
 pub fn patient_interrupt_flag(what: &'static str) -> Result<Arc<AtomicBool>> {
+    flag_on_signal(what, false)
+}
+
+/// A flag the first Ctrl-C or SIGTERM raises; with `second_exits`, a second exits at once,
+/// else later ones are ignored.
+fn flag_on_signal(what: &'static str, second_exits: bool) -> Result<Arc<AtomicBool>> {
     let stop = Arc::new(AtomicBool::new(false));
     let raised = stop.clone();
     ctrlc::set_handler(move || {
-        if !raised.swap(true, Ordering::SeqCst) {
-            eprintln!("\ninterrupted: {what}");
+        let again = raised.swap(true, Ordering::SeqCst);
+        match (again, second_exits) {
+            (true, true) => {
+                eprintln!("\nsecond interrupt: exiting without a checkpoint");
+                std::process::exit(130);
+            }
+            (true, false) => {}
+            (false, true) => eprintln!("\ninterrupted: {what} (Ctrl-C again to quit at once)"),
+            (false, false) => eprintln!("\ninterrupted: {what}"),
         }
     })
     .context("cannot install the signal handler")?;

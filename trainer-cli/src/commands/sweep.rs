@@ -349,27 +349,23 @@ fn gather(a: &SweepGatherArgs) -> Result<()> {
     );
     let g = &planned.sweep.gather;
     let bar = super::progress(0, "gathering");
+    // eval's options, parsed once; each task's network is set below.
+    let mut argv: Vec<String> = ["trainer-cli", "eval", "--policy", "d3qn", "--weights", "-"]
+        .map(String::from)
+        .into();
+    argv.extend(shlex::split(&g.eval).context("gather.eval: unbalanced quotes")?);
+    let cli = <Cli as clap::Parser>::try_parse_from(&argv).map_err(|e| {
+        anyhow::anyhow!(
+            "gather.eval: {}",
+            e.to_string().lines().next().unwrap_or("")
+        )
+    })?;
+    let crate::cli::Command::Eval(mut args) = cli.command else {
+        bail!("gather.eval: not eval's options")
+    };
     let mut rows = Vec::new();
     for t in &planned.tasks {
-        let network = done_path(&dir, t);
-        let mut argv = vec![
-            "trainer-cli".to_string(),
-            "eval".into(),
-            "--policy".into(),
-            "d3qn".into(),
-            "--weights".into(),
-            network.to_string_lossy().into_owned(),
-        ];
-        argv.extend(shlex::split(&g.eval).context("gather.eval: unbalanced quotes")?);
-        let cli = <Cli as clap::Parser>::try_parse_from(&argv).map_err(|e| {
-            anyhow::anyhow!(
-                "gather.eval: {}",
-                e.to_string().lines().next().unwrap_or("")
-            )
-        })?;
-        let crate::cli::Command::Eval(args) = cli.command else {
-            bail!("gather.eval: not eval's options")
-        };
+        args.policy.weights = Some(done_path(&dir, t));
         bar.set_message(format!("task {} ({})", t.index, t.name));
         bar.set_position(0);
         let e = super::eval::evaluate(&args, &bar)
@@ -459,20 +455,7 @@ fn tabulate(planned: &Planned, rows: &[Row]) -> (String, String) {
         );
     }
     // One row per group value: the mean over its tasks and the range.
-    let group_values: Vec<String> = {
-        let v = sweep
-            .vary
-            .iter()
-            .find(|v| v.name == g.group)
-            .expect("checked by parse");
-        v.values
-            .iter()
-            .map(|x| match x {
-                toml::Value::String(s) => s.clone(),
-                other => other.to_string(),
-            })
-            .collect()
-    };
+    let group_values = sweep.values_of(&g.group).expect("checked by parse");
     let of = |value: &str| {
         rows.iter()
             .filter(|r| r.task.vars[&g.group] == value)

@@ -201,13 +201,7 @@ impl Sweep {
     }
 
     fn parse_unclipped(text: &str) -> Result<Self> {
-        ensure!(
-            text.len() <= MAX_TEXT,
-            "sweep: is {} bytes long, more than the {MAX_TEXT} a sweep may have",
-            text.len()
-        );
-        let sweep: Sweep = toml::from_str(text)
-            .map_err(|e| anyhow::anyhow!(uav_core::clip::clip(&e.to_string())))?;
+        let sweep: Sweep = crate::recipe::parse_toml(text, "sweep", MAX_TEXT)?;
         ensure!(
             is_plain(&sweep.name),
             "name: must be a plain name (letters, digits, `-`, `_`, `.`), got `{}`",
@@ -293,7 +287,7 @@ impl Sweep {
     }
 
     /// The values of a varied value, as text.
-    fn values_of(&self, name: &str) -> Result<Vec<String>> {
+    pub fn values_of(&self, name: &str) -> Result<Vec<String>> {
         let v = self
             .vary
             .iter()
