@@ -6,6 +6,7 @@
 # metrics, validation log, config and training curves under docs/training/NAME/.
 # Usage: scripts/ship-policies.sh TRAIN_COMMIT [NAME...]   (the commit whose trainer produced the
 #   runs; with NAMEs only those are shipped again, the others and their sections stay as they are)
+#   RUNS=runs/sweeps/training/runs scripts/ship-policies.sh ...   ships runs a sweep trained
 #   SHIP_FROM='d3qn-s3=d3qn-s3-c' scripts/ship-policies.sh ...   ships runs/d3qn-s3-c as d3qn-s3
 #   SHIP_FINAL='NAME ...' scripts/ship-policies.sh ...   ships those runs' final network (policy.json)
 #     instead of policy-best.json, where 2 000 validation missions preferred it (300 are noisy)
@@ -20,6 +21,10 @@ cd "$(dirname "$0")/.."
 commit="${1:?usage: scripts/ship-policies.sh TRAIN_COMMIT [NAME...]}"
 shift
 ONLY="$*"
+# Where the training runs are: runs/ (a run trained by `trainer-cli train`), or a sweep's
+# runs folder, e.g. RUNS=runs/sweeps/training/runs for runs of sweeps/training.toml.
+RUNS="${RUNS:-runs}"
+export RUNS
 BIN=target/release/trainer-cli
 # The whole workspace (`-p trainer-cli` alone resolves other features and rebuilds burn).
 [ -x "$BIN" ] || cargo build --release --workspace --all-targets --locked
@@ -32,19 +37,17 @@ policy_path() {
 }
 SHIPPED="d3qn-s1-distilled d3qn-s1-guarded-dqfd-ensemble d3qn-noca-s1-distilled d3qn-s1 d3qn-s1-long dueling-s1-long ddqn-s1-long dqn-s1-long d3qn-s1-flagged-long d3qn-s1-guarded-long d3qn-s1-guarded-dqfd-decay-long-seed2 d3qn-s2 d3qn-s3 dueling-s1 ddqn-s1 dqn-s1 d3qn-noca-s1 d3qn-s1-masked d3qn-s1-guarded-dqfd-decay-long dueling-s1-guarded-dqfd-decay-long ddqn-s1-guarded-dqfd-decay-long dqn-s1-guarded-dqfd-decay-long d3qn-s3-guarded-dqfd-decay-long d3qn-s3-guarded-dqfd-a3-100-long d3qn-s3-distilled d3qn-s3-ensemble-taught d3qn-noca-s1-guarded-dqfd-decay-long"
 # The paper's recipe at 10 000 episodes, seeds 2 and up of Table VI's four algorithms: documented,
-# not shipped; each keeps its network for scripts/table-vi-seeds.sh and rule B's choice as well
-# (their trainer kept every validated network; seeds 2 and 3 of all four were trained again by
-# such a trainer, repeating their eval.csv to the digit).
-# scripts/paper-recipe-seeds.sh lists them.
-source scripts/paper-recipe-seeds.sh
-PAPER_RECIPE_SEEDS=$(paper_recipe_seed_runs | tr "\n" " ")
+# not shipped; each keeps its network for `trainer-cli sweep gather --kept` and rule B's choice as
+# well (their trainer kept every validated network; seeds 2 and 3 of all four were trained again
+# by such a trainer, repeating their eval.csv to the digit). sweeps/table-vi.toml lists them.
+PAPER_RECIPE_SEEDS=$("$BIN" sweep tasks sweeps/table-vi.toml | grep -- -seed | tr "\n" " ")
 DOCS_ONLY="$PAPER_RECIPE_SEEDS d3qn-s1-teacher d3qn-s1-teacher-seed2 d3qn-s1-teacher-seed4 dueling-s1-guarded-dqfd-decay-long-seed2 ddqn-s1-guarded-dqfd-decay-long-seed2 dqn-s1-guarded-dqfd-decay-long-seed2 d3qn-s1-distilled-seed13 d3qn-s1-distilled-all-seed12 d3qn-s1-distilled-all-seed13 d3qn-s3-ensemble-taught-noise5-gap30-seed11 d3qn-s3-ensemble-taught-noise5-gap30-all-seed11 d3qn-s3-ensemble-taught-noise5-gap30-all-seed13 d3qn-s3-ensemble-taught-noise5-gap30-margin3-seed12 d3qn-s3-ensemble-taught-noise5-gap30-margin4-seed12 d3qn-s3-ensemble-taught-noise5-seed12 d3qn-s3-ensemble-taught-noise10-seed12 d3qn-s3-ensemble-taught-noise5-gap30-seed12 d3qn-s3-ensemble-taught-noise5-gap30-seed13 d3qn-s3-ensemble-taught-noise5-gap30-dense-seed12 d3qn-s3-ensemble-taught-noise5-gap100-seed12 d3qn-s3-ensemble-taught-seed12 d3qn-s3-ensemble-taught-seed11 d3qn-s3-ensemble-taught-seed13 d3qn-s3-ensemble-taught-rw3-seed12 d3qn-s3-ensemble-taught-rw6-seed12 d3qn-s3-ensemble-taught-gap30-seed12 d3qn-s3-ensemble-taught-m4-seed13 d3qn-s3-distilled-seed11 d3qn-s3-distilled-seed12 d3qn-s3-guarded-dqfd-a3-100-fixed-long d3qn-s1-distilled-seed11 d3qn-s1-distilled-seed12 d3qn-noca-s1-distilled-plain-teacher d3qn-s1-distilled-plain-teacher d3qn-s1-distilled-no-ranking d3qn-s1-distilled-no-ranking-j20 d3qn-s1-guarded-dqfd-decay-long-seed4 d3qn-s1-guarded-dqfd d3qn-s1-guarded-dqfd-long d3qn-s1-guarded-dqfd-a4-2 d3qn-s1-guarded-dqfd-a4-2-long d3qn-s1-guarded-dqfd-turn-long d3qn-s1-guarded-dqfd-decay-long-seed3 d3qn-s1-guarded-dqfd-decay-14k d3qn-s1-guarded-dqfd-decay-14k-seed2 d3qn-s1-guarded-long-seed2 d3qn-s1-guarded-long-seed3 d3qn-s1-seed2 d3qn-s1-seed3 d3qn-s1-masked-seed2 d3qn-s1-masked-seed3"
 # Documented runs whose network an ensemble uses (kept in docs/training/NAME/policy.json).
 # d3qn-s1-guarded-dqfd-decay-long's (its 9 000-episode best validation; runs/ did not survive) is
 # shipped again as Table VI's D3QN at the shipped recipe: `git show 20c6f67:static/policies/d3qn-s1-guarded-dqfd-decay-long.json`,
 # the same network as docs/training/d3qn-s1-guarded-dqfd-decay-long/policy.json (the ensemble's member).
 # Table VI's other seeds of the shipped recipe and of the paper's recipe at 10 000 episodes keep
-# theirs for scripts/table-vi-seeds.sh.
+# theirs for `trainer-cli sweep gather --kept` (sweeps/table-vi.toml, sweeps/table-vi-dqfd.toml).
 KEEP_NETWORK="$PAPER_RECIPE_SEEDS d3qn-s1-teacher d3qn-s1-teacher-seed2 d3qn-s1-teacher-seed4 d3qn-s1-guarded-dqfd-decay-long-seed4 dueling-s1-guarded-dqfd-decay-long-seed2 ddqn-s1-guarded-dqfd-decay-long-seed2 dqn-s1-guarded-dqfd-decay-long-seed2"
 # Where the network a run keeps was chosen by a recipe, not by its own validation.
 TEACHER_WHY="the network the teacher's ensemble stage takes (recipes/d3qn-s1-distilled.toml)"
@@ -130,7 +133,7 @@ else:
 if why:
     p["meta"]["selected"] = why
 if "--resume" in p["meta"].get("command", ""):
-    p["meta"]["recipe"] = f"scripts/train-policies.sh {name} (the command above resumed the run; its full config: docs/training/{name}/config.json)"
+    p["meta"]["recipe"] = f"sweeps/training.toml, task {name} (the command above resumed the run; its full config: docs/training/{name}/config.json)"
 json.dump(p, open(dst, "w"), separators=(",", ":"))
 PY
 }
@@ -179,14 +182,14 @@ if p["meta"].get("commit", "unknown") == "unknown":
     p["meta"]["commit"] = commit
 among = f"rounds 4-9 of the recipe's {seeds} seeds" if recipe != name and seeds != "one" else "its rounds 4-9"
 p["meta"]["selected"] = f"round {round_} of {recipe}: the best SR at J 2-10 on 5 000 missions of the validation seed among {among} (never the test seed 2)"
-p["meta"]["recipe"] = f"scripts/distil-policies.sh {recipe}"
+p["meta"]["recipe"] = f"sweeps/distillation.toml, task {recipe}"
 json.dump(p, open(dst, "w"), separators=(",", ":"))
 PY
       echo "shipped $name (distilled, round $round of $run)" ;;
     esac
     continue
   fi
-  run="runs/${FROM[$name]:-$name}"
+  run="$RUNS/${FROM[$name]:-$name}"
   [ -f "$run/policy-best.json" ] || { echo "skip $name: no $run/policy-best.json"; continue; }
   mkdir -p "docs/training/$name"
   cp "$run/metrics.csv" "$run/eval.csv" "$run/config.json" "docs/training/$name/"
@@ -230,7 +233,7 @@ for name in $LINEUP; do
   [ -f "static/policies/$name.json" ] || { echo "static/policies/index.json lists $name, but static/policies/$name.json is missing" >&2; exit 1; }
 done
 # The provenance of every policy: docs/training/policies.md.
-# Each distilled policy's run in scripts/distil-policies.sh (its recipe there).
+# Each distilled policy's task in sweeps/distillation.toml (its flags there).
 DISTIL_RUNS=$(for name in "${!DISTILLED[@]}"; do
   read -r _ _ recipe _ <<< "${DISTILLED[$name]}"
   echo "$name=${recipe:-$name}"
@@ -266,8 +269,8 @@ for name in sys.argv[1:]:
         continue
     if os.path.exists(f"docs/training/{name}/distil.csv"):
         shipped = name in shipped_names and os.path.exists(kept(name))
-        recipe = (f"`trainer-cli recipe recipes/{name}.toml` (its distillation: `scripts/distil-policies.sh {distil_runs.get(name, name)}`)"
-                  if name in lineup else f"`scripts/distil-policies.sh {distil_runs.get(name, name)}`")
+        recipe = (f"`trainer-cli recipe recipes/{name}.toml` (its distillation: `sweeps/distillation.toml, task {distil_runs.get(name, name)}`)"
+                  if name in lineup else f"`sweeps/distillation.toml, task {distil_runs.get(name, name)}`")
         out += [f"## {name}", "", f"- recipe: {recipe} (`trainer-cli distil`, beyond the paper; docs/training/README.md)",
                 f"- shipped: {kept(name) + ', ' + json.load(open(kept(name)))['meta']['selected'] if shipped else 'not shipped (documented here only)'}",
                 f"- files: [distil.csv]({name}/distil.csv)", "",
@@ -286,12 +289,12 @@ for name in sys.argv[1:]:
     elif name in keep_network and os.path.exists(keep):
         src = keep
     else:
-        src = f"runs/{runs.get(name, name)}/policy-best.json"
+        src = f"{os.environ['RUNS']}/{runs.get(name, name)}/policy-best.json"
     if not os.path.exists(src) or not os.path.exists(f"docs/training/{name}/eval.csv"):
         out += old.get(name, [])
         continue
     meta = json.load(open(src))["meta"]
-    out += [f"## {name}", "", f"- run: `{meta.get('run', 'runs/' + runs.get(name, name))}`", f"- command: `{meta['command']}`" + (f" (a resume; the recipe: `scripts/train-policies.sh {name}`, the full config below)" if "--resume" in meta["command"] else ""), f"- commit: {meta['commit'] if meta.get('commit', 'unknown') != 'unknown' else os.environ['SHIP_COMMIT']}",
+    out += [f"## {name}", "", f"- run: `{meta.get('run', 'runs/' + runs.get(name, name))}`", f"- command: `{meta['command']}`" + (f" (a resume; the recipe: `sweeps/training.toml, task {name}`, the full config below)" if "--resume" in meta["command"] else ""), f"- commit: {meta['commit'] if meta.get('commit', 'unknown') != 'unknown' else os.environ['SHIP_COMMIT']}",
             f"- shipped: {src if src == kept(name) else (src + ' (kept: ' + meta.get('selected', 'its network') + ')' if src == keep else 'not shipped (documented here only)')}, the network after {meta['episodes']} episodes ({meta['updates']} gradient steps)",
             f"- files: [metrics.csv]({name}/metrics.csv), [eval.csv]({name}/eval.csv), [config.json]({name}/config.json)", "",
             "| episode | SR | DR | CR | zone | timeout | mission time (s) |", "|---|---|---|---|---|---|---|"]

@@ -17,6 +17,7 @@ episodes; s1-guarded-dqfd-decay-long: the shipped DQfD recipe)
 """
 
 import csv
+import json
 import os
 import statistics
 import subprocess
@@ -28,21 +29,21 @@ FROM_EPISODE = 1000
 
 
 def listed_seeds(prefix):
-    """The seeds scripts/paper-recipe-seeds.sh lists for `prefix`'s pair at the paper's recipe
-    (bash sources the file, as the shell scripts do)."""
-    var = "PAPER_SEEDS_D3QN_DUELING" if prefix in ("d3qn", "dueling") else "PAPER_SEEDS_DDQN_DQN"
-    seeds = subprocess.run(
-        ["bash", "-c", f'source scripts/paper-recipe-seeds.sh && printf %s "${var}"'],
+    """The seeds sweeps/table-vi.toml gives `prefix` at the paper's recipe (as `trainer-cli sweep
+    tasks` expands it)."""
+    tasks = json.loads(subprocess.run(
+        ["target/release/trainer-cli", "sweep", "tasks", "sweeps/table-vi.toml", "--json"],
         capture_output=True, text=True, check=True,
-    ).stdout.split()
+    ).stdout)
+    seeds = [int(t["vars"]["seed"]) for t in tasks if t["vars"]["algo"] == prefix]
     if not seeds:
-        sys.exit(f"scripts/paper-recipe-seeds.sh: {var} lists no seeds")
-    return [int(s) for s in seeds]
+        sys.exit(f"sweeps/table-vi.toml lists no seeds of {prefix}")
+    return seeds
 
 
 def runs_of(prefix, recipe):
     """(seed, run directory) for every kept run of `prefix-recipe`: at the paper's recipe
-    (`s1-long`) the seeds scripts/paper-recipe-seeds.sh lists (a listed run not kept is named on
+    (`s1-long`) the seeds sweeps/table-vi.toml lists (a listed run not kept is named on
     standard error), for another recipe every kept seed of 1-99."""
     seeds = listed_seeds(prefix) if recipe == "s1-long" else range(1, 100)
     out = []
@@ -52,7 +53,7 @@ def runs_of(prefix, recipe):
         if os.path.exists(os.path.join(d, "metrics.csv")):
             out.append((seed, d))
         elif recipe == "s1-long":
-            print(f"{name}: listed in scripts/paper-recipe-seeds.sh, not kept in {d}", file=sys.stderr)
+            print(f"{name}: listed in sweeps/table-vi.toml, not kept in {d}", file=sys.stderr)
     return out
 
 

@@ -8,7 +8,9 @@ use uav_core::config::{GeneratorConfig, Range, Setting};
 mod sweep;
 mod training;
 
-pub use sweep::{SweepAction, SweepArgs, SweepGatherArgs, SweepPlanArgs, SweepRunArgs};
+pub use sweep::{
+    SweepAction, SweepArgs, SweepGatherArgs, SweepPlanArgs, SweepRunArgs, SweepTasksArgs,
+};
 pub use training::{AlgoArg, DistilArgs, EnsembleArgs, LayoutArg, TrainArgs};
 
 /// skyharvest: a UAV that learns to collect IoT data on its way to landing while dodging

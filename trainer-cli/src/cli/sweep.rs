@@ -15,6 +15,9 @@ pub struct SweepArgs {
 /// The three steps of a sweep.
 #[derive(Debug, Subcommand)]
 pub enum SweepAction {
+    /// List a sweep file's tasks, one name a line (--json: every task's values, stages and
+    /// network), without planning it.
+    Tasks(SweepTasksArgs),
     /// Expand a sweep file (sweeps/*.toml) into its tasks and write DIR/tasks.json and the
     /// Slurm array script DIR/sweep.sbatch (`sbatch DIR/sweep.sbatch` submits it).
     Plan(SweepPlanArgs),
@@ -25,6 +28,16 @@ pub enum SweepAction {
     /// Evaluate every task's network and write DIR/results.md and DIR/results.csv; refused,
     /// naming them, while tasks are missing or failed.
     Gather(SweepGatherArgs),
+}
+
+/// `trainer-cli sweep tasks`.
+#[derive(Debug, Args)]
+pub struct SweepTasksArgs {
+    /// The sweep file.
+    pub file: PathBuf,
+    /// Print the tasks as one JSON array (index, name, vars, stages, network, kept).
+    #[arg(long)]
+    pub json: bool,
 }
 
 /// `trainer-cli sweep plan`.
@@ -53,6 +66,9 @@ pub struct SweepRunArgs {
     /// With --local: how many tasks at once (a training run is about one core).
     #[arg(long, default_value_t = 2, requires = "local")]
     pub parallel: usize,
+    /// With --local: run only these tasks (by name, in the sweep's order).
+    #[arg(long, num_args = 1.., value_name = "NAME", requires = "local")]
+    pub only: Vec<String>,
 }
 
 /// `trainer-cli sweep gather`.
@@ -60,4 +76,8 @@ pub struct SweepRunArgs {
 pub struct SweepGatherArgs {
     /// The sweep's folder.
     pub dir: PathBuf,
+    /// For a task this sweep has not finished, evaluate the network the project keeps for it
+    /// (the sweep file's `task.kept`) instead of refusing.
+    #[arg(long)]
+    pub kept: bool,
 }

@@ -10,6 +10,8 @@ mod recipe_check;
 mod scenario;
 mod simulate;
 mod sweep;
+mod sweep_folder;
+mod sweep_gather;
 mod tables;
 mod train;
 

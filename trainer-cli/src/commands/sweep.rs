@@ -7,20 +7,18 @@
 //! network: the only mark of a finished task), `status/NAME` (running, interrupted or failed,
 //! with the reason), `logs/` and, after `gather`, `results.md` and `results.csv`.
 
-use std::collections::BTreeMap;
-use std::fmt::Write as _;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::{Child, Command, Stdio};
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Duration;
 
 use anyhow::{Context, Result, bail, ensure};
-use serde::{Deserialize, Serialize};
 
 use super::recipe::{Outcome, run_recipe};
-use crate::cli::{Cli, SweepAction, SweepArgs, SweepGatherArgs, SweepPlanArgs, SweepRunArgs};
-use crate::sweep::{Sweep, Task, slurm, stats};
+use super::sweep_folder::{Planned, absolute, done_path, read_planned, status_path};
+use crate::cli::{SweepAction, SweepArgs, SweepPlanArgs, SweepRunArgs, SweepTasksArgs};
+use crate::sweep::{Sweep, Task, slurm};
 
 /// A task stopped by a signal after checkpointing: the process exits with
 /// [`slurm::INTERRUPTED`] so that the array script requeues it.
@@ -28,43 +26,27 @@ use crate::sweep::{Sweep, Task, slurm, stats};
 #[error("{0}: interrupted after a checkpoint; run it again to resume")]
 pub struct Interrupted(pub String);
 
-/// `tasks.json`: a planned sweep.
-#[derive(Debug, Serialize, Deserialize, PartialEq)]
-#[serde(deny_unknown_fields)]
-struct Planned {
-    /// The sweep file, parsed.
-    sweep: Sweep,
-    /// The project folder the tasks run in (their relative paths start there).
-    root: PathBuf,
-    /// The trainer that planned the sweep (the array script runs it).
-    bin: PathBuf,
-    /// The tasks.
-    tasks: Vec<Task>,
-}
-
 pub fn run(args: SweepArgs) -> Result<()> {
     match args.action {
+        SweepAction::Tasks(a) => list(&a),
         SweepAction::Plan(a) => plan(&a),
         SweepAction::Run(a) if a.local => run_local(&a),
         SweepAction::Run(a) => run_task(&a.dir, a.task.context("--task or --local")?),
-        SweepAction::Gather(a) => gather(&a),
+        SweepAction::Gather(a) => super::sweep_gather::gather(&a),
     }
 }
 
-fn absolute(p: &Path) -> Result<PathBuf> {
-    std::path::absolute(p).with_context(|| format!("cannot resolve {}", p.display()))
-}
-
-fn read_planned(dir: &Path) -> Result<Planned> {
-    let path = dir.join("tasks.json");
-    let text = std::fs::read_to_string(&path).with_context(|| {
-        format!(
-            "cannot read {} (plan the sweep first: trainer-cli sweep plan FILE --out DIR)",
-            path.display()
-        )
-    })?;
-    serde_json::from_str(&text)
-        .with_context(|| format!("{} is not a planned sweep", path.display()))
+fn list(a: &SweepTasksArgs) -> Result<()> {
+    let (sweep, _) = Sweep::read(&a.file)?;
+    let tasks = sweep.tasks()?;
+    if a.json {
+        println!("{}", serde_json::to_string_pretty(&tasks)?);
+    } else {
+        for t in &tasks {
+            println!("{}", t.name);
+        }
+    }
+    Ok(())
 }
 
 fn plan(a: &SweepPlanArgs) -> Result<()> {
@@ -132,14 +114,6 @@ fn plan(a: &SweepPlanArgs) -> Result<()> {
     Ok(())
 }
 
-fn done_path(dir: &Path, t: &Task) -> PathBuf {
-    dir.join("done").join(format!("{}.json", t.name))
-}
-
-fn status_path(dir: &Path, t: &Task) -> PathBuf {
-    dir.join("status").join(&t.name)
-}
-
 fn set_status(dir: &Path, t: &Task, status: &str) -> Result<()> {
     let path = status_path(dir, t);
     crate::train::checkpoint::write_atomically(&path, &format!("{status}\n"))
@@ -169,7 +143,13 @@ fn run_task(dir: &Path, index: usize) -> Result<()> {
     let bar = super::progress(t.stages.len() as u64 + 1, "task");
     bar.set_prefix(t.name.clone());
     let partial = dir.join("done").join(format!(".{}.json.partial", t.name));
-    let outcome = run_recipe(&t.recipe(), &dir.join("runs"), &partial, stop, &bar);
+    let outcome = run_recipe(
+        &t.recipe(),
+        &t.runs_folder(&dir.join("runs")),
+        &partial,
+        stop,
+        &bar,
+    );
     bar.finish_and_clear();
     match outcome {
         Ok(Outcome::Shipped(_)) => {
@@ -218,14 +198,25 @@ fn run_local(a: &SweepRunArgs) -> Result<()> {
     ensure!(a.parallel >= 1, "--parallel: at least 1");
     let dir = absolute(&a.dir)?;
     let planned = read_planned(&dir)?;
-    let todo: Vec<&Task> = planned
+    for name in &a.only {
+        ensure!(
+            planned.tasks.iter().any(|t| &t.name == name),
+            "--only: the sweep has no task `{name}` (trainer-cli sweep plan lists them)"
+        );
+    }
+    let chosen: Vec<&Task> = planned
         .tasks
         .iter()
+        .filter(|t| a.only.is_empty() || a.only.contains(&t.name))
+        .collect();
+    let todo: Vec<&Task> = chosen
+        .iter()
+        .copied()
         .filter(|t| !done_path(&dir, t).exists())
         .collect();
-    let skipped = planned.tasks.len() - todo.len();
+    let skipped = chosen.len() - todo.len();
     if skipped > 0 {
-        println!("{skipped} of {} tasks already done", planned.tasks.len());
+        println!("{skipped} of {} tasks already done", chosen.len());
     }
     let stop: Arc<AtomicBool> = super::interrupt_flag("the running tasks checkpoint")?;
     let bin = std::env::current_exe().context("cannot find this trainer's path")?;
@@ -311,248 +302,4 @@ fn run_local(a: &SweepRunArgs) -> Result<()> {
         dir.display()
     );
     Ok(())
-}
-
-/// One task's figures on the gather missions.
-struct Row<'a> {
-    task: &'a Task,
-    summary: uav_core::metrics::Summary,
-}
-
-fn gather(a: &SweepGatherArgs) -> Result<()> {
-    let dir = absolute(&a.dir)?;
-    let planned = read_planned(&dir)?;
-    // Every task must be finished: an average over what is there would hide the failures.
-    let mut missing = Vec::new();
-    for t in &planned.tasks {
-        if done_path(&dir, t).exists() {
-            continue;
-        }
-        let status = std::fs::read_to_string(status_path(&dir, t))
-            .map(|s| s.trim().to_string())
-            .unwrap_or_else(|_| "never run".into());
-        missing.push(format!(
-            "task {} ({}): {status} (log {})",
-            t.index,
-            t.name,
-            dir.join("logs")
-                .join(format!("task-{}.log", t.index))
-                .display()
-        ));
-    }
-    ensure!(
-        missing.is_empty(),
-        "gather: {} of {} tasks are not finished, so nothing is averaged:\n  {}",
-        missing.len(),
-        planned.tasks.len(),
-        missing.join("\n  ")
-    );
-    let g = &planned.sweep.gather;
-    let bar = super::progress(0, "gathering");
-    // eval's options, parsed once; each task's network is set below.
-    let mut argv: Vec<String> = ["trainer-cli", "eval", "--policy", "d3qn", "--weights", "-"]
-        .map(String::from)
-        .into();
-    argv.extend(shlex::split(&g.eval).context("gather.eval: unbalanced quotes")?);
-    let cli = <Cli as clap::Parser>::try_parse_from(&argv).map_err(|e| {
-        anyhow::anyhow!(
-            "gather.eval: {}",
-            e.to_string().lines().next().unwrap_or("")
-        )
-    })?;
-    let crate::cli::Command::Eval(mut args) = cli.command else {
-        bail!("gather.eval: not eval's options")
-    };
-    let mut rows = Vec::new();
-    for t in &planned.tasks {
-        args.policy.weights = Some(done_path(&dir, t));
-        bar.set_message(format!("task {} ({})", t.index, t.name));
-        bar.set_position(0);
-        let e = super::eval::evaluate(&args, &bar)
-            .with_context(|| format!("gather: task {} ({})", t.index, t.name))?;
-        rows.push(Row {
-            task: t,
-            summary: e.summary,
-        });
-    }
-    bar.finish_and_clear();
-    let (md, csv) = tabulate(&planned, &rows);
-    for (name, body) in [("results.md", &md), ("results.csv", &csv)] {
-        let path = dir.join(name);
-        std::fs::write(&path, body).with_context(|| format!("cannot write {}", path.display()))?;
-    }
-    print!("{md}");
-    println!(
-        "\nwrote {} and {}",
-        dir.join("results.md").display(),
-        dir.join("results.csv").display()
-    );
-    Ok(())
-}
-
-/// The results: one row per task, one per group value, the paired comparisons.
-fn tabulate(planned: &Planned, rows: &[Row]) -> (String, String) {
-    let sweep = &planned.sweep;
-    let g = &sweep.gather;
-    let names: Vec<&str> = sweep.vary.iter().map(|v| v.name.as_str()).collect();
-    // A rate over no missions (DR with no success) is a dash.
-    let pct = |x: f64| {
-        if x.is_nan() {
-            "—".to_string()
-        } else {
-            format!("{:.2}", 100.0 * x)
-        }
-    };
-    let mut md = format!("# Sweep {}\n\n", sweep.name);
-    if !sweep.about.is_empty() {
-        md += &format!("{}\n\n", sweep.about);
-    }
-    md += &format!(
-        "Every task's network on the same missions (`trainer-cli eval {}`); rates in %, SR with its 95 % Wilson interval.\n\n",
-        g.eval
-    );
-    md += &format!(
-        "| task | {} | SR | DR | CR | DSR | mission time (s) |\n",
-        names.join(" | ")
-    );
-    md += &format!("|---|{}---|---|---|---|---|\n", "---|".repeat(names.len()));
-    let mut csv = format!(
-        "task,{},episodes,sr,sr_lo,sr_hi,dr,cr,dsr,mission_time_s\n",
-        names.join(",")
-    );
-    for r in rows {
-        let s = &r.summary;
-        let vars: Vec<&str> = names.iter().map(|n| r.task.vars[*n].as_str()).collect();
-        md += &format!(
-            "| {} | {} | {} [{}, {}] | {} | {} | {} | {} |\n",
-            r.task.name,
-            vars.join(" | "),
-            pct(s.sr),
-            pct(s.sr_ci.0),
-            pct(s.sr_ci.1),
-            pct(s.dr),
-            pct(s.cr),
-            pct(s.dsr),
-            if s.mission_time_s.is_nan() {
-                "—".to_string()
-            } else {
-                format!("{:.2}", s.mission_time_s)
-            }
-        );
-        let _ = writeln!(
-            csv,
-            "{},{},{},{:.4},{:.4},{:.4},{:.4},{:.4},{:.4},{:.3}",
-            r.task.name,
-            vars.join(","),
-            s.episodes,
-            s.sr,
-            s.sr_ci.0,
-            s.sr_ci.1,
-            s.dr,
-            s.cr,
-            s.dsr,
-            s.mission_time_s
-        );
-    }
-    // One row per group value: the mean over its tasks and the range.
-    let group_values = sweep.values_of(&g.group).expect("checked by parse");
-    let of = |value: &str| {
-        rows.iter()
-            .filter(|r| r.task.vars[&g.group] == value)
-            .collect::<Vec<&Row>>()
-    };
-    md += &format!("\nBy {} (mean over its tasks; range):\n\n", g.group);
-    md += &format!(
-        "| {} | tasks | SR | DR | CR | DSR |{}\n",
-        g.group,
-        if g.paper.is_empty() {
-            ""
-        } else {
-            " paper's SR |"
-        }
-    );
-    md += &format!(
-        "|---|---|---|---|---|---|{}\n",
-        if g.paper.is_empty() { "" } else { "---|" }
-    );
-    for value in &group_values {
-        let rs = of(value);
-        let col = |f: &dyn Fn(&uav_core::metrics::Summary) -> f64| {
-            let xs: Vec<f64> = rs
-                .iter()
-                .map(|r| 100.0 * f(&r.summary))
-                .filter(|x| !x.is_nan())
-                .collect();
-            if xs.is_empty() {
-                return "—".to_string();
-            }
-            let (lo, hi) = xs
-                .iter()
-                .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| {
-                    (a.min(x), b.max(x))
-                });
-            format!("{:.2} ({lo:.2}-{hi:.2})", stats::mean(&xs))
-        };
-        md += &format!(
-            "| {value} | {} | {} | {} | {} | {} |{}\n",
-            rs.len(),
-            col(&|s| s.sr),
-            col(&|s| s.dr),
-            col(&|s| s.cr),
-            col(&|s| s.dsr),
-            if g.paper.is_empty() {
-                String::new()
-            } else {
-                g.paper
-                    .get(value)
-                    .map_or(" |".into(), |p| format!(" {p} |"))
-            }
-        );
-    }
-    if let Some(pair) = &g.pair
-        && !g.compare.is_empty()
-    {
-        {
-            md += &format!(
-                "\nPaired by {pair} (the tasks of both with the same {pair}): the mean SR difference in points with a 95 % t interval over the pairs.\n\n"
-            );
-            md += &format!(
-                "| difference | pairs | SR difference |{}\n",
-                if g.paper.is_empty() { "" } else { " paper's |" }
-            );
-            md += &format!(
-                "|---|---|---|{}\n",
-                if g.paper.is_empty() { "" } else { "---|" }
-            );
-            for [x, y] in &g.compare {
-                let by_pair = |value: &str| {
-                    of(value)
-                        .into_iter()
-                        .map(|r| (r.task.vars[pair].as_str(), 100.0 * r.summary.sr))
-                        .collect::<BTreeMap<&str, f64>>()
-                };
-                let (bx, by) = (by_pair(x), by_pair(y));
-                let diffs: Vec<f64> = bx
-                    .iter()
-                    .filter_map(|(k, a)| by.get(k).map(|b| a - b))
-                    .collect();
-                let d = stats::paired(&diffs);
-                let interval = if d.lo.is_nan() {
-                    String::new()
-                } else {
-                    format!(" [{:+.2}, {:+.2}]", d.lo, d.hi)
-                };
-                let paper = match (g.paper.get(x), g.paper.get(y)) {
-                    (Some(a), Some(b)) => format!(" {:+.1} |", a - b),
-                    _ if g.paper.is_empty() => String::new(),
-                    _ => " |".into(),
-                };
-                md += &format!(
-                    "| {x} − {y} | {} | {:+.2}{interval} |{paper}\n",
-                    d.n, d.mean
-                );
-            }
-        }
-    }
-    (md, csv)
 }

@@ -2,8 +2,11 @@
 //! under Slurm (an array job, one task per run) or all on one machine.
 //!
 //! A sweep names its stages once, with placeholders, and the values to vary: every
-//! combination of the `[[vary]]` lists is one task, whose stages are a recipe's (`train`,
-//! `ensemble` or `distil` command lines, run and resumed as `trainer-cli recipe` runs them).
+//! combination of the `[[vary]]` lists is one task (less those `exclude` names), whose stages
+//! are a recipe's (`train`, `ensemble` or `distil` command lines, run and resumed as
+//! `trainer-cli recipe` runs them) or a recipe file's. A value may be a table that binds several
+//! placeholders at once (`{ seed = 1, suffix = "" }`); a task may name where the project keeps
+//! its network once made (`kept`), which `gather --kept` evaluates for a task not run.
 //! `sweep plan` writes the tasks (`tasks.json`) and the array script; `sweep run --task I` runs
 //! one, checkpointing on SIGTERM so that a requeued task resumes to the same weights; `sweep
 //! gather` flies every task's network on the same missions and writes the table. This module
@@ -39,6 +42,10 @@ pub struct Sweep {
     /// slowest.
     #[serde(rename = "vary")]
     pub vary: Vec<Vary>,
+    /// Combinations left out: a task whose values match every key of one entry is not planned
+    /// (e.g. `{ algo = "dqn", seed = 10 }`). None by default.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub exclude: Vec<BTreeMap<String, toml::Value>>,
     /// Each task's stages and network.
     pub task: TaskTemplate,
     /// What each Slurm task asks for.
@@ -54,7 +61,8 @@ pub struct Sweep {
 pub struct Vary {
     /// The placeholder's name (letters, digits, `_`).
     pub name: String,
-    /// Its values (strings or integers).
+    /// Its values: strings or integers, or tables (each with the key `name` and the same other
+    /// keys, every one a placeholder of its own bound with it).
     pub values: Vec<toml::Value>,
 }
 
@@ -65,10 +73,23 @@ pub struct Vary {
 pub struct TaskTemplate {
     /// The task's name (a plain folder name once expanded, unique in the sweep).
     pub name: String,
-    /// Its stages: `trainer-cli` command lines, as a recipe's.
+    /// Its stages: `trainer-cli` command lines, as a recipe's. Either these or `recipe`.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub stages: Vec<String>,
+    /// A recipe file (e.g. `recipes/{policy}.toml`, from the project folder) whose stages the
+    /// task runs, in a runs folder of its own (`{runs}/{task}`), and whose `ship` is the task's
+    /// network. Either this or `stages`; none by default.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub recipe: Option<String>,
     /// The network the task makes, which `gather` evaluates (e.g. `{runs}/{task}/policy-best.json`).
-    pub network: String,
+    /// With `recipe`, the recipe's `ship` unless given.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub network: Option<String>,
+    /// Where the project keeps the task's network once made (paths from the project folder,
+    /// the first that exists wins; no `{runs}`): `sweep gather --kept` evaluates it for a task
+    /// that this sweep has not run. None by default.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub kept: Vec<String>,
 }
 
 /// What each task of the array job asks Slurm for.
@@ -154,15 +175,35 @@ pub struct Task {
     pub index: usize,
     /// Its name.
     pub name: String,
-    /// Its varied values.
+    /// Its varied values (and the placeholders that tables bind with them).
     pub vars: BTreeMap<String, String>,
-    /// Its stages, `{runs}` left for the runs folder.
+    /// Its stages, `{runs}` left for its runs folder.
     pub stages: Vec<String>,
-    /// Its network, `{runs}` left for the runs folder.
+    /// Its network, `{runs}` left for its runs folder.
     pub network: String,
+    /// Its runs folder is `runs/NAME` in the sweep's folder (a recipe's task), not `runs`.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub own_runs: bool,
+    /// Where the project keeps its network (the first that exists wins).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub kept: Vec<String>,
 }
 
 impl Task {
+    /// The task's runs folder, given the sweep's (`DIR/runs`).
+    pub fn runs_folder(&self, sweep_runs: &Path) -> std::path::PathBuf {
+        if self.own_runs {
+            sweep_runs.join(&self.name)
+        } else {
+            sweep_runs.to_path_buf()
+        }
+    }
+
+    /// The first of its kept networks that exists, from the project folder `root`.
+    pub fn kept_network(&self, root: &Path) -> Option<std::path::PathBuf> {
+        self.kept.iter().map(|k| root.join(k)).find(|p| p.is_file())
+    }
+
     /// The task as a recipe (its stages; it ships its network), for `commands::recipe`.
     pub fn recipe(&self) -> Recipe {
         Recipe {
@@ -212,34 +253,59 @@ impl Sweep {
             "vary: a sweep needs at least one varied value"
         );
         ensure!(
-            !sweep.task.stages.is_empty(),
-            "task.stages: a task needs stages"
+            sweep.task.stages.is_empty() != sweep.task.recipe.is_none(),
+            "task: give either `stages` or `recipe`"
         );
+        ensure!(
+            sweep.task.network.is_some() || sweep.task.recipe.is_some(),
+            "task.network: needed with `stages` (the network a task makes)"
+        );
+        let mut bound: Vec<&str> = Vec::new();
         for (i, v) in sweep.vary.iter().enumerate() {
             ensure!(
-                !v.name.is_empty()
-                    && v.name
-                        .chars()
-                        .all(|c| c.is_ascii_alphanumeric() || c == '_'),
+                is_placeholder(&v.name),
                 "vary[{i}].name: letters, digits and `_` only, got `{}`",
-                v.name
-            );
-            ensure!(
-                !["runs", "task"].contains(&v.name.as_str()),
-                "vary[{i}].name: `{}` is taken ({{runs}} and {{task}} are the sweep's own)",
-                v.name
-            );
-            ensure!(
-                sweep.vary[..i].iter().all(|w| w.name != v.name),
-                "vary[{i}].name: `{}` is varied twice",
                 v.name
             );
             ensure!(
                 !v.values.is_empty(),
                 "vary[{i}].values: needs at least one value"
             );
+            let keys = value_keys(&v.name, &v.values[0]);
+            for key in &keys {
+                ensure!(
+                    is_placeholder(key),
+                    "vary[{i}].values[0]: `{key}`: letters, digits and `_` only"
+                );
+                ensure!(
+                    !["runs", "task"].contains(key),
+                    "vary[{i}]: `{key}` is taken ({{runs}} and {{task}} are the sweep's own)"
+                );
+                ensure!(!bound.contains(key), "vary[{i}]: `{key}` is varied twice");
+            }
             for (j, x) in v.values.iter().enumerate() {
-                value_text(x).with_context(|| format!("vary[{i}].values[{j}]"))?;
+                let b = binding(&v.name, x).with_context(|| format!("vary[{i}].values[{j}]"))?;
+                ensure!(
+                    b.keys().map(String::as_str).eq(keys.iter().copied()),
+                    "vary[{i}].values[{j}]: binds {}, but values[0] binds {}",
+                    b.keys().map(String::as_str).collect::<Vec<_>>().join(", "),
+                    keys.join(", ")
+                );
+            }
+            bound.extend(keys);
+        }
+        for (i, x) in sweep.exclude.iter().enumerate() {
+            ensure!(
+                !x.is_empty(),
+                "exclude[{i}]: an empty entry would exclude every task"
+            );
+            for (k, v) in x {
+                ensure!(
+                    bound.contains(&k.as_str()),
+                    "exclude[{i}]: `{k}` is not a varied value (the varied values: {})",
+                    bound.join(", ")
+                );
+                value_text(v).with_context(|| format!("exclude[{i}].{k}"))?;
             }
         }
         let g = &sweep.gather;
@@ -274,7 +340,10 @@ impl Sweep {
                 g.group
             );
         }
-        let tasks = sweep.tasks()?;
+        let (tasks, unmatched) = sweep.expand_tasks()?;
+        if let Some(i) = unmatched {
+            bail!("exclude[{i}]: matches no combination of the varied values (a typo?)");
+        }
         for t in &tasks {
             let recipe = t.recipe();
             for i in 0..recipe.stages.len() {
@@ -293,56 +362,156 @@ impl Sweep {
             .iter()
             .find(|v| v.name == name)
             .with_context(|| format!("`{name}` is not a varied value"))?;
-        v.values.iter().map(value_text).collect()
+        v.values
+            .iter()
+            .map(|x| Ok(binding(name, x)?.remove(name).unwrap_or_default()))
+            .collect()
     }
 
-    /// Every task: one per combination of the varied values, the first varying slowest.
+    /// Every task: one per combination of the varied values, the first varying slowest, less
+    /// the excluded ones.
     pub fn tasks(&self) -> Result<Vec<Task>> {
+        Ok(self.expand_tasks()?.0)
+    }
+
+    /// The tasks, and the first `exclude` entry that matched no combination (if any).
+    fn expand_tasks(&self) -> Result<(Vec<Task>, Option<usize>)> {
         let total = self
             .vary
             .iter()
             .try_fold(1usize, |n, v| n.checked_mul(v.values.len()))
             .filter(|&n| n <= MAX_TASKS)
-            .with_context(|| format!("vary: more than {MAX_TASKS} tasks"))?;
-        let mut tasks = Vec::with_capacity(total);
-        for index in 0..total {
+            .with_context(|| format!("vary: more than {MAX_TASKS} combinations"))?;
+        let exclude: Vec<BTreeMap<&str, String>> = self
+            .exclude
+            .iter()
+            .map(|x| {
+                x.iter()
+                    .map(|(k, v)| Ok((k.as_str(), value_text(v)?)))
+                    .collect::<Result<_>>()
+            })
+            .collect::<Result<_>>()?;
+        let mut matched = vec![false; exclude.len()];
+        let mut tasks: Vec<Task> = Vec::with_capacity(total);
+        for combination in 0..total {
             let mut vars = BTreeMap::new();
-            let mut rest = index;
+            let mut rest = combination;
             for v in self.vary.iter().rev() {
-                vars.insert(
-                    v.name.clone(),
-                    value_text(&v.values[rest % v.values.len()])?,
-                );
+                vars.extend(binding(&v.name, &v.values[rest % v.values.len()])?);
                 rest /= v.values.len();
             }
+            let mut excluded = false;
+            for (i, x) in exclude.iter().enumerate() {
+                if x.iter().all(|(k, v)| vars.get(*k) == Some(v)) {
+                    matched[i] = true;
+                    excluded = true;
+                }
+            }
+            if excluded {
+                continue;
+            }
+            let index = tasks.len();
             let name = expand(&self.task.name, &vars, None).context("task.name")?;
             ensure!(
                 is_plain(&name),
                 "task.name: `{name}` (task {index}) is not a plain folder name"
             );
             ensure!(
-                tasks.iter().all(|t: &Task| t.name != name),
+                tasks.iter().all(|t| t.name != name),
                 "task.name: `{name}` names two tasks (add a varied value to the name)"
             );
-            let stages = self
+            let fill = |field: &str, template: &str| {
+                expand(template, &vars, Some(&name)).with_context(|| field.to_string())
+            };
+            let (stages, ship) = match &self.task.recipe {
+                None => (
+                    self.task
+                        .stages
+                        .iter()
+                        .enumerate()
+                        .map(|(i, s)| fill(&format!("task.stages[{i}]"), s))
+                        .collect::<Result<Vec<_>>>()?,
+                    None,
+                ),
+                Some(template) => {
+                    let path = fill("task.recipe", template)?;
+                    let recipe = Recipe::read(Path::new(&path))
+                        .with_context(|| format!("task.recipe (task {index}, {name})"))?;
+                    (
+                        recipe.stages.into_iter().map(|s| s.run).collect(),
+                        Some(recipe.ship),
+                    )
+                }
+            };
+            let network = match (&self.task.network, ship) {
+                (Some(n), _) => fill("task.network", n)?,
+                (None, Some(ship)) => ship,
+                (None, None) => bail!("task.network: needed with `stages`"),
+            };
+            let kept = self
                 .task
-                .stages
+                .kept
                 .iter()
                 .enumerate()
-                .map(|(i, s)| {
-                    expand(s, &vars, Some(&name)).with_context(|| format!("task.stages[{i}]"))
+                .map(|(i, k)| {
+                    let path = fill(&format!("task.kept[{i}]"), k)?;
+                    ensure!(
+                        !path.contains("{runs}"),
+                        "task.kept[{i}]: a kept network lies in the project, not in {{runs}}"
+                    );
+                    Ok(path)
                 })
                 .collect::<Result<Vec<_>>>()?;
-            let network = expand(&self.task.network, &vars, Some(&name)).context("task.network")?;
             tasks.push(Task {
                 index,
                 name,
                 vars,
                 stages,
                 network,
+                own_runs: self.task.recipe.is_some(),
+                kept,
             });
         }
-        Ok(tasks)
+        ensure!(!tasks.is_empty(), "exclude: leaves no task");
+        Ok((tasks, matched.iter().position(|m| !m)))
+    }
+}
+
+/// A placeholder's name: letters, digits and `_`.
+fn is_placeholder(name: &str) -> bool {
+    !name.is_empty() && name.chars().all(|c| c.is_ascii_alphanumeric() || c == '_')
+}
+
+/// The placeholders a value of the varied value `name` binds: `name` and, for a table, its
+/// other keys (in order).
+fn value_keys<'a>(name: &'a str, value: &'a toml::Value) -> Vec<&'a str> {
+    match value {
+        toml::Value::Table(t) => {
+            let mut keys: Vec<&str> = t.keys().map(String::as_str).collect();
+            if !keys.contains(&name) {
+                keys.push(name);
+            }
+            keys.sort_unstable();
+            keys
+        }
+        _ => vec![name],
+    }
+}
+
+/// What a value of the varied value `name` binds: `name` to it, or, for a table, each key to
+/// its value (the table must give `name`).
+fn binding(name: &str, value: &toml::Value) -> Result<BTreeMap<String, String>> {
+    match value {
+        toml::Value::Table(t) => {
+            ensure!(
+                t.contains_key(name),
+                "a table must give `{name}` (the varied value's own)"
+            );
+            t.iter()
+                .map(|(k, v)| Ok((k.clone(), value_text(v).with_context(|| format!("`{k}`"))?)))
+                .collect()
+        }
+        other => Ok(BTreeMap::from([(name.to_string(), value_text(other)?)])),
     }
 }
 
