@@ -13,10 +13,37 @@ pub mod report;
 pub mod sweep;
 pub mod train;
 
-/// The commit this binary was built from (`SKYHARVEST_COMMIT` at build time), for the
-/// provenance written into policy files; `unknown` when it was not set.
+/// The commit of the code that makes a policy file, for its provenance: `SKYHARVEST_COMMIT`
+/// when it was set at build time, else the project's commit as git sees it in the current
+/// folder (`git rev-parse --short=12 HEAD`, `-dirty` appended when a tracked file differs
+/// from it), else `unknown` (no git, or not in a repository). Asked once per process.
 pub fn build_commit() -> &'static str {
-    option_env!("SKYHARVEST_COMMIT").unwrap_or("unknown")
+    static COMMIT: std::sync::OnceLock<String> = std::sync::OnceLock::new();
+    COMMIT.get_or_init(|| match option_env!("SKYHARVEST_COMMIT") {
+        Some(c) => c.to_string(),
+        None => git_commit().unwrap_or_else(|| "unknown".to_string()),
+    })
+}
+
+/// `git rev-parse --short=12 HEAD` in the current folder, with `-dirty` when
+/// `git status --porcelain --untracked-files=no` lists a change; `None` when git cannot say.
+fn git_commit() -> Option<String> {
+    let git = |args: &[&str]| {
+        std::process::Command::new("git")
+            .args(args)
+            .stderr(std::process::Stdio::null())
+            .output()
+            .ok()
+            .filter(|o| o.status.success())
+            .map(|o| String::from_utf8_lossy(&o.stdout).trim().to_string())
+    };
+    let head = git(&["rev-parse", "--short=12", "HEAD"]).filter(|h| !h.is_empty())?;
+    let dirty = git(&["status", "--porcelain", "--untracked-files=no"])?;
+    Some(if dirty.is_empty() {
+        head
+    } else {
+        format!("{head}-dirty")
+    })
 }
 
 /// The command line this process was started with, for provenance.
@@ -54,5 +81,28 @@ mod tests {
         assert_eq!(meta["command"], "trainer-cli train --name x");
         assert_eq!(meta["commit"], super::build_commit());
         assert_eq!(meta["cpu"], super::train::machine::cpu_features());
+    }
+
+    #[test]
+    fn the_commit_is_the_one_git_sees_here() {
+        let commit = super::build_commit();
+        let head = std::process::Command::new("git")
+            .args(["rev-parse", "--short=12", "HEAD"])
+            .output()
+            .ok()
+            .filter(|o| o.status.success())
+            .map(|o| String::from_utf8_lossy(&o.stdout).trim().to_string());
+        match (option_env!("SKYHARVEST_COMMIT"), head) {
+            (Some(set), _) => assert_eq!(commit, set),
+            (None, Some(head)) => {
+                assert!(
+                    commit == head || commit == format!("{head}-dirty"),
+                    "{commit} against git's {head}"
+                );
+                assert_eq!(head.len(), 12);
+                assert!(head.chars().all(|c| c.is_ascii_hexdigit()), "{head}");
+            }
+            (None, None) => assert_eq!(commit, "unknown"),
+        }
     }
 }
