@@ -174,7 +174,80 @@ impl Radio {
         }
         total
     }
+
+    /// Collects data while a team of `members` UAVs (at most [`MAX_TEAM`]) flies for
+    /// `duration` seconds: member `u` is at `path(u, s)` for `s ∈ [0, 1]`, or out of the
+    /// airspace (landed) where that is `None`. At each of the `substeps` midpoint sub-steps the
+    /// (member, active node) pairs with S_n ≥ T_s are matched greedily in descending received
+    /// power, ties to the lower member and then the lower node (SPEC.md, "Teams"): each member
+    /// hears at most one node and each node sends to at most one member, `min(remaining, R·dt)`.
+    /// Updates `remaining`, writes what each member got from each node into `collected`
+    /// (member-major: `members × nodes.len()`) and each member's total into `totals`. With one
+    /// member it is [`Radio::collect`], bit for bit (the paper's TDMA rule).
+    ///
+    /// # Panics
+    /// If `members` exceeds [`MAX_TEAM`] or the buffers' lengths do not match.
+    pub fn collect_team(
+        &self,
+        members: usize,
+        path: impl Fn(usize, f64) -> Option<Vec2>,
+        duration: f64,
+        nodes: &[Vec2],
+        remaining: &mut [f64],
+        collected: &mut [f64],
+        totals: &mut [f64],
+    ) {
+        assert!(members <= MAX_TEAM, "{members} members, at most {MAX_TEAM}");
+        assert_eq!(collected.len(), members * nodes.len());
+        assert_eq!(totals.len(), members);
+        collected.iter_mut().for_each(|c| *c = 0.0);
+        totals.iter_mut().for_each(|t| *t = 0.0);
+        let k = self.substeps;
+        let dt = duration / k as f64;
+        let mut positions = [None; MAX_TEAM];
+        for i in 0..k {
+            let s = (i as f64 + 0.5) / k as f64;
+            for (u, p) in positions.iter_mut().enumerate().take(members) {
+                *p = path(u, s);
+            }
+            let mut heard: [Option<usize>; MAX_TEAM] = [None; MAX_TEAM];
+            // Greedy matching: the strongest remaining pair, until none is left.
+            loop {
+                let mut best: Option<(f64, usize, usize)> = None;
+                for (u, pos) in positions.iter().enumerate().take(members) {
+                    let Some(pos) = *pos else { continue };
+                    if heard[u].is_some() {
+                        continue;
+                    }
+                    for (n, (&p, &r)) in nodes.iter().zip(remaining.iter()).enumerate() {
+                        if r <= 0.0 || heard[..members].contains(&Some(n)) {
+                            continue;
+                        }
+                        let d2 = (p - pos).length_squared();
+                        // Strictly nearer only: a tie keeps the lower member, then node.
+                        if best.is_none_or(|(b, _, _)| d2 < b) && self.snr(d2) >= self.threshold {
+                            best = Some((d2, u, n));
+                        }
+                    }
+                }
+                let Some((d2, u, n)) = best else { break };
+                heard[u] = Some(n);
+                let got = (self.rate(d2) * dt).min(remaining[n]);
+                if got > 0.0 {
+                    remaining[n] -= got;
+                    if remaining[n] < 1e-12 {
+                        remaining[n] = 0.0;
+                    }
+                    collected[u * nodes.len() + n] += got;
+                    totals[u] += got;
+                }
+            }
+        }
+    }
 }
+
+/// The most harvesting UAVs a team may have (SPEC.md, "Teams").
+pub const MAX_TEAM: usize = 8;
 
 #[cfg(test)]
 mod tests {
@@ -297,5 +370,106 @@ mod tests {
         );
         assert_eq!(total, 0.0);
         assert_eq!(rem[0], 1.0);
+    }
+
+    #[test]
+    fn a_node_sends_to_one_member_and_a_member_hears_one_node() {
+        let r = radio(-5.0);
+        // Members 0 and 1 above node 0 (member 1 a little nearer), member 2 between nodes 0
+        // and 1 but nearer node 1; member 3 landed.
+        let nodes = [Vec2::ZERO, Vec2::new(20.0, 0.0)];
+        let at = [
+            Some(Vec2::new(2.0, 0.0)),
+            Some(Vec2::new(1.0, 0.0)),
+            Some(Vec2::new(12.0, 0.0)),
+            None,
+        ];
+        let mut remaining = [10.0, 10.0];
+        let mut got = [0.0; 8];
+        let mut totals = [0.0; 4];
+        r.collect_team(
+            4,
+            |u, _| at[u],
+            1.0,
+            &nodes,
+            &mut remaining,
+            &mut got,
+            &mut totals,
+        );
+        // Node 0 → member 1 (the strongest pair), node 1 → member 2 (stronger than member 0's
+        // pair with it); member 0 hears nothing: both nodes are taken.
+        assert_eq!(got[0..2], [0.0, 0.0], "member 0");
+        assert!(
+            (got[2] - r.rate(1.0)).abs() < 1e-12,
+            "member 1 from node 0: {got:?}"
+        );
+        assert_eq!(got[3], 0.0);
+        assert_eq!(got[4], 0.0);
+        assert!(
+            (got[5] - r.rate(64.0)).abs() < 1e-12,
+            "member 2 from node 1: {got:?}"
+        );
+        assert_eq!(got[6..8], [0.0, 0.0], "the landed member");
+        assert_eq!(totals[0], 0.0);
+        assert!(
+            (totals[1] + totals[2] + totals[3] - (20.0 - remaining[0] - remaining[1])).abs()
+                < 1e-12
+        );
+        // A tie goes to the lower member.
+        let at = [Some(Vec2::new(3.0, 0.0)), Some(Vec2::new(-3.0, 0.0))];
+        let (mut rem, mut got, mut totals) = ([10.0], [0.0; 2], [0.0; 2]);
+        r.collect_team(
+            2,
+            |u, _| at[u],
+            1.0,
+            &[Vec2::ZERO],
+            &mut rem,
+            &mut got,
+            &mut totals,
+        );
+        assert!(got[0] > 0.0 && got[1] == 0.0, "{got:?}");
+        // Member 0 empties node 0 in the first sub-step while member 1 hears node 1; after that
+        // node 1 stays member 1's (the stronger pair) and member 0 hears nothing.
+        let nodes = [Vec2::ZERO, Vec2::new(5.0, 0.0)];
+        let at = [Some(Vec2::ZERO), Some(Vec2::new(1.0, 0.0))];
+        let (mut rem, mut got, mut totals) = ([0.03, 10.0], [0.0; 4], [0.0; 2]);
+        r.collect_team(
+            2,
+            |u, _| at[u],
+            1.0,
+            &nodes,
+            &mut rem,
+            &mut got,
+            &mut totals,
+        );
+        assert_eq!(rem[0], 0.0);
+        assert!((got[0] - 0.03).abs() < 1e-12 && got[1] == 0.0, "{got:?}");
+        assert!((got[3] - r.rate(16.0) * 1.0).abs() < 1e-9, "{got:?}");
+    }
+
+    proptest::proptest! {
+        /// One member is the paper's TDMA rule: `collect_team(1, ..)` is `collect`, bit for bit.
+        #[test]
+        fn one_member_collects_what_the_single_uav_does(
+            a in (0.0..100.0f64, 0.0..100.0f64),
+            b in (0.0..100.0f64, 0.0..100.0f64),
+            nodes in proptest::collection::vec(((0.0..100.0f64, 0.0..100.0f64), 0.0..3.0f64), 0..12),
+            threshold in -6.0..-3.0f64,
+        ) {
+            let r = radio(threshold);
+            let (a, b) = (Vec2::new(a.0, a.1), Vec2::new(b.0, b.1));
+            let positions: Vec<Vec2> = nodes.iter().map(|(p, _)| Vec2::new(p.0, p.1)).collect();
+            let mut rem1: Vec<f64> = nodes.iter().map(|(_, d)| *d).collect();
+            let mut rem2 = rem1.clone();
+            let mut got1 = vec![0.0; nodes.len()];
+            let mut got2 = vec![0.0; nodes.len()];
+            let path = |s: f64| a + (b - a) * s;
+            let total = r.collect(path, 1.0, &positions, &mut rem1, &mut got1);
+            let mut totals = [0.0];
+            r.collect_team(1, |_, s| Some(path(s)), 1.0, &positions, &mut rem2, &mut got2, &mut totals);
+            proptest::prop_assert_eq!(rem1.iter().map(|x| x.to_bits()).collect::<Vec<_>>(), rem2.iter().map(|x| x.to_bits()).collect::<Vec<_>>());
+            proptest::prop_assert_eq!(got1.iter().map(|x| x.to_bits()).collect::<Vec<_>>(), got2.iter().map(|x| x.to_bits()).collect::<Vec<_>>());
+            proptest::prop_assert_eq!(total.to_bits(), totals[0].to_bits());
+        }
     }
 }

@@ -8,9 +8,9 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::config::default_no_fly_zones;
 use crate::geometry::{Rect, Vec2, Zone};
 
+mod file;
 mod generator;
 pub mod share;
 mod validation;
@@ -45,37 +45,35 @@ pub mod limits {
     pub const TEXT_BYTES: usize = 4 << 20;
 }
 
-/// A mission: the map, the typical UAV, the IoT nodes and the other UAVs.
+/// A mission: the map, the typical UAV (and its team mates, if a team flies), the IoT nodes
+/// and the other UAVs. Its file form is [`file::ScenarioFile`]: the team as `uav` (one UAV, the
+/// paper's mission) or `uavs` (one to [`crate::radio::MAX_TEAM`]).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(try_from = "file::ScenarioFile", into = "file::ScenarioFile")]
 pub struct Scenario {
     /// Format version; must be 1.
     pub version: u32,
     /// Seed of the world's generator (other UAVs' new destinations, ORCA perturbation).
     /// Default 0.
-    #[serde(default)]
     pub seed: u64,
     /// Area C. Default [0, 100] × [0, 100].
-    #[serde(default = "default_area")]
     pub area: Rect,
     /// Flight altitude H_V. Default 50.
-    #[serde(default = "default_altitude")]
     pub altitude: f64,
     /// Mission deadline T_t in seconds. Default 100.
-    #[serde(default = "default_deadline")]
     pub deadline_s: f64,
     /// SNR threshold T_s in dB. Default -5.
-    #[serde(default = "default_threshold")]
     pub snr_threshold_db: f64,
     /// No-fly zones. Default the two rectangles of SPEC.md.
-    #[serde(default = "default_no_fly_zones")]
     pub no_fly_zones: Vec<Zone>,
-    /// The typical UAV.
+    /// The typical UAV: the team's first member.
     pub uav: UavSpec,
+    /// Its team mates, members 2 to K (SPEC.md, "Teams"). None by default: the paper's one
+    /// harvesting UAV.
+    pub mates: Vec<UavSpec>,
     /// The IoT nodes.
     pub nodes: Vec<NodeSpec>,
     /// The other UAVs. Default none.
-    #[serde(default)]
     pub others: Vec<OtherSpec>,
 }
 
@@ -241,6 +239,28 @@ impl Scenario {
         serde_json::to_string(self).expect("a scenario always serialises")
     }
 
+    /// The team's members in order: the typical UAV, then its mates.
+    pub fn members(&self) -> impl Iterator<Item = &UavSpec> + '_ {
+        std::iter::once(&self.uav).chain(&self.mates)
+    }
+
+    /// Member `i` of the team (0: the typical UAV).
+    ///
+    /// # Panics
+    /// If `i` is not below [`Scenario::team_size`].
+    pub fn member(&self, i: usize) -> &UavSpec {
+        if i == 0 {
+            &self.uav
+        } else {
+            &self.mates[i - 1]
+        }
+    }
+
+    /// The team's size K (1: the paper's mission).
+    pub fn team_size(&self) -> usize {
+        1 + self.mates.len()
+    }
+
     /// Total data over all nodes.
     pub fn total_data(&self) -> f64 {
         self.nodes.iter().map(|n| n.data).sum()
@@ -273,6 +293,7 @@ pub(crate) fn open_scenario(start: Vec2, destination: Vec2) -> Scenario {
             destination,
             radius: 1.0,
         },
+        mates: vec![],
         nodes: vec![],
         others: vec![],
     }

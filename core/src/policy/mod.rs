@@ -317,6 +317,7 @@ pub(crate) mod tests {
                 destination: Vec2::new(95.0, 95.0),
                 radius: 1.0,
             },
+            mates: Vec::new(),
             nodes: nodes
                 .iter()
                 .map(|&(x, y, d)| NodeSpec {

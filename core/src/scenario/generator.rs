@@ -100,6 +100,7 @@ pub fn generate(cfg: &GeneratorConfig, rng: &mut WorldRng) -> Result<Scenario, G
             destination,
             radius: cfg.uav_radius,
         },
+        mates: Vec::new(),
         nodes,
         others,
     })

@@ -67,17 +67,50 @@ impl Scenario {
             }
         }
 
-        let u = &self.uav;
-        self.free_point("uav.start", u.start)?;
-        self.free_point("uav.destination", u.destination)?;
-        positive("uav.radius", u.radius, limits::RADIUS)?;
-        if let Some(h) = u.heading
-            && !h.is_finite()
-        {
+        let k = self.team_size();
+        if k > crate::radio::MAX_TEAM {
             return Err(ScenarioError::field(
-                "uav.heading",
-                format!("must be finite, got {h}"),
+                "uavs",
+                format!("at most {} UAVs in a team, got {k}", crate::radio::MAX_TEAM),
             ));
+        }
+        let team = k > 1;
+        for (i, u) in self.members().enumerate() {
+            let path = |field| MemberPath {
+                team,
+                index: i,
+                field,
+            };
+            self.free_point(path("start"), u.start)?;
+            self.free_point(path("destination"), u.destination)?;
+            positive(path("radius"), u.radius, limits::RADIUS)?;
+            if let Some(h) = u.heading
+                && !h.is_finite()
+            {
+                return Err(ScenarioError::field(
+                    path("heading").to_string(),
+                    format!("must be finite, got {h}"),
+                ));
+            }
+        }
+        // Team mates start apart (touching at the start would be a collision before the
+        // first step).
+        for j in 1..k {
+            let b = self.member(j);
+            for i in 0..j {
+                let a = self.member(i);
+                let d = (b.start - a.start).length();
+                if d <= a.radius + b.radius {
+                    return Err(ScenarioError::field(
+                        format!("uavs[{j}].start"),
+                        format!(
+                            "{:?} is {d:.2} from uavs[{i}]'s start, within their radii's sum {}",
+                            b.start.to_array(),
+                            a.radius + b.radius
+                        ),
+                    ));
+                }
+            }
         }
 
         if self.nodes.len() > limits::NODES {
@@ -163,6 +196,24 @@ impl FieldPath {
 impl Display for FieldPath {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         write!(f, "{}[{}].{}", self.list, self.index, self.field)
+    }
+}
+
+/// A team member's field: `uav.field` for the paper's one UAV, `uavs[i].field` in a team.
+#[derive(Clone, Copy, Debug)]
+struct MemberPath {
+    team: bool,
+    index: usize,
+    field: &'static str,
+}
+
+impl Display for MemberPath {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        if self.team {
+            write!(f, "uavs[{}].{}", self.index, self.field)
+        } else {
+            write!(f, "uav.{}", self.field)
+        }
     }
 }
 

@@ -76,6 +76,9 @@ impl World {
     pub fn new(cfg: &EnvConfig, scenario: &Scenario) -> Result<Self, WorldError> {
         cfg.check()?;
         scenario.validate()?;
+        if scenario.team_size() > 1 {
+            return Err(WorldError::Team(scenario.team_size()));
+        }
         let actions = ActionSet::new(&cfg.motion, cfg.world.dt)?;
         let mut world = World {
             cfg: cfg.clone(),
@@ -126,6 +129,9 @@ impl World {
     /// Restarts with another scenario under the same config, reusing allocations.
     pub fn reset(&mut self, scenario: &Scenario) -> Result<(), WorldError> {
         scenario.validate()?;
+        if scenario.team_size() > 1 {
+            return Err(WorldError::Team(scenario.team_size()));
+        }
         self.radio = Radio::new(
             &self.cfg.radio,
             scenario.altitude,

@@ -123,4 +123,7 @@ pub enum WorldError {
     /// A config value is unusable.
     #[error(transparent)]
     Config(#[from] crate::config::ConfigError),
+    /// The scenario is a team's (`uavs`), which this world does not fly yet.
+    #[error("uavs: a team of {0} harvesting UAVs is read, but the world flies one UAV so far")]
+    Team(usize),
 }
