@@ -178,7 +178,7 @@ fn bad_input_gets_a_clear_error_naming_the_field() {
     );
 
     let batch = dir.join("bad.jsonl");
-    std::fs::write(&batch, "{\"version\": 1, \"uav\": {\"start\": [5, 5], \"destination\": [95, 95]}, \"nodes\": []}\n{\"version\": 1}\n").unwrap();
+    std::fs::write(&batch, "{\"version\": 1, \"uav\": {\"start\": [5, 5], \"destination\": [95, 95]}, \"nodes\": []}\n{\"version\": 1, \"nodes\": []}\n").unwrap();
     let out = cli(&[
         "eval",
         "--policy",

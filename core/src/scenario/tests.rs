@@ -446,14 +446,21 @@ fn a_team_is_read_from_uavs_and_written_back_as_it_came() {
     assert_eq!(s.member(2).heading, Some(1.0));
     assert_eq!(s.members().count(), 3);
     let json = s.to_json_line();
-    assert!(json.contains("\"uavs\":[") && !json.contains("\"uav\":"), "{json}");
+    assert!(
+        json.contains("\"uavs\":[") && !json.contains("\"uav\":"),
+        "{json}"
+    );
     assert_eq!(Scenario::from_json(&json).unwrap(), s);
     // One UAV is written as `uav`, whichever way it came: the paper's files are unchanged.
-    let one = r#"{"version": 1, "uavs": [{"start": [5, 5], "destination": [95, 95]}], "nodes": []}"#;
+    let one =
+        r#"{"version": 1, "uavs": [{"start": [5, 5], "destination": [95, 95]}], "nodes": []}"#;
     let s = Scenario::from_json(one).unwrap();
     assert_eq!(s.team_size(), 1);
     let json = s.to_json_line();
-    assert!(json.contains("\"uav\":{") && !json.contains("\"uavs\""), "{json}");
+    assert!(
+        json.contains("\"uav\":{") && !json.contains("\"uavs\""),
+        "{json}"
+    );
 }
 
 #[test]
@@ -472,15 +479,28 @@ fn a_bad_team_is_refused_naming_the_field() {
     let e = refused(&team(&nine));
     assert_eq!(e, "uavs: at most 8 UAVs in a team, got 9");
     let e = refused(&team(&[member(5.0), member(6.5)]));
-    assert!(e.starts_with("uavs[1].start: [6.5, 5.0] is 1.50 from uavs[0]'s start"), "{e}");
-    let e = refused(&team(&[member(5.0), r#"{"start": [40, 60], "destination": [95, 95]}"#.into()]));
+    assert!(
+        e.starts_with("uavs[1].start: [6.5, 5.0] is 1.50 from uavs[0]'s start"),
+        "{e}"
+    );
+    let e = refused(&team(&[
+        member(5.0),
+        r#"{"start": [40, 60], "destination": [95, 95]}"#.into(),
+    ]));
     assert_eq!(e, "uavs[1].start: [40.0, 60.0] lies inside no_fly_zones[0]");
-    let e = refused(&team(&[member(5.0), r#"{"start": [20, 5], "destination": [95, 95], "radius": -1}"#.into()]));
+    let e = refused(&team(&[
+        member(5.0),
+        r#"{"start": [20, 5], "destination": [95, 95], "radius": -1}"#.into(),
+    ]));
     assert_eq!(e, "uavs[1].radius: must be > 0, got -1");
     let both = r#"{"version": 1, "uav": {"start": [5, 5], "destination": [95, 95]}, "uavs": [], "nodes": []}"#;
     assert!(refused(both).contains("not both"), "{}", refused(both));
     let neither = r#"{"version": 1, "nodes": []}"#;
-    assert!(refused(neither).contains("missing field `uav` (or `uavs`"), "{}", refused(neither));
+    assert!(
+        refused(neither).contains("missing field `uav` (or `uavs`"),
+        "{}",
+        refused(neither)
+    );
     let typo = r#"{"version": 1, "uavs": [{"start": [5, 5], "destination": [95, 95], "radios": 1}], "nodes": []}"#;
     let e = refused(typo);
     assert!(e.starts_with("uavs[0]: unknown field `radios`"), "{e}");
