@@ -5,6 +5,9 @@
 //!   five ORCA sub-steps a step) and `non-cooperative` (one). Every iteration steps a copy of
 //!   the same world, so the branch predictor learns its pattern; `env_step_j20_varied` steps
 //!   the next of 400 worlds met along 40 missions instead, as an evaluation meets them.
+//! - `team_step_j20`: one step of a harvesting team of K = 1, 2 or 4 members (each flying the
+//!   same action) with 20 other UAVs, mid-episode, in the calibrated world (no observation:
+//!   the cost of the world itself; SPEC.md, "Teams").
 //! - `orca_agents`: ORCA new velocities for every agent of a crowd of 20 or 100.
 //! - `observation`: building the 59-float state with 20 other UAVs around.
 //! - `decision/*`: the shipped d3qn-s1 policy on the 1000 states it meets flying J = 20
@@ -105,6 +108,41 @@ fn env_step_j20_varied(bencher: Bencher, preset: &str) {
             obs.observe(w, &mut out);
             black_box((o, &out));
         });
+}
+
+/// A team of `k` members with 20 other UAVs on the fixed map, 10 steps into the mission:
+/// starts 12 apart up the left edge, destinations 12 apart down the right.
+fn team_world(k: usize) -> World {
+    let g = GeneratorConfig {
+        others: Range::new(20, 20),
+        nodes: Range::new(8, 8),
+        ..GeneratorConfig::default()
+    };
+    let mut s = generate(&g, &mut stream(42, 0)).unwrap();
+    s.uav.start = Vec2::new(3.0, 3.0);
+    s.uav.destination = Vec2::new(97.0, 97.0);
+    for i in 1..k {
+        let mut m = s.uav.clone();
+        m.start = Vec2::new(3.0, 3.0 + 6.0 * i as f64);
+        m.destination = Vec2::new(97.0, 97.0 - 6.0 * i as f64);
+        s.mates.push(m);
+    }
+    let mut w = World::new_team(&EnvConfig::default(), &s).unwrap();
+    let actions = vec![31; k];
+    for _ in 0..10 {
+        w.step_team(&actions);
+    }
+    assert!(!w.status().done);
+    w
+}
+
+#[divan::bench(args = [1, 2, 4])]
+fn team_step_j20(bencher: Bencher, k: usize) {
+    let world = team_world(k);
+    let actions = vec![31; k];
+    bencher
+        .with_inputs(|| world.clone())
+        .bench_local_refs(|w| black_box(w.step_team(black_box(&actions)).len()));
 }
 
 #[divan::bench(args = [20, 100])]

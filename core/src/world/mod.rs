@@ -22,7 +22,7 @@ use crate::scratch::Scratch;
 mod state;
 mod step;
 
-pub use state::{Node, OtherUav, Status, StepOutcome, Uav, WorldError};
+pub use state::{Member, Node, OtherUav, Status, StepOutcome, Uav, WorldError};
 
 /// The simulation.
 #[derive(Clone, Debug)]
@@ -35,7 +35,10 @@ pub struct World {
     obstacles: Obstacles,
     roadmap: Roadmap,
     deadline_s: f64,
-    uav: Uav,
+    /// Built by [`World::new_team`]: `reset` takes a team's scenario.
+    flies_teams: bool,
+    /// The harvesting team: the typical UAV first, then its mates (one member: the paper's).
+    team: Vec<Member>,
     others: Vec<OtherUav>,
     /// Each other UAV's remaining waypoints (the last one is its destination).
     routes: Vec<Vec<Vec2>>,
@@ -49,7 +52,16 @@ pub struct World {
     total_data: f64,
     rng: WorldRng,
     last: Option<StepOutcome>,
+    /// The last step's outcome of every member (the first is `last`'s).
+    last_team: Vec<StepOutcome>,
     // Scratch buffers, reused every step.
+    /// Each member's motion over the step.
+    motions: Vec<step::Motion>,
+    /// Each member's smallest clearance to the other UAVs during the step.
+    clearance_buf: Scratch<f64>,
+    /// What each member got from each node during the step (member-major), and in all.
+    team_collected: Scratch<f64>,
+    team_totals: Scratch<f64>,
     orca: Orca,
     /// The ORCA sub-steps' neighbour candidates, listed at a step's first sub-step.
     candidates: NeighborCandidates,
@@ -60,8 +72,8 @@ pub struct World {
     node_positions: Vec<Vec2>,
     remaining_buf: Scratch<f64>,
     collected_buf: Scratch<f64>,
-    /// The last step's intermediate ORCA sub-step instants: times, and per instant the typical
-    /// UAV's position followed by the others' (see [`World::substeps`]).
+    /// The last step's intermediate ORCA sub-step instants: times, and per instant every
+    /// member's position followed by the others' (see [`World::substeps`]).
     sub_times: Scratch<f64>,
     /// The other UAVs' perturbation angles and magnitudes of a sub-step, and the angles' unit
     /// vectors (computed four at a time, [`crate::geometry::units`]).
@@ -72,13 +84,22 @@ pub struct World {
 }
 
 impl World {
-    /// Builds the world of `scenario` under `cfg`.
+    /// Builds the world of `scenario` under `cfg`, for a front end that flies one UAV: a
+    /// team's scenario is refused ([`WorldError::Team`]); [`World::new_team`] takes one.
     pub fn new(cfg: &EnvConfig, scenario: &Scenario) -> Result<Self, WorldError> {
-        cfg.check()?;
-        scenario.validate()?;
         if scenario.team_size() > 1 {
             return Err(WorldError::Team(scenario.team_size()));
         }
+        let mut w = Self::new_team(cfg, scenario)?;
+        w.flies_teams = false;
+        Ok(w)
+    }
+
+    /// Builds the world of `scenario` under `cfg`, a team's or one UAV's; stepped with
+    /// [`World::step_team`], and [`World::reset`] takes a team's scenario too.
+    pub fn new_team(cfg: &EnvConfig, scenario: &Scenario) -> Result<Self, WorldError> {
+        cfg.check()?;
+        scenario.validate()?;
         let actions = ActionSet::new(&cfg.motion, cfg.world.dt)?;
         let mut world = World {
             cfg: cfg.clone(),
@@ -89,14 +110,8 @@ impl World {
             obstacles: Obstacles::new(),
             roadmap: Roadmap::default(),
             deadline_s: scenario.deadline_s,
-            uav: Uav {
-                position: Vec2::ZERO,
-                heading: 0.0,
-                velocity: Vec2::ZERO,
-                radius: 1.0,
-                destination: Vec2::ZERO,
-                max_speed: cfg.motion.max_speed,
-            },
+            flies_teams: true,
+            team: Vec::new(),
             others: Vec::new(),
             routes: Vec::new(),
             plan_scratch: PlanScratch::default(),
@@ -108,6 +123,11 @@ impl World {
             total_data: 0.0,
             rng: WorldRng::seed_from_u64(scenario.seed),
             last: None,
+            last_team: Vec::new(),
+            motions: Vec::new(),
+            clearance_buf: Scratch::new(),
+            team_collected: Scratch::new(),
+            team_totals: Scratch::new(),
             orca: Orca::new(),
             candidates: NeighborCandidates::new(),
             reach_buf: Scratch::new(),
@@ -129,7 +149,7 @@ impl World {
     /// Restarts with another scenario under the same config, reusing allocations.
     pub fn reset(&mut self, scenario: &Scenario) -> Result<(), WorldError> {
         scenario.validate()?;
-        if scenario.team_size() > 1 {
+        if !self.flies_teams && scenario.team_size() > 1 {
             return Err(WorldError::Team(scenario.team_size()));
         }
         self.radio = Radio::new(
@@ -154,18 +174,25 @@ impl World {
             Roadmap::default()
         };
         self.deadline_s = s.deadline_s;
-        let heading = s
-            .uav
-            .heading
-            .unwrap_or_else(|| crate::geometry::angle_of(s.uav.destination - s.uav.start));
-        self.uav = Uav {
-            position: s.uav.start,
-            heading: wrap_angle(heading),
-            velocity: Vec2::ZERO,
-            radius: s.uav.radius,
-            destination: s.uav.destination,
-            max_speed: self.cfg.motion.max_speed,
-        };
+        let max_speed = self.cfg.motion.max_speed;
+        self.team.clear();
+        self.team.extend(s.members().map(|u| {
+            let heading = u
+                .heading
+                .unwrap_or_else(|| crate::geometry::angle_of(u.destination - u.start));
+            Member {
+                uav: Uav {
+                    position: u.start,
+                    heading: wrap_angle(heading),
+                    velocity: Vec2::ZERO,
+                    radius: u.radius,
+                    destination: u.destination,
+                    max_speed,
+                },
+                status: Status::default(),
+                collected: 0.0,
+            }
+        }));
         self.others.clear();
         self.others.extend(s.others.iter().map(|o| OtherUav {
             position: o.start,
@@ -199,6 +226,7 @@ impl World {
         self.status = Status::default();
         self.rng = WorldRng::seed_from_u64(s.seed);
         self.last = None;
+        self.last_team.clear();
         self.sub_times.clear();
         self.sub_positions.clear();
     }
@@ -227,9 +255,18 @@ impl World {
     pub fn deadline_s(&self) -> f64 {
         self.deadline_s
     }
-    /// The typical UAV.
+    /// The typical UAV (the team's first member).
     pub fn uav(&self) -> &Uav {
-        &self.uav
+        &self.team[0].uav
+    }
+    /// The harvesting team, the typical UAV first (one member: the paper's mission).
+    pub fn team(&self) -> &[Member] {
+        &self.team
+    }
+    /// The last step's outcome of every member, the typical UAV's first (empty before the
+    /// first step).
+    pub fn last_team_step(&self) -> &[StepOutcome] {
+        &self.last_team
     }
     /// The other UAVs.
     pub fn others(&self) -> &[OtherUav] {
@@ -281,10 +318,18 @@ impl World {
     /// a straight line at constant velocity, and the typical UAV flies its step's velocity
     /// until it arrives, then hovers, so closest approaches can be re-derived from them.
     pub fn substeps(&self) -> impl ExactSizeIterator<Item = (f64, Vec2, &[Vec2])> + '_ {
-        let per = self.others.len() + 1;
-        self.sub_times.iter().enumerate().map(move |(k, &t)| {
-            let chunk = &self.sub_positions[k * per..(k + 1) * per];
-            (t, chunk[0], &chunk[1..])
+        self.team_substeps()
+            .map(|(t, members, others)| (t, members[0], others))
+    }
+
+    /// [`World::substeps`] for a team: each instant's time, every member's position (a landed
+    /// member's where it landed) and the other UAVs' positions.
+    pub fn team_substeps(&self) -> impl ExactSizeIterator<Item = (f64, &[Vec2], &[Vec2])> + '_ {
+        let k = self.team.len();
+        let per = self.others.len() + k;
+        self.sub_times.iter().enumerate().map(move |(i, &t)| {
+            let chunk = &self.sub_positions[i * per..(i + 1) * per];
+            (t, &chunk[..k], &chunk[k..])
         })
     }
 
@@ -299,8 +344,9 @@ impl World {
     /// max speed), each node's remaining data in [0, D^L_0] and the elapsed time in [0, T_t).
     pub fn randomize_for_statistics(&mut self, rng: &mut WorldRng) {
         let heading = rng.random_range(-std::f64::consts::PI..std::f64::consts::PI);
-        self.uav.heading = heading;
-        self.uav.velocity = rng.random_range(0.0..=self.cfg.motion.max_speed) * unit(heading);
+        let uav = &mut self.team[0].uav;
+        uav.heading = heading;
+        uav.velocity = rng.random_range(0.0..=self.cfg.motion.max_speed) * unit(heading);
         for o in &mut self.others {
             let angle = rng.random_range(-std::f64::consts::PI..std::f64::consts::PI);
             o.velocity = rng.random_range(0.0..=self.cfg.others.max_speed) * unit(angle);

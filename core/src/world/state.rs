@@ -23,6 +23,17 @@ pub struct Uav {
     pub max_speed: f64,
 }
 
+/// A member of the harvesting team: its UAV, its outcome flags and the data it collected.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Member {
+    /// The UAV.
+    pub uav: Uav,
+    /// Its own outcome flags (`arrived`: it has landed and left the airspace).
+    pub status: Status,
+    /// The data it collected.
+    pub collected: f64,
+}
+
 /// Another UAV, moving by ORCA.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct OtherUav {
@@ -63,6 +74,8 @@ pub struct Status {
     pub arrived: bool,
     /// Touched another UAV at least once.
     pub collided_uav: bool,
+    /// Touched a team mate at least once (never with one harvesting UAV).
+    pub collided_mate: bool,
     /// Ended a step inside a no-fly zone or outside the area at least once.
     pub collided_zone: bool,
     /// Reached the deadline without arriving.
@@ -74,9 +87,10 @@ pub struct Status {
 }
 
 impl Status {
-    /// Success: arrived within the deadline with no UAV collision and no zone entry.
+    /// Success: arrived within the deadline with no UAV collision (with another UAV or a
+    /// team mate) and no zone entry.
     pub fn success(&self) -> bool {
-        self.arrived && !self.collided_uav && !self.collided_zone
+        self.arrived && !self.collided_uav && !self.collided_mate && !self.collided_zone
     }
 }
 
@@ -97,6 +111,8 @@ pub struct StepOutcome {
     pub arrived: bool,
     /// Touched another UAV during this step.
     pub collided_uav: bool,
+    /// Touched a team mate during this step.
+    pub collided_mate: bool,
     /// Ended this step inside a no-fly zone or outside the area.
     pub entered_zone: bool,
     /// Data collected during this step.
@@ -123,7 +139,9 @@ pub enum WorldError {
     /// A config value is unusable.
     #[error(transparent)]
     Config(#[from] crate::config::ConfigError),
-    /// The scenario is a team's (`uavs`), which this world does not fly yet.
-    #[error("uavs: a team of {0} harvesting UAVs is read, but the world flies one UAV so far")]
+    /// A team's scenario (`uavs`) given to a front end that flies one UAV.
+    #[error(
+        "uavs: a team of {0} harvesting UAVs cannot be flown here: this flies one UAV (give `uav`)"
+    )]
     Team(usize),
 }

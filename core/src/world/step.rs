@@ -1,5 +1,7 @@
-//! One Δt of the world: the typical UAV's motion, the other UAVs' ORCA sub-steps, the data
-//! collected, the reward and the outcome flags.
+//! One Δt of the world: every airborne member's motion, the other UAVs' ORCA sub-steps, the
+//! data collected, the rewards and the outcome flags. One member is the paper's step; a team
+//! (SPEC.md, "Teams") adds the members' matching to nodes, their collisions with each other,
+//! and landing: a member that arrives leaves the airspace.
 
 use rand::RngExt;
 
@@ -7,154 +9,348 @@ use super::{StepOutcome, World};
 use crate::actions::{Action, ActionIndex};
 use crate::config::SensedVelocity;
 use crate::geometry::{
-    Vec2, closest_approach_stopping, first_time_within, unit, units, wrap_angle,
+    Vec2, closest_approach, closest_approach_stopping, first_time_within, unit, units, wrap_angle,
 };
 use crate::orca::{self, AgentState, OrcaParams};
 use crate::reward::{RewardTerms, StepFacts};
 use crate::scenario::sample_where;
+
+/// A member's motion over one step.
+#[derive(Clone, Copy, Debug, Default)]
+pub(super) struct Motion {
+    /// Still in the airspace at the step's start (a landed member is not).
+    airborne: bool,
+    /// Its position at the step's start.
+    p0: Vec2,
+    /// Its velocity until it arrives.
+    velocity: Vec2,
+    /// When in the step it arrives (Δt if it does not).
+    move_time: f64,
+    /// Its new heading and the rotation taken.
+    heading: f64,
+    rotation: f64,
+    /// Distance to its destination at the step's start.
+    dist_before: f64,
+    /// It arrives during this step.
+    arrives: bool,
+}
+
+impl Motion {
+    /// Where it is at `t` into the step.
+    fn at(&self, t: f64) -> Vec2 {
+        self.p0 + self.velocity * t.min(self.move_time)
+    }
+}
 
 impl World {
     /// Advances one Δt with action `action` (an index into [`World::actions`]). After the
     /// episode has ended, returns a zero outcome with `done` set and changes nothing.
     ///
     /// # Panics
-    /// If `action` is out of range: policies are checked against the action set when loaded.
+    /// If `action` is out of range (policies are checked against the action set when loaded),
+    /// or the world flies a team ([`World::step_team`]).
     pub fn step(&mut self, action: ActionIndex) -> StepOutcome {
-        let a = self
-            .actions
-            .get(action)
-            .unwrap_or_else(|| panic!("action {action} out of range 0..{}", self.actions.len()));
-        let mut out = self.step_action(a);
-        out.action = Some(action);
-        self.last = Some(out);
-        out
+        self.step_team(&[action])[0]
     }
 
     /// Advances one Δt with an explicit action, clamped to the kinematic limits.
+    ///
+    /// # Panics
+    /// If the world flies a team ([`World::step_team_actions`]).
     pub fn step_action(&mut self, action: Action) -> StepOutcome {
+        self.step_team_actions(&[action])[0]
+    }
+
+    /// Advances one Δt with each member's action (indices into [`World::actions`]; a landed
+    /// member's is ignored) and returns each member's outcome.
+    ///
+    /// # Panics
+    /// If an action is out of range or there is not one per member.
+    pub fn step_team(&mut self, actions: &[ActionIndex]) -> &[StepOutcome] {
+        assert!(
+            actions.len() <= crate::radio::MAX_TEAM,
+            "at most {} members",
+            crate::radio::MAX_TEAM
+        );
+        let mut explicit = [Action {
+            speed: 0.0,
+            rotation: 0.0,
+        }; crate::radio::MAX_TEAM];
+        for (e, &a) in explicit.iter_mut().zip(actions) {
+            *e = self
+                .actions
+                .get(a)
+                .unwrap_or_else(|| panic!("action {a} out of range 0..{}", self.actions.len()));
+        }
+        self.step_team_actions(&explicit[..actions.len()]);
+        // A member that had landed before the step took no action.
+        for (i, (out, &a)) in self.last_team.iter_mut().zip(actions).enumerate() {
+            out.action = self.motions.get(i).is_none_or(|m| m.airborne).then_some(a);
+        }
+        self.last = self.last_team.first().copied();
+        &self.last_team
+    }
+
+    /// [`World::step_team`] with explicit actions, clamped to the kinematic limits.
+    ///
+    /// # Panics
+    /// If there is not one action per member.
+    pub fn step_team_actions(&mut self, actions: &[Action]) -> &[StepOutcome] {
+        assert_eq!(
+            actions.len(),
+            self.team.len(),
+            "one action per member of the team"
+        );
+        let k = self.team.len();
+        self.last_team.clear();
         if self.status.done {
-            return StepOutcome {
-                done: true,
-                min_clearance: f64::INFINITY,
-                ..StepOutcome::default()
-            };
+            self.motions.clear();
+            self.last_team.resize(
+                k,
+                StepOutcome {
+                    done: true,
+                    min_clearance: f64::INFINITY,
+                    ..StepOutcome::default()
+                },
+            );
+            return &self.last_team;
         }
         let dt = self.cfg.world.dt;
-        let speed = action.speed.clamp(0.0, self.cfg.motion.max_speed);
         let max_rot = self.cfg.motion.max_rotation * dt;
-        let rotation = action.rotation.clamp(-max_rot, max_rot);
+        self.motions.clear();
+        for (m, action) in self.team.iter().zip(actions) {
+            let u = &m.uav;
+            if m.status.arrived {
+                self.motions.push(Motion {
+                    p0: u.position,
+                    move_time: 0.0,
+                    heading: u.heading,
+                    ..Motion::default()
+                });
+                continue;
+            }
+            let speed = action.speed.clamp(0.0, self.cfg.motion.max_speed);
+            let rotation = action.rotation.clamp(-max_rot, max_rot);
+            let p0 = u.position;
+            let heading = wrap_angle(u.heading + rotation);
+            let velocity = speed * unit(heading);
+            // Arrival: the step's path passes within the goal tolerance of p^D at time τ.
+            let arrive_at = first_time_within(
+                p0,
+                velocity,
+                u.destination,
+                self.cfg.world.goal_tolerance,
+                dt,
+            );
+            self.motions.push(Motion {
+                airborne: true,
+                p0,
+                velocity,
+                move_time: arrive_at.unwrap_or(dt),
+                heading,
+                rotation,
+                dist_before: (u.destination - p0).length(),
+                arrives: arrive_at.is_some(),
+            });
+        }
 
-        let p0 = self.uav.position;
-        let dist_before = (self.uav.destination - p0).length();
-        let heading = wrap_angle(self.uav.heading + rotation);
-        let velocity = speed * unit(heading);
-        // Arrival: the step's path passes within the goal tolerance of p^D at time τ.
-        let arrive_at = first_time_within(
-            p0,
-            velocity,
-            self.uav.destination,
-            self.cfg.world.goal_tolerance,
-            dt,
-        );
-        let move_time = arrive_at.unwrap_or(dt);
-        let typical_at = |t: f64| p0 + velocity * t.min(move_time);
+        self.move_others(dt);
+        let mates_touched = self.mates_touching(dt);
 
-        let min_clearance = self.move_others(p0, velocity, move_time, dt);
-
-        // Data over the step's path.
+        // Data over the step's paths.
         self.remaining_buf.clear();
         self.remaining_buf
             .extend(self.nodes.iter().map(|n| n.remaining));
-        self.collected_buf.resize(self.nodes.len(), 0.0);
-        let collected = self.radio.collect(
-            |s| typical_at(s * dt),
-            dt,
-            &self.node_positions,
-            &mut self.remaining_buf,
-            &mut self.collected_buf,
-        );
+        let n_nodes = self.nodes.len();
+        self.collected_buf.resize(n_nodes, 0.0);
+        self.team_collected.clear();
+        self.team_totals.clear();
+        if k == 1 {
+            // The paper's TDMA rule (what `collect_team` does with one member, faster).
+            let m = self.motions[0];
+            let total = self.radio.collect(
+                |s| m.at(s * dt),
+                dt,
+                &self.node_positions,
+                &mut self.remaining_buf,
+                &mut self.collected_buf,
+            );
+            self.team_collected.extend_from_slice(&self.collected_buf);
+            self.team_totals.push(total);
+        } else {
+            self.team_collected.resize(k * n_nodes, 0.0);
+            self.team_totals.resize(k, 0.0);
+            let motions = &self.motions;
+            self.radio.collect_team(
+                k,
+                |u, s| motions[u].airborne.then(|| motions[u].at(s * dt)),
+                dt,
+                &self.node_positions,
+                &mut self.remaining_buf,
+                &mut self.team_collected,
+                &mut self.team_totals,
+            );
+        }
         for (n, r) in self.nodes.iter_mut().zip(&self.remaining_buf) {
             n.remaining = *r;
         }
-        let scheduled = self
-            .collected_buf
-            .iter()
-            .enumerate()
-            .filter(|&(_, c)| *c > 0.0)
-            .max_by(|a, b| a.1.total_cmp(b.1).then(b.0.cmp(&a.0)))
-            .map(|(i, _)| i);
-        self.collected_total += collected;
 
         let t_prev = self.time_s;
         self.time_s += dt;
         self.steps += 1;
-        let arrived = arrive_at.is_some();
-        self.uav.heading = heading;
-        if arrived {
-            self.uav.position = self.uav.destination;
-            self.uav.velocity = Vec2::ZERO;
-        } else {
-            self.uav.position = p0 + velocity * dt;
-            self.uav.velocity = velocity;
+
+        // Each member's move and flags; the terminal events decide the team's end.
+        let mut terminal_event = false;
+        let mut entered = [false; crate::radio::MAX_TEAM];
+        for (i, m) in self.motions.iter().enumerate() {
+            if !m.airborne {
+                continue;
+            }
+            let u = &mut self.team[i].uav;
+            u.heading = m.heading;
+            if m.arrives {
+                u.position = u.destination;
+                u.velocity = Vec2::ZERO;
+            } else {
+                u.position = m.p0 + m.velocity * dt;
+                u.velocity = m.velocity;
+            }
+            let position = u.position;
+            entered[i] =
+                !self.area.contains(position) || self.zones.iter().any(|z| z.contains(position));
+            let collided = self.clearance_buf[i] <= 0.0 || mates_touched[i];
+            terminal_event |= (self.cfg.world.terminal_on_collision && collided)
+                || (self.cfg.world.terminal_on_zone && entered[i]);
         }
-        let entered_zone = self.in_zone(self.uav.position);
-        let collided_uav = min_clearance <= 0.0;
-        let dist_after = (self.uav.destination - self.uav.position).length();
+        let all_arrive = self
+            .team
+            .iter()
+            .zip(&self.motions)
+            .all(|(m, mo)| m.status.arrived || mo.arrives);
+        let timed_out = !all_arrive && !terminal_event && self.time_s >= self.deadline_s - 1e-9;
 
-        let terminal_event = (self.cfg.world.terminal_on_collision && collided_uav)
-            || (self.cfg.world.terminal_on_zone && entered_zone);
-        let timed_out = !arrived && !terminal_event && self.time_s >= self.deadline_s - 1e-9;
-        let terms = RewardTerms::compute(
-            &self.cfg.reward,
-            &StepFacts {
+        let mut last_landing = f64::NEG_INFINITY;
+        for (i, m) in self.motions.iter().enumerate() {
+            let member = &mut self.team[i];
+            if !m.airborne {
+                last_landing = last_landing.max(member.status.mission_time_s.unwrap_or(0.0));
+                self.last_team.push(StepOutcome {
+                    min_clearance: f64::INFINITY,
+                    ..StepOutcome::default()
+                });
+                continue;
+            }
+            let collected = self.team_totals[i];
+            let got = &self.team_collected[i * n_nodes..(i + 1) * n_nodes];
+            let scheduled = got
+                .iter()
+                .enumerate()
+                .filter(|&(_, c)| *c > 0.0)
+                .max_by(|a, b| a.1.total_cmp(b.1).then(b.0.cmp(&a.0)))
+                .map(|(i, _)| i);
+            member.collected += collected;
+            self.collected_total += collected;
+            let min_clearance = self.clearance_buf[i];
+            let collided_uav = min_clearance <= 0.0;
+            let collided_mate = mates_touched[i];
+            let entered_zone = entered[i];
+            let dist_after = (member.uav.destination - member.uav.position).length();
+            let terms = RewardTerms::compute(
+                &self.cfg.reward,
+                &StepFacts {
+                    collected,
+                    min_clearance: if collided_mate { 0.0 } else { min_clearance },
+                    in_zone: entered_zone,
+                    time_left: self.deadline_s - self.time_s,
+                    dist_before: m.dist_before,
+                    dist_after,
+                    max_speed: self.cfg.motion.max_speed,
+                    arrived: m.arrives,
+                    timed_out,
+                    turn: m.rotation.abs(),
+                },
+            );
+            let st = &mut member.status;
+            st.collided_uav |= collided_uav;
+            st.collided_mate |= collided_mate;
+            st.collided_zone |= entered_zone;
+            if m.arrives {
+                st.arrived = true;
+                st.mission_time_s = Some(t_prev + m.move_time);
+                last_landing = last_landing.max(t_prev + m.move_time);
+            } else if terminal_event {
+                st.mission_time_s = Some(self.time_s);
+            } else if timed_out {
+                st.timed_out = true;
+                st.mission_time_s = Some(self.deadline_s);
+            }
+            st.done = m.arrives || terminal_event || timed_out;
+            self.last_team.push(StepOutcome {
+                reward: terms.total(),
+                terms,
+                done: false,
+                terminal: m.arrives || terminal_event,
+                truncated: timed_out,
+                arrived: m.arrives,
+                collided_uav,
+                collided_mate,
+                entered_zone,
                 collected,
+                scheduled,
+                mean_rate: collected / dt,
                 min_clearance,
-                in_zone: entered_zone,
-                time_left: self.deadline_s - self.time_s,
-                dist_before,
-                dist_after,
-                max_speed: self.cfg.motion.max_speed,
-                arrived,
-                timed_out,
-                turn: rotation.abs(),
-            },
-        );
+                action: None,
+            });
+        }
 
+        // The team's flags: any member's collision or zone entry, arrival when all have
+        // landed (the mission time is the last landing).
         let st = &mut self.status;
-        st.collided_uav |= collided_uav;
-        st.collided_zone |= entered_zone;
-        if arrived {
+        for m in &self.team {
+            st.collided_uav |= m.status.collided_uav;
+            st.collided_mate |= m.status.collided_mate;
+            st.collided_zone |= m.status.collided_zone;
+        }
+        if all_arrive {
             st.arrived = true;
-            st.mission_time_s = Some(t_prev + move_time);
+            st.mission_time_s = Some(last_landing);
         } else if terminal_event {
             st.mission_time_s = Some(self.time_s);
         } else if timed_out {
             st.timed_out = true;
             st.mission_time_s = Some(self.deadline_s);
         }
-        st.done = arrived || terminal_event || timed_out;
-
-        StepOutcome {
-            reward: terms.total(),
-            terms,
-            done: st.done,
-            terminal: arrived || terminal_event,
-            truncated: timed_out,
-            arrived,
-            collided_uav,
-            entered_zone,
-            collected,
-            scheduled,
-            mean_rate: collected / dt,
-            min_clearance,
-            action: None,
+        st.done = all_arrive || terminal_event || timed_out;
+        let done = st.done;
+        for out in &mut self.last_team {
+            out.done = done;
         }
+        &self.last_team
     }
 
-    /// Moves the other UAVs by ORCA over one step while the typical UAV flies from `p0` with
-    /// `velocity` for `move_time` (then hovers). Returns the smallest clearance to the typical
-    /// UAV during the step.
-    fn move_others(&mut self, p0: Vec2, velocity: Vec2, move_time: f64, dt: f64) -> f64 {
+    /// Whether each airborne member touches an airborne team mate during the step: the
+    /// closest approach of two members that fly straight until they arrive, then hover.
+    fn mates_touching(&self, dt: f64) -> [bool; crate::radio::MAX_TEAM] {
+        let mut touched = [false; crate::radio::MAX_TEAM];
+        for (j, b) in self.motions.iter().enumerate() {
+            for (i, a) in self.motions[..j].iter().enumerate() {
+                if !(a.airborne && b.airborne) {
+                    continue;
+                }
+                let d = closest_approach_both_stopping(a, b, dt);
+                if d - self.team[i].uav.radius - self.team[j].uav.radius <= 0.0 {
+                    touched[i] = true;
+                    touched[j] = true;
+                }
+            }
+        }
+        touched
+    }
+
+    /// Moves the other UAVs by ORCA over one step while each airborne member flies its
+    /// [`Motion`] (then hovers). Writes each member's smallest clearance to the other UAVs
+    /// during the step into `clearance_buf` (∞ for a landed member, or with no other UAVs).
+    fn move_others(&mut self, dt: f64) {
         let oc = &self.cfg.others;
         let k_sub = oc.orca_substeps;
         let h = dt / k_sub as f64;
@@ -165,13 +361,13 @@ impl World {
             time_horizon_obst: oc.time_horizon_obst,
             time_step: h,
         };
-        let r = self.uav.radius;
         let own_margin = if oc.mutual_margin {
             oc.avoidance_margin
         } else {
             0.0
         };
-        let mut min_clearance = f64::INFINITY;
+        self.clearance_buf.clear();
+        self.clearance_buf.resize(self.motions.len(), f64::INFINITY);
         let t_start = self.time_s;
         self.sub_times.clear();
         self.sub_positions.clear();
@@ -229,21 +425,30 @@ impl World {
                 self.perturb_mags.clear();
             }
             if oc.sense_typical {
-                // Others sense where the typical UAV is and how it is moving (in the
+                // Others sense where each airborne member is and how it is moving (in the
                 // `non-cooperative` preset: its last step's velocity at the first sub-step).
-                let current = if t0 < move_time { velocity } else { Vec2::ZERO };
-                let sensed_velocity = match oc.sensed_velocity {
-                    SensedVelocity::PreviousStep if k == 0 => self.uav.velocity,
-                    _ => current,
-                };
-                self.agents_buf.push(AgentState {
-                    position: p0 + velocity * t0.min(move_time),
-                    velocity: sensed_velocity,
-                    radius: r,
-                    max_speed: self.cfg.motion.max_speed,
-                    pref_velocity: sensed_velocity,
-                    margin: oc.avoidance_margin,
-                });
+                for (m, member) in self.motions.iter().zip(&self.team) {
+                    if !m.airborne {
+                        continue;
+                    }
+                    let current = if t0 < m.move_time {
+                        m.velocity
+                    } else {
+                        Vec2::ZERO
+                    };
+                    let sensed_velocity = match oc.sensed_velocity {
+                        SensedVelocity::PreviousStep if k == 0 => member.uav.velocity,
+                        _ => current,
+                    };
+                    self.agents_buf.push(AgentState {
+                        position: m.at(t0),
+                        velocity: sensed_velocity,
+                        radius: member.uav.radius,
+                        max_speed: self.cfg.motion.max_speed,
+                        pref_velocity: sensed_velocity,
+                        margin: oc.avoidance_margin,
+                    });
+                }
             }
             // One ORCA update a step, or few agents on a CPU with AVX: the neighbours picked
             // from all agents at every update; otherwise from candidates listed once a step
@@ -259,18 +464,19 @@ impl World {
             } else {
                 if k == 0 {
                     // Within the step an other UAV moves at most its speed bound times dt and
-                    // the typical UAV at most its own speed times dt (1 % to spare): the
-                    // neighbours of every sub-step are among those listed here.
+                    // a member at most its own speed times dt (1 % to spare): the neighbours
+                    // of every sub-step are among those listed here.
                     let speed = self
                         .agents_buf
                         .iter()
                         .map(|a| a.max_speed.max(a.velocity.length()));
                     self.reach_buf.clear();
                     self.reach_buf.extend(speed.map(|s| 1.01 * s * dt));
-                    if oc.sense_typical
-                        && let Some(last) = self.reach_buf.last_mut()
-                    {
-                        *last = 1.01 * velocity.length() * dt;
+                    if oc.sense_typical {
+                        let airborne = self.motions.iter().filter(|m| m.airborne);
+                        for (r, m) in self.reach_buf[moving..].iter_mut().zip(airborne) {
+                            *r = 1.01 * m.velocity.length() * dt;
+                        }
                     }
                     self.candidates
                         .plan(&self.agents_buf, moving, &self.reach_buf, &params);
@@ -285,12 +491,26 @@ impl World {
                 );
             }
 
-            let typ0 = p0 + velocity * t0.min(move_time);
             for (o, &v) in self.others.iter_mut().zip(&self.velocities_buf) {
-                // Closest approach over [t0, t0 + h], split where the typical UAV stops.
-                let d =
-                    closest_approach_stopping(o.position - typ0, v, velocity, move_time - t0, h);
-                min_clearance = min_clearance.min(d - r - o.radius);
+                for ((m, member), c) in self
+                    .motions
+                    .iter()
+                    .zip(&self.team)
+                    .zip(self.clearance_buf.iter_mut())
+                {
+                    if !m.airborne {
+                        continue;
+                    }
+                    // Closest approach over [t0, t0 + h], split where the member stops.
+                    let d = closest_approach_stopping(
+                        o.position - m.at(t0),
+                        v,
+                        m.velocity,
+                        m.move_time - t0,
+                        h,
+                    );
+                    *c = c.min(d - member.uav.radius - o.radius);
+                }
                 o.velocity = v;
                 o.position += v * h;
             }
@@ -319,11 +539,35 @@ impl World {
             if k + 1 < k_sub {
                 let t1 = t0 + h;
                 self.sub_times.push(t_start + t1);
-                self.sub_positions.push(p0 + velocity * t1.min(move_time));
+                self.sub_positions
+                    .extend(self.motions.iter().map(|m| m.at(t1)));
                 self.sub_positions
                     .extend(self.others.iter().map(|o| o.position));
             }
         }
-        min_clearance
     }
+}
+
+/// Smallest distance over `[0, duration]` between two members that each fly straight until
+/// they arrive, then hover.
+fn closest_approach_both_stopping(a: &Motion, b: &Motion, duration: f64) -> f64 {
+    let first = a.move_time.min(b.move_time).clamp(0.0, duration);
+    let second = a.move_time.max(b.move_time).clamp(0.0, duration);
+    let mut rel = b.p0 - a.p0;
+    let (mut d, _) = closest_approach(rel, b.velocity - a.velocity, first);
+    rel += (b.velocity - a.velocity) * first;
+    if first < second {
+        // One hovers, the other flies on.
+        let rel_vel = if a.move_time <= b.move_time {
+            b.velocity
+        } else {
+            -a.velocity
+        };
+        d = d.min(closest_approach(rel, rel_vel, second - first).0);
+        rel += rel_vel * (second - first);
+    }
+    if second < duration {
+        d = d.min(rel.length());
+    }
+    d
 }

@@ -389,15 +389,4 @@ fn substeps_are_recorded_between_the_steps_end_points() {
     assert_eq!(w1.substeps().len(), 0);
 }
 
-#[test]
-fn a_team_scenario_is_refused_by_name_not_flown_as_one_uav() {
-    let mut s = open_scenario(Vec2::new(10.0, 50.0), Vec2::new(90.0, 50.0));
-    let mut mate = s.uav.clone();
-    mate.start = Vec2::new(10.0, 60.0);
-    s.mates.push(mate);
-    let e = World::new(&EnvConfig::default(), &s).unwrap_err();
-    assert_eq!(e, WorldError::Team(2));
-    assert!(e.to_string().starts_with("uavs: a team of 2"), "{e}");
-    let mut w = world(&open_scenario(Vec2::new(10.0, 50.0), Vec2::new(90.0, 50.0)));
-    assert_eq!(w.reset(&s).unwrap_err(), WorldError::Team(2));
-}
+mod team;
