@@ -293,6 +293,10 @@ pub struct ScenarioArgs {
     /// Random-mission options.
     #[command(flatten)]
     pub generator: GeneratorArgs,
+    /// A team of K harvesting UAVs (`uavs`), or K drawn per scenario in [K, MAX]; 1 to 8
+    /// (SPEC.md, "Teams"). Default 1: the paper's one UAV (`uav`).
+    #[arg(long, num_args = 1..=2, value_names = ["K", "MAX"])]
+    pub team: Vec<u32>,
     /// The setting whose deadline is the default.
     #[arg(long, value_enum, default_value = "s1")]
     pub setting: SettingArg,

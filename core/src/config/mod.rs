@@ -392,6 +392,13 @@ impl<T> Range<T> {
     }
 }
 
+impl Range<u32> {
+    /// Exactly 1 (a team of one: the default, left out of a written config).
+    pub fn is_one(&self) -> bool {
+        self.min == 1 && self.max == 1
+    }
+}
+
 /// The paper's per-episode randomisation (IV-B).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -427,6 +434,11 @@ pub struct GeneratorConfig {
     pub clear_start_radius: f64,
     /// Other UAVs start at least the sum of their radii plus this margin apart. Default 1.
     pub separation_margin: f64,
+    /// The harvesting team's size K (SPEC.md, "Teams"), drawn per scenario in [1, 8]: the
+    /// mates start in the departure area and land in the landing area, each at least 3 radii
+    /// from the others'. Default 1..=1 (the paper's one UAV; nothing is drawn for it).
+    #[serde(skip_serializing_if = "Range::is_one")]
+    pub team: Range<u32>,
     /// Random maps (beyond the paper): when set, each scenario draws its own rectangular
     /// no-fly zones instead of `no_fly_zones`. Default none (the fixed map).
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -483,6 +495,7 @@ impl Default for GeneratorConfig {
             preferred_speed: Range::new(1.0, 5.0),
             clear_start_radius: 10.0,
             separation_margin: 1.0,
+            team: Range::new(1, 1),
             random_zones: None,
         }
     }

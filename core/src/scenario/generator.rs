@@ -48,6 +48,18 @@ const ATTEMPTS: usize = 10_000;
 /// outside the no-fly zones, clear of the typical UAV's start and of each other.
 pub fn generate(cfg: &GeneratorConfig, rng: &mut WorldRng) -> Result<Scenario, GenerateError> {
     check_range("nodes", cfg.nodes.min as f64, cfg.nodes.max as f64)?;
+    check_range("team", cfg.team.min as f64, cfg.team.max as f64)?;
+    if cfg.team.min < 1 || cfg.team.max as usize > crate::radio::MAX_TEAM {
+        return Err(GenerateError::Invalid {
+            field: "team",
+            message: format!(
+                "a team has 1 to {} UAVs, got {}..={}",
+                crate::radio::MAX_TEAM,
+                cfg.team.min,
+                cfg.team.max
+            ),
+        });
+    }
     check_range("others", cfg.others.min as f64, cfg.others.max as f64)?;
     check_range("data", cfg.data.min, cfg.data.max)?;
     check_range("other_radius", cfg.other_radius.min, cfg.other_radius.max)?;
@@ -74,6 +86,41 @@ pub fn generate(cfg: &GeneratorConfig, rng: &mut WorldRng) -> Result<Scenario, G
     let free = |p: Vec2| !cfg.no_fly_zones.iter().any(|z| z.contains(p));
     let start = sample_where(rng, &cfg.departure, "the typical UAV's start", free)?;
     let destination = sample_where(rng, &cfg.landing, "the typical UAV's destination", free)?;
+    // A team's mates (nothing is drawn for a team of one: the paper's missions are unchanged).
+    let k = if cfg.team.min == cfg.team.max {
+        cfg.team.min
+    } else {
+        rng.random_range(cfg.team.min..=cfg.team.max)
+    };
+    let apart = 3.0 * cfg.uav_radius;
+    let mut starts = vec![start];
+    let mut destinations = vec![destination];
+    for i in 1..k as usize {
+        let s = sample_where(
+            rng,
+            &cfg.departure,
+            format_args!("team mate {i}'s start"),
+            |p| free(p) && starts.iter().all(|q| (p - *q).length() >= apart),
+        )?;
+        let d = sample_where(
+            rng,
+            &cfg.landing,
+            format_args!("team mate {i}'s destination"),
+            |p| free(p) && destinations.iter().all(|q| (p - *q).length() >= apart),
+        )?;
+        starts.push(s);
+        destinations.push(d);
+    }
+    let mates = starts[1..]
+        .iter()
+        .zip(&destinations[1..])
+        .map(|(&start, &destination)| UavSpec {
+            start,
+            heading: None,
+            destination,
+            radius: cfg.uav_radius,
+        })
+        .collect();
 
     let n = rng.random_range(cfg.nodes.min..=cfg.nodes.max);
     let nodes = (0..n)
@@ -84,7 +131,7 @@ pub fn generate(cfg: &GeneratorConfig, rng: &mut WorldRng) -> Result<Scenario, G
         .collect();
 
     let j = rng.random_range(cfg.others.min..=cfg.others.max);
-    let others = generate_others(cfg, start, j as usize, rng)?;
+    let others = generate_others(cfg, &starts, j as usize, rng)?;
 
     Ok(Scenario {
         version: VERSION,
@@ -100,7 +147,7 @@ pub fn generate(cfg: &GeneratorConfig, rng: &mut WorldRng) -> Result<Scenario, G
             destination,
             radius: cfg.uav_radius,
         },
-        mates: Vec::new(),
+        mates,
         nodes,
         others,
     })
@@ -174,10 +221,10 @@ pub fn random_zones(
 
 /// Draws `count` other UAVs as [`generate`] does: radius and preferred speed from the
 /// config's ranges, start and first destination anywhere in the area outside the no-fly zones,
-/// starts clear of `typical_start` and of each other.
+/// starts clear of every team member's start (`team_starts`) and of each other.
 pub fn generate_others(
     cfg: &GeneratorConfig,
-    typical_start: Vec2,
+    team_starts: &[Vec2],
     count: usize,
     rng: &mut WorldRng,
 ) -> Result<Vec<OtherSpec>, GenerateError> {
@@ -189,7 +236,9 @@ pub fn generate_others(
         let placed = &others;
         let start_k = sample_where(rng, &cfg.area, format_args!("other UAV {k}"), |p| {
             free(p)
-                && (p - typical_start).length() >= cfg.clear_start_radius
+                && team_starts
+                    .iter()
+                    .all(|s| (p - *s).length() >= cfg.clear_start_radius)
                 && placed
                     .iter()
                     .all(|o| (p - o.start).length() >= o.radius + radius + cfg.separation_margin)

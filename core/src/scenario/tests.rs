@@ -505,3 +505,43 @@ fn a_bad_team_is_refused_naming_the_field() {
     let e = refused(typo);
     assert!(e.starts_with("uavs[0]: unknown field `radios`"), "{e}");
 }
+
+#[test]
+fn a_random_team_starts_and_lands_apart_and_the_others_keep_clear_of_every_start() {
+    let cfg = GeneratorConfig {
+        team: crate::config::Range::new(2, 4),
+        ..GeneratorConfig::default()
+    };
+    let mut sizes = std::collections::BTreeSet::new();
+    for m in 0..40 {
+        let s = generate(&cfg, &mut crate::rng::stream(11, m)).unwrap();
+        s.validate().unwrap();
+        let k = s.team_size();
+        assert!((2..=4).contains(&k), "{k}");
+        sizes.insert(k);
+        let members: Vec<_> = s.members().collect();
+        for (i, a) in members.iter().enumerate() {
+            assert!(cfg.departure.contains(a.start) && cfg.landing.contains(a.destination));
+            for b in &members[..i] {
+                assert!((a.start - b.start).length() >= 3.0 * cfg.uav_radius);
+                assert!((a.destination - b.destination).length() >= 3.0 * cfg.uav_radius);
+            }
+            for o in &s.others {
+                assert!((o.start - a.start).length() >= cfg.clear_start_radius);
+            }
+        }
+    }
+    assert_eq!(sizes.len(), 3, "every size of 2..=4 drawn: {sizes:?}");
+    // A team of one draws nothing more: the paper's missions are unchanged.
+    let one = generate(&GeneratorConfig::default(), &mut crate::rng::stream(11, 0)).unwrap();
+    assert_eq!(one.team_size(), 1);
+    let bad = GeneratorConfig {
+        team: crate::config::Range::new(0, 3),
+        ..GeneratorConfig::default()
+    };
+    let e = generate(&bad, &mut crate::rng::stream(11, 0)).unwrap_err();
+    assert_eq!(
+        e.to_string(),
+        "generator.team: a team has 1 to 8 UAVs, got 0..=3"
+    );
+}

@@ -50,7 +50,8 @@ pub(super) fn EditorControls(ctx: Ctx) -> impl IntoView {
             others: Range::new(n as u32, n as u32),
             ..GeneratorConfig::default()
         };
-        match generate_others(&g, s.uav.start, n, &mut stream(ctx.seed.get_untracked(), 1)) {
+        let starts: Vec<_> = s.members().map(|u| u.start).collect();
+        match generate_others(&g, &starts, n, &mut stream(ctx.seed.get_untracked(), 1)) {
             Ok(others) => ctx.apply(editor::try_edit(&s, |x| x.others = others)),
             Err(e) => ctx.error.set(Some(e.to_string())),
         }
