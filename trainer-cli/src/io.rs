@@ -7,10 +7,26 @@ use std::path::Path;
 use anyhow::{Context, Result};
 use uav_core::Scenario;
 
+/// Reads a text file of at most `max` bytes (`what` names it in the refusal): a longer one,
+/// or an endless one such as `/dev/zero`, is refused after `max + 1` bytes, never read whole.
+pub fn read_text(path: &Path, max: usize, what: &str) -> Result<String> {
+    use std::io::Read as _;
+    let file = fs::File::open(path).with_context(|| format!("cannot read {}", path.display()))?;
+    let mut bytes = Vec::new();
+    file.take(max as u64 + 1)
+        .read_to_end(&mut bytes)
+        .with_context(|| format!("cannot read {}", path.display()))?;
+    anyhow::ensure!(
+        bytes.len() <= max,
+        "{} is longer than the {max} bytes a {what} may have",
+        path.display()
+    );
+    String::from_utf8(bytes).with_context(|| format!("{} is not UTF-8 text", path.display()))
+}
+
 /// Reads and validates one scenario file.
 pub fn read_scenario(path: &Path) -> Result<Scenario> {
-    let text =
-        fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
+    let text = read_text(path, uav_core::scenario::limits::TEXT_BYTES, "scenario")?;
     Scenario::from_json(&text)
         .with_context(|| format!("{} is not a valid scenario", path.display()))
 }

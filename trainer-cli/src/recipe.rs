@@ -98,8 +98,7 @@ pub const MAX_TEXT: usize = 1 << 20;
 impl Recipe {
     /// Reads and checks a recipe file: every stage parses as a `trainer-cli` command.
     pub fn read(path: &Path) -> Result<Self> {
-        let text = std::fs::read_to_string(path)
-            .with_context(|| format!("cannot read {}", path.display()))?;
+        let text = crate::io::read_text(path, MAX_TEXT, "recipe")?;
         Self::parse(&text).with_context(|| format!("{} is not a usable recipe", path.display()))
     }
 

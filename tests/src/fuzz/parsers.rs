@@ -73,6 +73,8 @@ pub enum Parser {
     Share,
     /// A recipe file (`trainer-cli recipe`).
     Recipe,
+    /// A sweep file (`trainer-cli sweep`), its tasks expanded and their stages parsed.
+    Sweep,
     /// A training config (`config.json` of `train --resume`).
     TrainConfig,
     /// An environment config overlay (`--config FILE` of eval, simulate, train), overlaid on
@@ -87,12 +89,13 @@ pub enum Parser {
 
 impl Parser {
     /// Every parser.
-    pub const ALL: [Parser; 9] = [
+    pub const ALL: [Parser; 10] = [
         Parser::Scenario,
         Parser::Batch,
         Parser::Policy,
         Parser::Share,
         Parser::Recipe,
+        Parser::Sweep,
         Parser::TrainConfig,
         Parser::EnvConfig,
         Parser::TrainOverlay,
@@ -107,6 +110,7 @@ impl Parser {
             Parser::Policy => "policy",
             Parser::Share => "share",
             Parser::Recipe => "recipe",
+            Parser::Sweep => "sweep",
             Parser::TrainConfig => "train-config",
             Parser::EnvConfig => "env-config",
             Parser::TrainOverlay => "train-overlay",
@@ -137,6 +141,9 @@ impl Parser {
             }
             Parser::Share => skyharvest_web::share::decode(text).map(drop),
             Parser::Recipe => trainer_cli::recipe::Recipe::parse(text)
+                .map(drop)
+                .map_err(|e| format!("{e:#}")),
+            Parser::Sweep => trainer_cli::sweep::Sweep::parse(text)
                 .map(drop)
                 .map_err(|e| format!("{e:#}")),
             Parser::TrainConfig => trainer_cli::train::TrainConfig::from_json(text)
@@ -184,6 +191,19 @@ impl Parser {
                 })
                 .collect(),
             Parser::Recipe => files(&root().join("recipes"), "toml"),
+            // The project's sweeps (a recipe task's file named from the root, wherever this
+            // runs) and the tests' one.
+            Parser::Sweep => {
+                let recipes = format!("\"{}/recipes/", root().display());
+                let mut out: Vec<String> = files(&root().join("sweeps"), "toml")
+                    .into_iter()
+                    .map(|t| t.replace("\"recipes/", &recipes))
+                    .collect();
+                out.extend(
+                    std::fs::read_to_string(root().join("tests/data/sweep-tiny.toml")).ok(),
+                );
+                out
+            }
             Parser::EnvConfig => {
                 let full = serde_json::to_string_pretty(&EnvConfig::default())
                     .expect("the default config serialises");
@@ -244,7 +264,7 @@ impl Parser {
                 let (text, tree) = &seed.parts[0];
                 super::mutate::share_link(rng, head, text, tree.as_ref(), seed.text.as_bytes())
             }
-            Parser::Recipe => {
+            Parser::Recipe | Parser::Sweep => {
                 if rng.random_bool(0.5) {
                     mutate_lines(rng, &seed.text).into_bytes()
                 } else {
@@ -337,12 +357,22 @@ fn files(dir: &Path, ext: &str) -> Vec<String> {
         .collect()
 }
 
-/// The shipped example scenarios.
+/// The shipped example scenarios, and a team's (three UAVs, `uavs`).
 fn scenarios() -> Vec<String> {
-    files(&root().join("static/scenarios"), "json")
+    let team = uav_core::config::GeneratorConfig {
+        team: uav_core::config::Range::new(3, 3),
+        ..Default::default()
+    };
+    let mut out: Vec<String> = files(&root().join("static/scenarios"), "json")
         .into_iter()
         .filter(|t| Scenario::from_json(t).is_ok())
-        .collect()
+        .collect();
+    out.push(
+        uav_core::scenario::generate(&team, &mut uav_core::rng::stream(3, 0))
+            .expect("a team's scenario")
+            .to_json_pretty(),
+    );
+    out
 }
 
 /// A valid policy file with the shipped default's settings but a network of 4 hidden units, so

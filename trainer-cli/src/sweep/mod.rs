@@ -227,8 +227,7 @@ impl Task {
 impl Sweep {
     /// Reads a sweep file and checks it (every task's stages parse).
     pub fn read(path: &Path) -> Result<(Self, String)> {
-        let text = std::fs::read_to_string(path)
-            .with_context(|| format!("cannot read {}", path.display()))?;
+        let text = crate::io::read_text(path, MAX_TEXT, "sweep file")?;
         let sweep = Self::parse(&text)
             .with_context(|| format!("{} is not a usable sweep", path.display()))?;
         Ok((sweep, text))
