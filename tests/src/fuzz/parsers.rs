@@ -199,9 +199,7 @@ impl Parser {
                     .into_iter()
                     .map(|t| t.replace("\"recipes/", &recipes))
                     .collect();
-                out.extend(
-                    std::fs::read_to_string(root().join("tests/data/sweep-tiny.toml")).ok(),
-                );
+                out.extend(std::fs::read_to_string(root().join("tests/data/sweep-tiny.toml")).ok());
                 out
             }
             Parser::EnvConfig => {
