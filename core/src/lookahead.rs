@@ -7,7 +7,7 @@
 //! ([`crate::observation`]).
 
 use crate::geometry::{Vec2, closest_approach_stopping, first_time_within};
-use crate::world::World;
+use crate::world::{Uav, World};
 
 /// How safe one action is over the next step.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -24,28 +24,45 @@ pub struct ActionSafety {
 
 /// The safety of every action of the world's action set, in action order.
 pub fn assess(world: &World, out: &mut Vec<ActionSafety>) {
+    assess_member(world, 0, out);
+}
+
+/// [`assess`] for team member `member`: its clearance to every sensed UAV, the other UAVs and
+/// its airborne team mates alike (SPEC.md, "Teams").
+pub fn assess_member(world: &World, member: usize, out: &mut Vec<ActionSafety>) {
     out.clear();
-    let uav = world.uav();
+    let uav = &world.team()[member].uav;
     let w = &world.config().world;
     let dt = w.dt;
     let radius = world.config().sensing.radius;
+    let mates = world
+        .team()
+        .iter()
+        .enumerate()
+        .filter(|&(j, m)| j != member && !m.status.arrived)
+        .map(|(_, m)| (m.uav.position, m.uav.velocity, m.uav.radius));
+    let sensed = world
+        .others()
+        .iter()
+        .map(|o| (o.position, o.velocity, o.radius))
+        .chain(mates);
     for a in world.actions().actions() {
         let v = a.velocity(uav.heading);
         // A step that arrives stops where the world stops it: the UAV hovers from then on.
-        let arrive_at = step_arrival(world, v);
+        let arrive_at = step_arrival(world, uav, v);
         let move_time = arrive_at.unwrap_or(dt);
         let mut clearance = f64::INFINITY;
-        for o in world.others() {
-            let rel = o.position - uav.position;
+        for (position, velocity, r) in sensed.clone() {
+            let rel = position - uav.position;
             if rel.length() > radius {
                 continue;
             }
-            let d = closest_approach_stopping(rel, o.velocity, v, move_time, dt);
-            clearance = clearance.min(d - uav.radius - o.radius);
+            let d = closest_approach_stopping(rel, velocity, v, move_time, dt);
+            clearance = clearance.min(d - uav.radius - r);
         }
         out.push(ActionSafety {
             clearance,
-            enters_zone: enters_zone_arriving(world, v, arrive_at),
+            enters_zone: enters_zone_arriving(world, uav, v, arrive_at),
         });
     }
 }
@@ -56,25 +73,28 @@ pub fn assess(world: &World, out: &mut Vec<ActionSafety>) {
 /// A step whose path arrives (passes within the goal tolerance of p^D) ends where the world
 /// ends it: at p^D, the UAV hovering there from its arrival on, not past the landing area.
 pub fn step_enters_zone(world: &World, v: Vec2) -> bool {
-    enters_zone_arriving(world, v, step_arrival(world, v))
+    step_enters_zone_for(world, world.uav(), v)
 }
 
-/// When, within the next step at velocity `v`, the typical UAV's path comes within the goal
+/// [`step_enters_zone`] for the team member `uav` (one of [`World::team`]'s).
+pub fn step_enters_zone_for(world: &World, uav: &Uav, v: Vec2) -> bool {
+    enters_zone_arriving(world, uav, v, step_arrival(world, uav, v))
+}
+
+/// When, within the next step at velocity `v`, the member's path comes within the goal
 /// tolerance of p^D (where the world stops it), if it does: the world's own arrival test.
-fn step_arrival(world: &World, v: Vec2) -> Option<f64> {
-    let uav = world.uav();
+fn step_arrival(world: &World, uav: &Uav, v: Vec2) -> Option<f64> {
     let w = &world.config().world;
     first_time_within(uav.position, v, uav.destination, w.goal_tolerance, w.dt)
 }
 
-/// [`step_enters_zone`] for a step whose arrival time, [`step_arrival`], is known.
-fn enters_zone_arriving(world: &World, v: Vec2, arrival: Option<f64>) -> bool {
-    let p = world.uav().position;
+/// [`step_enters_zone_for`] for a step whose arrival time, [`step_arrival`], is known.
+fn enters_zone_arriving(world: &World, uav: &Uav, v: Vec2, arrival: Option<f64>) -> bool {
+    let p = uav.position;
     let dt = world.config().world.dt;
     match arrival {
         Some(arrive_at) => {
-            world.in_zone(world.uav().destination)
-                || world.in_zone(p + v * (0.5 * dt).min(arrive_at))
+            world.in_zone(uav.destination) || world.in_zone(p + v * (0.5 * dt).min(arrive_at))
         }
         None => world.in_zone(p + v * dt) || world.in_zone(p + v * (0.5 * dt)),
     }

@@ -13,7 +13,7 @@
 //! size (2). Layout `flagged` (beyond the paper) appends to `mapped` one flag per action of the
 //! action set (35 with the defaults, 104 floats in all): 1 when the action's step would put
 //! the typical UAV's step midpoint or end point in a no-fly zone or outside the area (the
-//! shield's zone test, [`step_enters_zone`]), else 0. Layout `guarded` (beyond the paper)
+//! shield's zone test, [`crate::lookahead::step_enters_zone`]), else 0. Layout `guarded` (beyond the paper)
 //! appends to `flagged` one clearance per action (139 floats with the defaults): the smallest
 //! gap between the typical UAV's disc and the disc of a UAV in its neighbour slots over the
 //! next step if it took the action and they kept their (sensed) velocities, capped at the
@@ -24,7 +24,7 @@ use rand::RngExt;
 
 use crate::config::{EnvConfig, ObservationLayout, PowerScale, SensingConfig};
 use crate::geometry::{Vec2, angle_of, closest_approach, to_frame, unit, wrap_angle};
-use crate::lookahead::step_enters_zone;
+use crate::lookahead::step_enters_zone_for;
 use crate::radio::linear_to_db;
 use crate::rng::WorldRng;
 use crate::world::World;
@@ -155,11 +155,37 @@ impl Observer {
         world: &World,
         cfg: &SensingConfig,
         noise: SensingNoise,
+        rng: Option<&mut WorldRng>,
+        out: &mut Vec<f32>,
+    ) {
+        self.observe_member(world, 0, cfg, noise, rng, out);
+    }
+
+    /// As [`Observer::observe_as`], from team member `member`'s view (0: the typical UAV): its
+    /// airborne team mates are sensed UAVs like the other UAVs (SPEC.md, "Teams"), listed after
+    /// them, so a team of one observes as ever.
+    pub fn observe_member(
+        &mut self,
+        world: &World,
+        member: usize,
+        cfg: &SensingConfig,
+        noise: SensingNoise,
         mut rng: Option<&mut WorldRng>,
         out: &mut Vec<f32>,
     ) {
         out.clear();
-        let uav = world.uav();
+        let uav = &world.team()[member].uav;
+        let n_others = world.others().len();
+        // A sensed UAV by index: the other UAVs, then the team's members.
+        let sensed_uav = |j: usize| -> (Vec2, Vec2, f64) {
+            if j < n_others {
+                let o = &world.others()[j];
+                (o.position, o.velocity, o.radius)
+            } else {
+                let m = &world.team()[j - n_others].uav;
+                (m.position, m.velocity, m.radius)
+            }
+        };
         let p = uav.position;
         let to_goal = uav.destination - p;
         let theta_r = angle_of(to_goal);
@@ -191,6 +217,12 @@ impl Observer {
                 self.near.push((d, j));
             }
         }
+        for (i, m) in world.team().iter().enumerate() {
+            let d = (m.uav.position - p).length();
+            if i != member && !m.status.arrived && cfg.sense_others && d <= cfg.radius {
+                self.near.push((d, n_others + i));
+            }
+        }
         self.near.sort_by(|a, b| a.0.total_cmp(&b.0));
         // What is sensed of them, nearest first: the neighbour slots' UAVs, and with
         // `guarded-all` every other sensed one after them (noise drawn in that order).
@@ -202,13 +234,12 @@ impl Observer {
         };
         self.sensed.clear();
         for &(_, j) in &self.near[..sensed] {
-            let o = &world.others()[j];
-            let (mut op, mut ov) = (o.position, o.velocity);
+            let (mut op, mut ov, radius) = sensed_uav(j);
             if noisy && let Some(r) = rng.as_deref_mut() {
                 op += uniform_vec(r, noise.position);
                 ov += uniform_vec(r, noise.velocity);
             }
-            self.sensed.push((op, ov, o.radius));
+            self.sensed.push((op, ov, radius));
         }
         for slot in 0..cfg.max_neighbors {
             match self.sensed.get(slot) {
@@ -298,7 +329,11 @@ impl Observer {
                     .map(|a| a.velocity(uav.heading)),
             );
             for &v in &self.velocities {
-                push(if step_enters_zone(world, v) { 1.0 } else { 0.0 });
+                push(if step_enters_zone_for(world, uav, v) {
+                    1.0
+                } else {
+                    0.0
+                });
             }
         }
         if cfg.layout.has_clearances() {

@@ -418,3 +418,78 @@ fn blind_sensing_zero_fills_the_neighbour_slots() {
     assert!(blind[9..23].iter().all(|&x| x == 0.0));
     assert_eq!(blind[..9], seen[..9]);
 }
+
+/// Two members 5 apart and one other UAV: each member senses its mate like the other UAV,
+/// nearest first; a landed mate is sensed no more.
+#[test]
+fn a_member_senses_its_airborne_team_mates_like_the_other_uavs() {
+    let cfg = EnvConfig::default();
+    let mut s = open_scenario(Vec2::new(20.0, 50.0), Vec2::new(22.0, 50.0));
+    let mut mate = s.uav.clone();
+    mate.start = Vec2::new(25.0, 50.0);
+    mate.destination = Vec2::new(90.0, 55.0);
+    s.mates.push(mate);
+    s.others = vec![OtherSpec {
+        start: Vec2::new(20.0, 58.0),
+        destination: Vec2::new(20.0, 59.0),
+        radius: 1.5,
+        preferred_speed: 0.0,
+    }];
+    let mut w = World::new_team(&cfg, &s).unwrap();
+    let mut obs = Observer::new();
+    let view = |w: &World, member: usize, obs: &mut Observer| {
+        let mut out = Vec::new();
+        obs.observe_member(
+            w,
+            member,
+            &cfg.sensing,
+            SensingNoise::default(),
+            None,
+            &mut out,
+        );
+        assert_eq!(out.len(), observation_len(&cfg));
+        out
+    };
+    // Slot k's distance and radius are floats 9 + 7k + 4 and 9 + 7k + 6.
+    let slot = |o: &[f32], k: usize| (o[9 + 7 * k + 4], o[9 + 7 * k + 6]);
+    let zero = view(&w, 0, &mut obs);
+    assert!(
+        close(slot(&zero, 0).0, 5.0) && close(slot(&zero, 0).1, 1.0),
+        "{zero:?}"
+    );
+    assert!(close(slot(&zero, 1).0, 8.0) && close(slot(&zero, 1).1, 1.5));
+    let one = view(&w, 1, &mut obs);
+    assert!(
+        close(slot(&one, 0).0, 5.0) && close(slot(&one, 0).1, 1.0),
+        "{one:?}"
+    );
+    assert!(close(slot(&one, 1).0, 89f64.sqrt()));
+    // The shield's assessment from member 1 counts its mate too: hovering keeps 5 - 2 = 3.
+    let mut safety = Vec::new();
+    crate::lookahead::assess_member(&w, 1, &mut safety);
+    let hover = w.actions().index_of(0, 3);
+    assert!(
+        (safety[hover].clearance - 3.0).abs() < 1e-9,
+        "{:?}",
+        safety[hover]
+    );
+    // Member 0 lands in the first step (2 units off); then member 1 senses only the other UAV.
+    let full = w.actions().index_of(4, 3);
+    w.step_team(&[full, hover]);
+    assert!(w.team()[0].status.arrived && !w.team()[1].status.arrived);
+    let one = view(&w, 1, &mut obs);
+    assert!(
+        close(slot(&one, 0).0, 89f64.sqrt()) && close(slot(&one, 0).1, 1.5),
+        "{one:?}"
+    );
+    assert_eq!(slot(&one, 1), (0.0, 0.0));
+    crate::lookahead::assess_member(&w, 1, &mut safety);
+    // Only the other UAV (which ORCA may have nudged): about sqrt(89) - 2.5, not the 3 or
+    // less of the landed mate.
+    let alone: f64 = 89f64.sqrt() - 2.5;
+    assert!(
+        (safety[hover].clearance - alone).abs() < 0.05,
+        "{:?}",
+        safety[hover]
+    );
+}
