@@ -107,6 +107,33 @@ pub fn closest_approach_stopping(
     d
 }
 
+/// Smallest distance over `[0, duration]` between two points that each move at a velocity
+/// until a stop time and hover from then on, `(velocity, stop_at)` for `a` and `b`, with
+/// `rel_pos` b's position less a's at time 0: two team mates' step ([`closest_approach_stopping`]
+/// is the case where one never stops).
+pub fn closest_approach_both_stopping(
+    rel_pos: Vec2,
+    a: (Vec2, f64),
+    b: (Vec2, f64),
+    duration: f64,
+) -> f64 {
+    let ((va, stop_a), (vb, stop_b)) = (a, b);
+    let first = stop_a.min(stop_b).clamp(0.0, duration);
+    let second = stop_a.max(stop_b).clamp(0.0, duration);
+    let (mut d, _) = closest_approach(rel_pos, vb - va, first);
+    let mut rel = rel_pos + (vb - va) * first;
+    if first < second {
+        // One hovers, the other moves on.
+        let rel_vel = if stop_a <= stop_b { vb } else { -va };
+        d = d.min(closest_approach(rel, rel_vel, second - first).0);
+        rel += rel_vel * (second - first);
+    }
+    if second < duration {
+        d = d.min(rel.length());
+    }
+    d
+}
+
 /// First time in `[0, duration]` at which `p0 + t·v` is within `radius` of `target`, if any.
 pub fn first_time_within(
     p0: Vec2,

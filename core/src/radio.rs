@@ -161,16 +161,12 @@ impl Radio {
             let Some(n) = self.schedule(pos, nodes, remaining) else {
                 break;
             };
-            let got = (self.rate((nodes[n] - pos).length_squared()) * dt).min(remaining[n]);
-            if got > 0.0 {
-                remaining[n] -= got;
-                // Snap tiny residues so a node goes silent exactly.
-                if remaining[n] < 1e-12 {
-                    remaining[n] = 0.0;
-                }
-                collected[n] += got;
-                total += got;
-            }
+            let got = send(
+                &mut remaining[n],
+                self.rate((nodes[n] - pos).length_squared()) * dt,
+            );
+            collected[n] += got;
+            total += got;
         }
         total
     }
@@ -225,24 +221,38 @@ impl Radio {
                         }
                         let d2 = (p - pos).length_squared();
                         // Strictly nearer only: a tie keeps the lower member, then node.
-                        if best.is_none_or(|(b, _, _)| d2 < b) && self.snr(d2) >= self.threshold {
+                        if best.is_none_or(|(b, _, _)| d2 < b) {
                             best = Some((d2, u, n));
                         }
                     }
                 }
-                let Some((d2, u, n)) = best else { break };
+                // Received power falls with distance: when the strongest pair left is below
+                // the threshold, so is every other.
+                let Some((d2, u, n)) = best.filter(|&(d2, _, _)| self.snr(d2) >= self.threshold)
+                else {
+                    break;
+                };
                 heard[u] = Some(n);
-                let got = (self.rate(d2) * dt).min(remaining[n]);
-                if got > 0.0 {
-                    remaining[n] -= got;
-                    if remaining[n] < 1e-12 {
-                        remaining[n] = 0.0;
-                    }
-                    collected[u * nodes.len() + n] += got;
-                    totals[u] += got;
-                }
+                let got = send(&mut remaining[n], self.rate(d2) * dt);
+                collected[u * nodes.len() + n] += got;
+                totals[u] += got;
             }
         }
+    }
+}
+
+/// Sends up to `amount` from a node holding `remaining` and returns what it sent; a tiny
+/// residue is snapped to 0 so that the node goes silent exactly.
+fn send(remaining: &mut f64, amount: f64) -> f64 {
+    let got = amount.min(*remaining);
+    if got > 0.0 {
+        *remaining -= got;
+        if *remaining < 1e-12 {
+            *remaining = 0.0;
+        }
+        got
+    } else {
+        0.0
     }
 }
 

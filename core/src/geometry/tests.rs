@@ -176,3 +176,20 @@ fn zone_specs_round_trip_and_reject_nonsense() {
         assert!(serde_json::from_str::<Zone>(bad).is_err(), "{bad}");
     }
 }
+
+#[test]
+fn two_points_that_each_stop_come_as_close_as_their_hovering_allows() {
+    // a flies +x at 1 for 0.5 s, b flies −x at 1 for 1 s from 3 units away: 3 → 2 by 0.5 s,
+    // then b alone closes to 1.5 by 1 s, then both hover.
+    let a = (Vec2::new(1.0, 0.0), 0.5);
+    let b = (Vec2::new(-1.0, 0.0), 1.0);
+    let d = closest_approach_both_stopping(Vec2::new(3.0, 0.0), a, b, 2.0);
+    assert!((d - 1.5).abs() < 1e-12, "{d}");
+    // The same seen from b, and a point that never stops is closest_approach_stopping's case.
+    let d_ba = closest_approach_both_stopping(Vec2::new(-3.0, 0.0), b, a, 2.0);
+    assert!((d_ba - 1.5).abs() < 1e-12, "{d_ba}");
+    let never = (Vec2::new(0.0, 1.0), 2.0);
+    let one = closest_approach_both_stopping(Vec2::new(2.0, -1.0), a, never, 2.0);
+    let twin = closest_approach_stopping(Vec2::new(2.0, -1.0), never.0, a.0, a.1, 2.0);
+    assert!((one - twin).abs() < 1e-12, "{one} {twin}");
+}

@@ -9,7 +9,8 @@ use super::{StepOutcome, World};
 use crate::actions::{Action, ActionIndex};
 use crate::config::SensedVelocity;
 use crate::geometry::{
-    Vec2, closest_approach, closest_approach_stopping, first_time_within, unit, units, wrap_angle,
+    Vec2, closest_approach_both_stopping, closest_approach_stopping, first_time_within, unit,
+    units, wrap_angle,
 };
 use crate::orca::{self, AgentState, OrcaParams};
 use crate::reward::{RewardTerms, StepFacts};
@@ -216,8 +217,7 @@ impl World {
                 u.velocity = m.velocity;
             }
             let position = u.position;
-            entered[i] =
-                !self.area.contains(position) || self.zones.iter().any(|z| z.contains(position));
+            entered[i] = self.in_zone(position);
             let collided = self.clearance_buf[i] <= 0.0 || mates_touched[i];
             terminal_event |= (self.cfg.world.terminal_on_collision && collided)
                 || (self.cfg.world.terminal_on_zone && entered[i]);
@@ -337,7 +337,12 @@ impl World {
                 if !(a.airborne && b.airborne) {
                     continue;
                 }
-                let d = closest_approach_both_stopping(a, b, dt);
+                let d = closest_approach_both_stopping(
+                    b.p0 - a.p0,
+                    (a.velocity, a.move_time),
+                    (b.velocity, b.move_time),
+                    dt,
+                );
                 if d - self.team[i].uav.radius - self.team[j].uav.radius <= 0.0 {
                     touched[i] = true;
                     touched[j] = true;
@@ -546,28 +551,4 @@ impl World {
             }
         }
     }
-}
-
-/// Smallest distance over `[0, duration]` between two members that each fly straight until
-/// they arrive, then hover.
-fn closest_approach_both_stopping(a: &Motion, b: &Motion, duration: f64) -> f64 {
-    let first = a.move_time.min(b.move_time).clamp(0.0, duration);
-    let second = a.move_time.max(b.move_time).clamp(0.0, duration);
-    let mut rel = b.p0 - a.p0;
-    let (mut d, _) = closest_approach(rel, b.velocity - a.velocity, first);
-    rel += (b.velocity - a.velocity) * first;
-    if first < second {
-        // One hovers, the other flies on.
-        let rel_vel = if a.move_time <= b.move_time {
-            b.velocity
-        } else {
-            -a.velocity
-        };
-        d = d.min(closest_approach(rel, rel_vel, second - first).0);
-        rel += rel_vel * (second - first);
-    }
-    if second < duration {
-        d = d.min(rel.length());
-    }
-    d
 }

@@ -259,7 +259,7 @@ impl Sweep {
             sweep.task.network.is_some() || sweep.task.recipe.is_some(),
             "task.network: needed with `stages` (the network a task makes)"
         );
-        let mut bound: Vec<&str> = Vec::new();
+        let mut bound: Vec<String> = Vec::new();
         for (i, v) in sweep.vary.iter().enumerate() {
             ensure!(
                 is_placeholder(&v.name),
@@ -270,28 +270,36 @@ impl Sweep {
                 !v.values.is_empty(),
                 "vary[{i}].values: needs at least one value"
             );
-            let keys = value_keys(&v.name, &v.values[0]);
+            let bindings = v
+                .values
+                .iter()
+                .enumerate()
+                .map(|(j, x)| binding(&v.name, x).with_context(|| format!("vary[{i}].values[{j}]")))
+                .collect::<Result<Vec<_>>>()?;
+            let keys: Vec<&String> = bindings[0].keys().collect();
             for key in &keys {
                 ensure!(
                     is_placeholder(key),
                     "vary[{i}].values[0]: `{key}`: letters, digits and `_` only"
                 );
                 ensure!(
-                    !["runs", "task"].contains(key),
+                    !["runs", "task"].contains(&key.as_str()),
                     "vary[{i}]: `{key}` is taken ({{runs}} and {{task}} are the sweep's own)"
                 );
                 ensure!(!bound.contains(key), "vary[{i}]: `{key}` is varied twice");
             }
-            for (j, x) in v.values.iter().enumerate() {
-                let b = binding(&v.name, x).with_context(|| format!("vary[{i}].values[{j}]"))?;
+            for (j, b) in bindings.iter().enumerate().skip(1) {
                 ensure!(
-                    b.keys().map(String::as_str).eq(keys.iter().copied()),
+                    b.keys().eq(keys.iter().copied()),
                     "vary[{i}].values[{j}]: binds {}, but values[0] binds {}",
                     b.keys().map(String::as_str).collect::<Vec<_>>().join(", "),
-                    keys.join(", ")
+                    keys.iter()
+                        .map(|k| k.as_str())
+                        .collect::<Vec<_>>()
+                        .join(", ")
                 );
             }
-            bound.extend(keys);
+            bound.extend(keys.into_iter().cloned());
         }
         for (i, x) in sweep.exclude.iter().enumerate() {
             ensure!(
@@ -300,7 +308,7 @@ impl Sweep {
             );
             for (k, v) in x {
                 ensure!(
-                    bound.contains(&k.as_str()),
+                    bound.contains(k),
                     "exclude[{i}]: `{k}` is not a varied value (the varied values: {})",
                     bound.join(", ")
                 );
@@ -479,22 +487,6 @@ impl Sweep {
 /// A placeholder's name: letters, digits and `_`.
 fn is_placeholder(name: &str) -> bool {
     !name.is_empty() && name.chars().all(|c| c.is_ascii_alphanumeric() || c == '_')
-}
-
-/// The placeholders a value of the varied value `name` binds: `name` and, for a table, its
-/// other keys (in order).
-fn value_keys<'a>(name: &'a str, value: &'a toml::Value) -> Vec<&'a str> {
-    match value {
-        toml::Value::Table(t) => {
-            let mut keys: Vec<&str> = t.keys().map(String::as_str).collect();
-            if !keys.contains(&name) {
-                keys.push(name);
-            }
-            keys.sort_unstable();
-            keys
-        }
-        _ => vec![name],
-    }
 }
 
 /// What a value of the varied value `name` binds: `name` to it, or, for a table, each key to
