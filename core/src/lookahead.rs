@@ -22,9 +22,10 @@ pub struct ActionSafety {
     pub enters_zone: bool,
 }
 
-/// The safety of every action of the world's action set, in action order.
+/// The safety of every action of the world's action set, in action order, for the viewed
+/// member ([`World::view_as`]; the typical UAV unless another is viewed).
 pub fn assess(world: &World, out: &mut Vec<ActionSafety>) {
-    assess_member(world, 0, out);
+    assess_member(world, world.viewer(), out);
 }
 
 /// [`assess`] for team member `member`: its clearance to every sensed UAV, the other UAVs and

@@ -51,7 +51,7 @@ impl Tally {
         self.episodes += 1;
         self.successes += o.success as u64;
         self.arrivals += o.arrived as u64;
-        self.collisions += o.collided_uav as u64;
+        self.collisions += (o.collided_uav || o.collided_mate) as u64;
         self.zone_entries += o.collided_zone as u64;
         self.timeouts += o.timed_out as u64;
         if o.success {
@@ -221,6 +221,7 @@ mod tests {
             success,
             arrived: success,
             collided_uav: collided,
+            collided_mate: false,
             collided_zone: false,
             timed_out: !success && !collided,
             mission_time_s: time,

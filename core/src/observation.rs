@@ -158,10 +158,11 @@ impl Observer {
         rng: Option<&mut WorldRng>,
         out: &mut Vec<f32>,
     ) {
-        self.observe_member(world, 0, cfg, noise, rng, out);
+        self.observe_member(world, world.viewer(), cfg, noise, rng, out);
     }
 
-    /// As [`Observer::observe_as`], from team member `member`'s view (0: the typical UAV): its
+    /// As [`Observer::observe_as`] (which observes from the viewed member's view,
+    /// [`World::view_as`]), from team member `member`'s view (0: the typical UAV): its
     /// airborne team mates are sensed UAVs like the other UAVs (SPEC.md, "Teams"), listed after
     /// them, so a team of one observes as ever.
     pub fn observe_member(

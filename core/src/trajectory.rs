@@ -1,4 +1,5 @@
-//! The trajectory file of SPEC.md and episode rollouts.
+//! The trajectory file of SPEC.md and episode rollouts; a team's ([`team`]) records every
+//! member too.
 
 use serde::{Deserialize, Serialize};
 
@@ -7,6 +8,12 @@ use crate::geometry::Vec2;
 use crate::policy::Policy;
 use crate::scenario::Scenario;
 use crate::world::{World, WorldError};
+
+mod team;
+
+pub use team::{
+    MemberOutcome, MemberRecord, evaluate_team, run_team_with, simulate_team, team_name,
+};
 
 /// A flown mission: the scenario, the policy's name, every step and the outcome.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -21,6 +28,10 @@ pub struct Trajectory {
     pub steps: Vec<StepRecord>,
     /// How it ended.
     pub outcome: Outcome,
+    /// With a team (K > 1): how each member's flight ended, the typical UAV's first. Absent
+    /// for one UAV.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub members: Vec<MemberOutcome>,
 }
 
 /// The state after one step (or the initial state).
@@ -50,6 +61,10 @@ pub struct StepRecord {
     /// can be re-derived from the file. Absent otherwise.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub sub: Vec<SubStepRecord>,
+    /// With a team (K > 1): every member's record, the typical UAV's first (the fields above
+    /// repeat it). Absent for one UAV.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub uavs: Vec<MemberRecord>,
 }
 
 /// The UAVs' positions at one intermediate ORCA sub-step instant of a step.
@@ -62,6 +77,10 @@ pub struct SubStepRecord {
     pub position: Vec2,
     /// The other UAVs' positions, in the order of `others`.
     pub others: Vec<Vec2>,
+    /// With a team (K > 1): every member's position (a landed member's where it landed), the
+    /// typical UAV's first. Absent for one UAV.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub uavs: Vec<Vec2>,
 }
 
 /// Another UAV in a step record.
@@ -80,17 +99,20 @@ pub struct OtherRecord {
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Outcome {
-    /// Arrived in time with no UAV collision and no zone entry.
+    /// Arrived in time with no UAV collision and no zone entry (a team: every member).
     pub success: bool,
-    /// Reached the destination.
+    /// Reached the destination (a team: every member landed).
     pub arrived: bool,
-    /// Touched another UAV.
+    /// Touched another UAV (a team: any member).
     pub collided_uav: bool,
+    /// A team's members touched each other. Absent when false (always, for one UAV).
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub collided_mate: bool,
     /// Entered a no-fly zone or left the area.
     pub collided_zone: bool,
     /// Ran out of time.
     pub timed_out: bool,
-    /// Arrival time, or the deadline.
+    /// Arrival time (a team's: the last landing), or the deadline.
     pub mission_time_s: f64,
     /// Data collected.
     pub collected: f64,
@@ -106,6 +128,7 @@ impl Outcome {
             success: st.success(),
             arrived: st.arrived,
             collided_uav: st.collided_uav,
+            collided_mate: st.collided_mate,
             collided_zone: st.collided_zone,
             timed_out: st.timed_out,
             mission_time_s: st.mission_time_s.unwrap_or(world.time_s()),
@@ -127,8 +150,9 @@ impl Outcome {
 impl StepRecord {
     /// The record of `world`'s current state.
     pub fn of(world: &World) -> Self {
-        let last = world.last_step();
-        let uav = world.uav();
+        let last = world.last_team_step().first();
+        let uav = &world.team()[0].uav;
+        let team = world.team().len() > 1;
         Self {
             t: world.time_s(),
             position: uav.position,
@@ -149,13 +173,19 @@ impl StepRecord {
                 .collect(),
             sub: if last.is_some() {
                 world
-                    .substeps()
-                    .map(|(t, position, others)| SubStepRecord {
+                    .team_substeps()
+                    .map(|(t, members, others)| SubStepRecord {
                         t,
-                        position,
+                        position: members[0],
                         others: others.to_vec(),
+                        uavs: if team { members.to_vec() } else { Vec::new() },
                     })
                     .collect()
+            } else {
+                Vec::new()
+            },
+            uavs: if team {
+                MemberRecord::all_of(world)
             } else {
                 Vec::new()
             },
@@ -202,6 +232,7 @@ pub fn simulate(
         policy: policy.name().to_string(),
         steps,
         outcome,
+        members: Vec::new(),
     })
 }
 

@@ -39,6 +39,8 @@ pub struct World {
     flies_teams: bool,
     /// The harvesting team: the typical UAV first, then its mates (one member: the paper's).
     team: Vec<Member>,
+    /// The member a policy decides for ([`World::view_as`]): whose UAV [`World::uav`] is.
+    viewer: usize,
     others: Vec<OtherUav>,
     /// Each other UAV's remaining waypoints (the last one is its destination).
     routes: Vec<Vec<Vec2>>,
@@ -112,6 +114,7 @@ impl World {
             deadline_s: scenario.deadline_s,
             flies_teams: true,
             team: Vec::new(),
+            viewer: 0,
             others: Vec::new(),
             routes: Vec::new(),
             plan_scratch: PlanScratch::default(),
@@ -176,6 +179,7 @@ impl World {
         self.deadline_s = s.deadline_s;
         let max_speed = self.cfg.motion.max_speed;
         self.team.clear();
+        self.viewer = 0;
         self.team.extend(s.members().map(|u| {
             let heading = u
                 .heading
@@ -255,9 +259,30 @@ impl World {
     pub fn deadline_s(&self) -> f64 {
         self.deadline_s
     }
-    /// The typical UAV (the team's first member).
+    /// The UAV a policy decides for: the viewed member's ([`World::view_as`]); the typical
+    /// UAV, the team's first member, unless another is viewed.
     pub fn uav(&self) -> &Uav {
-        &self.team[0].uav
+        &self.team[self.viewer].uav
+    }
+    /// Makes team member `member` the one a policy decides for: [`World::uav`], the
+    /// observation ([`crate::observation::Observer`]), the shield's and the planner's tests
+    /// ([`crate::lookahead`]) and [`World::last_step`] are then its, so that every policy flies
+    /// any member unchanged. It changes nothing the step does. A reset views member 0.
+    ///
+    /// # Panics
+    /// If `member` is not a member of the team.
+    pub fn view_as(&mut self, member: usize) {
+        assert!(
+            member < self.team.len(),
+            "member {member} of a team of {}",
+            self.team.len()
+        );
+        self.viewer = member;
+    }
+    /// The member a policy decides for (0, the typical UAV, unless [`World::view_as`] chose
+    /// another).
+    pub fn viewer(&self) -> usize {
+        self.viewer
     }
     /// The harvesting team, the typical UAV first (one member: the paper's mission).
     pub fn team(&self) -> &[Member] {
@@ -308,9 +333,13 @@ impl World {
     pub fn total_data(&self) -> f64 {
         self.total_data
     }
-    /// The last step's outcome.
+    /// The last step's outcome (the viewed member's, [`World::view_as`]).
     pub fn last_step(&self) -> Option<&StepOutcome> {
-        self.last.as_ref()
+        if self.viewer == 0 {
+            self.last.as_ref()
+        } else {
+            self.last_team.get(self.viewer)
+        }
     }
     /// The last step's intermediate ORCA sub-step instants (none with one sub-step per Δt):
     /// for each, its time, the typical UAV's position and the other UAVs' positions. Between

@@ -1,0 +1,156 @@
+use super::*;
+use crate::config::{GeneratorConfig, Range};
+use crate::policy::{PolicyChoice, PolicyKind, Straight};
+use crate::rng::stream;
+use crate::scenario::generate;
+use crate::trajectory::simulate;
+
+fn team_missions(k: u32, seed: u64, n: u64) -> Vec<Scenario> {
+    let g = GeneratorConfig {
+        team: Range::new(k, k),
+        ..GeneratorConfig::default()
+    };
+    (0..n)
+        .map(|i| generate(&g, &mut stream(seed, i)).unwrap())
+        .collect()
+}
+
+fn copies(choice: &PolicyChoice, k: usize) -> Vec<Box<dyn Policy + Send>> {
+    (0..k).map(|_| choice.build()).collect()
+}
+
+#[test]
+fn a_team_of_one_flies_as_the_single_uav_rollout_does_field_for_field() {
+    let cfg = EnvConfig::default();
+    for (i, s) in team_missions(1, 5, 6).iter().enumerate() {
+        for choice in [
+            PolicyChoice::plain(PolicyKind::Waypoints),
+            PolicyChoice::planner(),
+        ] {
+            let one = simulate(&cfg, s, &mut choice.build()).unwrap();
+            let team = simulate_team(&cfg, s, &mut copies(&choice, 1)).unwrap();
+            assert!(
+                team == one,
+                "mission {i}, {}: the trajectories differ",
+                choice.id()
+            );
+            let json = serde_json::to_string(&team).unwrap();
+            assert!(!json.contains("\"uavs\"") && !json.contains("\"members\""));
+            assert!(!json.contains("collided_mate"));
+        }
+    }
+}
+
+#[test]
+fn every_member_flies_its_own_view_and_the_file_records_each() {
+    let cfg = EnvConfig::default();
+    let mut landed_apart = 0;
+    for (i, s) in team_missions(3, 8, 8).iter().enumerate() {
+        let mut policies = copies(&PolicyChoice::planner(), 3);
+        let traj = simulate_team(&cfg, s, &mut policies).unwrap();
+        assert_eq!(traj.policy, "planner+shield");
+        assert_eq!(traj.members.len(), 3);
+        let members: Vec<_> = s.members().collect();
+        for r in &traj.steps {
+            assert_eq!(
+                r.uavs.len(),
+                3,
+                "mission {i}: every step records every member"
+            );
+            assert_eq!(
+                r.uavs[0].position, r.position,
+                "the typical UAV comes first"
+            );
+            assert!(r.sub.iter().all(|sub| sub.uavs.len() == 3));
+        }
+        // Each member flew to its own destination: it decided from its own view.
+        let last = traj.steps.last().unwrap();
+        for (m, (rec, out)) in last.uavs.iter().zip(&traj.members).enumerate() {
+            if out.arrived {
+                assert!(rec.landed);
+                assert_eq!(
+                    rec.position, members[m].destination,
+                    "mission {i}, member {m}"
+                );
+            }
+        }
+        let landings: Vec<f64> = traj.members.iter().map(|m| m.mission_time_s).collect();
+        if traj.outcome.arrived {
+            let last_landing = landings.iter().copied().fold(0.0, f64::max);
+            assert_eq!(traj.outcome.mission_time_s, last_landing);
+            landed_apart += (landings[0] != last_landing) as u32;
+        }
+        // A landed member takes no more actions.
+        for m in 0..3 {
+            let first_landed = traj.steps.iter().position(|r| r.uavs[m].landed);
+            if let Some(f) = first_landed {
+                assert!(
+                    traj.steps[f + 1..]
+                        .iter()
+                        .all(|r| r.uavs[m].action.is_none())
+                );
+                assert!(traj.steps[1..=f].iter().all(|r| r.uavs[m].action.is_some()));
+            }
+        }
+        let shares: f64 = traj.members.iter().map(|m| m.collected).sum();
+        assert!(
+            (shares - traj.outcome.collected).abs() < 1e-9,
+            "mission {i}"
+        );
+        // The file round-trips.
+        let back: Trajectory =
+            serde_json::from_str(&serde_json::to_string(&traj).unwrap()).unwrap();
+        assert!(
+            back == traj,
+            "mission {i}: the team trajectory changed in a JSON round trip"
+        );
+        // The outcome alone is the same without recording.
+        let (o, m) = evaluate_team(&cfg, s, &mut copies(&PolicyChoice::planner(), 3)).unwrap();
+        assert_eq!(o, traj.outcome);
+        assert_eq!(m, traj.members);
+    }
+    assert!(
+        landed_apart > 0,
+        "every team landed with the typical UAV last: the test shows little"
+    );
+}
+
+#[test]
+fn viewing_a_member_changes_nothing_the_step_does() {
+    let cfg = EnvConfig::default();
+    let s = &team_missions(2, 3, 1)[0];
+    let mut a = World::new_team(&cfg, s).unwrap();
+    let mut b = a.clone();
+    let mut straight = Straight;
+    while !a.is_done() {
+        a.view_as(1);
+        let act1 = straight.act(&a);
+        a.view_as(0);
+        let act0 = straight.act(&a);
+        b.view_as(1);
+        a.step_team(&[act0, act1]);
+        let outs = b.step_team(&[act0, act1]).to_vec();
+        assert_eq!(
+            b.last_step(),
+            Some(&outs[1]),
+            "the viewed member's last step"
+        );
+        b.view_as(0);
+        assert_eq!(a.team(), b.team());
+        assert_eq!(a.others(), b.others());
+        assert_eq!(a.last_team_step(), b.last_team_step());
+    }
+    // The two members flew apart, each to its own destination.
+    assert_ne!(a.team()[0].uav.destination, a.team()[1].uav.destination);
+}
+
+#[test]
+fn names_of_a_mixed_team_are_joined() {
+    let mut p: Vec<Box<dyn Policy + Send>> = vec![
+        PolicyChoice::planner().build(),
+        PolicyChoice::plain(PolicyKind::Straight).build(),
+    ];
+    assert_eq!(team_name(&p), "planner+shield, straight");
+    p.truncate(1);
+    assert_eq!(team_name(&p), "planner+shield");
+}
