@@ -6,6 +6,10 @@
 //! - **Link**: under TDMA one node sends at a time, at most at the rate directly above it,
 //!   R_max = B · log2(1 + S(0)) (S(0) = −2.98 dB with the paper's radio, R_max ≈ 0.588 units/s):
 //!   Σ D_n / R_max.
+//! - **A team** (SPEC.md, "Teams") lands with its last member: the flight bound is the longest
+//!   member's; K members hear at most K nodes at once and a node sends to one member at a
+//!   time, so the link bound is max(Σ D_n / (K' · R_max), max_n D_n / R_max), K' the smaller
+//!   of K and the number of nodes holding data (K = 1: Σ D_n / R_max, as above).
 //!
 //! The bound is the larger of the two; a mission's *ratio* is its mission time over the bound
 //! (≥ 1 for a mission that lands with all its data; a policy that skips nodes may land sooner).
@@ -35,15 +39,25 @@ impl MissionBound {
 
 /// The lower bounds of `scenario` flown in the world `cfg`.
 pub fn mission_bound(cfg: &EnvConfig, scenario: &Scenario) -> MissionBound {
-    let distance = (scenario.uav.destination - scenario.uav.start).length();
-    let flight_s = (distance - cfg.world.goal_tolerance).max(0.0) / cfg.motion.max_speed;
+    let flight_s = scenario
+        .members()
+        .map(|u| {
+            let distance = (u.destination - u.start).length();
+            (distance - cfg.world.goal_tolerance).max(0.0) / cfg.motion.max_speed
+        })
+        .fold(0.0, f64::max);
     let radio = Radio::new(&cfg.radio, scenario.altitude, scenario.snr_threshold_db);
     let best_rate = radio.rate(0.0);
     let data: f64 = scenario.nodes.iter().map(|n| n.data).sum();
+    let holding = scenario.nodes.iter().filter(|n| n.data > 0.0).count();
+    let parallel = scenario.team_size().min(holding).max(1);
     let link_s = if data <= 0.0 {
         0.0
-    } else if best_rate > 0.0 {
+    } else if best_rate > 0.0 && parallel == 1 {
         data / best_rate
+    } else if best_rate > 0.0 {
+        let largest = scenario.nodes.iter().map(|n| n.data).fold(0.0, f64::max);
+        (data / (parallel as f64 * best_rate)).max(largest / best_rate)
     } else {
         f64::INFINITY
     };
@@ -109,6 +123,36 @@ mod tests {
             mission_bound(&EnvConfig::default(), &s).link_s,
             f64::INFINITY
         );
+    }
+
+    #[test]
+    fn a_team_lands_with_its_longest_flight_and_shares_the_link_node_by_node() {
+        let cfg = EnvConfig::default();
+        let r = 0.588_40;
+        let mut s = mission(
+            Vec2::new(5.0, 50.0),
+            Vec2::new(15.0, 50.0),
+            &[2.0, 2.0, 2.0, 2.0],
+        );
+        let mut mate = s.uav.clone();
+        mate.start = Vec2::new(5.0, 10.0);
+        mate.destination = Vec2::new(95.0, 10.0);
+        s.mates.push(mate.clone());
+        // Two members: 8 units over two links; the mate's 90 m flight (17.8 s) is the longer.
+        let b = mission_bound(&cfg, &s);
+        assert!((b.flight_s - 17.8).abs() < 1e-12, "{}", b.flight_s);
+        assert!((b.link_s - 4.0 / r).abs() < 1e-3, "{}", b.link_s);
+        // Three members: 8 / 3 units each.
+        mate.start = Vec2::new(5.0, 90.0);
+        s.mates.push(mate);
+        assert!((mission_bound(&cfg, &s).link_s - 8.0 / 3.0 / r).abs() < 1e-3);
+        // One node of 6 units cannot be shared: 6 units at one link.
+        s.nodes.truncate(2);
+        s.nodes[0].data = 6.0;
+        assert!((mission_bound(&cfg, &s).link_s - 6.0 / r).abs() < 1e-2);
+        // More members than nodes: no faster than one link per node.
+        s.nodes[0].data = 2.0;
+        assert!((mission_bound(&cfg, &s).link_s - 2.0 / r).abs() < 1e-3);
     }
 
     #[test]

@@ -6,6 +6,10 @@ use serde::{Deserialize, Serialize};
 
 use crate::trajectory::Outcome;
 
+mod team;
+
+pub use team::{TeamSummary, TeamTally};
+
 /// Running counts over episodes; merge tallies from parallel workers with [`Tally::merge`].
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct Tally {
@@ -15,7 +19,7 @@ pub struct Tally {
     pub successes: u64,
     /// Episodes that reached the destination.
     pub arrivals: u64,
-    /// Episodes with a UAV collision.
+    /// Episodes with a UAV collision (a team's: with another UAV or between its members).
     pub collisions: u64,
     /// Episodes with a no-fly-zone or area-edge entry.
     pub zone_entries: u64,

@@ -153,9 +153,28 @@ pub struct GeneratorArgs {
     /// the fixed map.
     #[arg(long, num_args = 2, value_names = ["MIN", "MAX"])]
     pub random_zones: Option<Vec<u32>>,
+    /// A team of K harvesting UAVs (`uavs`), or K drawn per scenario in [K, MAX]; 1 to 8
+    /// (SPEC.md, "Teams"). Default 1: the paper's one UAV (`uav`).
+    #[arg(long, num_args = 1..=2, value_names = ["K", "MAX"])]
+    pub team: Vec<u32>,
 }
 
 impl GeneratorArgs {
+    /// [`GeneratorArgs::to_config`] for a command that flies one harvesting UAV (`command`,
+    /// for the refusal): `--team` above 1 is refused.
+    pub fn one_uav_config(
+        &self,
+        setting: Setting,
+        command: &str,
+    ) -> anyhow::Result<GeneratorConfig> {
+        let g = self.to_config(setting)?;
+        anyhow::ensure!(
+            g.team.max == 1,
+            "--team: `{command}` flies one harvesting UAV; fly a team with `eval --team` or `simulate`"
+        );
+        Ok(g)
+    }
+
     /// The generator config these flags describe.
     pub fn to_config(&self, setting: Setting) -> anyhow::Result<GeneratorConfig> {
         let mut g = GeneratorConfig::for_setting(setting);
@@ -170,6 +189,15 @@ impl GeneratorArgs {
             g.deadline_s = d;
         }
         g.snr_threshold_db = self.snr_threshold;
+        if let [k, rest @ ..] = self.team.as_slice() {
+            let max = rest.first().copied().unwrap_or(*k);
+            anyhow::ensure!(
+                1 <= *k && *k <= max && max as usize <= uav_core::radio::MAX_TEAM,
+                "--team: need 1 <= K <= MAX <= {}, got {k} {max}",
+                uav_core::radio::MAX_TEAM
+            );
+            g.team = Range::new(*k, max);
+        }
         if let Some(n) = &self.random_zones {
             anyhow::ensure!(
                 n[0] <= n[1] && n[1] <= 20,
@@ -293,10 +321,6 @@ pub struct ScenarioArgs {
     /// Random-mission options.
     #[command(flatten)]
     pub generator: GeneratorArgs,
-    /// A team of K harvesting UAVs (`uavs`), or K drawn per scenario in [K, MAX]; 1 to 8
-    /// (SPEC.md, "Teams"). Default 1: the paper's one UAV (`uav`).
-    #[arg(long, num_args = 1..=2, value_names = ["K", "MAX"])]
-    pub team: Vec<u32>,
     /// The setting whose deadline is the default.
     #[arg(long, value_enum, default_value = "s1")]
     pub setting: SettingArg,

@@ -2,7 +2,8 @@
 //! stream (seed, i), and outcomes are tallied in episode order, so the result does not depend
 //! on the thread count. Each thread flies [`LOCKSTEP`] episodes side by side
 //! ([`uav_core::lockstep`]): a learned policy decides them in one batched forward pass a step,
-//! with the outcomes each episode has flown alone.
+//! with the outcomes each episode has flown alone. A team's mission (SPEC.md, "Teams") is
+//! flown on its own, one policy per member, each deciding from its member's view.
 
 use anyhow::{Context, Result};
 use indicatif::ProgressBar;
@@ -11,11 +12,11 @@ use uav_core::EnvConfig;
 use uav_core::bound::mission_bound;
 use uav_core::config::GeneratorConfig;
 use uav_core::lockstep::Lockstep;
-use uav_core::metrics::{Summary, Tally};
+use uav_core::metrics::{Summary, Tally, TeamSummary, TeamTally};
 use uav_core::policy::Policy;
 use uav_core::rng::stream;
 use uav_core::scenario::{Scenario, generate};
-use uav_core::trajectory::Outcome;
+use uav_core::trajectory::{MemberOutcome, Outcome, evaluate_team};
 
 /// Where the episodes' scenarios come from.
 pub enum Source<'a> {
@@ -60,7 +61,7 @@ impl Source<'_> {
 pub const LOCKSTEP: u64 = 16;
 
 /// Flies every episode of `source` with a fresh policy from `make(i)` (the episode index, for
-/// per-episode seeds such as sensing noise), ticking `bar`.
+/// per-episode seeds such as sensing noise; one per member of a team), ticking `bar`.
 pub fn outcomes(
     source: &Source,
     env: &EnvConfig,
@@ -69,20 +70,26 @@ pub fn outcomes(
 ) -> Result<Vec<Outcome>> {
     Ok(flown(source, env, make, bar)?
         .into_iter()
-        .map(|(o, _)| o)
+        .map(|f| f.outcome)
         .collect())
 }
 
-/// [`outcomes`], each beside its mission's lower bound on its time (in s), taken from the
-/// scenario while it is at hand.
+/// One flown episode: its outcome, its members' (empty for one UAV) and its mission's lower
+/// bound on its time (in s), taken from the scenario while it is at hand.
+struct Flown {
+    outcome: Outcome,
+    members: Vec<MemberOutcome>,
+    bound_s: f64,
+}
+
 fn flown(
     source: &Source,
     env: &EnvConfig,
     make: &(dyn Fn(u64) -> Box<dyn Policy + Send> + Sync),
     bar: &ProgressBar,
-) -> Result<Vec<(Outcome, f64)>> {
+) -> Result<Vec<Flown>> {
     let n = source.len();
-    let chunks: Vec<Vec<(Outcome, f64)>> = (0..n.div_ceil(LOCKSTEP))
+    let chunks: Vec<Vec<Flown>> = (0..n.div_ceil(LOCKSTEP))
         .into_par_iter()
         .map_init(Lockstep::new, |lockstep, c| {
             let episodes = c * LOCKSTEP..((c + 1) * LOCKSTEP).min(n);
@@ -90,17 +97,36 @@ fn flown(
                 .clone()
                 .map(|i| source.scenario(i).with_context(|| format!("episode {i}")))
                 .collect::<Result<Vec<_>>>()?;
-            let mut policies: Vec<_> = episodes.clone().map(make).collect();
-            let out = lockstep
-                .evaluate(env, &scenarios, &mut policies)
-                .into_iter()
-                .zip(episodes)
-                .zip(&scenarios)
-                .map(|((o, i), s)| {
-                    let o = o.with_context(|| format!("episode {i}"))?;
-                    Ok((o, mission_bound(env, s).seconds()))
-                })
-                .collect::<Result<Vec<_>>>()?;
+            let out = if scenarios.iter().all(|s| s.team_size() == 1) {
+                let mut policies: Vec<_> = episodes.clone().map(make).collect();
+                lockstep
+                    .evaluate(env, &scenarios, &mut policies)
+                    .into_iter()
+                    .zip(episodes)
+                    .zip(&scenarios)
+                    .map(|((o, i), s)| {
+                        Ok(Flown {
+                            outcome: o.with_context(|| format!("episode {i}"))?,
+                            members: Vec::new(),
+                            bound_s: mission_bound(env, s).seconds(),
+                        })
+                    })
+                    .collect::<Result<Vec<_>>>()?
+            } else {
+                episodes
+                    .zip(&scenarios)
+                    .map(|(i, s)| {
+                        let mut policies: Vec<_> = (0..s.team_size()).map(|_| make(i)).collect();
+                        let (outcome, members) = evaluate_team(env, s, &mut policies)
+                            .with_context(|| format!("episode {i}"))?;
+                        Ok(Flown {
+                            outcome,
+                            members,
+                            bound_s: mission_bound(env, s).seconds(),
+                        })
+                    })
+                    .collect::<Result<Vec<_>>>()?
+            };
             bar.inc(out.len() as u64);
             Ok(out)
         })
@@ -115,9 +141,22 @@ pub fn summary(
     make: &(dyn Fn(u64) -> Box<dyn Policy + Send> + Sync),
     bar: &ProgressBar,
 ) -> Result<Summary> {
+    Ok(team_summary(source, env, make, bar)?.0)
+}
+
+/// [`summary`] with the team's own rates ([`TeamSummary`]; for one UAV's missions, a team of
+/// one: no team-mate collisions, all of the data its own).
+pub fn team_summary(
+    source: &Source,
+    env: &EnvConfig,
+    make: &(dyn Fn(u64) -> Box<dyn Policy + Send> + Sync),
+    bar: &ProgressBar,
+) -> Result<(Summary, TeamSummary)> {
     let mut tally = Tally::default();
-    for (o, bound_s) in flown(source, env, make, bar)? {
-        tally.add_bounded(&o, bound_s);
+    let mut team = TeamTally::default();
+    for f in flown(source, env, make, bar)? {
+        tally.add_bounded(&f.outcome, f.bound_s);
+        team.add(&f.outcome, &f.members);
     }
-    Ok(tally.summary())
+    Ok((tally.summary(), team.summary()))
 }

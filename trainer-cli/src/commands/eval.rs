@@ -1,10 +1,10 @@
 //! `trainer-cli eval`: many episodes on all cores, the paper's metrics.
 
 use anyhow::{Context, Result};
-use uav_core::metrics::Summary;
+use uav_core::metrics::{Summary, TeamSummary};
 
 use crate::cli::EvalArgs;
-use crate::evaluate::{Source, summary};
+use crate::evaluate::{Source, team_summary};
 use crate::io;
 use crate::policies;
 
@@ -22,12 +22,13 @@ pub fn run(args: EvalArgs) -> Result<()> {
         setting,
         deadline_s,
         summary,
+        team,
     } = evaluate(&args, &pb)?;
     pb.finish_and_clear();
     let elapsed = started.elapsed().as_secs_f64();
 
     if args.json {
-        let report = serde_json::json!({
+        let mut report = serde_json::json!({
             "policy": policy,
             "weights": args.policy.weights.as_ref().map(|p| p.display().to_string()),
             "setting": setting.name(),
@@ -46,9 +47,26 @@ pub fn run(args: EvalArgs) -> Result<()> {
             "lower_bound_s": summary.lower_bound_s, "bound_ratio": summary.bound_ratio,
             "elapsed_s": elapsed,
         });
+        // A team's rates beside the team's SR, DR, CR (any collision) and mission time (the
+        // last landing); one UAV's report is the paper's fields alone.
+        if let Some(t) = &team {
+            let fields = serde_json::json!({
+                "team": [args.generator.team.first().copied().unwrap_or(1), args.generator.team.last().copied().unwrap_or(1)],
+                "mean_team_size": t.mean_team_size,
+                "cr_mate": t.cr_mate, "cr_mate_ci95": t.cr_mate_ci,
+                "cr_other": t.cr_other, "cr_other_ci95": t.cr_other_ci,
+                "member_share": t.member_share,
+            });
+            if let (Some(r), serde_json::Value::Object(f)) = (report.as_object_mut(), fields) {
+                r.extend(f);
+            }
+        }
         println!("{}", serde_json::to_string_pretty(&report)?);
     } else {
         print_table(&args, &policy, deadline_s, &summary, elapsed);
+        if let Some(t) = &team {
+            print_team(t);
+        }
     }
     Ok(())
 }
@@ -63,6 +81,8 @@ pub struct Evaluated {
     pub deadline_s: f64,
     /// The tally.
     pub summary: Summary,
+    /// A team's own rates, when some mission flew a team (SPEC.md, "Teams").
+    pub team: Option<TeamSummary>,
 }
 
 /// Flies `args`' episodes (ticking `bar`, whose length it sets) and tallies them: `eval`'s
@@ -88,12 +108,17 @@ pub fn evaluate(args: &EvalArgs, bar: &indicatif::ProgressBar) -> Result<Evaluat
         "nothing to evaluate: --random needs at least 1 episode"
     );
     bar.set_length(source.len());
-    let summary = summary(&source, &cfg, &|_| chosen.build(), bar)?;
+    let flies_team = match &batch {
+        Some(b) => b.iter().any(|s| s.team_size() > 1),
+        None => generator.team.max > 1,
+    };
+    let (summary, team) = team_summary(&source, &cfg, &|_| chosen.build(), bar)?;
     Ok(Evaluated {
         policy: chosen.id(),
         setting,
         deadline_s: generator.deadline_s,
         summary,
+        team: flies_team.then_some(team),
     })
 }
 
@@ -103,14 +128,19 @@ fn print_table(args: &EvalArgs, policy: &str, deadline: f64, s: &Summary, elapse
     let source = match (&args.batch, args.random) {
         (Some(p), _) => format!("batch {}", p.display()),
         _ => format!(
-            "random, seed {}, N {}-{}, J {}-{}, D {}-{}",
+            "random, seed {}, N {}-{}, J {}-{}, D {}-{}{}",
             args.seed,
             args.generator.nodes[0],
             args.generator.nodes[1],
             args.generator.others[0],
             args.generator.others[1],
             args.generator.data[0],
-            args.generator.data[1]
+            args.generator.data[1],
+            match args.generator.team.as_slice() {
+                [] | [1] | [1, 1] => String::new(),
+                [k] => format!(", team of {k}"),
+                [k, m, ..] => format!(", team of {k}-{m}"),
+            }
         ),
     };
     println!(
@@ -135,4 +165,30 @@ fn print_table(args: &EvalArgs, policy: &str, deadline: f64, s: &Summary, elapse
         "  lower bound {:.2} s (flight or link, whichever is longer); mission time / bound {:.2}x (arrived)",
         s.lower_bound_s, s.bound_ratio
     );
+}
+
+fn print_team(t: &TeamSummary) {
+    let pct = |x: f64| format!("{:6.2} %", 100.0 * x);
+    let ci = |(lo, hi): (f64, f64)| format!("[{:.2}, {:.2}]", 100.0 * lo, 100.0 * hi);
+    println!(
+        "  team of {:.2} on average: SR, DR and CR above are the team's (CR: any collision; mission time: the last landing)",
+        t.mean_team_size
+    );
+    println!(
+        "    CR between members   {}  95% CI {}",
+        pct(t.cr_mate),
+        ci(t.cr_mate_ci)
+    );
+    println!(
+        "    CR with other UAVs   {}  95% CI {}",
+        pct(t.cr_other),
+        ci(t.cr_other_ci)
+    );
+    let shares: Vec<String> = t
+        .member_share
+        .iter()
+        .enumerate()
+        .map(|(i, s)| format!("#{} {:.1} %", i + 1, 100.0 * s))
+        .collect();
+    println!("    each member's share of the data: {}", shares.join(", "));
 }

@@ -16,10 +16,7 @@ pub fn run(args: ScenarioArgs) -> Result<()> {
     if let Some(dir) = &args.paper_figures {
         return paper_figures(dir);
     }
-    let mut generator = args.generator.to_config(args.setting.into())?;
-    if let [k, rest @ ..] = args.team.as_slice() {
-        generator.team = uav_core::config::Range::new(*k, rest.first().copied().unwrap_or(*k));
-    }
+    let generator = args.generator.to_config(args.setting.into())?;
     let mut out = io::writer(None)?;
     for i in 0..args.count {
         let s = generate(&generator, &mut stream(args.seed, i))

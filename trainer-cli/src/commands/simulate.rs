@@ -1,10 +1,14 @@
-//! `trainer-cli simulate`: fly scenarios and write trajectory files.
+//! `trainer-cli simulate`: fly scenarios and write trajectory files; a team's scenario
+//! (`uavs`) flies one copy of the policy per member.
 
 use std::io::Write;
 
 use anyhow::{Context, Result};
 use rayon::prelude::*;
-use uav_core::trajectory::simulate;
+use uav_core::EnvConfig;
+use uav_core::policy::PolicyChoice;
+use uav_core::scenario::Scenario;
+use uav_core::trajectory::{Trajectory, simulate_team};
 
 use crate::cli::SimulateArgs;
 use crate::io;
@@ -16,9 +20,7 @@ pub fn run(args: SimulateArgs) -> Result<()> {
     let mut out = io::writer(args.out.as_deref())?;
     if let Some(path) = &args.scenario {
         let scenario = io::read_scenario(path)?;
-        let mut policy = chosen.build();
-        let traj =
-            simulate(&cfg, &scenario, &mut policy).context("cannot simulate the scenario")?;
+        let traj = fly(&cfg, &scenario, &chosen).context("cannot simulate the scenario")?;
         serde_json::to_writer_pretty(&mut out, &traj)?;
         writeln!(out)?;
     } else if let Some(path) = &args.batch {
@@ -28,8 +30,7 @@ pub fn run(args: SimulateArgs) -> Result<()> {
             .par_iter()
             .enumerate()
             .map(|(i, s)| {
-                let mut policy = chosen.build();
-                let traj = simulate(&cfg, s, &mut policy)
+                let traj = fly(&cfg, s, &chosen)
                     .with_context(|| format!("scenario {} of the batch", i + 1))?;
                 pb.inc(1);
                 Ok(if args.outcomes {
@@ -46,4 +47,14 @@ pub fn run(args: SimulateArgs) -> Result<()> {
     }
     out.flush()?;
     Ok(())
+}
+
+/// Flies `scenario` with one copy of `chosen` per member.
+fn fly(
+    cfg: &EnvConfig,
+    scenario: &Scenario,
+    chosen: &PolicyChoice,
+) -> Result<Trajectory, uav_core::world::WorldError> {
+    let mut policies: Vec<_> = (0..scenario.team_size()).map(|_| chosen.build()).collect();
+    simulate_team(cfg, scenario, &mut policies)
 }

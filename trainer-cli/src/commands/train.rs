@@ -52,7 +52,7 @@ pub fn config_from_args(a: &TrainArgs) -> Result<TrainConfig> {
     if let Some(b) = a.progress {
         cfg.env.reward.progress = b;
     }
-    cfg.generator = a.generator.to_config(setting)?;
+    cfg.generator = a.generator.one_uav_config(setting, "train")?;
     if let Some(e) = a.episodes {
         cfg.episodes = e;
         cfg.eps_episodes = e;
