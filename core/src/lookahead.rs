@@ -6,7 +6,7 @@
 //! the zone test, and the `flagged`, `guarded` and `guarded-all` observations carry them
 //! ([`crate::observation`]).
 
-use crate::geometry::{Vec2, closest_approach_stopping, first_time_within};
+use crate::geometry::{Vec2, closest_approach_stopping, first_time_within, unit};
 use crate::world::{Uav, World};
 
 /// How safe one action is over the next step.
@@ -17,6 +17,11 @@ pub struct ActionSafety {
     /// its arrival on, as the world moves it (infinite when no UAV is sensed; negative means
     /// contact).
     pub clearance: f64,
+    /// [`ActionSafety::clearance`] leaving out each team mate the action does not close in on
+    /// (the closest approach to it is where it is now: the action keeps or opens the gap). The
+    /// shield tests this one, so that members that start closer than its margin (SPEC.md:
+    /// 3 r apart) may fly apart. With no mates (one harvesting UAV) it is the clearance.
+    pub closing_clearance: f64,
     /// Whether the step's midpoint or end point lies in a no-fly zone or outside the area
     /// ([`step_enters_zone`]).
     pub enters_zone: bool,
@@ -29,23 +34,34 @@ pub fn assess(world: &World, out: &mut Vec<ActionSafety>) {
 }
 
 /// [`assess`] for team member `member`: its clearance to every sensed UAV, the other UAVs and
-/// its airborne team mates alike (SPEC.md, "Teams").
+/// its airborne team mates alike (SPEC.md, "Teams"); a mate is taken to fly on at its velocity,
+/// to hover, or to fly at full speed on its heading or turned as far as a step allows,
+/// whichever comes closest.
 pub fn assess_member(world: &World, member: usize, out: &mut Vec<ActionSafety>) {
     out.clear();
     let uav = &world.team()[member].uav;
     let w = &world.config().world;
     let dt = w.dt;
     let radius = world.config().sensing.radius;
+    let max_turn = world.config().motion.max_rotation * dt;
+    // Each sensed UAV, and whether it is a team mate.
     let mates = world
         .team()
         .iter()
         .enumerate()
         .filter(|&(j, m)| j != member && !m.status.arrived)
-        .map(|(_, m)| (m.uav.position, m.uav.velocity, m.uav.radius));
+        .map(|(_, m)| {
+            (
+                m.uav.position,
+                m.uav.velocity,
+                m.uav.radius,
+                Some(m.uav.heading),
+            )
+        });
     let sensed = world
         .others()
         .iter()
-        .map(|o| (o.position, o.velocity, o.radius))
+        .map(|o| (o.position, o.velocity, o.radius, None))
         .chain(mates);
     for a in world.actions().actions() {
         let v = a.velocity(uav.heading);
@@ -53,16 +69,31 @@ pub fn assess_member(world: &World, member: usize, out: &mut Vec<ActionSafety>) 
         let arrive_at = step_arrival(world, uav, v);
         let move_time = arrive_at.unwrap_or(dt);
         let mut clearance = f64::INFINITY;
-        for (position, velocity, r) in sensed.clone() {
+        let mut closing_clearance = f64::INFINITY;
+        for (position, velocity, r, mate) in sensed.clone() {
             let rel = position - uav.position;
-            if rel.length() > radius {
+            let gap = rel.length();
+            if gap > radius {
                 continue;
             }
-            let d = closest_approach_stopping(rel, velocity, v, move_time, dt);
+            let mut d = closest_approach_stopping(rel, velocity, v, move_time, dt);
+            if let Some(heading) = mate {
+                // A team mate decides at the same instant: it may stop (above a node, say) or
+                // fly off at full speed, straight on or turning as far as it can.
+                d = d.min(closest_approach_stopping(rel, Vec2::ZERO, v, move_time, dt));
+                for turn in [-max_turn, 0.0, max_turn] {
+                    let full = uav.max_speed * unit(heading + turn);
+                    d = d.min(closest_approach_stopping(rel, full, v, move_time, dt));
+                }
+            }
             clearance = clearance.min(d - uav.radius - r);
+            if !(mate.is_some() && d >= gap) {
+                closing_clearance = closing_clearance.min(d - uav.radius - r);
+            }
         }
         out.push(ActionSafety {
             clearance,
+            closing_clearance,
             enters_zone: enters_zone_arriving(world, uav, v, arrive_at),
         });
     }

@@ -464,12 +464,13 @@ fn a_member_senses_its_airborne_team_mates_like_the_other_uavs() {
         "{one:?}"
     );
     assert!(close(slot(&one, 1).0, 89f64.sqrt()));
-    // The shield's assessment from member 1 counts its mate too: hovering keeps 5 - 2 = 3.
+    // The shield's assessment from member 1 counts its mate too, which may fly off at full
+    // speed on its heading (+x), straight through member 1 hovering 5 ahead: 0 - 2 = -2.
     let mut safety = Vec::new();
     crate::lookahead::assess_member(&w, 1, &mut safety);
     let hover = w.actions().index_of(0, 3);
     assert!(
-        (safety[hover].clearance - 3.0).abs() < 1e-9,
+        (safety[hover].clearance + 2.0).abs() < 1e-9,
         "{:?}",
         safety[hover]
     );

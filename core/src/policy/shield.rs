@@ -4,7 +4,8 @@
 //! step would bring the typical UAV within `margin` of a UAV it senses (within the sensing
 //! radius, extrapolated at its current velocity) or end inside a no-fly zone or outside the
 //! area; the policy's best remaining action is taken. When every action is unsafe it takes the
-//! one with the largest clearance. It uses only what the typical UAV senses, never the other
+//! one with the largest clearance. A team mate (SPEC.md, "Teams") counts only for the actions
+//! that close in on it, so that members that start within the margin of each other fly apart. It uses only what the typical UAV senses, never the other
 //! UAVs' intentions, and it never breaks the kinematic limits because it only chooses among the
 //! action set.
 //!
@@ -58,7 +59,7 @@ impl ShieldConfig {
 impl ActionSafety {
     /// Whether the shield allows the action.
     pub fn allowed(&self, cfg: &ShieldConfig) -> bool {
-        !self.enters_zone && self.clearance > cfg.margin
+        !self.enters_zone && self.closing_clearance > cfg.margin
     }
 }
 
@@ -79,11 +80,12 @@ pub fn choose(scores: &[f32], safety: &[ActionSafety], cfg: &ShieldConfig) -> Ac
 }
 
 /// The action the shield takes when it allows none: the one with the largest clearance that
-/// stays out of zones, else the one with the largest clearance (ties: the lower index).
+/// stays out of zones, else the one with the largest clearance (ties: the lower index; the
+/// clearance it tests, [`ActionSafety::closing_clearance`]).
 pub fn fallback(safety: &[ActionSafety]) -> ActionIndex {
     let mut fallback = (true, f64::NEG_INFINITY, 0usize);
     for (i, a) in safety.iter().enumerate() {
-        let key = (a.enters_zone, a.clearance);
+        let key = (a.enters_zone, a.closing_clearance);
         let better = (!key.0 && fallback.0) || (key.0 == fallback.0 && key.1 > fallback.1);
         if better {
             fallback = (key.0, key.1, i);
@@ -243,6 +245,7 @@ mod tests {
     fn safe(clearance: f64) -> ActionSafety {
         ActionSafety {
             clearance,
+            closing_clearance: clearance,
             enters_zone: false,
         }
     }
@@ -282,6 +285,7 @@ mod tests {
         let cfg = ShieldConfig::default();
         let zone = ActionSafety {
             clearance: 5.0,
+            closing_clearance: 5.0,
             enters_zone: true,
         };
         assert_eq!(choose(&[9.0, 1.0], &[zone, safe(3.0)], &cfg), 1);
@@ -293,6 +297,7 @@ mod tests {
         // Everything in zones: the largest clearance.
         let z = |c| ActionSafety {
             clearance: c,
+            closing_clearance: c,
             enters_zone: true,
         };
         assert_eq!(choose(&[1.0, 2.0], &[z(4.0), z(1.0)], &cfg), 0);

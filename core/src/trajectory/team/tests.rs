@@ -154,3 +154,49 @@ fn names_of_a_mixed_team_are_joined() {
     p.truncate(1);
     assert_eq!(team_name(&p), "planner+shield");
 }
+
+#[test]
+fn shielded_members_that_start_within_the_margin_fly_apart_and_never_close_in() {
+    use crate::lookahead::assess_member;
+    use crate::shield::ShieldConfig;
+    let cfg = EnvConfig::default();
+    // Two members 3 apart (a disc gap of 1, inside the shield's margin of 2), flying to
+    // destinations 3 apart, 80 units on.
+    let mut s = crate::scenario::open_scenario(Vec2::new(10.0, 50.0), Vec2::new(90.0, 50.0));
+    let mut mate = s.uav.clone();
+    mate.start = Vec2::new(10.0, 53.0);
+    mate.destination = Vec2::new(90.0, 53.0);
+    s.mates.push(mate);
+    let w = World::new_team(&cfg, &s).unwrap();
+    let mut safety = Vec::new();
+    assess_member(&w, 0, &mut safety);
+    // The mate may fly off at full speed, turning towards member 0 as far as it can: only
+    // member 0's full-speed turn away keeps the gap (a disc gap of 1, the clearance); it does
+    // not close in, so the shield allows it, and nothing else.
+    let away = w.actions().index_of(4, 0);
+    let action = |a: usize| w.actions().get(a).unwrap();
+    assert_eq!(
+        (action(away).speed, action(away).rotation < 0.0),
+        (5.0, true)
+    );
+    assert!(
+        (safety[away].clearance - 1.0).abs() < 1e-9,
+        "{:?}",
+        safety[away]
+    );
+    assert_eq!(safety[away].closing_clearance, f64::INFINITY);
+    let shield = ShieldConfig::default();
+    let allowed: Vec<usize> = (0..safety.len())
+        .filter(|&a| safety[a].allowed(&shield))
+        .collect();
+    assert_eq!(allowed, vec![away]);
+    // Straight copies behind the shield land; they never touch.
+    let choice = PolicyChoice::plain(PolicyKind::Straight)
+        .shielded(ShieldConfig::default())
+        .unwrap();
+    let (o, members) = evaluate_team(&cfg, &s, &mut copies(&choice, 2)).unwrap();
+    assert!(o.success && !o.collided_mate, "{o:?}");
+    assert!(members.iter().all(|m| m.arrived));
+    // 16 s straight on; the turn apart costs a little.
+    assert!(o.mission_time_s < 25.0, "{o:?}");
+}
