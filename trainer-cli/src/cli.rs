@@ -68,6 +68,10 @@ pub enum PolicyName {
     /// The hovering planner: a zone-aware tour over the nodes, hovering above each until it is
     /// empty, deadline-aware skipping, always behind the safety shield.
     PlannerHover,
+    /// The team planner: for a team's mission (`uavs`), the nodes split among the members
+    /// before take-off to balance their missions, each member flying the data-aware planner on
+    /// its share behind the shield; with one UAV, the planner.
+    PlannerTeam,
     /// A trained network (any of the four algorithms), from --weights.
     D3qn,
 }

@@ -49,6 +49,9 @@ pub fn choose(args: &PolicyArgs) -> Result<PolicyChoice> {
         PolicyName::PlannerHover => {
             return Ok(PolicyChoice::planner_hover().shielded(shield_config(args)?)?);
         }
+        PolicyName::PlannerTeam => {
+            return Ok(PolicyChoice::team_planner().shielded(shield_config(args)?)?);
+        }
         PolicyName::D3qn => {
             let path = args
                 .weights

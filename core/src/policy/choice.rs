@@ -4,7 +4,9 @@
 //!
 //! Ids: `straight`, `waypoints`, `planner` (the data-aware planner, always behind the shield;
 //! `planner-unshielded` is the planner alone, for the ablation), `planner-hover` (the planner
-//! that hovers above every node, and `planner-hover-unshielded`), a learned policy's manifest
+//! that hovers above every node, and `planner-hover-unshielded`), `planner-team` (the planner
+//! that splits a team's nodes among its members, and `planner-team-unshielded`), a learned
+//! policy's manifest
 //! id (e.g. `d3qn-s1`), and any of `straight` or a learned id followed by [`SHIELD_SUFFIX`].
 
 use std::sync::Arc;
@@ -29,6 +31,12 @@ pub const PLANNER_HOVER: &str = "planner-hover";
 /// The id of the hovering planner without its shield.
 pub const PLANNER_HOVER_UNSHIELDED: &str = "planner-hover-unshielded";
 
+/// The id of the team planner.
+pub const PLANNER_TEAM: &str = "planner-team";
+
+/// The id of the team planner without its shield.
+pub const PLANNER_TEAM_UNSHIELDED: &str = "planner-team-unshielded";
+
 /// What flies.
 #[derive(Clone, Debug)]
 pub enum PolicyKind {
@@ -38,6 +46,9 @@ pub enum PolicyKind {
     Waypoints,
     /// The classical planner ([`Planner`], beyond the paper) in one of its styles.
     Planner(PlannerStyle),
+    /// The data-aware planner that splits a team's nodes among its members before take-off
+    /// ([`PlannerConfig::split`]; with one UAV, the planner).
+    TeamPlanner,
     /// A trained network.
     Learned {
         /// Its id (the manifest's, or the file's name).
@@ -97,6 +108,14 @@ impl PolicyChoice {
         Self::planner_in(PlannerStyle::Hover)
     }
 
+    /// The team planner behind the shield.
+    pub fn team_planner() -> Self {
+        Self {
+            kind: PolicyKind::TeamPlanner,
+            shield: Some(ShieldConfig::default()),
+        }
+    }
+
     /// The planner of `style` behind the shield.
     pub fn planner_in(style: PlannerStyle) -> Self {
         Self {
@@ -150,6 +169,10 @@ impl PolicyChoice {
             "waypoints" => Self::plain(PolicyKind::Waypoints),
             "planner" => return Ok(Self::planner()),
             PLANNER_HOVER => return Ok(Self::planner_hover()),
+            PLANNER_TEAM => return Ok(Self::team_planner()),
+            PLANNER_TEAM_UNSHIELDED if !shield => {
+                return Ok(Self::plain(PolicyKind::TeamPlanner));
+            }
             PLANNER_UNSHIELDED if !shield => {
                 return Ok(Self::plain(PolicyKind::Planner(PlannerStyle::DataAware)));
             }
@@ -187,6 +210,8 @@ impl PolicyChoice {
                     (PlannerStyle::Hover, false) => PLANNER_HOVER_UNSHIELDED.into(),
                 };
             }
+            PolicyKind::TeamPlanner if self.shield.is_some() => return PLANNER_TEAM.into(),
+            PolicyKind::TeamPlanner => return PLANNER_TEAM_UNSHIELDED.into(),
             PolicyKind::Learned { id, .. } => id,
         };
         if self.shield.is_some() {
@@ -216,6 +241,10 @@ impl PolicyChoice {
             PolicyKind::Planner(PlannerStyle::Hover) => {
                 "hovering planner without its shield".into()
             }
+            PolicyKind::TeamPlanner if self.shield.is_some() => {
+                "team planner (splits the nodes)".into()
+            }
+            PolicyKind::TeamPlanner => "team planner without its shield".into(),
             PolicyKind::Learned { id, .. } => format!("{id}{shield}"),
         }
     }
@@ -291,6 +320,16 @@ impl PolicyChoice {
                 }),
                 cfg,
             )),
+            (PolicyKind::TeamPlanner, shield) => {
+                let planner = Planner::new(PlannerConfig {
+                    split: true,
+                    ..PlannerConfig::default()
+                });
+                match shield {
+                    Some(cfg) => Box::new(Shielded::new(planner, cfg)),
+                    None => Box::new(planner),
+                }
+            }
             (PolicyKind::Learned { policy, .. }, None) => Box::new(learned(policy)),
             (PolicyKind::Learned { policy, .. }, Some(cfg)) => {
                 Box::new(Shielded::new(learned(policy), cfg))

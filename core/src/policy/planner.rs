@@ -45,6 +45,7 @@ use crate::world::World;
 
 mod data_aware;
 mod route;
+pub mod team;
 mod tour;
 
 /// The planner's settings.
@@ -65,6 +66,10 @@ pub struct PlannerConfig {
     pub two_opt: bool,
     /// How the route is chosen and the data collected. Default [`PlannerStyle::DataAware`].
     pub style: PlannerStyle,
+    /// Flying a team (SPEC.md, "Teams"): split the nodes among the members before take-off
+    /// ([`team`]: every member computes the same split) and visit only this member's share.
+    /// Default false: every member plans for every node, as if alone. The id `planner-team`.
+    pub split: bool,
 }
 
 /// How the planner routes and collects.
@@ -94,6 +99,7 @@ impl Default for PlannerConfig {
             reach: 1.0,
             two_opt: true,
             style: PlannerStyle::DataAware,
+            split: false,
         }
     }
 }
@@ -181,6 +187,16 @@ impl Planner {
             prev_heading: None,
             last_turn: 0.0,
             planned_s: None,
+        }
+    }
+
+    /// The name written into trajectory files: `planner`, or `planner-team` when it splits a
+    /// team's nodes.
+    fn id(&self) -> &'static str {
+        if self.cfg.split {
+            "planner-team"
+        } else {
+            "planner"
         }
     }
 
@@ -471,7 +487,7 @@ impl Planner {
 
 impl Scored for Planner {
     fn name(&self) -> &str {
-        "planner"
+        self.id()
     }
 
     fn reset(&mut self, world: &World) {
@@ -486,6 +502,14 @@ impl Scored for Planner {
         self.radio.substeps = self.radio.substeps.min(SIM_SUBSTEPS);
         self.planned_s = None;
         self.skipped = vec![false; self.points.len()];
+        if team::splits(&self.cfg, world) {
+            // The mates' shares are theirs: never this member's targets.
+            let me = world.viewer();
+            let owners = self.team_split(world);
+            for (s, owner) in self.skipped.iter_mut().zip(owners) {
+                *s = owner != me;
+            }
+        }
         self.plan_order(world.uav().position, world.uav().destination);
         if self.cfg.style == PlannerStyle::DataAware {
             self.optimise_route(world);
@@ -512,7 +536,7 @@ impl Scored for Planner {
 
 impl Policy for Planner {
     fn name(&self) -> &str {
-        "planner"
+        self.id()
     }
 
     fn reset(&mut self, world: &World) {

@@ -82,7 +82,9 @@ impl Planner {
         let start = world.uav().position;
         let axis = world.uav().destination - start;
         let remaining = route::with_margin(&self.remaining(world));
-        let mut sweep: Vec<usize> = (0..self.centres.len()).collect();
+        let mut sweep: Vec<usize> = (0..self.centres.len())
+            .filter(|&i| !self.skipped[i])
+            .collect();
         sweep.sort_by(|&a, &b| {
             let pa = (self.centres[a] - start).dot(axis);
             let pb = (self.centres[b] - start).dot(axis);

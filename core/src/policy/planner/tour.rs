@@ -5,13 +5,18 @@ use super::Planner;
 use crate::geometry::Vec2;
 
 impl Planner {
-    /// Nearest neighbour then 2-opt over the open path start → nodes → destination.
+    /// Nearest neighbour then 2-opt over the open path start → nodes → destination (the nodes
+    /// not given up).
     pub(super) fn plan_order(&mut self, start: Vec2, destination: Vec2) {
-        let n = self.points.len();
+        // The nodes to visit: all but those given up (a team's mates' shares).
+        let nodes: Vec<usize> = (0..self.points.len())
+            .filter(|&i| !self.skipped[i])
+            .collect();
+        let n = nodes.len();
         // Index 0 = start, 1..=n the nodes, n + 1 the destination.
         let mut sites = Vec::with_capacity(n + 2);
         sites.push(start);
-        sites.extend_from_slice(&self.points);
+        sites.extend(nodes.iter().map(|&i| self.points[i]));
         sites.push(destination);
         let m = sites.len();
         let mut d = vec![0.0; m * m];
@@ -57,6 +62,9 @@ impl Planner {
                 }
             }
         }
-        self.order = seq[1..seq.len() - 1].iter().map(|&s| s - 1).collect();
+        self.order = seq[1..seq.len() - 1]
+            .iter()
+            .map(|&s| nodes[s - 1])
+            .collect();
     }
 }

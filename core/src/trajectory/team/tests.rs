@@ -200,3 +200,45 @@ fn shielded_members_that_start_within_the_margin_fly_apart_and_never_close_in() 
     // 16 s straight on; the turn apart costs a little.
     assert!(o.mission_time_s < 25.0, "{o:?}");
 }
+
+#[test]
+fn the_team_planner_splits_the_nodes_one_member_each_and_flies_one_uav_as_the_planner() {
+    use crate::policy::planner::{Planner, PlannerConfig};
+    let cfg = EnvConfig::default();
+    let split = PlannerConfig {
+        split: true,
+        ..PlannerConfig::default()
+    };
+    for (i, s) in team_missions(3, 21, 6).iter().enumerate() {
+        let mut w = World::new_team(&cfg, s).unwrap();
+        let planners: Vec<Planner> = (0..3)
+            .map(|m| {
+                w.view_as(m);
+                let mut p = Planner::new(split.clone());
+                Policy::reset(&mut p, &w);
+                p
+            })
+            .collect();
+        // Every node is exactly one member's; every member has a share.
+        for n in 0..s.nodes.len() {
+            let owners = planners.iter().filter(|p| !p.skipped(n)).count();
+            assert_eq!(owners, 1, "mission {i}, node {n}");
+        }
+        assert!(
+            planners
+                .iter()
+                .all(|p| (0..s.nodes.len()).any(|n| !p.skipped(n)))
+        );
+    }
+    // One UAV: the planner, field for field (but its name).
+    for s in team_missions(1, 22, 4) {
+        let mut plain = simulate(&cfg, &s, &mut PolicyChoice::planner().build()).unwrap();
+        let team = simulate_team(&cfg, &s, &mut copies(&PolicyChoice::team_planner(), 1)).unwrap();
+        assert_eq!(team.policy, "planner-team+shield");
+        plain.policy = team.policy.clone();
+        assert!(
+            team == plain,
+            "the team planner flies one UAV as the planner does"
+        );
+    }
+}
