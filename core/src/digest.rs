@@ -60,6 +60,25 @@ impl Digest {
             }
         }
     }
+    /// Mixes in the observable state of a world flying a team: every member's UAV, flags and
+    /// data, then [`Digest::world`].
+    pub fn team(&mut self, w: &World) {
+        for m in w.team() {
+            let u = &m.uav;
+            for x in [
+                u.position.x,
+                u.position.y,
+                u.heading,
+                u.velocity.x,
+                u.velocity.y,
+                m.collected,
+            ] {
+                self.f64(x);
+            }
+            self.u64(status_bits(&m.status));
+        }
+        self.world(w);
+    }
     /// The digest value.
     pub fn value(&self) -> u64 {
         self.0
@@ -91,6 +110,32 @@ pub fn episode_digest(world: &mut World, policy: &mut dyn Policy) -> Digest {
             | (st.timed_out as u64) << 3,
     );
     d
+}
+
+/// [`episode_digest`] for a team: one policy per member, each deciding from its member's view
+/// as [`crate::trajectory::run_team_with`] flies them, every member's state and rewards hashed.
+pub fn team_episode_digest<P: Policy>(world: &mut World, policies: &mut [P]) -> Digest {
+    let mut d = Digest::default();
+    d.team(world);
+    crate::trajectory::run_team_with(world, policies, |w| {
+        for out in w.last_team_step() {
+            d.u64(out.action.map_or(u64::MAX, |a| a as u64));
+            d.f64(out.reward);
+            d.f64(out.min_clearance);
+        }
+        d.team(w);
+    });
+    d.u64(status_bits(world.status()));
+    d
+}
+
+/// A status's flags as bits (arrived, other-UAV and team-mate collision, zone, timeout).
+fn status_bits(st: &crate::world::Status) -> u64 {
+    st.arrived as u64
+        | (st.collided_uav as u64) << 1
+        | (st.collided_zone as u64) << 2
+        | (st.timed_out as u64) << 3
+        | (st.collided_mate as u64) << 4
 }
 
 #[cfg(test)]

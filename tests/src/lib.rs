@@ -173,6 +173,55 @@ pub fn golden_cases() -> Vec<GoldenCase> {
             index: 5,
         });
     }
+    // Teams (SPEC.md, "Teams"): the team planner, independent copies, the shield between
+    // mates and a network flying every member.
+    let team = |k: u32, others: u32| GeneratorConfig {
+        team: Range::new(k, k),
+        others: Range::new(others, others),
+        ..GeneratorConfig::default()
+    };
+    for (name, policy, g, index) in [
+        (
+            "team3-planner-team",
+            GoldenPolicy::Baseline("planner-team"),
+            team(3, 6),
+            0,
+        ),
+        (
+            "team2-planner",
+            GoldenPolicy::Baseline("planner"),
+            team(2, 6),
+            1,
+        ),
+        (
+            "team4-straight-shield-crowded",
+            GoldenPolicy::Baseline("straight+shield"),
+            team(4, 20),
+            2,
+        ),
+        (
+            "team3-waypoints",
+            GoldenPolicy::Baseline("waypoints"),
+            team(3, 10),
+            3,
+        ),
+        (
+            "team3-qnet-random-guarded-net",
+            GoldenPolicy::RandomGuardedNet(7),
+            team(3, 8),
+            4,
+        ),
+    ] {
+        cases.push(GoldenCase {
+            name: name.into(),
+            policy,
+            setting: Setting::S1,
+            world: OthersPreset::Calibrated,
+            generator: g,
+            seed: 2026,
+            index,
+        });
+    }
     cases.push(GoldenCase {
         name: "qnet-random-guarded-net".into(),
         policy: GoldenPolicy::RandomGuardedNet(6),
@@ -191,24 +240,31 @@ pub fn run_golden(case: &GoldenCase) -> (String, u32, Outcome) {
         .expect("the golden scenario generates");
     let mut cfg = EnvConfig::for_setting(case.setting);
     cfg.others = case.world.config();
-    let mut world = World::new(&cfg, &scenario).expect("the golden scenario is valid");
-    let mut policy: Box<dyn Policy> = match case.policy {
-        GoldenPolicy::Baseline(id) => PolicyChoice::parse(id, |_| None, &[])
-            .expect("a known policy")
-            .build(),
-        GoldenPolicy::RandomNet(seed) => Box::new(
-            QPolicy::from_file(&random_policy_file(&cfg, seed)).expect("a valid random policy"),
-        ),
-        GoldenPolicy::RandomGuardedNet(seed) => {
-            let mut guarded = cfg.clone();
-            guarded.sensing.layout = uav_core::config::ObservationLayout::Guarded;
-            Box::new(
-                QPolicy::from_file(&random_policy_file(&guarded, seed))
-                    .expect("a valid random policy"),
-            )
+    let mut world = World::new_team(&cfg, &scenario).expect("the golden scenario is valid");
+    let make = || -> Box<dyn Policy> {
+        match case.policy {
+            GoldenPolicy::Baseline(id) => PolicyChoice::parse(id, |_| None, &[])
+                .expect("a known policy")
+                .build(),
+            GoldenPolicy::RandomNet(seed) => Box::new(
+                QPolicy::from_file(&random_policy_file(&cfg, seed)).expect("a valid random policy"),
+            ),
+            GoldenPolicy::RandomGuardedNet(seed) => {
+                let mut guarded = cfg.clone();
+                guarded.sensing.layout = uav_core::config::ObservationLayout::Guarded;
+                Box::new(
+                    QPolicy::from_file(&random_policy_file(&guarded, seed))
+                        .expect("a valid random policy"),
+                )
+            }
         }
     };
-    let digest = episode_digest(&mut world, policy.as_mut());
+    let digest = if scenario.team_size() > 1 {
+        let mut policies: Vec<_> = (0..scenario.team_size()).map(|_| make()).collect();
+        uav_core::digest::team_episode_digest(&mut world, &mut policies)
+    } else {
+        episode_digest(&mut world, make().as_mut())
+    };
     (digest.hex(), world.steps(), Outcome::of(&world))
 }
 

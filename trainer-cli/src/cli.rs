@@ -354,7 +354,7 @@ pub struct TablesArgs {
     #[arg(long, default_value_t = 2)]
     pub seed: u64,
     /// Compute only these tables: by-nodes, by-data, by-others, noise, algorithms, baselines,
-    /// shield and worlds (beyond the paper), figures.
+    /// shield, worlds, mission-time and teams (beyond the paper), figures.
     #[arg(long, num_args = 1..)]
     pub only: Vec<String>,
     /// Folders of the policy files, searched in order for NAME.json and NAME/policy.json: the

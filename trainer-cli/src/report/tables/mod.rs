@@ -9,18 +9,19 @@ use anyhow::{Context, Result};
 use indicatif::ProgressBar;
 use uav_core::config::{GeneratorConfig, OthersConfig, Range};
 use uav_core::digest::Digest;
-use uav_core::metrics::Summary;
+use uav_core::metrics::{Summary, TeamSummary};
 use uav_core::observation::SensingNoise;
 use uav_core::policy::{Policy, PolicyChoice};
 use uav_core::rng::derive_seed;
 
-use crate::evaluate::{Source, summary};
+use crate::evaluate::{Source, summary, team_summary};
 
 mod baselines;
 mod beyond;
 mod figures;
 mod mission_time;
 mod paper_tables;
+mod teams;
 
 /// The policies the tables name as lists: Table VI's three blocks (the paper's seven's
 /// algorithms, the paper's recipe at its 10 000 episodes, the shipped recipe), the S3 policies
@@ -31,7 +32,7 @@ pub use paper_tables::{
 };
 
 /// The tables, by name (`--only`).
-pub const TABLES: [&str; 10] = [
+pub const TABLES: [&str; 11] = [
     "by-nodes",
     "by-data",
     "by-others",
@@ -41,6 +42,7 @@ pub const TABLES: [&str; 10] = [
     "shield",
     "worlds",
     "mission-time",
+    "teams",
     "figures",
 ];
 
@@ -186,6 +188,23 @@ impl Runner<'_> {
         summary(&source, &env, &make, &self.bar)
     }
 
+    /// One cell of team missions: `flier` (one copy per member) on `episodes` scenarios of
+    /// `g`, without sensing noise, in the default world.
+    fn team_cell(
+        &mut self,
+        flier: &PolicyChoice,
+        g: &GeneratorConfig,
+        episodes: u64,
+    ) -> Result<(Summary, TeamSummary)> {
+        let source = Source::Random {
+            generator: g,
+            seed: self.opts.seed,
+            episodes,
+        };
+        let env = flier.env(None, &OthersConfig::default());
+        team_summary(&source, &env, &|_| flier.build(), &self.bar)
+    }
+
     fn learned(&mut self, name: &str) -> Result<Option<PolicyChoice>> {
         self.policies.get(name)
     }
@@ -242,6 +261,10 @@ pub fn run(opts: &Options, policy_dirs: &[PathBuf], bar: ProgressBar) -> Result<
 
     if want("mission-time") {
         md += &mission_time::mission_time(&mut r)?;
+    }
+
+    if want("teams") {
+        md += &teams::teams(&mut r)?;
     }
 
     if want("figures") {
