@@ -25,8 +25,11 @@ pub const TEAM_EPISODES: u64 = 1000;
 /// Team sizes of the table.
 const TEAMS: [u32; 4] = [1, 2, 3, 4];
 
+/// N's range for a team of K.
+type Load = fn(u32) -> (u32, u32);
+
 /// The two node loads: a label and N's range for a team of K.
-fn loads() -> [(&'static str, fn(u32) -> (u32, u32)); 2] {
+fn loads() -> [(&'static str, Load); 2] {
     [
         ("N in [5K, 10K]", |k| (5 * k, 10 * k)),
         ("N = 20", |_| (20, 20)),
