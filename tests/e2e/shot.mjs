@@ -2,7 +2,8 @@
 // side by side (the README's pictures), printing the outcome banners:
 //   node tests/e2e/shot.mjs URL OUT.png POLICY_A [POLICY_B]
 // POLICY_* is a value of the policy menus, with "+shield" for the "+ safety shield" box beside
-// it, e.g. d3qn-s1-distilled, d3qn-s1-long+shield, planner.
+// it, e.g. d3qn-s1-distilled, d3qn-s1-long+shield, planner. PRESET=ID (an id of the
+// "Paper's figures and teams" menu, e.g. team4-n30-j20) flies that mission instead.
 import { chromium } from "playwright-core";
 
 const [url, out, a, b] = process.argv.slice(2);
@@ -20,9 +21,14 @@ try {
   const pick = async (which, id) => {
     const base = id.replace(/\+shield$/, "");
     await page.selectOption(`[data-testid=policy-${which}]`, base);
-    if (base !== "planner") await page.locator(`[data-testid=shield-${which}]`).setChecked(id.endsWith("+shield"));
+    if (!base.startsWith("planner")) await page.locator(`[data-testid=shield-${which}]`).setChecked(id.endsWith("+shield"));
     await loaded();
   };
+  if (process.env.PRESET) {
+    await page.selectOption("[data-testid=paper-figures]", process.env.PRESET);
+    await loaded();
+    await page.waitForTimeout(300);
+  }
   await pick("a", a);
   if (b) {
     await page.check("[data-testid=compare]");

@@ -309,8 +309,8 @@ pub struct ScenarioArgs {
     )]
     pub random: bool,
     /// Write the missions of the paper's Figs. 6, 7, 8 and 10 (the ones `tables` flies, drawn
-    /// with the test seed 2) as scenario files into DIR, with the menu `index.json` the app
-    /// reads (`static/scenarios/`).
+    /// with the test seed 2) and two team missions as scenario files into DIR, with the menu
+    /// `index.json` the app reads (`static/scenarios/`).
     #[arg(long, value_name = "DIR", conflicts_with = "check")]
     pub paper_figures: Option<PathBuf>,
     /// Check scenario files (JSON or JSON lines) and report the first problem of each.

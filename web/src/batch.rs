@@ -82,9 +82,9 @@ impl Batch {
         let s = generate(&self.generator, &mut stream(self.seed, self.done))
             .map_err(|e| e.to_string())?;
         let env = self.choice.env(None, &self.others);
-        let mut world = World::new(&env, &s).map_err(|e| e.to_string())?;
-        let mut policy = self.choice.build();
-        let o = uav_core::trajectory::run_with(&mut world, policy.as_mut(), |_| {});
+        let mut world = World::new_team(&env, &s).map_err(|e| e.to_string())?;
+        let mut policies: Vec<_> = (0..s.team_size()).map(|_| self.choice.build()).collect();
+        let o = uav_core::trajectory::run_team_with(&mut world, &mut policies, |_| {});
         self.tally
             .add_bounded(&o, uav_core::bound::mission_bound(&env, &s).seconds());
         self.done += 1;

@@ -13,6 +13,10 @@ pub enum Entity {
     Start,
     /// The typical UAV's destination.
     Destination,
+    /// A harvesting team mate's start (`mates[i]`: member i + 2 in the panel).
+    Mate(usize),
+    /// A team mate's destination.
+    MateDestination(usize),
     /// An IoT node.
     Node(usize),
     /// Another UAV's start.
@@ -29,6 +33,8 @@ impl Entity {
         match self {
             Entity::Start => "the UAV's start".into(),
             Entity::Destination => "the UAV's destination".into(),
+            Entity::Mate(i) => format!("harvester {}'s start", i + 2),
+            Entity::MateDestination(i) => format!("harvester {}'s destination", i + 2),
             Entity::Node(i) => format!("node {}", i + 1),
             Entity::Other(i) => format!("other UAV {}", i + 1),
             Entity::OtherDestination(i) => format!("other UAV {}'s destination", i + 1),
@@ -49,6 +55,10 @@ pub fn hit_test(s: &Scenario, p: Vec2, tolerance: f64) -> Option<Entity> {
     };
     consider(s.uav.start, Entity::Start);
     consider(s.uav.destination, Entity::Destination);
+    for (i, m) in s.mates.iter().enumerate() {
+        consider(m.start, Entity::Mate(i));
+        consider(m.destination, Entity::MateDestination(i));
+    }
     for (i, n) in s.nodes.iter().enumerate() {
         consider(n.position, Entity::Node(i));
     }
@@ -70,6 +80,8 @@ pub fn anchor(s: &Scenario, e: Entity) -> Option<Vec2> {
     Some(match e {
         Entity::Start => s.uav.start,
         Entity::Destination => s.uav.destination,
+        Entity::Mate(i) => s.mates.get(i)?.start,
+        Entity::MateDestination(i) => s.mates.get(i)?.destination,
         Entity::Node(i) => s.nodes.get(i)?.position,
         Entity::Other(i) => s.others.get(i)?.start,
         Entity::OtherDestination(i) => s.others.get(i)?.destination,
@@ -97,6 +109,16 @@ pub fn move_to(s: &Scenario, e: Entity, to: Vec2) -> Result<Scenario, String> {
     try_edit(s, |n| match e {
         Entity::Start => n.uav.start = to,
         Entity::Destination => n.uav.destination = to,
+        Entity::Mate(i) => {
+            if let Some(x) = n.mates.get_mut(i) {
+                x.start = to;
+            }
+        }
+        Entity::MateDestination(i) => {
+            if let Some(x) = n.mates.get_mut(i) {
+                x.destination = to;
+            }
+        }
         Entity::Node(i) => {
             if let Some(x) = n.nodes.get_mut(i) {
                 x.position = to;
@@ -125,6 +147,42 @@ pub fn move_to(s: &Scenario, e: Entity, to: Vec2) -> Result<Scenario, String> {
 pub fn add_node(s: &Scenario, p: Vec2, data: f64) -> Result<Scenario, String> {
     let p = clamp(&s.area, p);
     try_edit(s, |n| n.nodes.push(NodeSpec { position: p, data }))
+}
+
+/// Adds a harvesting team mate starting at `p` (a team has at most
+/// [`uav_core::radio::MAX_TEAM`] members): its destination is the first free point, 4 units
+/// apart, on rings around the typical UAV's, at least 4 from every member's, so that members
+/// land apart; its radius is the typical UAV's.
+pub fn add_harvester(s: &Scenario, p: Vec2) -> Result<Scenario, String> {
+    if s.team_size() >= uav_core::radio::MAX_TEAM {
+        return Err(format!(
+            "a team has at most {} harvesting UAVs",
+            uav_core::radio::MAX_TEAM
+        ));
+    }
+    let p = clamp(&s.area, p);
+    let taken: Vec<Vec2> = s.members().map(|u| u.destination).collect();
+    let free = |q: Vec2| {
+        s.area.contains(q)
+            && !s.no_fly_zones.iter().any(|z| z.contains(q))
+            && taken.iter().all(|t| (*t - q).length() >= 4.0 - 1e-9)
+    };
+    let centre = s.uav.destination;
+    let destination = (1..=12)
+        .flat_map(|ring| {
+            let r = 4.0 * ring as f64;
+            let k = 6 * ring;
+            (0..k).map(move |j| {
+                centre + r * uav_core::geometry::unit(j as f64 * std::f64::consts::TAU / k as f64)
+            })
+        })
+        .find(|q| free(*q))
+        .ok_or("no free destination for another harvester near the landing point")?;
+    let mut mate = s.uav.clone();
+    mate.start = p;
+    mate.destination = destination;
+    mate.heading = None;
+    try_edit(s, |n| n.mates.push(mate))
 }
 
 /// Adds another UAV at `p` heading to the mirror point of `p` across the area's centre.
@@ -207,6 +265,11 @@ pub fn delete(s: &Scenario, e: Entity) -> Result<Scenario, String> {
         Entity::Start | Entity::Destination => {
             Err("the UAV needs a start and a destination".into())
         }
+        Entity::Mate(i) | Entity::MateDestination(i) => try_edit(s, |n| {
+            if i < n.mates.len() {
+                n.mates.remove(i);
+            }
+        }),
         Entity::Node(i) => try_edit(s, |n| {
             if i < n.nodes.len() {
                 n.nodes.remove(i);
@@ -318,5 +381,38 @@ mod tests {
         let s5 = add_zone(&s, Vec2::new(90.0, 40.0), Vec2::new(80.0, 50.0)).unwrap();
         assert_eq!(s5.no_fly_zones.len(), 3);
         assert!(delete(&s, Entity::Start).is_err());
+    }
+
+    #[test]
+    fn harvesters_are_added_landing_apart_dragged_and_deleted_up_to_eight() {
+        let mut s = scenario();
+        let start = s.uav.start;
+        for k in 1..8 {
+            let p = start + Vec2::new(3.0 * k as f64, 0.0);
+            s = add_harvester(&s, p).unwrap_or_else(|e| panic!("harvester {}: {e}", k + 1));
+            assert_eq!(s.team_size(), k + 1);
+        }
+        let dests: Vec<Vec2> = s.members().map(|u| u.destination).collect();
+        for (i, a) in dests.iter().enumerate() {
+            for b in &dests[..i] {
+                assert!((*a - *b).length() >= 4.0 - 1e-9, "{a} {b}");
+            }
+        }
+        let e = add_harvester(&s, start + Vec2::new(0.0, 30.0)).unwrap_err();
+        assert!(e.contains("at most 8"), "{e}");
+        // On top of the typical UAV: the starts would touch.
+        let mut one = scenario();
+        assert!(add_harvester(&one, one.uav.start).is_err());
+        one = add_harvester(&one, start + Vec2::new(0.0, 5.0)).unwrap();
+        assert_eq!(
+            hit_test(&one, start + Vec2::new(0.0, 5.0), 1.0),
+            Some(Entity::Mate(0))
+        );
+        let dest = one.mates[0].destination;
+        assert_eq!(hit_test(&one, dest, 0.5), Some(Entity::MateDestination(0)));
+        let moved = move_to(&one, Entity::MateDestination(0), dest - Vec2::new(5.0, 0.0)).unwrap();
+        assert_eq!(moved.mates[0].destination, dest - Vec2::new(5.0, 0.0));
+        let back = delete(&moved, Entity::Mate(0)).unwrap();
+        assert_eq!(back.team_size(), 1);
     }
 }

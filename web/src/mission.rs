@@ -24,29 +24,41 @@ pub struct DecisionTiming {
     pub decisions: usize,
 }
 
-/// One policy flying one copy of the scenario.
+/// One harvesting member's history, as the canvas draws it (the typical UAV is member 0).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Track {
+    /// Its position before the last step (the canvas interpolates from it).
+    pub prev: Vec2,
+    /// Its positions, one per step.
+    pub trail: Vec<Vec2>,
+    /// Its smallest clearance so far to another UAV or a team mate (centre distance minus
+    /// radii; the other UAVs' from the world's closest approach, a mate's from the steps'
+    /// end points).
+    pub min_separation: f64,
+}
+
+/// One policy flying one copy of the scenario: one copy of it per harvesting member (SPEC.md,
+/// "Teams"), each deciding from its member's view.
 pub struct Run {
     /// What flies.
     pub choice: PolicyChoice,
     /// The world.
     pub world: World,
-    policy: Box<dyn Policy>,
-    /// Positions before the last step (the canvas interpolates from them).
-    pub prev_uav: Vec2,
+    policies: Vec<Box<dyn Policy>>,
+    /// Each member's history, the typical UAV's first.
+    pub tracks: Vec<Track>,
     /// Other UAVs' positions before the last step.
     pub prev_others: Vec<Vec2>,
-    /// The typical UAV's positions, one per step.
-    pub trail: Vec<Vec2>,
     /// The other UAVs' positions, one per step.
     pub other_trails: Vec<Vec<Vec2>>,
-    /// Smallest clearance to another UAV so far (centre distance minus radii).
-    pub min_separation: f64,
-    /// The world at the start of the run (the decision benchmark replays its mission).
+    /// The scenario's first member alone (the decision benchmark replays its mission).
     start: World,
     /// The decision time measured on this mission, once measured.
     pub decision: Option<DecisionTiming>,
-    /// The next decision explained, and the step it was explained at.
-    explained: Option<(u32, Explanation)>,
+    /// The member whose decisions "why this move" explains.
+    pub explained_member: usize,
+    /// The next decision explained: the step and the member it was explained for.
+    explained: Option<(u32, usize, Explanation)>,
     /// The mission's lower bound on its time (flight or link, whichever is longer).
     pub bound: MissionBound,
 }
@@ -59,21 +71,37 @@ impl Run {
         others: &OthersConfig,
     ) -> Result<Self, String> {
         let env = choice.env(None, others);
-        let world = World::new(&env, scenario).map_err(|e: WorldError| e.to_string())?;
-        let mut policy: Box<dyn Policy> = choice.build();
-        policy.reset(&world);
+        let mut world = World::new_team(&env, scenario).map_err(|e: WorldError| e.to_string())?;
+        let mut policies: Vec<Box<dyn Policy>> = Vec::new();
+        for m in 0..world.team().len() {
+            world.view_as(m);
+            let mut p: Box<dyn Policy> = choice.build();
+            p.reset(&world);
+            policies.push(p);
+        }
+        world.view_as(0);
+        let mut alone = scenario.clone();
+        alone.mates.clear();
+        let start = World::new(&env, &alone).map_err(|e: WorldError| e.to_string())?;
         let prev_others: Vec<Vec2> = world.others().iter().map(|o| o.position).collect();
         Ok(Self {
             choice,
-            prev_uav: world.uav().position,
-            trail: vec![world.uav().position],
+            tracks: world
+                .team()
+                .iter()
+                .map(|m| Track {
+                    prev: m.uav.position,
+                    trail: vec![m.uav.position],
+                    min_separation: f64::INFINITY,
+                })
+                .collect(),
             other_trails: prev_others.iter().map(|p| vec![*p]).collect(),
             prev_others,
-            start: world.clone(),
+            start,
             world,
-            policy,
-            min_separation: f64::INFINITY,
+            policies,
             decision: None,
+            explained_member: 0,
             explained: None,
             bound: mission_bound(&env, scenario),
         })
@@ -84,18 +112,45 @@ impl Run {
         if self.world.is_done() {
             return false;
         }
-        self.prev_uav = self.world.uav().position;
+        for (t, m) in self.tracks.iter_mut().zip(self.world.team()) {
+            t.prev = m.uav.position;
+        }
         self.prev_others.clear();
         self.prev_others
             .extend(self.world.others().iter().map(|o| o.position));
-        let a = self.policy.act(&self.world);
-        let out = self.world.step(a);
-        self.min_separation = self.min_separation.min(out.min_clearance);
-        self.trail.push(self.world.uav().position);
+        let mut actions = Vec::with_capacity(self.policies.len());
+        for (m, p) in self.policies.iter_mut().enumerate() {
+            let airborne = !self.world.team()[m].status.arrived;
+            self.world.view_as(m);
+            actions.push(if airborne { p.act(&self.world) } else { 0 });
+        }
+        self.world.view_as(0);
+        let outs = self.world.step_team(&actions).to_vec();
+        let team = self.world.team();
+        for (m, (t, out)) in self.tracks.iter_mut().zip(&outs).enumerate() {
+            let me = &team[m];
+            t.min_separation = t.min_separation.min(out.min_clearance);
+            if !me.status.arrived || out.arrived {
+                for (j, mate) in team.iter().enumerate() {
+                    if j != m && (!mate.status.arrived || outs[j].arrived) {
+                        let gap = (mate.uav.position - me.uav.position).length()
+                            - mate.uav.radius
+                            - me.uav.radius;
+                        t.min_separation = t.min_separation.min(gap);
+                    }
+                }
+            }
+            t.trail.push(me.uav.position);
+        }
         for (t, o) in self.other_trails.iter_mut().zip(self.world.others()) {
             t.push(o.position);
         }
         true
+    }
+
+    /// The typical UAV's history.
+    pub fn typical(&self) -> &Track {
+        &self.tracks[0]
     }
 
     /// Times [`DECISIONS`] decisions of this run's policy (a fresh copy) on the states of its
@@ -122,23 +177,31 @@ impl Run {
         });
     }
 
-    /// Explains the next decision when `on` (once per step; the policy itself is untouched),
-    /// or forgets the explanation.
+    /// Explains the next decision of [`Run::explained_member`] when `on` (once per step; the
+    /// policy itself is untouched), or forgets the explanation.
     pub fn refresh_explanation(&mut self, on: bool) {
-        if !on || self.world.is_done() {
+        let m = self.explained_member.min(self.policies.len() - 1);
+        if !on || self.world.is_done() || self.world.team()[m].status.arrived {
             self.explained = None;
             return;
         }
         let step = self.world.steps();
-        if self.explained.as_ref().is_some_and(|(s, _)| *s == step) {
+        if self
+            .explained
+            .as_ref()
+            .is_some_and(|(s, who, _)| *s == step && *who == m)
+        {
             return;
         }
-        self.explained = self.policy.explain(&self.world).map(|e| (step, e));
+        self.world.view_as(m);
+        self.explained = self.policies[m].explain(&self.world).map(|e| (step, m, e));
+        self.world.view_as(0);
     }
 
-    /// The explanation of the next decision, if asked for and the policy gives one.
-    pub fn explanation(&self) -> Option<&Explanation> {
-        self.explained.as_ref().map(|(_, e)| e)
+    /// The explanation of the next decision, if asked for and the policy gives one, and the
+    /// member it is for.
+    pub fn explanation(&self) -> Option<(usize, &Explanation)> {
+        self.explained.as_ref().map(|(_, m, e)| (*m, e))
     }
 
     /// The outcome once the episode is over.
@@ -163,11 +226,25 @@ impl Run {
         Some(if o.success {
             (
                 "success",
-                format!(
-                    "Success: landed at {:.1} s{} with {data}",
-                    o.mission_time_s,
-                    self.ratio_text(o.mission_time_s)
-                ),
+                if self.tracks.len() > 1 {
+                    format!(
+                        "Success: all {} landed by {:.1} s{} with {data}",
+                        self.tracks.len(),
+                        o.mission_time_s,
+                        self.ratio_text(o.mission_time_s)
+                    )
+                } else {
+                    format!(
+                        "Success: landed at {:.1} s{} with {data}",
+                        o.mission_time_s,
+                        self.ratio_text(o.mission_time_s)
+                    )
+                },
+            )
+        } else if o.collided_mate {
+            (
+                "collision",
+                format!("Collision between two harvesting UAVs ({data})"),
             )
         } else if o.collided_uav {
             ("collision", format!("Collision with another UAV ({data})"))
@@ -253,7 +330,7 @@ mod tests {
         }
         assert!(m.all_done());
         for r in &m.runs {
-            assert_eq!(r.trail.len() as u32, r.world.steps() + 1);
+            assert_eq!(r.typical().trail.len() as u32, r.world.steps() + 1);
             assert!(r.banner().is_some());
             assert_eq!(r.other_trails.len(), r.world.others().len());
         }
@@ -274,5 +351,43 @@ mod tests {
                 "{d:?}"
             );
         }
+    }
+
+    #[test]
+    fn a_team_flies_one_policy_copy_per_member_and_tracks_each() {
+        let g = GeneratorConfig {
+            team: uav_core::config::Range::new(3, 3),
+            ..GeneratorConfig::default()
+        };
+        let s = generate(&g, &mut stream(4, 0)).unwrap();
+        let mut m = Mission::new(
+            s.clone(),
+            &[PolicyChoice::team_planner()],
+            &OthersConfig::default(),
+        )
+        .unwrap();
+        let run = &mut m.runs[0];
+        assert_eq!(run.tracks.len(), 3);
+        run.explained_member = 2;
+        run.refresh_explanation(true);
+        assert_eq!(run.explanation().map(|(who, _)| who), Some(2));
+        while m.step() {}
+        let run = &m.runs[0];
+        for (t, member) in run.tracks.iter().zip(run.world.team()) {
+            assert_eq!(t.trail.len() as u32, run.world.steps() + 1);
+            assert_eq!(t.trail.last(), Some(&member.uav.position));
+            assert!(t.min_separation.is_finite());
+        }
+        let (kind, text) = run.banner().unwrap();
+        assert_eq!(kind, "success", "{text}");
+        assert!(text.starts_with("Success: all 3 landed by"), "{text}");
+        // The decision benchmark replays the first member's mission alone.
+        let ticks = std::cell::Cell::new(0.0);
+        let clock = || {
+            ticks.set(ticks.get() + 1.0);
+            ticks.get()
+        };
+        m.measure_decisions(&clock);
+        assert!(m.runs[0].decision.is_some());
     }
 }

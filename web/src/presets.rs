@@ -1,5 +1,6 @@
 //! The paper's illustrated missions: `static/scenarios/index.json` lists the scenario files
-//! that `trainer-cli scenario --paper-figures` wrote (the missions of Figs. 6, 7, 8 and 10); a
+//! that `trainer-cli scenario --paper-figures` wrote (the missions of Figs. 6, 7, 8 and 10,
+//! and two team missions); a
 //! file is fetched when chosen and checked like any imported scenario.
 
 use serde::Deserialize;
@@ -44,8 +45,8 @@ mod tests {
         let index = parse_index(include_str!("../../static/scenarios/index.json")).unwrap();
         assert_eq!(
             index.scenarios.len(),
-            11,
-            "Figs. 6, 7, 8 (three panels each) and 10 (two)"
+            13,
+            "Figs. 6, 7, 8 (three panels each) and 10 (two), and two teams"
         );
         let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../static/scenarios");
         for p in &index.scenarios {
@@ -56,6 +57,9 @@ mod tests {
                 "{}",
                 p.label
             );
+            if s.team_size() > 1 {
+                assert!(p.label.starts_with(&format!("Team of {}", s.team_size())));
+            }
         }
         assert!(parse_index("{}").is_err());
     }

@@ -1,8 +1,8 @@
 //! Drawing a run on a 2-D canvas, in the colours of the paper's figures: departure (blue) and
 //! landing (green) areas, no-fly zones (grey), IoT nodes (green triangles, with their data bar
 //! and dashed coverage circle), the typical UAV (navy, trail with a dot per step, sensing
-//! circle), other UAVs (red, with trails), the destination cross, and a line to the node being
-//! served.
+//! circle) and its harvesting team mates (each in its own colour), other UAVs (red, with
+//! trails), the destination crosses, and a line to the node each member is served by.
 
 use std::f64::consts::TAU;
 
@@ -18,6 +18,19 @@ use crate::mission::Run;
 use crate::view::View;
 
 const NAVY: &str = "#1f2a6b";
+
+/// Each harvesting member's colour (member 0, the typical UAV, navy as in the paper's
+/// figures), with its translucent tone for the sensing circle.
+pub const MEMBER_COLOURS: [(&str, &str); 8] = [
+    (NAVY, "rgba(31, 42, 107, 0.25)"),
+    ("#7d3c98", "rgba(125, 60, 152, 0.25)"),
+    ("#117a65", "rgba(17, 122, 101, 0.25)"),
+    ("#b9770e", "rgba(185, 119, 14, 0.25)"),
+    ("#2e86c1", "rgba(46, 134, 193, 0.25)"),
+    ("#884ea0", "rgba(136, 78, 160, 0.25)"),
+    ("#6e2c00", "rgba(110, 44, 0, 0.25)"),
+    ("#1b4f72", "rgba(27, 79, 114, 0.25)"),
+];
 const RED: &str = "#c0392b";
 const GREEN: &str = "#1e8449";
 const ZONE: &str = "#9a9a9a";
@@ -34,8 +47,8 @@ pub struct Overlay<'a> {
     pub dpr: f64,
     /// A title drawn in the top-left corner.
     pub title: &'a str,
-    /// The next decision explained ("why this move"), drawn around the typical UAV.
-    pub explanation: Option<&'a Explanation>,
+    /// The next decision explained ("why this move"), drawn around the member it is for.
+    pub explanation: Option<(usize, &'a Explanation)>,
 }
 
 fn lerp(a: Vec2, b: Vec2, t: f64) -> Vec2 {
@@ -260,14 +273,24 @@ impl Painter<'_> {
         }
     }
 
-    /// The typical UAV's destination cross; returns its canvas point.
-    fn destination(&self, run: &Run) -> Vec2 {
-        let dest = self.view.to_canvas(run.world.uav().destination);
-        self.ctx.set_stroke_style_str(NAVY);
-        self.ctx.set_line_width(2.5 * self.d);
-        cross(self.ctx, dest, 7.0 * self.d);
-        self.ctx.stroke();
-        dest
+    /// Each member's destination cross, in its colour, the selected one ringed.
+    fn destinations(&self, run: &Run, o: &Overlay) {
+        for (m, member) in run.world.team().iter().enumerate() {
+            let dest = self.view.to_canvas(member.uav.destination);
+            self.ctx
+                .set_stroke_style_str(MEMBER_COLOURS[m % MEMBER_COLOURS.len()].0);
+            self.ctx.set_line_width(2.5 * self.d);
+            cross(self.ctx, dest, 7.0 * self.d);
+            self.ctx.stroke();
+            let selected = match o.selected {
+                Some(Entity::Destination) => m == 0,
+                Some(Entity::MateDestination(i)) => m == i + 1,
+                _ => false,
+            };
+            if selected {
+                self.highlight(dest, 10.0 * self.d, 2.0);
+            }
+        }
     }
 
     /// The other UAVs: trails, discs and (before the start) their first destinations.
@@ -305,58 +328,87 @@ impl Painter<'_> {
         }
     }
 
-    /// The typical UAV: trail with a dot per step, sensing circle, link line, disc, heading.
-    fn typical(&self, scenario: &Scenario, run: &Run, o: &Overlay, dest: Vec2) {
+    /// Each harvesting member in its colour: trail with a dot per step, sensing circle, link
+    /// line, disc, heading (a landed member: its trail and a ring where it landed); with a
+    /// team, its number beside it.
+    fn members(&self, scenario: &Scenario, run: &Run, o: &Overlay) {
         let (ctx, view, d) = (self.ctx, self.view, self.d);
         let w = &run.world;
-        ctx.set_stroke_style_str(NAVY);
-        ctx.set_line_width(1.8 * d);
-        polyline(ctx, view, &run.trail);
-        ctx.stroke();
-        ctx.set_fill_style_str(NAVY);
-        for p in &run.trail {
-            let c = view.to_canvas(*p);
-            circle(ctx, c, 2.0 * d);
-            ctx.fill();
-        }
-        let pos = lerp(run.prev_uav, w.uav().position, o.alpha);
-        let c = view.to_canvas(pos);
-        ctx.set_stroke_style_str("rgba(31, 42, 107, 0.25)");
-        ctx.set_line_width(1.0 * d);
-        circle(ctx, c, view.px(w.config().sensing.radius));
-        ctx.stroke();
-        if let Some(n) = w
-            .last_step()
-            .and_then(|s| s.scheduled)
-            .and_then(|i| w.nodes().get(i))
-        {
-            let t = view.to_canvas(n.position);
-            self.dashed(3.0);
-            ctx.set_stroke_style_str(GREEN);
-            ctx.set_line_width(1.5 * d);
-            ctx.begin_path();
-            ctx.move_to(c.x, c.y);
-            ctx.line_to(t.x, t.y);
+        let team = w.team().len() > 1;
+        for (m, (member, track)) in w.team().iter().zip(&run.tracks).enumerate() {
+            let (colour, tone) = MEMBER_COLOURS[m % MEMBER_COLOURS.len()];
+            let uav = &member.uav;
+            ctx.set_stroke_style_str(colour);
+            ctx.set_line_width(1.8 * d);
+            polyline(ctx, view, &track.trail);
             ctx.stroke();
-            self.solid();
-        }
-        circle(ctx, c, view.px(w.uav().radius).max(4.0 * d));
-        ctx.set_fill_style_str(NAVY);
-        ctx.fill();
-        let h = uav_core::geometry::unit(w.uav().heading);
-        ctx.set_stroke_style_str(NAVY);
-        ctx.set_line_width(2.0 * d);
-        ctx.begin_path();
-        ctx.move_to(c.x, c.y);
-        ctx.line_to(c.x + h.x * 12.0 * d, c.y - h.y * 12.0 * d);
-        ctx.stroke();
-        if matches!(o.selected, Some(Entity::Start) | Some(Entity::Destination)) {
-            let at = if o.selected == Some(Entity::Start) {
-                view.to_canvas(scenario.uav.start)
+            ctx.set_fill_style_str(colour);
+            for p in &track.trail {
+                let c = view.to_canvas(*p);
+                circle(ctx, c, 2.0 * d);
+                ctx.fill();
+            }
+            let pos = lerp(track.prev, uav.position, o.alpha);
+            let c = view.to_canvas(pos);
+            let r = view.px(uav.radius).max(4.0 * d);
+            let landed_before = member.status.arrived && track.prev == uav.position;
+            if landed_before {
+                ctx.set_stroke_style_str(colour);
+                ctx.set_line_width(2.0 * d);
+                circle(ctx, c, r);
+                ctx.stroke();
             } else {
-                dest
+                ctx.set_stroke_style_str(tone);
+                ctx.set_line_width(1.0 * d);
+                circle(ctx, c, view.px(w.config().sensing.radius));
+                ctx.stroke();
+                if let Some(n) = w
+                    .last_team_step()
+                    .get(m)
+                    .and_then(|s| s.scheduled)
+                    .and_then(|i| w.nodes().get(i))
+                {
+                    let t = view.to_canvas(n.position);
+                    self.dashed(3.0);
+                    ctx.set_stroke_style_str(GREEN);
+                    ctx.set_line_width(1.5 * d);
+                    ctx.begin_path();
+                    ctx.move_to(c.x, c.y);
+                    ctx.line_to(t.x, t.y);
+                    ctx.stroke();
+                    self.solid();
+                }
+                circle(ctx, c, r);
+                ctx.set_fill_style_str(colour);
+                ctx.fill();
+                let h = uav_core::geometry::unit(uav.heading);
+                ctx.set_stroke_style_str(colour);
+                ctx.set_line_width(2.0 * d);
+                ctx.begin_path();
+                ctx.move_to(c.x, c.y);
+                ctx.line_to(c.x + h.x * 12.0 * d, c.y - h.y * 12.0 * d);
+                ctx.stroke();
+            }
+            if team {
+                self.label(
+                    &format!("H{}", m + 1),
+                    Vec2::new(c.x + r + 2.0 * d, c.y + r + 6.0 * d),
+                    colour,
+                    false,
+                );
+            }
+            let start_selected = match o.selected {
+                Some(Entity::Start) => m == 0,
+                Some(Entity::Mate(i)) => m == i + 1,
+                _ => false,
             };
-            self.highlight(at, 10.0 * d, 2.0);
+            if start_selected {
+                let at = scenario
+                    .members()
+                    .nth(m)
+                    .map_or(c, |u| view.to_canvas(u.start));
+                self.highlight(at, 10.0 * d, 2.0);
+            }
         }
     }
 
@@ -364,12 +416,14 @@ impl Painter<'_> {
     /// wedge per action: direction = heading + turn, ring = speed, darker = higher value), the
     /// chosen action outlined in orange, the shield's vetoes crossed out; a planner's target
     /// and planned path.
-    fn explanation(&self, run: &Run, o: &Overlay, e: &Explanation) {
+    fn explanation(&self, run: &Run, o: &Overlay, member: usize, e: &Explanation) {
         let (ctx, view, d) = (self.ctx, self.view, self.d);
         let w = &run.world;
-        let c = view.to_canvas(lerp(run.prev_uav, w.uav().position, o.alpha));
+        let uav = &w.team()[member].uav;
+        let at = lerp(run.tracks[member].prev, uav.position, o.alpha);
+        let c = view.to_canvas(at);
         if let Some(t) = e.target {
-            let mut points = vec![lerp(run.prev_uav, w.uav().position, o.alpha)];
+            let mut points = vec![at];
             points.extend(e.path.iter().copied());
             if e.path.last() != Some(&t) {
                 points.push(t);
@@ -405,7 +459,7 @@ impl Painter<'_> {
             });
         let span = (hi - lo).max(1e-6);
         let (inner, ring) = (12.0 * d, 9.0 * d);
-        let heading = w.uav().heading;
+        let heading = uav.heading;
         for (i, a) in actions.iter().enumerate() {
             let k = speeds.iter().position(|&s| s == a.speed).unwrap_or(0) as f64;
             let (r0, r1) = (inner + k * ring, inner + (k + 1.0) * ring);
@@ -461,7 +515,7 @@ impl Painter<'_> {
 
 /// Draws `run` (flying `scenario`) on `ctx`, which is `width × height` device pixels, a layer
 /// at a time from the back: page and grid, departure and landing areas, zones, nodes, the
-/// destination, the other UAVs, the typical UAV, the title.
+/// destinations, the other UAVs, the harvesting members, the title.
 pub fn draw(
     ctx: &CanvasRenderingContext2d,
     width: f64,
@@ -480,11 +534,11 @@ pub fn draw(
     p.departure_and_landing();
     p.zones(scenario, o);
     p.nodes(scenario, run, o);
-    let dest = p.destination(run);
+    p.destinations(run, o);
     p.others(run, o);
-    p.typical(scenario, run, o, dest);
-    if let Some(e) = o.explanation {
-        p.explanation(run, o, e);
+    p.members(scenario, run, o);
+    if let Some((member, e)) = o.explanation {
+        p.explanation(run, o, member, e);
     }
     p.title(o.title);
 }

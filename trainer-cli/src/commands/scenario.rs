@@ -68,15 +68,19 @@ fn check(args: &ScenarioArgs) -> Result<()> {
 
 /// Writes the figures' missions and their index into `dir`.
 fn paper_figures(dir: &std::path::Path) -> Result<()> {
-    use crate::report::paper_figures::{SHIPPED_SEED, index, paper_figures};
+    use crate::report::paper_figures::{
+        SHIPPED_SEED, index, paper_figures, team_index, team_presets,
+    };
     std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
     let figures = paper_figures(SHIPPED_SEED)?;
-    for p in figures.iter().flat_map(|f| &f.panels) {
+    let teams = team_presets(SHIPPED_SEED)?;
+    for p in figures.iter().flat_map(|f| &f.panels).chain(&teams) {
         let path = dir.join(format!("{}.json", p.id));
         std::fs::write(&path, p.scenario.to_json_pretty() + "\n")
             .with_context(|| format!("cannot write {}", path.display()))?;
     }
-    let entries = index(&figures);
+    let mut entries = index(&figures);
+    entries.extend(team_index(&teams));
     let text = serde_json::to_string_pretty(&serde_json::json!({ "scenarios": entries }))?;
     let path = dir.join("index.json");
     std::fs::write(&path, text + "\n")

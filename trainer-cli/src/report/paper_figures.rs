@@ -119,6 +119,48 @@ pub fn paper_figures(seed: u64) -> Result<Vec<PaperFigure>> {
         .collect()
 }
 
+/// Two team missions for the app's menu beside the paper's figures (SPEC.md, "Teams"):
+/// three harvesters sharing 24 nodes among 6 other UAVs, and four sharing 30 in a crowd of
+/// 20; D in [1, 3], T_t = 100 s, the first scenario of stream `derive_seed(seed, 2000 + i)`.
+pub fn team_presets(seed: u64) -> Result<Vec<Panel>> {
+    [(3u32, 24u32, 6u32), (4, 30, 20)]
+        .iter()
+        .enumerate()
+        .map(|(i, &(k, n, j))| {
+            let g = GeneratorConfig {
+                deadline_s: 100.0,
+                team: Range::new(k, k),
+                nodes: Range::new(n, n),
+                others: Range::new(j, j),
+                ..GeneratorConfig::default()
+            };
+            let scenario = generate(&g, &mut stream(derive_seed(seed, 2000 + i as u64), 0))?;
+            Ok(Panel {
+                id: format!("team{k}-n{n}-j{j}"),
+                title: format!("Team of {k}"),
+                scenario,
+            })
+        })
+        .collect()
+}
+
+/// The menu entries of the team presets ([`team_presets`]), after the figures'.
+pub fn team_index(presets: &[Panel]) -> Vec<ScenarioEntry> {
+    presets
+        .iter()
+        .map(|p| ScenarioEntry {
+            id: p.id.clone(),
+            label: format!(
+                "{}: N = {}, D 1-3, J = {}",
+                p.title,
+                p.scenario.nodes.len(),
+                p.scenario.others.len()
+            ),
+            file: format!("{}.json", p.id),
+        })
+        .collect()
+}
+
 /// One entry of `static/scenarios/index.json`.
 #[derive(Debug, Serialize)]
 pub struct ScenarioEntry {

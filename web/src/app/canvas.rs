@@ -58,6 +58,7 @@ pub(super) fn MapCanvas(ctx: Ctx, node_ref: NodeRef<html::Canvas>, index: usize)
             }
             Tool::AddNode => ctx.apply(editor::add_node(&scenario, p, 2.0)),
             Tool::AddOther => ctx.apply(editor::add_other(&scenario, p)),
+            Tool::AddHarvester => ctx.apply(editor::add_harvester(&scenario, p)),
             Tool::AddZone => ctx
                 .sim
                 .update_value(|s| s.drag = Some(Drag::Zone { from: p, to: p })),

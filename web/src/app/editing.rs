@@ -31,9 +31,17 @@ pub(super) fn EditorControls(ctx: Ctx) -> impl IntoView {
             <button data-testid=id class:active=move || ctx.tool.get() == tool on:click=move |_| ctx.tool.set(tool)>{label}</button>
         }
     };
-    let random = move |_| {
+    // A random mission of the seed for a team of `k` (the paper's for one UAV; a team shares
+    // 5K to 10K nodes, the paper's load per member).
+    let random_team = move |k: u32| {
         let g = GeneratorConfig {
             deadline_s: ctx.scenario.get_untracked().deadline_s,
+            team: Range::new(k, k),
+            nodes: if k > 1 {
+                Range::new(5 * k, 10 * k)
+            } else {
+                GeneratorConfig::default().nodes
+            },
             ..GeneratorConfig::default()
         };
         match generate(&g, &mut stream(ctx.seed.get_untracked(), 0)) {
@@ -42,6 +50,7 @@ pub(super) fn EditorControls(ctx: Ctx) -> impl IntoView {
         }
         ctx.selected.set(None);
     };
+    let random = move |_| random_team(ctx.scenario.get_untracked().team_size() as u32);
     let set_others = move |n: usize| {
         let s = ctx.scenario.get_untracked();
         let g = GeneratorConfig {
@@ -83,6 +92,14 @@ pub(super) fn EditorControls(ctx: Ctx) -> impl IntoView {
                 }
                 .into_any()
             }
+            Entity::Mate(i) | Entity::MateDestination(i) => {
+                let r = s.mates.get(i)?.radius;
+                view! {
+                    <label class="row">"radius "{number_input(move || r, move |v| ctx.apply(editor::try_edit(&ctx.scenario.get_untracked(), |x| if let Some(m) = x.mates.get_mut(i) { m.radius = v })))}</label>
+                    <div class="muted">"Drag its × to move where it lands."</div>
+                }
+                .into_any()
+            }
             Entity::Zone(_) => {
                 view! { <div class="muted">"Drag to move the zone."</div> }.into_any()
             }
@@ -102,6 +119,7 @@ pub(super) fn EditorControls(ctx: Ctx) -> impl IntoView {
                 {tool_button(Tool::Select, "Select / drag", "tool-select")}
                 {tool_button(Tool::AddNode, "+ Node", "tool-node")}
                 {tool_button(Tool::AddOther, "+ UAV", "tool-uav")}
+                {tool_button(Tool::AddHarvester, "+ Harvester", "tool-harvester")}
                 {tool_button(Tool::AddZone, "+ Zone", "tool-zone")}
             </div>
             {selection}
@@ -120,6 +138,11 @@ pub(super) fn EditorControls(ctx: Ctx) -> impl IntoView {
                 {move || format!("Deadline {:.0} s", ctx.scenario.get().deadline_s)}
                 <input type="range" min="30" max="300" step="10" prop:value=move || ctx.scenario.get().deadline_s.to_string()
                     on:input=move |ev| { let v: f64 = event_target_value(&ev).parse().unwrap_or(100.0); ctx.apply(editor::try_edit(&ctx.scenario.get_untracked(), |x| x.deadline_s = v)); } />
+            </label>
+            <label class="row">
+                {move || format!("Harvesters {} (a random mission)", ctx.scenario.get().team_size())}
+                <input type="range" min="1" max="8" step="1" data-testid="harvesters-range" prop:value=move || ctx.scenario.get().team_size().to_string()
+                    on:change=move |ev| random_team(event_target_value(&ev).parse().unwrap_or(1)) />
             </label>
             <label class="row">
                 {move || format!("Other UAVs {}", ctx.scenario.get().others.len())}

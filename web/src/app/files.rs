@@ -59,9 +59,17 @@ pub(super) fn FileControls(ctx: Ctx) -> impl IntoView {
         leptos::task::spawn_local(async move {
             match crate::presets::fetch_preset(&p).await {
                 Ok(s) => {
+                    let what = if s.team_size() > 1 {
+                        format!(
+                            "{} harvesters share the nodes; each flies its own copy of the policy, and the panel has a row for each",
+                            s.team_size()
+                        )
+                    } else {
+                        "the mission of the paper's figure, as the tables fly it".to_string()
+                    };
                     ctx.apply(Ok(s));
                     ctx.notice.set(Some(format!(
-                        "{}: the mission of the paper's figure, as the tables fly it. Press ▶ Play (or Space).",
+                        "{}: {what}. Press ▶ Play (or Space).",
                         p.label
                     )));
                 }
@@ -93,7 +101,7 @@ pub(super) fn FileControls(ctx: Ctx) -> impl IntoView {
             <h2>"Scenario file"</h2>
             <label class="row">
                 <select data-testid="paper-figures" on:change=load_preset>
-                    <option value="" selected=true disabled=true>"Paper's figures…"</option>
+                    <option value="" selected=true disabled=true>"Paper's figures and teams…"</option>
                     {move || presets.get().into_iter().map(|p| view! { <option value=p.id.clone()>{p.label.clone()}</option> }).collect_view()}
                 </select>
             </label>
@@ -133,7 +141,7 @@ pub(super) fn download(name: &str, text: &str) -> Result<(), String> {
     Ok(())
 }
 
-/// "Run 100 random missions".
+/// "Run 100 random missions" (of the map's team size).
 #[component]
 pub(super) fn BatchControls(ctx: Ctx) -> impl IntoView {
     let start = move |_| {
@@ -141,9 +149,12 @@ pub(super) fn BatchControls(ctx: Ctx) -> impl IntoView {
             ctx.error.set(Some("the policy is still loading".into()));
             return;
         };
-        let deadline = ctx.scenario.get_untracked().deadline_s;
+        // Random missions with the deadline and the team size of the mission on the map.
+        let current = ctx.scenario.get_untracked();
+        let k = current.team_size() as u32;
         let g = GeneratorConfig {
-            deadline_s: deadline,
+            deadline_s: current.deadline_s,
+            team: uav_core::config::Range::new(k, k),
             ..GeneratorConfig::default()
         };
         ctx.batch_result.set(None);
@@ -168,7 +179,7 @@ pub(super) fn BatchControls(ctx: Ctx) -> impl IntoView {
             })}
             {move || ctx.batch_result.get().map(|(label, s)| view! {
                 <table class="results" data-testid="batch-result">
-                    <tr><td colspan="2"><strong>{format!("{label}, {} missions (seed {})", s.episodes, ctx.seed.get())}</strong></td></tr>
+                    <tr><td colspan="2"><strong>{format!("{label}, {} missions (seed {}{})", s.episodes, ctx.seed.get(), { let k = ctx.scenario.get().team_size(); if k > 1 { format!(", teams of {k}") } else { String::new() } })}</strong></td></tr>
                     <tr><td>"SR"</td><td>{pct(s.sr)}</td></tr>
                     <tr><td>"DR"</td><td>{if s.dr.is_nan() { "—".to_string() } else { pct(s.dr) }}</td></tr>
                     <tr><td>"CR"</td><td>{pct(s.cr)}</td></tr>

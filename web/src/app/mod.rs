@@ -46,6 +46,8 @@ pub enum Tool {
     AddNode,
     /// Add another UAV.
     AddOther,
+    /// Add a harvesting team mate (SPEC.md, "Teams"; up to 8 members).
+    AddHarvester,
     /// Drag out a rectangular no-fly zone.
     AddZone,
 }
@@ -78,7 +80,7 @@ fn now() -> f64 {
 }
 
 /// The baselines' menu entries: id, label and description.
-fn baseline_entries() -> [(&'static str, &'static str, &'static str); 4] {
+fn baseline_entries() -> [(&'static str, &'static str, &'static str); 5] {
     [
         (
             "planner",
@@ -89,6 +91,11 @@ fn baseline_entries() -> [(&'static str, &'static str, &'static str); 4] {
             "planner-hover",
             "Planner, hovering (no learning)",
             "The planner before it learned to collect on the way: the shortest tour over the nodes, hovering above each until it is empty, behind the safety shield.",
+        ),
+        (
+            "planner-team",
+            "Team planner (no learning)",
+            "For a team of harvesters: the nodes split among the members before take-off so that their missions are about as long, each member flying the planner on its share behind the safety shield. With one UAV, the planner.",
         ),
         (
             "waypoints",

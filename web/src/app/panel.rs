@@ -41,7 +41,7 @@ fn split_shield(id: &str) -> (&str, bool) {
 
 /// Whether `base` is one of the planners (they always fly behind the shield).
 fn is_planner_id(base: &str) -> bool {
-    matches!(base, "planner" | "planner-hover")
+    matches!(base, "planner" | "planner-hover" | "planner-team")
 }
 
 /// The id that flies `base`, behind the shield or not (the planners always fly behind it).
@@ -248,7 +248,54 @@ pub(super) fn RunStatus(ctx: Ctx) -> impl IntoView {
                 .map(|r| {
                     let w = &r.world;
                     let rate = w.last_step().map_or(0.0, |o| o.mean_rate);
-                    let sep = if r.min_separation.is_finite() { format!("{:.2}", r.min_separation) } else { "—".into() };
+                    let sep_text = |x: f64| if x.is_finite() { format!("{x:.2}") } else { "—".into() };
+                    let sep = sep_text(r.typical().min_separation);
+                    let run_index = m.runs.iter().position(|x| std::ptr::eq(x, r)).unwrap_or(0);
+                    // A team: one row per harvester (its data, its link, its smallest
+                    // separation); a click on a row explains that member's moves.
+                    let team = (w.team().len() > 1).then(|| {
+                        let rows = w
+                            .team()
+                            .iter()
+                            .zip(&r.tracks)
+                            .enumerate()
+                            .map(|(k, (member, track))| {
+                                let colour = crate::render::MEMBER_COLOURS[k % crate::render::MEMBER_COLOURS.len()].0;
+                                let link = if member.status.arrived {
+                                    format!("landed at {:.1} s", member.status.mission_time_s.unwrap_or(0.0))
+                                } else {
+                                    w.last_team_step()
+                                        .get(k)
+                                        .and_then(|o| o.scheduled.map(|n| format!("node {} at {:.3} units/s", n + 1, o.mean_rate)))
+                                        .unwrap_or_else(|| "no link".into())
+                                };
+                                let explained = r.explained_member == k;
+                                view! {
+                                    <tr data-testid="harvester" class:explained=explained
+                                        title="click: explain this harvester's moves"
+                                        on:click=move |_| {
+                                            ctx.sim.update_value(|s| {
+                                                if let Some(run) = s.mission.as_mut().and_then(|m| m.runs.get_mut(run_index)) {
+                                                    run.explained_member = k;
+                                                }
+                                            });
+                                            ctx.tick.update(|t| *t += 1);
+                                        }>
+                                        <td><span class="swatch" style=format!("background:{colour}")></span>{format!("H{}", k + 1)}</td>
+                                        <td data-testid="harvester-data">{format!("{:.2}", member.collected)}</td>
+                                        <td>{link}</td>
+                                        <td>{sep_text(track.min_separation)}</td>
+                                    </tr>
+                                }
+                            })
+                            .collect::<Vec<_>>();
+                        view! {
+                            <table class="harvesters" data-testid="harvesters">
+                                <tr><th>"harvester"</th><th>"data"</th><th>"link"</th><th>"min sep."</th></tr>
+                                {rows}
+                            </table>
+                        }
+                    });
                     let warning = r.choice.map_warning(&scenario);
                     let deadline_note = r.choice.deadline_note(&scenario).map(|(text, trained)| view! {
                         <div class="warning" data-testid="deadline-note">
@@ -258,7 +305,7 @@ pub(super) fn RunStatus(ctx: Ctx) -> impl IntoView {
                             }>{format!("Use {trained:.0} s")}</button>
                         </div>
                     });
-                    let why = r.explanation().map(|e| {
+                    let why = r.explanation().map(|(who, e)| {
                         let actions = w.actions().actions();
                         let vetoed = e.vetoed.iter().filter(|&&v| v).count();
                         let chosen = actions.get(e.chosen).map_or(String::new(), |a| {
@@ -269,6 +316,7 @@ pub(super) fn RunStatus(ctx: Ctx) -> impl IntoView {
                         } else {
                             format!("{chosen}; {vetoed} of {} vetoed by the shield", actions.len())
                         };
+                        let text = if w.team().len() > 1 { format!("H{}: {text}", who + 1) } else { text };
                         view! {
                             <tr><td>"why this move"</td><td data-testid="why" data-cells=e.scores.len().to_string() data-vetoed=vetoed.to_string() data-target=e.target.is_some().to_string()>{text}</td></tr>
                         }
@@ -300,6 +348,7 @@ pub(super) fn RunStatus(ctx: Ctx) -> impl IntoView {
                                 <tr><td>"decision"</td><td data-testid="decision" data-us=decision_us title="observation, forward pass and choice, timed together over this mission's states after a warm-up pass">{decision}</td></tr>
                                 {why}
                             </table>
+                            {team}
                             <details><summary>"per node"</summary><ul>{nodes}</ul></details>
                         </div>
                     }

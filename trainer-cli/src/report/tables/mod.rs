@@ -150,7 +150,10 @@ fn cell_seed(
     others: &OthersConfig,
 ) -> u64 {
     let mut key = Digest::default();
-    key.bytes(format!("{id}|{g:?}|{noise:?}|{others:?}").as_bytes());
+    // A team of one, the default, leaves the generator's part of the key as it was before
+    // teams existed, so that the noise of every earlier cell stays what it was.
+    let generator = format!("{g:?}").replace(", team: Range { min: 1, max: 1 }", "");
+    key.bytes(format!("{id}|{generator}|{noise:?}|{others:?}").as_bytes());
     derive_seed(base, key.value())
 }
 
@@ -316,5 +319,12 @@ mod tests {
             cell_seed(3, "d3qn-s3", &g, noise, &others),
             "the test seed matters"
         );
+        // The seed recorded before teams existed (the published Table V's noise).
+        assert_eq!(base, 0x39ab_3d70_fd49_645d, "{base:#x}");
+        let team = GeneratorConfig {
+            team: Range::new(2, 2),
+            ..g.clone()
+        };
+        assert_ne!(base, seed("d3qn-s3", &team, noise, &others), "a team is another cell");
     }
 }
