@@ -7,8 +7,9 @@
 // screenshot; checks that a hostile share link is reported and leaves the default mission, and
 // that a 10 MB link, a file of 10 000 zones and a wrong-shaped policy are refused plainly, the
 // mission kept, with a frame within 200 ms; and
-// measures the first render, the frame rate with 20 other UAVs at 10x and the decision time
-// (`decision_us`: the app's mean over 1000 decisions at J = 20).
+// measures the first render, the frame rate with 20 other UAVs at 10x (with one harvester and
+// with a team of four) and the decision time (`decision_us`: the app's mean over 1000 decisions
+// at J = 20).
 import { chromium } from "playwright-core";
 import { writeFileSync } from "node:fs";
 
@@ -81,7 +82,7 @@ try {
   metrics.menu_groups = await page.locator("[data-testid=policy-a] optgroup").evaluateAll((gs) => gs.map((g) => `${g.label} (${g.children.length})`));
   const learned = await page.locator("[data-testid=policy-a] optgroup:not([label=Baselines]) option").count();
   if (learned < 1 || learned > 8) fail(`menu: ${learned} learned policies`);
-  if (metrics.menu_groups[metrics.menu_groups.length - 1] !== "Baselines (4)") fail(`menu: ${metrics.menu_groups}`);
+  if (metrics.menu_groups[metrics.menu_groups.length - 1] !== "Baselines (5)") fail(`menu: ${metrics.menu_groups}`);
   const labels = await page.locator("[data-testid=policy-a] option").allInnerTexts();
   if (labels.some((l) => l.length > 40)) fail(`menu: a label over 40 characters: ${labels}`);
   metrics.description = await page.locator("[data-testid=description]").innerText();
@@ -236,7 +237,7 @@ try {
   // The paper's figures: every preset loads, with its nodes and other UAVs, and no error.
   if (await page2.locator("[data-testid=error]").count()) await page2.locator("[data-testid=error] .dismiss").click();
   const presetIds = await page2.locator("[data-testid=paper-figures] option:not([disabled])").evaluateAll((os) => os.map((o) => [o.value, o.textContent]));
-  if (presetIds.length !== 11) fail(`paper's figures: ${presetIds.length} presets`);
+  if (presetIds.length !== 13) fail(`paper's figures and teams: ${presetIds.length} presets`);
   for (const [id, label] of presetIds) {
     await page2.selectOption("[data-testid=paper-figures]", id);
     await page2.waitForFunction((l) => (document.querySelector(".notice")?.textContent ?? "").startsWith(l), label, { timeout: 10000 });
@@ -246,6 +247,31 @@ try {
     if (rows !== n) fail(`preset ${id}: ${rows} nodes in the panel, label says ${n}`);
   }
   metrics.presets = presetIds.length;
+  // A team of four harvesters among 20 other UAVs: a row per harvester, the frame rate at 10x
+  // with four copies of the default policy, "why this move" for the harvester clicked.
+  await page2.selectOption("[data-testid=paper-figures]", "team4-n30-j20");
+  await page2.waitForFunction(() => (document.querySelector(".notice")?.textContent ?? "").startsWith("Team of 4"), null, { timeout: 10000 });
+  if ((await page2.locator("[data-testid=harvester]").count()) !== 4) fail("team: not one panel row per harvester");
+  await page2.locator("input[type=range]").first().fill("10");
+  await page2.click("[data-testid=play]");
+  await page2.waitForTimeout(2500);
+  const teamFps = await page2.locator("[data-testid=fps]").innerText();
+  metrics.fps_team4_20_uavs_10x = parseFloat(teamFps);
+  metrics.team_frame_work_ms = parseFloat(teamFps.split(", ")[1]);
+  await page2.locator("input[type=range]").first().fill("20");
+  await page2.locator("[data-testid=outcome]").waitFor({ timeout: 60000 });
+  metrics.team_outcome = await page2.locator("[data-testid=outcome]").innerText();
+  if (!/all 4 landed by|Collision|Deadline/.test(metrics.team_outcome)) fail(`team banner: ${metrics.team_outcome}`);
+  metrics.team_rows = await page2.locator("[data-testid=harvester-data]").allInnerTexts();
+  const shares = metrics.team_rows.map(parseFloat).reduce((a, b) => a + b, 0);
+  const teamData = parseFloat((await page2.locator("[data-testid=data]").first().innerText()).split(" of ")[0]);
+  if (Math.abs(shares - teamData) > 0.02) fail(`team: the rows' data ${shares} is not the team's ${teamData}`);
+  await page2.click("[data-testid=reset]");
+  await page2.check("[data-testid=explain]");
+  await page2.locator("[data-testid=harvester]").nth(2).click();
+  await page2.waitForFunction(() => (document.querySelector("[data-testid=why]")?.textContent ?? "").startsWith("H3:"), null, { timeout: 10000 });
+  await page2.uncheck("[data-testid=explain]");
+  await page2.screenshot({ path: shot.replace(/\.png$/, "-team.png") });
   await page2.selectOption("[data-testid=paper-figures]", "fig8-j20");
   await page2.waitForFunction(() => (document.querySelector(".notice")?.textContent ?? "").startsWith("Fig. 8: N = 6, D = 1, J = 20"));
   await page2.screenshot({ path: shot.replace(/\.png$/, "-preset.png") });
