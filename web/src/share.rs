@@ -34,6 +34,15 @@ mod tests {
         assert_eq!(decode(&format!("#view=2&{f}")).unwrap(), Some(s));
         assert_eq!(decode("").unwrap(), None);
         assert_eq!(decode("#other=1").unwrap(), None);
+        // A team's mission travels whole: every member (`uavs`).
+        let g = GeneratorConfig {
+            team: uav_core::config::Range::new(4, 4),
+            ..GeneratorConfig::default()
+        };
+        let team = generate(&g, &mut stream(8, 1)).unwrap();
+        let back = decode(&encode(&team)).unwrap().unwrap();
+        assert_eq!(back.team_size(), 4);
+        assert_eq!(back, team);
     }
 
     #[test]
