@@ -1,5 +1,5 @@
 //! Teams of harvesting UAVs from the command line (SPEC.md, "Teams"): generate, simulate and
-//! evaluate a team's missions, and the commands that fly one UAV refuse `--team` by name.
+//! evaluate a team's missions, and `train`, which flies one UAV, refuses `--team` by name.
 
 use std::process::{Command, Output};
 

@@ -19,10 +19,7 @@ pub fn run_with(args: DistilArgs, command: &str) -> Result<()> {
     let teacher = PolicyFile::from_json(&text)
         .with_context(|| format!("{} is not a valid policy file", args.teacher.display()))?;
     let setting = args.setting.map_or(teacher.setting, Into::into);
-    let mut cfg = DistilConfig::new(
-        &args.name,
-        args.generator.one_uav_config(setting, "distil")?,
-    );
+    let mut cfg = DistilConfig::new(&args.name, args.generator.to_config(setting)?);
     cfg.setting = args.setting.map(Into::into);
     cfg.seed = args.seed;
     cfg.rounds = args.rounds;

@@ -1,6 +1,7 @@
 //! The data of a distillation run: missions flown by the teacher (round 0) or the student
 //! (DAgger's later rounds), each observation recorded with the teacher's Q values (below the
-//! refused actions' when the teacher is behind the shield).
+//! refused actions' when the teacher is behind the shield). A team's mission gives a row per
+//! airborne member and step, each from its member's view (SPEC.md, "Teams").
 
 use anyhow::{Context, Result};
 use rand::RngExt;
@@ -53,7 +54,11 @@ pub(super) fn fly(
 ) -> Result<Flight> {
     let mut rng = stream(cfg.seed, k);
     let scenario = generate(&cfg.generator, &mut rng).context("cannot generate a scenario")?;
-    let mut world = World::new(env, &scenario).context("cannot build a world")?;
+    // A team's mission (`--team`): every airborne member's state is a row, labelled from
+    // that member's view; one member is the paper's mission, as before.
+    let mut world = World::new_team(env, &scenario).context("cannot build a world")?;
+    let members = world.team().len();
+    let mut actions = vec![0; members];
     let inputs = teacher.standardizer.mean.len();
     let student_inputs = student_inputs(cfg, env, student_sensing, inputs);
     let n_actions = world.actions().len();
@@ -79,63 +84,70 @@ pub(super) fn fly(
     };
     let own_view = cfg.blind || cfg.layout.is_some() || noise.is_active();
     while !world.is_done() {
-        observer.observe_as(
-            &world,
-            &env.sensing,
-            SensingNoise::default(),
-            None,
-            &mut raw,
-        );
-        raw.resize(inputs, 0.0);
-        x.clone_from(&raw);
-        teacher.standardizer.apply(&mut x);
-        teacher.net.forward(&x, &mut scratch, &mut qt);
-        let mut refused = false;
-        if let Some(shield) = &cfg.shield {
-            let mask = action_mask(&world, shield, &mut safety);
-            refused = (0..n_actions).any(|i| !in_mask(mask, i));
-            below_refused(&mut qt, mask, cfg.shield_gap);
-        }
-        // What the student sees: the teacher's observation, unless it is blind to the others,
-        // senses them with noise or lays its observation out otherwise.
-        let seen = if own_view {
+        for (member, chosen) in actions.iter_mut().enumerate() {
+            if world.team()[member].status.arrived {
+                continue;
+            }
+            world.view_as(member);
             observer.observe_as(
                 &world,
-                student_sensing,
-                noise,
-                Some(&mut noise_rng),
-                &mut own,
+                &env.sensing,
+                SensingNoise::default(),
+                None,
+                &mut raw,
             );
-            own.resize(student_inputs, 0.0);
-            &own
-        } else {
-            &raw
-        };
-        data.obs.extend_from_slice(seen);
-        data.q.extend_from_slice(&qt);
-        data.refused.push(refused);
-        let greedy = match student {
-            Some(s) => {
-                x.clone_from(seen);
-                s.standardizer.apply(&mut x);
-                s.net.forward(&x, &mut scratch, &mut qs);
-                let a = argmax(&qs);
-                let best = qt[argmax(&qt)];
-                decided += 1;
-                agreed += u64::from(a == argmax(&qt));
-                regret += f64::from(best - qt[a]);
-                random_regret += f64::from(best)
-                    - qt.iter().map(|&v| f64::from(v)).sum::<f64>() / n_actions as f64;
-                a
+            raw.resize(inputs, 0.0);
+            x.clone_from(&raw);
+            teacher.standardizer.apply(&mut x);
+            teacher.net.forward(&x, &mut scratch, &mut qt);
+            let mut refused = false;
+            if let Some(shield) = &cfg.shield {
+                let mask = action_mask(&world, shield, &mut safety);
+                refused = (0..n_actions).any(|i| !in_mask(mask, i));
+                below_refused(&mut qt, mask, cfg.shield_gap);
             }
-            None => argmax(&qt),
-        };
-        let action = if rng.random::<f64>() < cfg.epsilon {
-            rng.random_range(0..n_actions)
-        } else {
-            greedy
-        };
-        world.step(action);
+            // What the student sees: the teacher's observation, unless it is blind to the others,
+            // senses them with noise or lays its observation out otherwise.
+            let seen = if own_view {
+                observer.observe_as(
+                    &world,
+                    student_sensing,
+                    noise,
+                    Some(&mut noise_rng),
+                    &mut own,
+                );
+                own.resize(student_inputs, 0.0);
+                &own
+            } else {
+                &raw
+            };
+            data.obs.extend_from_slice(seen);
+            data.q.extend_from_slice(&qt);
+            data.refused.push(refused);
+            let greedy = match student {
+                Some(s) => {
+                    x.clone_from(seen);
+                    s.standardizer.apply(&mut x);
+                    s.net.forward(&x, &mut scratch, &mut qs);
+                    let a = argmax(&qs);
+                    let best = qt[argmax(&qt)];
+                    decided += 1;
+                    agreed += u64::from(a == argmax(&qt));
+                    regret += f64::from(best - qt[a]);
+                    random_regret += f64::from(best)
+                        - qt.iter().map(|&v| f64::from(v)).sum::<f64>() / n_actions as f64;
+                    a
+                }
+                None => argmax(&qt),
+            };
+            *chosen = if rng.random::<f64>() < cfg.epsilon {
+                rng.random_range(0..n_actions)
+            } else {
+                greedy
+            };
+        }
+        world.view_as(0);
+        world.step_team(&actions);
     }
     Ok(Flight {
         data,

@@ -274,3 +274,41 @@ fn bad_settings_name_the_field() {
     c.shield = Some(ShieldConfig { margin: 0.0 });
     assert!(c.validate().is_ok());
 }
+
+#[test]
+fn a_teams_mission_gives_a_row_per_airborne_member_and_step() {
+    let teacher = d3qn_s1();
+    let t = Teacher {
+        net: teacher.network().unwrap(),
+        standardizer: teacher.standardizer.clone(),
+    };
+    let env = teacher.env.for_evaluation();
+    let mut cfg = DistilConfig::new(
+        "team",
+        GeneratorConfig {
+            team: uav_core::config::Range::new(3, 3),
+            ..GeneratorConfig::default()
+        },
+    );
+    cfg.epsilon = 0.0;
+    let inputs = t.standardizer.mean.len();
+    let n_actions = t.net.outputs();
+    let f = fly(&env, &env.sensing, &cfg, &t, None, 0).unwrap();
+    let rows = f.data.q.len() / n_actions;
+    assert_eq!(f.data.obs.len(), rows * inputs);
+    // The same mission flown by three copies of the teacher, counting the airborne members'
+    // decisions step by step.
+    let s = generate(&cfg.generator, &mut uav_core::rng::stream(cfg.seed, 0)).unwrap();
+    assert_eq!(s.team_size(), 3);
+    let mut w = World::new_team(&env, &s).unwrap();
+    let mut copies: Vec<_> = (0..3)
+        .map(|_| uav_core::qnet::QPolicy::from_file(&teacher).unwrap())
+        .collect();
+    let mut decisions = 0;
+    let outcome = uav_core::trajectory::run_team_with(&mut w, &mut copies, |w| {
+        decisions += w.last_team_step().iter().filter(|o| o.action.is_some()).count();
+    });
+    assert_eq!(rows, decisions, "one row per airborne member and step");
+    assert!(rows > w.steps() as usize, "more than one member decided most steps");
+    assert_eq!(f.outcome, outcome, "the team's outcome");
+}

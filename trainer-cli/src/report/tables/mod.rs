@@ -325,6 +325,10 @@ mod tests {
             team: Range::new(2, 2),
             ..g.clone()
         };
-        assert_ne!(base, seed("d3qn-s3", &team, noise, &others), "a team is another cell");
+        assert_ne!(
+            base,
+            seed("d3qn-s3", &team, noise, &others),
+            "a team is another cell"
+        );
     }
 }
