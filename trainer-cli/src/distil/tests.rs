@@ -306,9 +306,16 @@ fn a_teams_mission_gives_a_row_per_airborne_member_and_step() {
         .collect();
     let mut decisions = 0;
     let outcome = uav_core::trajectory::run_team_with(&mut w, &mut copies, |w| {
-        decisions += w.last_team_step().iter().filter(|o| o.action.is_some()).count();
+        decisions += w
+            .last_team_step()
+            .iter()
+            .filter(|o| o.action.is_some())
+            .count();
     });
     assert_eq!(rows, decisions, "one row per airborne member and step");
-    assert!(rows > w.steps() as usize, "more than one member decided most steps");
+    assert!(
+        rows > w.steps() as usize,
+        "more than one member decided most steps"
+    );
     assert_eq!(f.outcome, outcome, "the team's outcome");
 }
