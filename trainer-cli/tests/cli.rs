@@ -270,7 +270,11 @@ fn the_shipped_paper_figure_scenarios_are_what_the_command_writes() {
         .map(|e| e.unwrap().file_name().into_string().unwrap())
         .collect();
     names.sort();
-    assert_eq!(names.len(), 12, "11 missions and the index: {names:?}");
+    assert_eq!(
+        names.len(),
+        14,
+        "11 missions of the paper's figures, 2 team missions and the index: {names:?}"
+    );
     for name in &names {
         let fresh = std::fs::read_to_string(dir.join(name)).unwrap();
         let committed = std::fs::read_to_string(shipped.join(name))
