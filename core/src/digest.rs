@@ -102,13 +102,8 @@ pub fn episode_digest(world: &mut World, policy: &mut dyn Policy) -> Digest {
         d.f64(out.min_clearance);
         d.world(world);
     }
-    let st = world.status();
-    d.u64(
-        st.arrived as u64
-            | (st.collided_uav as u64) << 1
-            | (st.collided_zone as u64) << 2
-            | (st.timed_out as u64) << 3,
-    );
+    // One UAV never collides with a team mate: the bits are the ones recorded before teams.
+    d.u64(status_bits(world.status()));
     d
 }
 

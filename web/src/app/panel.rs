@@ -245,12 +245,12 @@ pub(super) fn RunStatus(ctx: Ctx) -> impl IntoView {
             let Some(m) = s.mission.as_ref() else { return Vec::new() };
             m.runs
                 .iter()
-                .map(|r| {
+                .enumerate()
+                .map(|(run_index, r)| {
                     let w = &r.world;
                     let rate = w.last_step().map_or(0.0, |o| o.mean_rate);
                     let sep_text = |x: f64| if x.is_finite() { format!("{x:.2}") } else { "—".into() };
                     let sep = sep_text(r.typical().min_separation);
-                    let run_index = m.runs.iter().position(|x| std::ptr::eq(x, r)).unwrap_or(0);
                     // A team: one row per harvester (its data, its link, its smallest
                     // separation); a click on a row explains that member's moves.
                     let team = (w.team().len() > 1).then(|| {
