@@ -33,8 +33,9 @@ pub fn assess(world: &World, out: &mut Vec<ActionSafety>) {
     assess_member(world, world.viewer(), out);
 }
 
-/// [`assess`] for team member `member`: its clearance to every sensed UAV, the other UAVs and
-/// its airborne team mates alike (SPEC.md, "Teams"); a mate is taken to fly on at its velocity,
+/// [`assess`] for team member `member`: its clearance to every sensed UAV and to its airborne
+/// team mates, at any distance since they broadcast where they are (SPEC.md, "Teams"); a mate
+/// is taken to fly on at its velocity,
 /// to hover, or to fly at full speed on its heading or turned as far as a step allows,
 /// whichever comes closest.
 pub fn assess_member(world: &World, member: usize, out: &mut Vec<ActionSafety>) {
@@ -73,7 +74,9 @@ pub fn assess_member(world: &World, member: usize, out: &mut Vec<ActionSafety>) 
         for (position, velocity, r, mate) in sensed.clone() {
             let rel = position - uav.position;
             let gap = rel.length();
-            if gap > radius {
+            // Other UAVs are tested within the sensing radius; team mates broadcast where
+            // they are (SPEC.md, "Teams"), so they are tested wherever they are.
+            if gap > radius && mate.is_none() {
                 continue;
             }
             let mut d = closest_approach_stopping(rel, velocity, v, move_time, dt);

@@ -18,13 +18,20 @@
 //! gap between the typical UAV's disc and the disc of a UAV in its neighbour slots over the
 //! next step if it took the action and they kept their (sensed) velocities, capped at the
 //! sensing radius: the shield's clearance, computed from the state's own neighbours.
+//! Layout `guarded-all` counts every sensed UAV in the clearances. Layout `team` (a team's
+//! member) is `guarded-all` whose node slots hold only the member's share of the nodes, as
+//! set by [`Observer::set_owners`] (every node when none is set), and whose clearances are
+//! the shield's own ([`crate::lookahead::ActionSafety::closing_clearance`], from the true
+//! positions): every airborne mate counts wherever it is, as one that may stop or fly off at
+//! full speed. With one UAV these are `guarded-all`'s but for a step that lands, which stops
+//! at the landing point as the world stops it.
 //! Standardisation with μ, σ belongs to the policy, not here.
 
 use rand::RngExt;
 
 use crate::config::{EnvConfig, ObservationLayout, PowerScale, SensingConfig};
 use crate::geometry::{Vec2, angle_of, closest_approach, to_frame, unit, wrap_angle};
-use crate::lookahead::step_enters_zone_for;
+use crate::lookahead::{ActionSafety, assess_member, step_enters_zone_for};
 use crate::radio::linear_to_db;
 use crate::rng::WorldRng;
 use crate::world::World;
@@ -45,7 +52,7 @@ pub fn observation_len(env: &EnvConfig) -> usize {
         ObservationLayout::Paper => base,
         ObservationLayout::Mapped => base + cfg.rays + 2,
         ObservationLayout::Flagged => base + cfg.rays + 2 + action_count(env),
-        ObservationLayout::Guarded | ObservationLayout::GuardedAll => {
+        ObservationLayout::Guarded | ObservationLayout::GuardedAll | ObservationLayout::Team => {
             base + cfg.rays + 2 + 2 * action_count(env)
         }
     }
@@ -122,12 +129,31 @@ pub struct Observer {
     sensed: Vec<(Vec2, Vec2, f64)>,
     /// Each action's step velocity (the `flagged` and `guarded` layouts).
     velocities: Vec<Vec2>,
+    /// The member each node belongs to (layout `team`): a member observes only its own.
+    owners: Option<Vec<usize>>,
+    /// Each action's safety (layout `team`, whose clearances are the shield's).
+    safety: Vec<ActionSafety>,
 }
 
 impl Observer {
     /// Empty scratch space.
     pub fn new() -> Self {
         Self::default()
+    }
+
+    /// The member each node of the mission belongs to (indexed like the world's nodes), or
+    /// `None` for every node to every member. Only the `team` layout reads it: a member's
+    /// node slots then hold the nearest active nodes of its own share.
+    pub fn set_owners(&mut self, owners: Option<Vec<usize>>) {
+        self.owners = owners;
+    }
+
+    /// Whether `member` observes node `i` under `layout`.
+    fn observes_node(&self, layout: ObservationLayout, member: usize, i: usize) -> bool {
+        match (&self.owners, layout) {
+            (Some(owners), ObservationLayout::Team) => owners.get(i).is_none_or(|&m| m == member),
+            _ => true,
+        }
     }
 
     /// Writes the raw (unstandardised) observation of `world` into `out`, which is resized to
@@ -228,7 +254,7 @@ impl Observer {
         // What is sensed of them, nearest first: the neighbour slots' UAVs, and with
         // `guarded-all` every other sensed one after them (noise drawn in that order).
         let noisy = noise.is_active();
-        let sensed = if cfg.layout == ObservationLayout::GuardedAll {
+        let sensed = if cfg.layout.clears_all_sensed() {
             self.near.len()
         } else {
             self.near.len().min(cfg.max_neighbors)
@@ -266,7 +292,7 @@ impl Observer {
             } else {
                 0.0
             });
-            if n.is_active() {
+            if n.is_active() && self.observes_node(cfg.layout, member, i) {
                 self.near.push((d2, i));
             }
         }
@@ -337,7 +363,18 @@ impl Observer {
                 });
             }
         }
-        if cfg.layout.has_clearances() {
+        if cfg.layout == ObservationLayout::Team {
+            // What the shield tests: the closing clearance to the sensed UAVs and to every
+            // airborne mate, which may stop or fly off at full speed (true positions).
+            assess_member(world, member, &mut self.safety);
+            for s in &self.safety {
+                push(if cfg.sense_others {
+                    s.closing_clearance.min(cfg.radius)
+                } else {
+                    cfg.radius
+                });
+            }
+        } else if cfg.layout.has_clearances() {
             let dt = world.config().world.dt;
             for &v in &self.velocities {
                 let mut clearance = cfg.radius;
@@ -359,5 +396,7 @@ fn uniform_vec(rng: &mut WorldRng, u: f64) -> Vec2 {
     }
 }
 
+#[cfg(test)]
+mod team_tests;
 #[cfg(test)]
 mod tests;

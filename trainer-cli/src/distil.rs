@@ -103,6 +103,10 @@ pub struct DistilConfig {
     /// The student's observation layout, when it is not the teacher's (e.g. `guarded-all`,
     /// which shows it every UAV the teacher's shield checks). Default none (the teacher's).
     pub layout: Option<ObservationLayout>,
+    /// The layout the teacher observes through, when it is not its file's (one of the same
+    /// length: e.g. a `guarded-all` teacher flying a team's member through `team`, its own
+    /// share of the nodes). Default none (its file's).
+    pub teacher_layout: Option<ObservationLayout>,
 }
 
 impl DistilConfig {
@@ -128,6 +132,7 @@ impl DistilConfig {
             refused_weight: 1,
             noise: 0.0,
             layout: None,
+            teacher_layout: None,
         }
     }
 
@@ -252,7 +257,16 @@ pub fn distil(
         net: teacher.network().context("the teacher's network")?,
         standardizer: teacher.standardizer.clone(),
     };
-    let env = teacher.env.for_evaluation();
+    let mut env = teacher.env.for_evaluation();
+    if let Some(layout) = cfg.teacher_layout {
+        let own = observation_len(&env);
+        env.sensing.layout = layout;
+        anyhow::ensure!(
+            observation_len(&env) == own,
+            "teacher_layout: the teacher's network takes {own} inputs, layout {layout:?} gives {}",
+            observation_len(&env)
+        );
+    }
     let student_sensing = student_env(cfg, teacher).sensing;
     let inputs = student_inputs(cfg, &env, &student_sensing, t.standardizer.mean.len());
     let n_actions = t.net.outputs();

@@ -184,17 +184,33 @@ pub enum ObservationLayout {
     /// Same length as `Guarded`.
     #[serde(rename = "guarded-all")]
     GuardedAll,
+    /// `GuardedAll` for a team's member (beyond the paper; SPEC.md, "Teams"): its node slots
+    /// hold the nearest active nodes of the member's own share of the team's split (the team
+    /// planner's, computed before take-off from the scenario, which every member knows), so
+    /// each member flies its share and leaves its mates'; its clearances are the shield's
+    /// (every airborne mate counted wherever it is, as one that may stop or fly off at full
+    /// speed). Same length as `Guarded`.
+    Team,
 }
 
 impl ObservationLayout {
-    /// Whether the layout holds one zone flag per action (`flagged` and both `guarded`s).
+    /// Whether the layout holds one zone flag per action (`flagged`, both `guarded`s, `team`).
     pub fn has_zone_flags(self) -> bool {
-        matches!(self, Self::Flagged | Self::Guarded | Self::GuardedAll)
+        matches!(
+            self,
+            Self::Flagged | Self::Guarded | Self::GuardedAll | Self::Team
+        )
     }
 
-    /// Whether the layout holds one clearance per action (both `guarded`s).
+    /// Whether the layout holds one clearance per action (both `guarded`s and `team`).
     pub fn has_clearances(self) -> bool {
-        matches!(self, Self::Guarded | Self::GuardedAll)
+        matches!(self, Self::Guarded | Self::GuardedAll | Self::Team)
+    }
+
+    /// Whether each action's clearance counts every sensed UAV, not only the neighbour slots'
+    /// (`guarded-all` and `team`).
+    pub fn clears_all_sensed(self) -> bool {
+        matches!(self, Self::GuardedAll | Self::Team)
     }
 }
 

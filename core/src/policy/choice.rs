@@ -381,7 +381,8 @@ impl PolicyChoice {
             ),
             ObservationLayout::Flagged
             | ObservationLayout::Guarded
-            | ObservationLayout::GuardedAll => format!(
+            | ObservationLayout::GuardedAll
+            | ObservationLayout::Team => format!(
                 "{id} was trained on one fixed map; it sees these zones through its range readings and a zone flag per action, but expect it to fly less well than on its own map."
             ),
         })

@@ -2,6 +2,8 @@
 //! [`Policy`] and as a [`Scored`] policy for the shield: observe, standardise, forward, argmax.
 
 use crate::actions::ActionIndex;
+use crate::config::ObservationLayout;
+use crate::policy::planner::team::node_owners;
 use crate::policy::{Explanation, Policy, Scored};
 use crate::qnet::{QPolicy, argmax};
 use crate::world::World;
@@ -9,6 +11,17 @@ use crate::world::World;
 impl Policy for QPolicy {
     fn name(&self) -> &str {
         &self.name
+    }
+
+    /// A policy of layout `team` learns its member's share of the nodes at take-off (the team
+    /// planner's split, [`node_owners`]); any other layout has nothing to prepare.
+    fn reset(&mut self, world: &World) {
+        let owners = if self.env.sensing.layout == ObservationLayout::Team {
+            node_owners(world)
+        } else {
+            None
+        };
+        self.observer.set_owners(owners);
     }
 
     fn act(&mut self, world: &World) -> ActionIndex {

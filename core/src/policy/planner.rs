@@ -190,6 +190,17 @@ impl Planner {
         }
     }
 
+    /// The roadmap of `world`'s zones and its nodes' collection points: what a plan (and a
+    /// team's split) is made on.
+    fn prepare_map(&mut self, world: &World) {
+        self.roadmap = Roadmap::new(world.zones(), world.area(), self.cfg.zone_clearance);
+        self.centres = world
+            .nodes()
+            .iter()
+            .map(|n| self.collection_point(world, n.position))
+            .collect();
+    }
+
     /// The name written into trajectory files: `planner`, or `planner-team` when it splits a
     /// team's nodes.
     fn id(&self) -> &'static str {
@@ -491,12 +502,7 @@ impl Scored for Planner {
     }
 
     fn reset(&mut self, world: &World) {
-        self.roadmap = Roadmap::new(world.zones(), world.area(), self.cfg.zone_clearance);
-        self.centres = world
-            .nodes()
-            .iter()
-            .map(|n| self.collection_point(world, n.position))
-            .collect();
+        self.prepare_map(world);
         self.points = self.centres.clone();
         self.radio = world.radio().clone();
         self.radio.substeps = self.radio.substeps.min(SIM_SUBSTEPS);

@@ -47,6 +47,9 @@ pub enum LayoutArg {
     /// `guarded` with each clearance to every sensed UAV, not only the neighbour slots (what
     /// the shield checks, beyond the paper).
     GuardedAll,
+    /// `guarded-all` whose node slots hold only the member's own share of a team's nodes
+    /// (the team planner's split; a team of one sees every node, as `guarded-all`).
+    Team,
 }
 
 impl From<LayoutArg> for uav_core::config::ObservationLayout {
@@ -57,6 +60,7 @@ impl From<LayoutArg> for uav_core::config::ObservationLayout {
             LayoutArg::Flagged => Self::Flagged,
             LayoutArg::Guarded => Self::Guarded,
             LayoutArg::GuardedAll => Self::GuardedAll,
+            LayoutArg::Team => Self::Team,
         }
     }
 }
@@ -279,6 +283,10 @@ pub struct DistilArgs {
     /// action's clearance to every sensed UAV, which is what the teacher's shield checks
     #[arg(long, value_enum)]
     pub layout: Option<LayoutArg>,
+    /// The layout the teacher observes through instead of its file's, of the same length
+    /// (e.g. `team`: a `guarded-all` teacher flies each team member on its own share).
+    #[arg(long, value_enum)]
+    pub teacher_layout: Option<LayoutArg>,
     /// The student's setting, recorded in its file, whose deadline the data and validation
     /// missions have (unless --deadline says otherwise). Default: the teacher's. A student of
     /// another setting keeps its teacher's rewards in its file: they are what it imitates.

@@ -35,6 +35,7 @@ pub fn run_with(args: DistilArgs, command: &str) -> Result<()> {
     cfg.refused_weight = args.refused_weight;
     cfg.noise = args.noise;
     cfg.layout = args.layout.map(Into::into);
+    cfg.teacher_layout = args.teacher_layout.map(Into::into);
     cfg.shield_gap = args.shield_gap;
     if args.shielded_teacher {
         cfg.shield = Some(uav_core::shield::ShieldConfig {

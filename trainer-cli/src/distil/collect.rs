@@ -6,8 +6,9 @@
 use anyhow::{Context, Result};
 use rand::RngExt;
 use uav_core::EnvConfig;
-use uav_core::config::SensingConfig;
+use uav_core::config::{ObservationLayout, SensingConfig};
 use uav_core::observation::{Observer, SensingNoise};
+use uav_core::policy::planner::team::node_owners;
 use uav_core::qnet::{Scratch, argmax};
 use uav_core::rng::stream;
 use uav_core::scenario::generate;
@@ -63,6 +64,12 @@ pub(super) fn fly(
     let student_inputs = student_inputs(cfg, env, student_sensing, inputs);
     let n_actions = world.actions().len();
     let mut observer = Observer::new();
+    // A `team` layout (the teacher's or the student's) shows each member its own share.
+    if env.sensing.layout == ObservationLayout::Team
+        || student_sensing.layout == ObservationLayout::Team
+    {
+        observer.set_owners(node_owners(&world));
+    }
     let (mut raw, mut own, mut x) = (Vec::new(), Vec::new(), Vec::new());
     let mut scratch = Scratch::default();
     let (mut qt, mut qs) = (vec![0.0f32; n_actions], vec![0.0f32; n_actions]);

@@ -319,3 +319,48 @@ fn a_teams_mission_gives_a_row_per_airborne_member_and_step() {
     );
     assert_eq!(f.outcome, outcome, "the team's outcome");
 }
+
+#[test]
+fn a_teacher_seen_through_another_layout_must_take_as_many_inputs() {
+    let teacher = d3qn_s1();
+    let mut cfg = one_short_round("relaid", GeneratorConfig::default());
+    cfg.teacher_layout = Some(ObservationLayout::Team);
+    let e = distil(&cfg, &teacher, None, BTreeMap::new(), &mut |_| {})
+        .err()
+        .expect("the team layout gives the mapped teacher too many inputs")
+        .to_string();
+    assert!(
+        e.starts_with(
+            "teacher_layout: the teacher's network takes 69 inputs, layout Team gives 139"
+        ),
+        "{e}"
+    );
+}
+
+/// A `guarded-all` teacher flying each member of a team of three on its own share (`team`),
+/// into a `team` student: rows from every member, a student file of the team layout.
+#[test]
+fn a_team_student_learns_from_a_teacher_flying_each_members_share() {
+    let teacher = PolicyFile::from_json(include_str!(
+        "../../../static/policies/d3qn-s1-distilled.json"
+    ))
+    .unwrap();
+    let g = GeneratorConfig {
+        team: uav_core::config::Range::new(3, 3),
+        nodes: uav_core::config::Range::new(15, 15),
+        ..GeneratorConfig::default()
+    };
+    let mut cfg = one_short_round("team", g);
+    cfg.teacher_layout = Some(ObservationLayout::Team);
+    cfg.layout = Some(ObservationLayout::Team);
+    let out = distil(&cfg, &teacher, None, BTreeMap::new(), &mut |_| {}).unwrap();
+    assert_eq!(out.policy.env.sensing.layout, ObservationLayout::Team);
+    assert_eq!(out.policy.layers[0].inputs, 139);
+    let round = &out.rounds[0];
+    assert!(
+        round.added > 2 * 3 * 10,
+        "{} rows from two missions of three",
+        round.added
+    );
+    PolicyFile::from_json(&out.policy.to_json()).expect("the student's file loads");
+}

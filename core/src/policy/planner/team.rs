@@ -220,6 +220,22 @@ impl Planner {
     }
 }
 
+/// The member each of `world`'s nodes goes to under the team planner's split (what
+/// `planner-team` flies; the same for every member), computed from the world as it is (call it
+/// at take-off); `None` for a team of one or a mission without nodes.
+pub fn node_owners(world: &World) -> Option<Vec<usize>> {
+    let cfg = PlannerConfig {
+        split: true,
+        ..PlannerConfig::default()
+    };
+    if !splits(&cfg, world) {
+        return None;
+    }
+    let mut planner = Planner::new(cfg);
+    planner.prepare_map(world);
+    Some(planner.team_split(world))
+}
+
 /// Whether `cfg` splits a team's nodes (and the team has more than one member).
 pub(super) fn splits(cfg: &PlannerConfig, world: &World) -> bool {
     cfg.split && world.team().len() > 1 && !world.nodes().is_empty()
@@ -248,6 +264,41 @@ mod tests {
             link_s: link_s.to_vec(),
             speed: 5.0,
         }
+    }
+
+    /// `node_owners` is the split `planner-team` flies: each member skips exactly the nodes
+    /// it does not own; a team of one has no split.
+    #[test]
+    fn node_owners_are_the_team_planners_split() {
+        use crate::config::{EnvConfig, GeneratorConfig, Range};
+        use crate::policy::Scored;
+        let g = GeneratorConfig {
+            team: Range::new(3, 3),
+            nodes: Range::new(15, 15),
+            ..GeneratorConfig::default()
+        };
+        let s = crate::scenario::generate(&g, &mut crate::rng::stream(5, 0)).unwrap();
+        let mut world = World::new_team(&EnvConfig::default(), &s).unwrap();
+        let owners = node_owners(&world).expect("a team of three splits");
+        assert_eq!(owners.len(), 15);
+        assert!((0..3).all(|m| owners.contains(&m)), "{owners:?}");
+        for m in 0..3 {
+            world.view_as(m);
+            let mut p = Planner::new(PlannerConfig {
+                split: true,
+                ..PlannerConfig::default()
+            });
+            Scored::reset(&mut p, &world);
+            let mine: Vec<bool> = owners.iter().map(|&o| o == m).collect();
+            let kept: Vec<bool> = p.skipped.iter().map(|&s| !s).collect();
+            assert_eq!(kept, mine, "member {m}");
+        }
+        let one = GeneratorConfig::default();
+        let s = crate::scenario::generate(&one, &mut crate::rng::stream(5, 1)).unwrap();
+        assert_eq!(
+            node_owners(&World::new_team(&EnvConfig::default(), &s).unwrap()),
+            None
+        );
     }
 
     #[test]
