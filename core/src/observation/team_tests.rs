@@ -130,8 +130,9 @@ fn a_team_of_one_observes_through_team_as_through_guarded_all() {
     let mut w = World::new_team(&cfg, &s).unwrap();
     let mut all = cfg.clone();
     all.sensing.layout = ObservationLayout::GuardedAll;
+    // A team of one has no split (the planner's `node_owners` is `None`): one owner for all.
     let mut obs = Observer::new();
-    obs.set_owners(crate::policy::planner::team::node_owners(&w));
+    obs.set_owners(Some(vec![0]));
     for _ in 0..3 {
         let team = view(&mut obs, &w, 0, &cfg);
         let guarded = view(&mut obs, &w, 0, &all);
