@@ -248,9 +248,10 @@ try {
   }
   metrics.presets = presetIds.length;
   // A team of four harvesters among 20 other UAVs: a row per harvester, the frame rate at 10x
-  // with four copies of the default policy, "why this move" for the harvester clicked.
+  // with the team policy (each member on its share), "why this move" for the harvester clicked.
   await page2.selectOption("[data-testid=paper-figures]", "team4-n30-j20");
   await page2.waitForFunction(() => (document.querySelector(".notice")?.textContent ?? "").startsWith("Team of 4"), null, { timeout: 10000 });
+  await pick(page2, "a", "d3qn-team");
   if ((await page2.locator("[data-testid=harvester]").count()) !== 4) fail("team: not one panel row per harvester");
   await page2.locator("input[type=range]").first().fill("10");
   await page2.click("[data-testid=play]");

@@ -11,13 +11,13 @@
 
 use std::path::{Path, PathBuf};
 
-use uav_core::config::{GeneratorConfig, Range, Setting};
+use uav_core::config::{GeneratorConfig, ObservationLayout, Range, Setting};
 use uav_core::metrics::Tally;
 use uav_core::qnet::{Algo, PolicyFile, QPolicy};
 use uav_core::rng::stream;
 use uav_core::scenario::generate;
 use uav_core::shield::{ShieldConfig, Shielded};
-use uav_core::trajectory::evaluate;
+use uav_core::trajectory::{evaluate, evaluate_team};
 
 // The lists the tables fly: Table VI's three blocks (the paper's seven's algorithms, their recipe
 // for the paper's 10 000 episodes, the shipped recipe), the S3 policies beyond the paper
@@ -91,23 +91,70 @@ fn the_lineup_is_curated() {
     let names: Vec<&str> = groups.iter().map(|(g, _)| g.as_str()).collect();
     assert_eq!(
         names,
-        ["Recommended", "The paper's algorithms", "Ablation"],
+        ["Recommended", "Teams", "The paper's algorithms", "Ablation"],
         "the groups, in menu order"
     );
     // Recommended: the best S1 policy (the app's default, first) and the best S3 policy.
     let settings: Vec<Setting> = groups[0].1.iter().map(|f| f.setting).collect();
     assert_eq!(settings, [Setting::S1, Setting::S3]);
+    // Teams: one policy, which observes its own share of a team's nodes.
+    assert_eq!(groups[1].1.len(), 1);
+    assert_eq!(groups[1].1[0].env.sensing.layout, ObservationLayout::Team);
     // The paper's four algorithms, one each, at the paper's recipe (S1, sighted, no
     // demonstrations, no distillation).
-    let algos: Vec<Algo> = groups[1].1.iter().map(|f| f.algo).collect();
+    let algos: Vec<Algo> = groups[2].1.iter().map(|f| f.algo).collect();
     assert_eq!(algos, [Algo::D3qn, Algo::Dueling, Algo::Ddqn, Algo::Dqn]);
-    for f in &groups[1].1 {
+    for f in &groups[2].1 {
         assert!(f.setting == Setting::S1 && f.env.sensing.sense_others);
         assert!(!f.meta.contains_key("demonstrations") && !f.meta.contains_key("distilled_from"));
     }
     // The ablation: blind to the other UAVs.
-    assert_eq!(groups[2].1.len(), 1);
-    assert!(!groups[2].1[0].env.sensing.sense_others);
+    assert_eq!(groups[3].1.len(), 1);
+    assert!(!groups[3].1[0].env.sensing.sense_others);
+}
+
+/// The team policy on 100 team missions of the test seed (K = 3, N in [15, 30], J in
+/// [2, 10]; the teams table's cell, 1 000 missions: see docs/RESULTS.md), plain and against
+/// three copies of the S1 policy: it lands more often and sooner, and its members keep apart.
+#[test]
+fn the_team_policy_beats_copies_of_the_single_uav_policy_on_team_missions() {
+    let found = policies();
+    let team = read(&found.find("d3qn-team").expect("d3qn-team is shipped"));
+    let single = read(&found.find("d3qn-s1-distilled").expect("d3qn-s1-distilled"));
+    let generator = GeneratorConfig {
+        team: Range::new(3, 3),
+        nodes: Range::new(15, 30),
+        others: Range::new(2, 10),
+        ..GeneratorConfig::default()
+    };
+    let fly = |file: &PolicyFile| {
+        let env = file.env.for_evaluation();
+        let (mut tally, mut mates) = (Tally::default(), 0);
+        for i in 0..100 {
+            let s = generate(&generator, &mut stream(2, i)).unwrap();
+            let mut copies: Vec<QPolicy> =
+                (0..3).map(|_| QPolicy::from_file(file).unwrap()).collect();
+            let (outcome, _) = evaluate_team(&env, &s, &mut copies).unwrap();
+            mates += usize::from(outcome.collided_mate);
+            tally.add(&outcome);
+        }
+        (tally.summary(), mates)
+    };
+    let ((t, t_mates), (c, _)) = (fly(&team), fly(&single));
+    assert!(
+        t.sr >= 0.95 && t.dr >= 0.99 && t_mates <= 2,
+        "d3qn-team: SR {:.2}, DR {:.3}, {t_mates} team-mate collisions",
+        t.sr,
+        t.dr
+    );
+    assert!(
+        t.sr > c.sr && t.mission_time_s < c.mission_time_s - 5.0,
+        "d3qn-team SR {:.2} in {:.1} s, copies {:.2} in {:.1} s",
+        t.sr,
+        t.mission_time_s,
+        c.sr,
+        c.mission_time_s
+    );
 }
 
 #[test]

@@ -196,18 +196,27 @@ fn every_recipe_of_the_lineup_parses_and_ships_a_policy_of_the_manifest() {
         .unwrap();
         let recorded = shipped["meta"]["command"].as_str().unwrap();
         // The recorded run may have named its runs folder (`--runs DIR`, where the recipe's
-        // `{runs}` was then); the recipe's command in that folder is the same run.
+        // `{runs}` was then), or `trainer-cli recipe --runs DIR` may have run it (its paths
+        // in DIR, no `--runs` recorded); the recipe's command in that folder is the same run.
         let mut recorded: Vec<String> = shlex::split(recorded).unwrap();
-        let runs = match recorded.iter().position(|w| w == "--runs") {
+        let folders: Vec<String> = match recorded.iter().position(|w| w == "--runs") {
             Some(i) => {
                 let dir = recorded.remove(i + 1);
                 recorded.remove(i);
-                dir
+                vec![dir]
             }
-            None => "runs".to_string(),
+            None => {
+                let mut dirs = vec!["runs".to_string()];
+                for w in &recorded {
+                    dirs.extend(Path::new(w).ancestors().skip(1).filter_map(|a| {
+                        let a = a.to_str()?;
+                        (!a.is_empty()).then(|| a.to_string())
+                    }));
+                }
+                dirs
+            }
         };
         let recorded = shlex::try_join(recorded.iter().map(String::as_str)).unwrap();
-        let last = r.command(r.stages.len() - 1, Path::new(&runs));
         let words = |s: &str| -> Vec<String> {
             let mut w: Vec<String> = shlex::split(s)
                 .unwrap()
@@ -218,10 +227,13 @@ fn every_recipe_of_the_lineup_parses_and_ships_a_policy_of_the_manifest() {
             w.sort();
             w
         };
-        assert_eq!(
-            words(&last),
-            words(&recorded),
-            "{id}: the recipe's last stage"
+        let last = |runs: &str| r.command(r.stages.len() - 1, Path::new(runs));
+        assert!(
+            folders
+                .iter()
+                .any(|runs| words(&last(runs)) == words(&recorded)),
+            "{id}: the recipe's last stage\n{}\nis not the recorded\n{recorded}",
+            last(&folders[0])
         );
     }
 }
