@@ -11,7 +11,7 @@ mod training;
 pub use sweep::{
     SweepAction, SweepArgs, SweepGatherArgs, SweepPlanArgs, SweepRunArgs, SweepTasksArgs,
 };
-pub use training::{AlgoArg, DistilArgs, EnsembleArgs, LayoutArg, TrainArgs};
+pub use training::{AlgoArg, DistilArgs, EnsembleArgs, LayoutArg, PlannerTeacherArg, TrainArgs};
 
 /// skyharvest: a UAV that learns to collect IoT data on its way to landing while dodging
 /// other UAVs (Wang et al., IEEE IoT Journal 2022).

@@ -22,6 +22,7 @@ use uav_core::EnvConfig;
 use uav_core::config::{GeneratorConfig, ObservationLayout, SensingConfig, Setting};
 use uav_core::metrics::Tally;
 use uav_core::observation::observation_len;
+use uav_core::policy::PlannerConfig;
 use uav_core::qnet::{PolicyFile, QNet, Standardizer};
 use uav_core::rng::{SeedableRng, WorldRng, stream};
 use uav_core::shield::ShieldConfig;
@@ -107,7 +108,17 @@ pub struct DistilConfig {
     /// length: e.g. a `guarded-all` teacher flying a team's member through `team`, its own
     /// share of the nodes). Default none (its file's).
     pub teacher_layout: Option<ObservationLayout>,
+    /// Label with the planner's action scores instead of the teacher network's values: each
+    /// member's planner of this config (`split`: the team planner) scores every action, and
+    /// the labels are the scores less the best one, clipped at `-PLANNER_CLIP` (the teacher
+    /// file then only gives the environment: the observation, the rewards recorded). Default
+    /// none (the teacher network's values).
+    pub planner_teacher: Option<PlannerConfig>,
 }
+
+/// How far below the planner's best action a label goes at most (score units: seconds to go,
+/// 100 for a change of heading, 10^4 and more for a landing or a zone).
+pub const PLANNER_CLIP: f32 = 20.0;
 
 impl DistilConfig {
     /// The defaults above for a student `name` and a generator.
@@ -133,6 +144,7 @@ impl DistilConfig {
             noise: 0.0,
             layout: None,
             teacher_layout: None,
+            planner_teacher: None,
         }
     }
 

@@ -198,6 +198,15 @@ pub struct EnsembleArgs {
     pub out: PathBuf,
 }
 
+/// `distil --teacher-planner` values.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum PlannerTeacherArg {
+    /// The data-aware planner.
+    Planner,
+    /// The team planner: the nodes split among a team's members.
+    PlannerTeam,
+}
+
 /// `trainer-cli distil`.
 #[derive(Debug, Args)]
 pub struct DistilArgs {
@@ -287,6 +296,12 @@ pub struct DistilArgs {
     /// (e.g. `team`: a `guarded-all` teacher flies each team member on its own share).
     #[arg(long, value_enum)]
     pub teacher_layout: Option<LayoutArg>,
+    /// Label with a planner's action scores instead of the teacher network's values
+    /// (`planner`, or `planner-team`, which splits a team's nodes); the teacher file then only
+    /// gives the environment (observation, rewards). Fly it behind the shield
+    /// (--shielded-teacher), as the planner always flies.
+    #[arg(long, value_enum)]
+    pub teacher_planner: Option<PlannerTeacherArg>,
     /// The student's setting, recorded in its file, whose deadline the data and validation
     /// missions have (unless --deadline says otherwise). Default: the teacher's. A student of
     /// another setting keeps its teacher's rewards in its file: they are what it imitates.

@@ -16,7 +16,8 @@ use uav_core::shield::{action_mask, in_mask};
 use uav_core::trajectory::Outcome;
 use uav_core::world::World;
 
-use super::{DistilConfig, NOISE_SALT, Student, Teacher, student_inputs};
+use super::{DistilConfig, NOISE_SALT, PLANNER_CLIP, Student, Teacher, student_inputs};
+use uav_core::policy::{Planner, Scored};
 
 /// Observations and the teacher's Q values, row-major: as flown in a [`Flight`]; standardised
 /// and scaled in the run's aggregate. `refused` marks the rows where the teacher's shield
@@ -89,24 +90,39 @@ pub(super) fn fly(
     } else {
         SensingNoise::default()
     };
-    let own_view = cfg.blind || cfg.layout.is_some() || noise.is_active();
+    // A planner teacher: one planner per member, each reset from its member's view.
+    let mut planners: Vec<Planner> = Vec::new();
+    if let Some(pc) = &cfg.planner_teacher {
+        for m in 0..members {
+            world.view_as(m);
+            let mut p = Planner::new(pc.clone());
+            Scored::reset(&mut p, &world);
+            planners.push(p);
+        }
+        world.view_as(0);
+    }
+    let own_view = cfg.blind || cfg.layout.is_some() || noise.is_active() || !planners.is_empty();
     while !world.is_done() {
         for (member, chosen) in actions.iter_mut().enumerate() {
             if world.team()[member].status.arrived {
                 continue;
             }
             world.view_as(member);
-            observer.observe_as(
-                &world,
-                &env.sensing,
-                SensingNoise::default(),
-                None,
-                &mut raw,
-            );
-            raw.resize(inputs, 0.0);
-            x.clone_from(&raw);
-            teacher.standardizer.apply(&mut x);
-            teacher.net.forward(&x, &mut scratch, &mut qt);
+            if let Some(p) = planners.get_mut(member) {
+                planner_labels(p.scores(&world), &mut qt, PLANNER_CLIP);
+            } else {
+                observer.observe_as(
+                    &world,
+                    &env.sensing,
+                    SensingNoise::default(),
+                    None,
+                    &mut raw,
+                );
+                raw.resize(inputs, 0.0);
+                x.clone_from(&raw);
+                teacher.standardizer.apply(&mut x);
+                teacher.net.forward(&x, &mut scratch, &mut qt);
+            }
             let mut refused = false;
             if let Some(shield) = &cfg.shield {
                 let mask = action_mask(&world, shield, &mut safety);
@@ -164,6 +180,16 @@ pub(super) fn fly(
         regret,
         random_regret,
     })
+}
+
+/// A planner's action scores as labels: each less the best, clipped at `-clip`, so the
+/// labels' argmax is the planner's choice and the actions it rates far below (a turn off its
+/// heading, a zone) sit together at the floor.
+pub(super) fn planner_labels(scores: &[f32], q: &mut [f32], clip: f32) {
+    let best = scores.iter().copied().fold(f32::NEG_INFINITY, f32::max);
+    for (v, &s) in q.iter_mut().zip(scores) {
+        *v = (s - best).max(-clip);
+    }
 }
 
 /// The teacher behind the shield: every action outside `mask` is valued at least `gap` below

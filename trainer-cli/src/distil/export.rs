@@ -63,11 +63,16 @@ pub(super) fn export(
             cfg.generator.deadline_s
         ));
     }
+    let teacher_name = match &cfg.planner_teacher {
+        Some(pc) if pc.split => "the team planner (its scores)".to_string(),
+        Some(_) => "the planner (its scores)".to_string(),
+        None => teacher.name.clone(),
+    };
     meta.insert(
         "distilled_from".into(),
         format!(
             "{}{} ({} rounds of {} missions, epsilon {}, {} epochs a round)",
-            teacher.name,
+            teacher_name,
             how.concat(),
             cfg.rounds,
             cfg.missions,

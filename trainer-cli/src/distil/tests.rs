@@ -364,3 +364,12 @@ fn a_team_student_learns_from_a_teacher_flying_each_members_share() {
     );
     PolicyFile::from_json(&out.policy.to_json()).expect("the student's file loads");
 }
+
+#[test]
+fn planner_labels_put_the_planners_choice_on_top_and_clip_the_rest() {
+    let scores = [-30.0, 70.0, 65.5, -1.0e5, 69.0];
+    let mut q = [0.0f32; 5];
+    collect::planner_labels(&scores, &mut q, 20.0);
+    assert_eq!(q, [-20.0, 0.0, -4.5, -20.0, -1.0]);
+    assert_eq!(argmax(&q), 1);
+}
