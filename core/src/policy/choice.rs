@@ -321,10 +321,7 @@ impl PolicyChoice {
                 cfg,
             )),
             (PolicyKind::TeamPlanner, shield) => {
-                let planner = Planner::new(PlannerConfig {
-                    split: true,
-                    ..PlannerConfig::default()
-                });
+                let planner = Planner::new(PlannerConfig::team());
                 match shield {
                     Some(cfg) => Box::new(Shielded::new(planner, cfg)),
                     None => Box::new(planner),

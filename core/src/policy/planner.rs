@@ -112,6 +112,14 @@ impl PlannerConfig {
             ..Self::default()
         }
     }
+
+    /// The defaults with [`PlannerConfig::split`]: the team planner (`planner-team`).
+    pub fn team() -> Self {
+        Self {
+            split: true,
+            ..Self::default()
+        }
+    }
 }
 
 /// What the planner is flying to.

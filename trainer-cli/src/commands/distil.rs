@@ -36,12 +36,10 @@ pub fn run_with(args: DistilArgs, command: &str) -> Result<()> {
     cfg.noise = args.noise;
     cfg.layout = args.layout.map(Into::into);
     cfg.teacher_layout = args.teacher_layout.map(Into::into);
-    cfg.planner_teacher = args
-        .teacher_planner
-        .map(|t| uav_core::policy::PlannerConfig {
-            split: t == crate::cli::PlannerTeacherArg::PlannerTeam,
-            ..uav_core::policy::PlannerConfig::default()
-        });
+    cfg.planner_teacher = args.teacher_planner.map(|t| match t {
+        crate::cli::PlannerTeacherArg::Planner => uav_core::policy::PlannerConfig::default(),
+        crate::cli::PlannerTeacherArg::PlannerTeam => uav_core::policy::PlannerConfig::team(),
+    });
     cfg.shield_gap = args.shield_gap;
     if args.shielded_teacher {
         cfg.shield = Some(uav_core::shield::ShieldConfig {

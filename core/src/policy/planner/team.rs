@@ -224,10 +224,7 @@ impl Planner {
 /// `planner-team` flies; the same for every member), computed from the world as it is (call it
 /// at take-off); `None` for a team of one or a mission without nodes.
 pub fn node_owners(world: &World) -> Option<Vec<usize>> {
-    let cfg = PlannerConfig {
-        split: true,
-        ..PlannerConfig::default()
-    };
+    let cfg = PlannerConfig::team();
     if !splits(&cfg, world) {
         return None;
     }
@@ -284,10 +281,7 @@ mod tests {
         assert!((0..3).all(|m| owners.contains(&m)), "{owners:?}");
         for m in 0..3 {
             world.view_as(m);
-            let mut p = Planner::new(PlannerConfig {
-                split: true,
-                ..PlannerConfig::default()
-            });
+            let mut p = Planner::new(PlannerConfig::team());
             Scored::reset(&mut p, &world);
             let mine: Vec<bool> = owners.iter().map(|&o| o == m).collect();
             let kept: Vec<bool> = p.skipped.iter().map(|&s| !s).collect();

@@ -205,10 +205,7 @@ fn shielded_members_that_start_within_the_margin_fly_apart_and_never_close_in() 
 fn the_team_planner_splits_the_nodes_one_member_each_and_flies_one_uav_as_the_planner() {
     use crate::policy::planner::{Planner, PlannerConfig};
     let cfg = EnvConfig::default();
-    let split = PlannerConfig {
-        split: true,
-        ..PlannerConfig::default()
-    };
+    let split = PlannerConfig::team();
     for (i, s) in team_missions(3, 21, 6).iter().enumerate() {
         let mut w = World::new_team(&cfg, s).unwrap();
         let planners: Vec<Planner> = (0..3)
