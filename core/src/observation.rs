@@ -346,6 +346,23 @@ impl Observer {
             push(rel.y);
         }
 
+        if cfg.layout == ObservationLayout::Team {
+            // The shield's own tests, once: each action's zone test, then its closing clearance
+            // to the sensed UAVs and to every airborne mate, which may stop or fly off at full
+            // speed (true positions).
+            assess_member(world, member, &mut self.safety);
+            for s in &self.safety {
+                push(if s.enters_zone { 1.0 } else { 0.0 });
+            }
+            for s in &self.safety {
+                push(if cfg.sense_others {
+                    s.closing_clearance.min(cfg.radius)
+                } else {
+                    cfg.radius
+                });
+            }
+            return;
+        }
         if cfg.layout.has_zone_flags() {
             self.velocities.clear();
             self.velocities.extend(
@@ -363,18 +380,7 @@ impl Observer {
                 });
             }
         }
-        if cfg.layout == ObservationLayout::Team {
-            // What the shield tests: the closing clearance to the sensed UAVs and to every
-            // airborne mate, which may stop or fly off at full speed (true positions).
-            assess_member(world, member, &mut self.safety);
-            for s in &self.safety {
-                push(if cfg.sense_others {
-                    s.closing_clearance.min(cfg.radius)
-                } else {
-                    cfg.radius
-                });
-            }
-        } else if cfg.layout.has_clearances() {
+        if cfg.layout.has_clearances() {
             let dt = world.config().world.dt;
             for &v in &self.velocities {
                 let mut clearance = cfg.radius;

@@ -12,19 +12,7 @@ fn team_env() -> EnvConfig {
     cfg
 }
 
-fn view(obs: &mut Observer, w: &World, member: usize, cfg: &EnvConfig) -> Vec<f32> {
-    let mut out = Vec::new();
-    obs.observe_member(
-        w,
-        member,
-        &cfg.sensing,
-        SensingNoise::default(),
-        None,
-        &mut out,
-    );
-    assert_eq!(out.len(), observation_len(cfg));
-    out
-}
+use super::tests::member_view as view;
 
 /// Node slot `k`'s distance (its block starts after the own block and the neighbour slots).
 fn node_distance(cfg: &EnvConfig, o: &[f32], k: usize) -> f32 {

@@ -12,6 +12,26 @@ fn observe(cfg: &EnvConfig, s: &Scenario) -> Vec<f32> {
     out
 }
 
+/// What `member` observes of `w` under `cfg`'s sensing, noiseless; of `cfg`'s length.
+pub(super) fn member_view(
+    obs: &mut Observer,
+    w: &World,
+    member: usize,
+    cfg: &EnvConfig,
+) -> Vec<f32> {
+    let mut out = Vec::new();
+    obs.observe_member(
+        w,
+        member,
+        &cfg.sensing,
+        SensingNoise::default(),
+        None,
+        &mut out,
+    );
+    assert_eq!(out.len(), observation_len(cfg));
+    out
+}
+
 fn close(a: f32, b: f64) -> bool {
     (a as f64 - b).abs() < 1e-4 * (1.0 + b.abs())
 }
@@ -437,19 +457,7 @@ fn a_member_senses_its_airborne_team_mates_like_the_other_uavs() {
     }];
     let mut w = World::new_team(&cfg, &s).unwrap();
     let mut obs = Observer::new();
-    let view = |w: &World, member: usize, obs: &mut Observer| {
-        let mut out = Vec::new();
-        obs.observe_member(
-            w,
-            member,
-            &cfg.sensing,
-            SensingNoise::default(),
-            None,
-            &mut out,
-        );
-        assert_eq!(out.len(), observation_len(&cfg));
-        out
-    };
+    let view = |w: &World, member: usize, obs: &mut Observer| member_view(obs, w, member, &cfg);
     // Slot k's distance and radius are floats 9 + 7k + 4 and 9 + 7k + 6.
     let slot = |o: &[f32], k: usize| (o[9 + 7 * k + 4], o[9 + 7 * k + 6]);
     let zero = view(&w, 0, &mut obs);
