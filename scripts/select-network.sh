@@ -20,7 +20,7 @@ RUNS="${RUNS:-runs}"
 MISSIONS="${MISSIONS:-2000}"
 [ $# -gt 0 ] || { echo "usage: scripts/select-network.sh NAME..." >&2; exit 2; }
 [ -x "$BIN" ] || cargo build --release --workspace --all-targets --locked
-# The trainer's validation seed (trainer-cli/src/train/export.rs, VALIDATION_SEED 0x5eed_0a11d).
+# The trainer's validation seed (trainer/src/train/export.rs, VALIDATION_SEED 0x5eed_0a11d).
 VALIDATION_SEED=$((0x5eed0a11d))
 for name in "$@"; do
   dir="$RUNS/$name"

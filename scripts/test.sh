@@ -2,8 +2,8 @@
 # Runs every test: formatting, the file-size rule and clippy (native and wasm32), the native
 # workspace (unit, integration, property, golden, CLI, recipes, docs, training), the golden
 # digests in wasm32 under Node and in headless Chromium, the decision benchmark in wasm32 (Node
-# and Chromium), and the end-to-end browser test of the app (Playwright driving Debian's
-# Chromium).
+# and Chromium), the training library in wasm32, and the end-to-end browser tests of the app
+# and of its Train panel (Playwright driving Debian's Chromium).
 #
 # Every cargo command here uses the release profile (the wasm app its wasm-release profile,
 # which inherits it): the proc macros and build scripts are built once and serve clippy, the
@@ -40,13 +40,13 @@ trap phase_report EXIT
 phase "formatting and file sizes"
 cargo fmt --all --check
 bash scripts/check-file-size.sh
-python3 scripts/check-module-cycles.py core/src trainer-cli/src web/src
+python3 scripts/check-module-cycles.py core/src trainer/src trainer-cli/src train-worker/src web/src
 
 phase "clippy, native"
 cargo clippy --release --workspace --all-targets --locked -- -D warnings
 
 phase "clippy, wasm32"
-cargo clippy --release -p skyharvest-web --target wasm32-unknown-unknown --locked -- -D warnings
+cargo clippy --release -p skyharvest-web -p skyharvest-train-worker --target wasm32-unknown-unknown --locked -- -D warnings
 
 phase "native tests (release: the training tests need optimised code)"
 cargo test --workspace --release --locked
@@ -73,12 +73,13 @@ else
   echo "skipped: scripts/slurm-local.sh starts munged, slurmctld and slurmd as root; run test.sh as root"
 fi
 
-phase "wasm32: golden digests under Node and in headless Chromium, the decision benchmark, share links fuzzed"
+phase "wasm32: golden digests under Node and in headless Chromium, the decision benchmark, share links fuzzed, the training library"
 # One release build of the wasm tests. The benchmark: 1000 decisions of d3qn-s1 at J = 20,
 # timed together; the actions must be the ones recorded natively (tests/data/decisions.txt).
 export CHROMEDRIVER="${CHROMEDRIVER:-/usr/bin/chromedriver}"
 cargo test -p skyharvest-tests --target wasm32-unknown-unknown --release --locked \
-  --test golden --test browser --test decisions_node --test decisions_browser --test share_fuzz_node -- --nocapture
+  --test golden --test browser --test decisions_node --test decisions_browser --test share_fuzz_node \
+  --test training_wasm -- --nocapture
 
 phase "browser app: build"
 bash scripts/build-web.sh
@@ -96,5 +97,8 @@ for _ in $(seq 50); do
 done
 mkdir -p target/e2e
 node tests/e2e/e2e.mjs "http://127.0.0.1:$port/" target/e2e/app.png target/e2e/metrics.json
+
+phase "browser app: training in a Web Worker, 150 s of the quick recipe, exported and evaluated natively"
+node tests/e2e/train.mjs "http://127.0.0.1:$port/" target/e2e --seconds 150 --trainer target/release/trainer-cli
 
 echo "== all tests passed"

@@ -1,10 +1,10 @@
 //! skyharvest's native trainer and command line, as a library so that benchmarks and tests can
-//! reach its parts; `main.rs` only parses the flags and calls [`commands::run`].
+//! reach its parts; `main.rs` only parses the flags and calls [`commands::run`]. The learning
+//! code it runs is the `skyharvest-trainer` library's (re-exported as [`distil`], [`evaluate`]
+//! and the learning modules of [`train`]).
 
 pub mod cli;
 pub mod commands;
-pub mod distil;
-pub mod evaluate;
 pub mod io;
 pub mod pages;
 pub mod policies;
@@ -12,6 +12,8 @@ pub mod recipe;
 pub mod report;
 pub mod sweep;
 pub mod train;
+
+pub use skyharvest_trainer::{distil, evaluate};
 
 /// The commit of the code that makes a policy file, for its provenance: `SKYHARVEST_COMMIT`
 /// when it was set at build time, else the project's commit as git sees it in the current

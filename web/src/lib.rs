@@ -9,6 +9,7 @@ pub mod plain;
 pub mod policies;
 pub mod presets;
 pub mod share;
+pub mod training;
 pub mod view;
 
 #[cfg(target_arch = "wasm32")]

@@ -18,6 +18,13 @@ pub fn run_with(args: DistilArgs, command: &str) -> Result<()> {
         .with_context(|| format!("cannot read {}", args.teacher.display()))?;
     let teacher = PolicyFile::from_json(&text)
         .with_context(|| format!("{} is not a valid policy file", args.teacher.display()))?;
+    let cfg = config_of(&args, &teacher)?;
+    let meta = crate::provenance_meta(command);
+    report_and_write(&args, &teacher, &cfg, meta)
+}
+
+/// The run's settings: the flags over the defaults, for `teacher`'s setting.
+pub fn config_of(args: &DistilArgs, teacher: &PolicyFile) -> Result<DistilConfig> {
     let setting = args.setting.map_or(teacher.setting, Into::into);
     let mut cfg = DistilConfig::new(&args.name, args.generator.to_config(setting)?);
     cfg.setting = args.setting.map(Into::into);
@@ -46,10 +53,20 @@ pub fn run_with(args: DistilArgs, command: &str) -> Result<()> {
             margin: args.shield_margin,
         });
     }
-    let meta = crate::provenance_meta(command);
+    Ok(cfg)
+}
+
+/// Runs the distillation (its rounds under `--runs`, a line printed a round) and writes the
+/// student to `--out`.
+fn report_and_write(
+    args: &DistilArgs,
+    teacher: &PolicyFile,
+    cfg: &DistilConfig,
+    meta: std::collections::BTreeMap<String, String>,
+) -> Result<()> {
     let dir = args.runs.join(&args.name);
     let started = std::time::Instant::now();
-    let out = distil(&cfg, &teacher, Some(&dir), meta, &mut |r| {
+    let out = distil(cfg, teacher, Some(&dir), meta, &mut |r| {
         println!(
             "round {} ({}): +{} observations ({} in all), collect SR {:.1} %, agreement {:.1} %, regret {:.2} (random {:.2}), loss {:.4}; validation SR {:.2} % DR {:.2} % CR {:.2} % zone {:.2} % [{:.0} s]",
             r.round,
@@ -77,4 +94,42 @@ pub fn run_with(args: DistilArgs, command: &str) -> Result<()> {
         dir.display()
     );
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use skyharvest_trainer::recipes::BrowserRecipe;
+
+    use crate::cli::{Cli, Command};
+
+    /// The browser's recipes are `trainer-cli distil` runs: the command line each one names
+    /// parses to the very config the worker trains with.
+    #[test]
+    fn each_browser_recipe_is_the_distil_run_its_command_line_names() {
+        for recipe in BrowserRecipe::ALL {
+            for seed in [1, 42] {
+                let line = recipe.command(seed);
+                let argv = shlex::split(&line).unwrap();
+                let cli = <Cli as clap::Parser>::try_parse_from(&argv).unwrap();
+                let Command::Distil(args) = cli.command else {
+                    panic!("{line}: not a distil command");
+                };
+                let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+                    .join("..")
+                    .join(&args.teacher);
+                let teacher =
+                    uav_core::qnet::PolicyFile::from_json(&std::fs::read_to_string(&path).unwrap())
+                        .unwrap();
+                assert_eq!(
+                    args.teacher,
+                    std::path::Path::new("static/policies").join(BrowserRecipe::ENVIRONMENT_FILE)
+                );
+                assert_eq!(
+                    super::config_of(&args, &teacher).unwrap(),
+                    recipe.config(seed),
+                    "{line}"
+                );
+            }
+        }
+    }
 }

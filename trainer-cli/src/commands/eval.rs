@@ -112,7 +112,7 @@ pub fn evaluate(args: &EvalArgs, bar: &indicatif::ProgressBar) -> Result<Evaluat
         Some(b) => b.iter().any(|s| s.team_size() > 1),
         None => generator.team.max > 1,
     };
-    let (summary, team) = team_summary(&source, &cfg, &|_| chosen.build(), bar)?;
+    let (summary, team) = team_summary(&source, &cfg, &|_| chosen.build(), &|n| bar.inc(n))?;
     Ok(Evaluated {
         policy: chosen.id(),
         setting,

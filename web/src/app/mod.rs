@@ -29,6 +29,7 @@ mod editing;
 mod files;
 mod legend;
 mod panel;
+mod training;
 
 use animation::start_animation;
 use canvas::MapCanvas;
@@ -36,6 +37,7 @@ use editing::EditorControls;
 use files::{BatchControls, FileControls};
 use legend::Legend;
 use panel::{Banners, Messages, PlayerControls, RunStatus};
+use training::TrainControls;
 
 /// What a click on the map does.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -425,6 +427,7 @@ pub fn App() -> impl IntoView {
                 <EditorControls ctx=ctx />
                 <FileControls ctx=ctx />
                 <BatchControls ctx=ctx />
+                <TrainControls ctx=ctx />
             </aside>
         </main>
     }

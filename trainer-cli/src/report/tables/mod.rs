@@ -188,7 +188,7 @@ impl Runner<'_> {
         let make = |i: u64| -> Box<dyn Policy + Send> {
             flier.build_with_noise(noise, derive_seed(seed, i))
         };
-        summary(&source, &env, &make, &self.bar)
+        summary(&source, &env, &make, &|n| self.bar.inc(n))
     }
 
     /// One cell of team missions: `flier` (one copy per member) on `episodes` scenarios of
@@ -205,7 +205,7 @@ impl Runner<'_> {
             episodes,
         };
         let env = flier.env(None, &OthersConfig::default());
-        team_summary(&source, &env, &|_| flier.build(), &self.bar)
+        team_summary(&source, &env, &|_| flier.build(), &|n| self.bar.inc(n))
     }
 
     fn learned(&mut self, name: &str) -> Result<Option<PolicyChoice>> {

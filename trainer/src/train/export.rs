@@ -44,7 +44,7 @@ pub fn export(
 
 /// Greedy validation of a policy on the run's own validation episodes, flown in lockstep
 /// ([`LOCKSTEP`] at a time; the outcomes of episodes flown alone).
-pub(super) fn validate(cfg: &TrainConfig, file: &PolicyFile) -> Result<uav_core::metrics::Summary> {
+pub fn validate(cfg: &TrainConfig, file: &PolicyFile) -> Result<uav_core::metrics::Summary> {
     // A policy trained behind the shield is validated behind it.
     let mut choice = PolicyChoice::learned(cfg.name.clone(), Arc::new(file.clone()))?;
     if let Some(shield) = cfg.shield_mask {

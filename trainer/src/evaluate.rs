@@ -6,7 +6,6 @@
 //! flown on its own, one policy per member, each deciding from its member's view.
 
 use anyhow::{Context, Result};
-use indicatif::ProgressBar;
 use rayon::prelude::*;
 use uav_core::EnvConfig;
 use uav_core::bound::mission_bound;
@@ -57,18 +56,22 @@ impl Source<'_> {
     }
 }
 
+/// Told how many more episodes have been flown (a progress bar's `inc`; `&|_| {}` for none),
+/// from whichever thread flew them.
+pub type Tick<'a> = dyn Fn(u64) + Sync + 'a;
+
 /// Episodes one thread flies side by side.
 pub const LOCKSTEP: u64 = 16;
 
 /// Flies every episode of `source` with a fresh policy from `make(i)` (the episode index, for
-/// per-episode seeds such as sensing noise; one per member of a team), ticking `bar`.
+/// per-episode seeds such as sensing noise; one per member of a team), ticking `tick`.
 pub fn outcomes(
     source: &Source,
     env: &EnvConfig,
     make: &(dyn Fn(u64) -> Box<dyn Policy + Send> + Sync),
-    bar: &ProgressBar,
+    tick: &Tick<'_>,
 ) -> Result<Vec<Outcome>> {
-    Ok(flown(source, env, make, bar)?
+    Ok(flown(source, env, make, tick)?
         .into_iter()
         .map(|f| f.outcome)
         .collect())
@@ -86,52 +89,83 @@ fn flown(
     source: &Source,
     env: &EnvConfig,
     make: &(dyn Fn(u64) -> Box<dyn Policy + Send> + Sync),
-    bar: &ProgressBar,
+    tick: &Tick<'_>,
 ) -> Result<Vec<Flown>> {
-    let n = source.len();
-    let chunks: Vec<Vec<Flown>> = (0..n.div_ceil(LOCKSTEP))
+    let chunks: Vec<Vec<Flown>> = (0..chunks(source))
         .into_par_iter()
         .map_init(Lockstep::new, |lockstep, c| {
-            let episodes = c * LOCKSTEP..((c + 1) * LOCKSTEP).min(n);
-            let scenarios = episodes
-                .clone()
-                .map(|i| source.scenario(i).with_context(|| format!("episode {i}")))
-                .collect::<Result<Vec<_>>>()?;
-            let out = if scenarios.iter().all(|s| s.team_size() == 1) {
-                let mut policies: Vec<_> = episodes.clone().map(make).collect();
-                lockstep
-                    .evaluate(env, &scenarios, &mut policies)
-                    .into_iter()
-                    .zip(episodes)
-                    .zip(&scenarios)
-                    .map(|((o, i), s)| {
-                        Ok(Flown {
-                            outcome: o.with_context(|| format!("episode {i}"))?,
-                            members: Vec::new(),
-                            bound_s: mission_bound(env, s).seconds(),
-                        })
-                    })
-                    .collect::<Result<Vec<_>>>()?
-            } else {
-                episodes
-                    .zip(&scenarios)
-                    .map(|(i, s)| {
-                        let mut policies: Vec<_> = (0..s.team_size()).map(|_| make(i)).collect();
-                        let (outcome, members) = evaluate_team(env, s, &mut policies)
-                            .with_context(|| format!("episode {i}"))?;
-                        Ok(Flown {
-                            outcome,
-                            members,
-                            bound_s: mission_bound(env, s).seconds(),
-                        })
-                    })
-                    .collect::<Result<Vec<_>>>()?
-            };
-            bar.inc(out.len() as u64);
+            let out = fly_chunk(source, env, make, lockstep, c)?;
+            tick(out.len() as u64);
             Ok(out)
         })
         .collect::<Result<_>>()?;
     Ok(chunks.into_iter().flatten().collect())
+}
+
+/// How many chunks of [`LOCKSTEP`] episodes `source` flies in.
+pub fn chunks(source: &Source) -> u64 {
+    source.len().div_ceil(LOCKSTEP)
+}
+
+/// The outcomes of chunk `c` of `source` (its episodes `c * LOCKSTEP ..`), flown side by side
+/// on the calling thread: [`outcomes`] a chunk at a time, for a caller that must return
+/// between chunks (the browser's worker), with the same outcomes.
+pub fn chunk_outcomes(
+    source: &Source,
+    env: &EnvConfig,
+    make: &(dyn Fn(u64) -> Box<dyn Policy + Send> + Sync),
+    lockstep: &mut Lockstep,
+    c: u64,
+) -> Result<Vec<Outcome>> {
+    Ok(fly_chunk(source, env, make, lockstep, c)?
+        .into_iter()
+        .map(|f| f.outcome)
+        .collect())
+}
+
+fn fly_chunk(
+    source: &Source,
+    env: &EnvConfig,
+    make: &(dyn Fn(u64) -> Box<dyn Policy + Send> + Sync),
+    lockstep: &mut Lockstep,
+    c: u64,
+) -> Result<Vec<Flown>> {
+    let n = source.len();
+    let episodes = c * LOCKSTEP..((c + 1) * LOCKSTEP).min(n);
+    let scenarios = episodes
+        .clone()
+        .map(|i| source.scenario(i).with_context(|| format!("episode {i}")))
+        .collect::<Result<Vec<_>>>()?;
+    if scenarios.iter().all(|s| s.team_size() == 1) {
+        let mut policies: Vec<_> = episodes.clone().map(make).collect();
+        lockstep
+            .evaluate(env, &scenarios, &mut policies)
+            .into_iter()
+            .zip(episodes)
+            .zip(&scenarios)
+            .map(|((o, i), s)| {
+                Ok(Flown {
+                    outcome: o.with_context(|| format!("episode {i}"))?,
+                    members: Vec::new(),
+                    bound_s: mission_bound(env, s).seconds(),
+                })
+            })
+            .collect()
+    } else {
+        episodes
+            .zip(&scenarios)
+            .map(|(i, s)| {
+                let mut policies: Vec<_> = (0..s.team_size()).map(|_| make(i)).collect();
+                let (outcome, members) =
+                    evaluate_team(env, s, &mut policies).with_context(|| format!("episode {i}"))?;
+                Ok(Flown {
+                    outcome,
+                    members,
+                    bound_s: mission_bound(env, s).seconds(),
+                })
+            })
+            .collect()
+    }
 }
 
 /// [`outcomes`] tallied, with each mission's lower bound.
@@ -139,9 +173,9 @@ pub fn summary(
     source: &Source,
     env: &EnvConfig,
     make: &(dyn Fn(u64) -> Box<dyn Policy + Send> + Sync),
-    bar: &ProgressBar,
+    tick: &Tick<'_>,
 ) -> Result<Summary> {
-    Ok(team_summary(source, env, make, bar)?.0)
+    Ok(team_summary(source, env, make, tick)?.0)
 }
 
 /// [`summary`] with the team's own rates ([`TeamSummary`]; for one UAV's missions, a team of
@@ -150,11 +184,11 @@ pub fn team_summary(
     source: &Source,
     env: &EnvConfig,
     make: &(dyn Fn(u64) -> Box<dyn Policy + Send> + Sync),
-    bar: &ProgressBar,
+    tick: &Tick<'_>,
 ) -> Result<(Summary, TeamSummary)> {
     let mut tally = Tally::default();
     let mut team = TeamTally::default();
-    for f in flown(source, env, make, bar)? {
+    for f in flown(source, env, make, tick)? {
         tally.add_bounded(&f.outcome, f.bound_s);
         team.add(&f.outcome, &f.members);
     }

@@ -17,34 +17,23 @@ use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result};
-use rayon::prelude::*;
 use uav_core::EnvConfig;
 use uav_core::config::{GeneratorConfig, ObservationLayout, SensingConfig, Setting};
-use uav_core::metrics::Tally;
 use uav_core::observation::observation_len;
 use uav_core::policy::PlannerConfig;
 use uav_core::qnet::{PolicyFile, QNet, Standardizer};
-use uav_core::rng::{SeedableRng, WorldRng, stream};
 use uav_core::shield::ShieldConfig;
-
-use crate::train::Loss;
-use crate::train::learner::{Learner, LearnerConfig};
-use crate::train::net::QNetwork;
 
 mod collect;
 mod export;
 mod fit;
+mod run;
 mod validation;
 
 #[cfg(test)]
 use collect::below_refused;
-use collect::{Data, Flight, fly};
-use export::{export, unscaled};
-#[cfg(test)]
-use fit::pass_order;
-use fit::{centred_spread, fit, scale_of, standardizer_of};
+pub use run::{Distillation, Phase, RoundDone, Standing};
 pub use validation::RoundReport;
-use validation::validate;
 
 /// A distillation run's settings.
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]
@@ -256,7 +245,8 @@ pub struct DistilOutcome {
 
 /// Distils `teacher` into a new network. Writes each round's student to
 /// `dir/round-K.json` and the round reports to `dir/distil.csv` when `dir` is given;
-/// `report` is called after every round.
+/// `report` is called after every round. The run is a [`Distillation`] advanced a phase at a
+/// time (its missions flown in parallel).
 pub fn distil(
     cfg: &DistilConfig,
     teacher: &PolicyFile,
@@ -264,52 +254,7 @@ pub fn distil(
     meta: BTreeMap<String, String>,
     report: &mut dyn FnMut(&RoundReport),
 ) -> Result<DistilOutcome> {
-    cfg.validate()?;
-    let t = Teacher {
-        net: teacher.network().context("the teacher's network")?,
-        standardizer: teacher.standardizer.clone(),
-    };
-    let mut env = teacher.env.for_evaluation();
-    if let Some(layout) = cfg.teacher_layout {
-        let own = observation_len(&env);
-        env.sensing.layout = layout;
-        anyhow::ensure!(
-            observation_len(&env) == own,
-            "teacher_layout: the teacher's network takes {own} inputs, layout {layout:?} gives {}",
-            observation_len(&env)
-        );
-    }
-    let student_sensing = student_env(cfg, teacher).sensing;
-    let inputs = student_inputs(cfg, &env, &student_sensing, t.standardizer.mean.len());
-    let n_actions = t.net.outputs();
-    let device = burn::tensor::Device::flex().autodiff();
-    let mut init_rng = WorldRng::seed_from_u64(cfg.seed);
-    let model = QNetwork::new(
-        inputs,
-        &cfg.hidden,
-        n_actions,
-        teacher.algo.dueling(),
-        &mut init_rng,
-        &device,
-    );
-    let mut learner = Learner::new(
-        model,
-        &device,
-        LearnerConfig {
-            lr: cfg.lr,
-            l2: 0.0,
-            adam_epsilon: 1e-8,
-            loss: Loss::Mse,
-            expert_margin: 0.0,
-            expert_weight: 0.0,
-        },
-    );
-    let mut shuffle_rng = stream(cfg.seed ^ 0x0d15_7111, 0);
-    let mut data = Data::default();
-    let mut student: Option<Student> = None;
-    let mut standardizer: Option<Standardizer> = None;
-    let mut target_scale: Option<(f32, f32, f32)> = None;
-    let mut reports = Vec::new();
+    let mut run = Distillation::new(cfg, teacher, meta)?;
     if let Some(d) = dir {
         std::fs::create_dir_all(d).with_context(|| format!("cannot create {}", d.display()))?;
     }
@@ -318,106 +263,16 @@ pub fn distil(
         std::fs::write(p, format!("{}\n", RoundReport::CSV_HEADER))
             .with_context(|| format!("cannot write {}", p.display()))?;
     }
-    let mut last: Option<PolicyFile> = None;
-    for round in 0..cfg.rounds {
-        let first = u64::from(round) * cfg.missions;
-        let flights: Vec<Flight> = (first..first + cfg.missions)
-            .into_par_iter()
-            .map(|k| {
-                fly(&env, &student_sensing, cfg, &t, student.as_ref(), k)
-                    .with_context(|| format!("mission {k}"))
-            })
-            .collect::<Result<_>>()?;
-        let mut tally = Tally::default();
-        let (mut agreed, mut decided) = (0u64, 0u64);
-        let (mut regret, mut random_regret) = (0.0f64, 0.0f64);
-        let mut fresh = Data::default();
-        for f in flights {
-            tally.add(&f.outcome);
-            agreed += f.agreed;
-            decided += f.decided;
-            regret += f.regret;
-            random_regret += f.random_regret;
-            fresh.obs.extend_from_slice(&f.data.obs);
-            fresh.q.extend_from_slice(&f.data.q);
-            fresh.refused.extend_from_slice(&f.data.refused);
-        }
-        let added = fresh.q.len() / n_actions;
-        // Both fixed by round 0's data.
-        let std_ = standardizer
-            .get_or_insert_with(|| standardizer_of(&fresh.obs, inputs))
-            .clone();
-        // The teacher's values are in reward units (hundreds): the student fits them shifted
-        // and scaled to unit spread, and the scale is folded back into its output layer.
-        let (shift, scale, ranking) = *target_scale.get_or_insert_with(|| {
-            let (shift, scale) = scale_of(&fresh.q);
-            let spread = centred_spread(&fresh.q, n_actions);
-            (
-                shift,
-                scale,
-                (cfg.ranking * f64::from(scale / spread).powi(2)) as f32,
-            )
-        });
-        // The round's data joins the rest standardised and scaled, as the student fits it.
-        for row in fresh.obs.chunks_exact_mut(inputs) {
-            std_.apply(row);
-        }
-        fresh.q.iter_mut().for_each(|q| *q = (*q - shift) / scale);
-        data.obs.append(&mut fresh.obs);
-        data.q.append(&mut fresh.q);
-        data.refused.append(&mut fresh.refused);
-        let rows = data.q.len() / n_actions;
-        anyhow::ensure!(
-            rows >= cfg.batch,
-            "round {round}: {rows} observations is less than one batch"
-        );
-        let loss = crate::train::on_own_pool(|| {
-            fit(
-                &mut learner,
-                &data,
-                inputs,
-                n_actions,
-                ranking,
-                cfg,
-                &mut shuffle_rng,
-            )
-        });
-        let s = Student {
-            net: unscaled(learner.folded(), shift, scale),
-            standardizer: std_,
+    let mut reports = Vec::new();
+    let mut last = None;
+    while !run.is_done() {
+        let Some(done) = run.advance(None)? else {
+            continue;
         };
-        let file = export(cfg, teacher, &s, meta.clone());
-        let val = validate(&env, &cfg.generator, &file, cfg.validate)?;
-        let collected = tally.summary();
-        let per_decision = |x: f64| {
-            if decided > 0 {
-                x / decided as f64
-            } else {
-                f64::NAN
-            }
-        };
-        let r = RoundReport {
-            round,
-            driver: if student.is_some() {
-                "student"
-            } else {
-                "teacher"
-            },
-            added,
-            total: rows,
-            collect_sr: collected.sr,
-            agreement: per_decision(agreed as f64),
-            regret: per_decision(regret),
-            random_regret: per_decision(random_regret),
-            loss,
-            val_sr: val.sr,
-            val_dr: val.dr,
-            val_cr: val.cr,
-            val_zone: val.zone_rate,
-        };
+        let r = done.report;
         if let Some(d) = dir {
-            let path: PathBuf = d.join(format!("round-{round}.json"));
-            std::fs::write(&path, file.to_json())
+            let path: PathBuf = d.join(format!("round-{}.json", r.round));
+            std::fs::write(&path, done.policy.to_json())
                 .with_context(|| format!("cannot write {}", path.display()))?;
         }
         if let Some(p) = &csv_path {
@@ -430,8 +285,7 @@ pub fn distil(
         }
         report(&r);
         reports.push(r);
-        student = Some(s);
-        last = Some(file);
+        last = Some(done.policy);
     }
     Ok(DistilOutcome {
         policy: last.expect("at least one round"),

@@ -1,6 +1,10 @@
+use super::collect::fly;
+use super::export::unscaled;
+use super::fit::{centred_spread, pass_order, scale_of, standardizer_of};
 use super::*;
 use uav_core::observation::{Observer, SensingNoise};
 use uav_core::qnet::{Scratch, argmax};
+use uav_core::rng::stream;
 use uav_core::scenario::generate;
 use uav_core::world::World;
 
@@ -372,4 +376,58 @@ fn planner_labels_put_the_planners_choice_on_top_and_clip_the_rest() {
     collect::planner_labels(&scores, &mut q, 20.0);
     assert_eq!(q, [-20.0, 0.0, -4.5, -20.0, -1.0]);
     assert_eq!(argmax(&q), 1);
+}
+
+#[test]
+fn a_run_advanced_in_pieces_makes_the_same_student_whatever_their_size() {
+    let teacher = d3qn_s1();
+    let mut cfg = DistilConfig::new("pieces", GeneratorConfig::default());
+    cfg.rounds = 2;
+    cfg.missions = 12;
+    cfg.epochs = 3;
+    cfg.batch = 32;
+    cfg.hidden = vec![16, 16];
+    cfg.validate = 20;
+    cfg.planner_teacher = Some(uav_core::policy::PlannerConfig::default());
+    // The worker's way: a few units at a time, every phase seen on the way.
+    let pieces = |units: u64| {
+        let mut run = Distillation::new(&cfg, &teacher, BTreeMap::new()).unwrap();
+        let (mut reports, mut phases) = (Vec::new(), Vec::new());
+        while !run.is_done() {
+            let s = run.standing();
+            assert!(s.done <= s.total, "{s:?}");
+            if phases.last() != Some(&s.phase) {
+                phases.push(s.phase);
+            }
+            if let Some(done) = run.advance(Some(units)).unwrap() {
+                assert_eq!(Some(&done.policy), run.latest());
+                reports.push(done.report.csv_row());
+            }
+        }
+        assert_eq!(run.standing().phase, Phase::Done);
+        assert_eq!(run.standing().missions, 24);
+        (run.latest().unwrap().clone(), reports, phases)
+    };
+    let (small, small_reports, phases) = pieces(5);
+    use Phase::*;
+    assert_eq!(phases, [Collect, Fit, Validate, Collect, Fit, Validate]);
+    let (large, large_reports, _) = pieces(1 << 30);
+    assert_eq!(small_reports, large_reports);
+    assert!(small == large, "the same weights");
+    // A phase at a time (`trainer-cli distil`): the same data and validation missions, and a
+    // student that decides alike, though the pooled fit's BatchNorm statistics differ in the
+    // last bits (see Distillation::advance).
+    let whole = distil(&cfg, &teacher, None, BTreeMap::new(), &mut |_| {}).unwrap();
+    let added = |r: &[String]| {
+        r.iter()
+            .map(|r| r.split(',').nth(2).unwrap().to_string())
+            .collect::<Vec<_>>()
+    };
+    let whole_rows: Vec<String> = whole.rounds.iter().map(RoundReport::csv_row).collect();
+    assert_eq!(
+        added(&whole_rows)[0],
+        added(&small_reports)[0],
+        "round 0 is the planner's"
+    );
+    assert_eq!(whole.policy.standardizer, small.standardizer);
 }

@@ -1,14 +1,10 @@
-//! The student's fit on the data: standardisation, target scaling, and the regression passes
-//! in shuffled minibatches on one thread.
+//! The student's data prepared for its fit: standardisation, target scaling and the rows of a
+//! pass (the passes themselves, in shuffled minibatches on one thread, are the run's
+//! [`super::Distillation`] fit phase).
 
-use rand::RngExt;
 use uav_core::qnet::Standardizer;
-use uav_core::rng::WorldRng;
 
-use crate::train::learner::Learner;
 use crate::train::stats::from_sums;
-
-use super::{Data, DistilConfig};
 
 /// μ and σ of the observations in `obs` (rows of `inputs`).
 pub(super) fn standardizer_of(obs: &[f32], inputs: usize) -> Standardizer {
@@ -46,45 +42,6 @@ pub(super) fn centred_spread(q: &[f32], n: usize) -> f32 {
             .sum::<f64>();
     }
     ((sum / q.len().max(1) as f64).sqrt() as f32).max(1e-3)
-}
-
-/// `cfg.epochs` passes over the standardised observations of `data` and their targets in
-/// shuffled minibatches (each refused row [`DistilConfig::refused_weight`] times a pass), the
-/// ranking loss weighted by `ranking`; returns the mean loss of the last pass.
-pub(super) fn fit(
-    learner: &mut Learner,
-    data: &Data,
-    inputs: usize,
-    n_actions: usize,
-    ranking: f32,
-    cfg: &DistilConfig,
-    rng: &mut WorldRng,
-) -> f64 {
-    let (xs, q) = (&data.obs, &data.q);
-    let mut order = pass_order(&data.refused, cfg.refused_weight);
-    let rows = order.len();
-    let (mut bx, mut by) = (Vec::new(), Vec::new());
-    let mut loss = f64::NAN;
-    for _ in 0..cfg.epochs {
-        // Fisher-Yates with the run's generator.
-        for i in (1..rows).rev() {
-            let j = rng.random_range(0..=i);
-            order.swap(i, j);
-        }
-        let (mut sum, mut steps) = (0.0f64, 0u64);
-        for chunk in order.chunks_exact(cfg.batch) {
-            bx.clear();
-            by.clear();
-            for &r in chunk {
-                bx.extend_from_slice(&xs[r * inputs..(r + 1) * inputs]);
-                by.extend_from_slice(&q[r * n_actions..(r + 1) * n_actions]);
-            }
-            sum += f64::from(learner.step_regress(&bx, &by, ranking));
-            steps += 1;
-        }
-        loss = sum / steps.max(1) as f64;
-    }
-    loss
 }
 
 /// The rows of one pass before shuffling: every row once, a refused one `weight` times.

@@ -5,9 +5,8 @@ use uav_core::config::{EnvConfig, GeneratorConfig, Setting};
 use uav_core::qnet::Algo;
 
 /// The loss between Q(s, a) and y.
-#[derive(
-    Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize, clap::ValueEnum,
-)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
 #[serde(rename_all = "lowercase")]
 pub enum Loss {
     /// Mean squared error, as the paper writes it.
@@ -17,7 +16,8 @@ pub enum Loss {
 }
 
 /// The burn CPU backend the learner runs on.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
 #[serde(rename_all = "lowercase")]
 pub enum Backend {
     /// burn-flex, pure Rust (the default).

@@ -14,7 +14,7 @@ use crate::evaluate::{Source, summary};
 use crate::train::export::VALIDATION_SEED;
 
 /// One round's figures (a row of `distil.csv`).
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, serde::Serialize)]
 pub struct RoundReport {
     /// Round index.
     pub round: u32,
@@ -84,10 +84,5 @@ pub(super) fn validate(
         seed: VALIDATION_SEED,
         episodes: missions,
     };
-    summary(
-        &source,
-        env,
-        &|_| choice.build(),
-        &indicatif::ProgressBar::hidden(),
-    )
+    summary(&source, env, &|_| choice.build(), &|_| {})
 }

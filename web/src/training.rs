@@ -1,0 +1,305 @@
+//! The Train panel's side of the training worker (`static/train/worker.js`): the messages the
+//! page sends and receives (JSON text) and the panel's controls as HTML. The worker's wasm (the
+//! training library) is not part of this crate, and it renders the run's figures (status
+//! table, learning curve) itself: the page shows them, so the app's own wasm stays small.
+
+use serde::{Deserialize, Serialize};
+
+/// A message to the worker.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+#[serde(tag = "type", rename_all = "lowercase")]
+pub enum ToWorker {
+    /// Train `recipe` (an id, e.g. `quick`) with `seed`, in the environment of the policy
+    /// file `environment` (its JSON text).
+    Start {
+        /// The recipe's id.
+        recipe: String,
+        /// The seed of the data missions and the initial weights.
+        seed: u32,
+        /// The environment file's text.
+        environment: String,
+    },
+    /// Pause after the piece under way.
+    Pause,
+    /// Go on.
+    Resume,
+    /// Stop and drop the run.
+    Stop,
+}
+
+/// A message from the worker.
+#[derive(Clone, Debug, PartialEq)]
+pub enum FromWorker {
+    /// The run started: the panel's figures (HTML) before any training.
+    Started {
+        /// The status table and the run's facts.
+        status: String,
+        /// The learning curve (SVG).
+        curve: String,
+    },
+    /// The figures again, about five times a second while running, and on a pause.
+    Progress {
+        /// The status table and the run's facts.
+        status: String,
+        /// The learning curve (SVG).
+        curve: String,
+    },
+    /// A round finished: its index and the student after it (a policy file's JSON).
+    Round {
+        /// The round.
+        round: u32,
+        /// The student.
+        policy: Option<String>,
+    },
+    /// Every round is done.
+    Done,
+    /// The run was stopped.
+    Stopped,
+    /// The run failed.
+    Error {
+        /// Why.
+        message: String,
+    },
+}
+
+/// A message as sent: its `type` and the fields of every kind, each there or not. (A plain
+/// struct rather than a tagged enum: serde's tagged enums buffer their input in generic code
+/// that would weigh on the app's wasm.)
+#[derive(Deserialize)]
+struct Envelope {
+    #[serde(rename = "type")]
+    kind: String,
+    status: Option<String>,
+    curve: Option<String>,
+    round: Option<u32>,
+    policy: Option<String>,
+    message: Option<String>,
+}
+
+impl FromWorker {
+    /// Parses a message's text; the error says what was wrong with it.
+    pub fn parse(text: &str) -> Result<Self, String> {
+        let e: Envelope = serde_json::from_str(text)
+            .map_err(|e| format!("the training worker's message: {e}"))?;
+        let missing =
+            |field: &str| format!("the training worker's `{}` message: no `{field}`", e.kind);
+        let figures = |e: &Envelope| -> Result<(String, String), String> {
+            Ok((
+                e.status.clone().ok_or_else(|| missing("status"))?,
+                e.curve.clone().ok_or_else(|| missing("curve"))?,
+            ))
+        };
+        Ok(match e.kind.as_str() {
+            "started" => {
+                let (status, curve) = figures(&e)?;
+                FromWorker::Started { status, curve }
+            }
+            "progress" => {
+                let (status, curve) = figures(&e)?;
+                FromWorker::Progress { status, curve }
+            }
+            "round" => FromWorker::Round {
+                round: e.round.ok_or_else(|| missing("round"))?,
+                policy: e.policy.clone(),
+            },
+            "done" => FromWorker::Done,
+            "stopped" => FromWorker::Stopped,
+            "error" => FromWorker::Error {
+                message: e.message.clone().ok_or_else(|| missing("message"))?,
+            },
+            other => {
+                return Err(format!(
+                    "the training worker's message: unknown type `{other}`"
+                ));
+            }
+        })
+    }
+}
+
+/// What the panel's run is doing (as the page's buttons left it).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum TrainState {
+    /// Nothing started (or stopped).
+    Idle,
+    /// The worker is loading or starting the run.
+    Loading,
+    /// Training.
+    Running,
+    /// Paused.
+    Paused,
+    /// Every round done.
+    Done,
+}
+
+/// Text made safe for HTML.
+fn escape(text: &str) -> String {
+    text.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
+        .replace('"', "&quot;")
+}
+
+/// The recipes the panel offers: id and label (the library's `BrowserRecipe`s).
+pub const RECIPES: [(&str, &str); 1] = [("quick", "Quick: learn from the planner")];
+
+/// The panel's controls as HTML: closed, one button; open, the recipe, the seed, the run's
+/// buttons (each enabled as the state allows), the trained network's ("Fly it now", "Export")
+/// and "Import policy" (a policy file flown as the trained one is), and an error.
+pub fn controls_html(
+    open: bool,
+    state: TrainState,
+    recipe: &str,
+    seed: u32,
+    has_network: bool,
+    error: Option<&str>,
+) -> String {
+    if !open {
+        return r#"<button data-testid="train-open">Open training</button><span class="muted"> Teach a network in this tab.</span>"#.to_string();
+    }
+    let busy = matches!(
+        state,
+        TrainState::Loading | TrainState::Running | TrainState::Paused
+    );
+    let off = |disabled: bool| if disabled { " disabled" } else { "" };
+    let options: String = RECIPES
+        .iter()
+        .map(|(id, label)| {
+            let sel = if *id == recipe { " selected" } else { "" };
+            format!(r#"<option value="{id}"{sel}>{label}</option>"#)
+        })
+        .collect();
+    let pause = if state == TrainState::Paused {
+        "Resume"
+    } else {
+        "Pause"
+    };
+    let mut h = format!(
+        r#"<label class="row">Recipe <select data-testid="train-recipe"{b}>{options}</select></label><label class="row">Seed <input type="number" min="0" data-testid="train-seed" value="{seed}"{b}></label><div class="muted">The planner's decisions distilled into the paper's network behind the safety shield, on the paper's missions (2-10 other UAVs); a few minutes.</div><div class="row buttons"><button data-testid="train-start"{b}>Train</button><button data-testid="train-pause"{p}>{pause}</button><button data-testid="train-stop"{s}>Stop</button></div>"#,
+        b = off(busy),
+        p = off(!matches!(state, TrainState::Running | TrainState::Paused)),
+        s = off(!busy),
+    );
+    if state == TrainState::Loading {
+        h += r#"<div class="muted" data-testid="train-loading">Loading the training worker and validating the untrained network…</div>"#;
+    }
+    if let Some(e) = error {
+        h += &format!(
+            r#"<div class="error" data-testid="train-error">{}</div>"#,
+            escape(e)
+        );
+    }
+    h += &format!(
+        r#"<div class="row buttons"><button data-testid="train-fly"{n}>Fly it now</button><button data-testid="train-export"{n}>Export</button><label class="file-button">Import policy<input type="file" accept=".json,application/json" data-testid="train-import"></label></div>"#,
+        n = off(!has_network)
+    );
+    h
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_workers_messages_parse_and_missing_fields_are_named() {
+        let m = FromWorker::parse(
+            r#"{"type":"progress","status":"<table></table>","curve":"<svg></svg>"}"#,
+        )
+        .unwrap();
+        assert_eq!(
+            m,
+            FromWorker::Progress {
+                status: "<table></table>".into(),
+                curve: "<svg></svg>".into()
+            }
+        );
+        let r = FromWorker::parse(r#"{"type":"round","round":3,"policy":"{}"}"#).unwrap();
+        assert_eq!(
+            r,
+            FromWorker::Round {
+                round: 3,
+                policy: Some("{}".into())
+            }
+        );
+        assert_eq!(
+            FromWorker::parse(r#"{"type":"done"}"#),
+            Ok(FromWorker::Done)
+        );
+        let e = FromWorker::parse(r#"{"type":"later"}"#).unwrap_err();
+        assert_eq!(e, "the training worker's message: unknown type `later`");
+        let e = FromWorker::parse(r#"{"type":"round","policy":"{}"}"#).unwrap_err();
+        assert_eq!(e, "the training worker's `round` message: no `round`");
+        let e = FromWorker::parse(r#"{"type":"started","status":""}"#).unwrap_err();
+        assert_eq!(e, "the training worker's `started` message: no `curve`");
+        assert!(
+            FromWorker::parse("[")
+                .unwrap_err()
+                .starts_with("the training worker's message: ")
+        );
+    }
+
+    #[test]
+    fn the_page_sends_tagged_messages() {
+        let start = ToWorker::Start {
+            recipe: "quick".into(),
+            seed: 1,
+            environment: "{}".into(),
+        };
+        assert_eq!(
+            serde_json::to_string(&start).unwrap(),
+            r#"{"type":"start","recipe":"quick","seed":1,"environment":"{}"}"#
+        );
+        assert_eq!(
+            serde_json::to_string(&ToWorker::Pause).unwrap(),
+            r#"{"type":"pause"}"#
+        );
+    }
+
+    #[test]
+    fn the_controls_enable_what_the_state_allows() {
+        let closed = controls_html(false, TrainState::Idle, "quick", 1, false, None);
+        assert!(closed.contains(r#"data-testid="train-open""#) && !closed.contains("train-start"));
+        let idle = controls_html(
+            true,
+            TrainState::Idle,
+            "quick",
+            7,
+            false,
+            Some("a <b> error"),
+        );
+        assert!(
+            idle.contains(r#"<button data-testid="train-start">"#),
+            "{idle}"
+        );
+        assert!(
+            idle.contains(r#"<button data-testid="train-pause" disabled>"#),
+            "{idle}"
+        );
+        assert!(
+            idle.contains(r#"<button data-testid="train-fly" disabled>"#),
+            "{idle}"
+        );
+        assert!(
+            idle.contains(r#"value="7">"#) && idle.contains("a &lt;b&gt; error"),
+            "{idle}"
+        );
+        let paused = controls_html(true, TrainState::Paused, "quick", 7, true, None);
+        assert!(
+            paused.contains(r#"<button data-testid="train-start" disabled>"#),
+            "{paused}"
+        );
+        assert!(
+            paused.contains(r#"<button data-testid="train-pause">Resume</button>"#),
+            "{paused}"
+        );
+        assert!(
+            paused.contains(r#"<button data-testid="train-export">"#),
+            "{paused}"
+        );
+        assert!(
+            paused.contains(r#"<option value="quick" selected>"#),
+            "{paused}"
+        );
+        let loading = controls_html(true, TrainState::Loading, "quick", 7, false, None);
+        assert!(loading.contains("train-loading"), "{loading}");
+    }
+}
