@@ -53,7 +53,10 @@ self.onmessage = async (event) => {
       if (running) trainedMs += performance.now() - since;
       running = false;
       generation++;
-      if (training) training.free();
+      if (training) {
+        figures("progress", "stopped");
+        training.free();
+      }
       training = null;
       post({ type: "stopped" });
     }

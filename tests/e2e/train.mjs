@@ -123,7 +123,12 @@ try {
     await page.screenshot({ path: `${out}/train.png` });
   }
   if (metrics.rounds.length < 1) fail(`no round finished in ${seconds} s`);
-  await page.click("[data-testid=train-stop]").catch(() => {});
+  if ((await attr("data-state")) !== "done") {
+    await page.click("[data-testid=train-stop]");
+    await page.waitForFunction(() => document.querySelector("[data-testid=train-status]")?.dataset.state === "stopped",
+      null, { timeout: 10000 });
+    if (await page.locator("[data-testid=train-start]").isDisabled()) fail("Train stays disabled after Stop");
+  }
   const best = metrics.rounds[metrics.rounds.length - 1];
   if (!(best.sr > untrained)) fail(`validation SR ${best.sr} does not beat the untrained network's ${untrained}`);
 

@@ -125,8 +125,8 @@ impl Training {
         self.run.is_done()
     }
 
-    /// The panel's status table (`state`: running, paused or done), `elapsed_s` seconds into
-    /// the training.
+    /// The panel's status table (`state`: running, paused, stopped or done), `elapsed_s`
+    /// seconds into the training.
     pub fn status_html(&self, state: &str, elapsed_s: f64) -> String {
         let standing = self.run.standing();
         let rate = |x: u64| {

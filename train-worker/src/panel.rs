@@ -61,7 +61,7 @@ fn escape(text: &str) -> String {
         .replace('"', "&quot;")
 }
 
-/// The status table and the run's facts; `state` is `running`, `paused` or `done`.
+/// The status table and the run's facts; `state` is `running`, `paused`, `stopped` or `done`.
 pub fn status_html(state: &str, live: &Live, facts: &Facts, last: Option<&RoundPoint>) -> String {
     let s = live.standing;
     let mut h = format!(

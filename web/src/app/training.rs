@@ -1,7 +1,8 @@
 //! The Train panel: pick a recipe and a seed, press Train, and watch a network learn in a Web
 //! Worker (`train/worker.js`, its own wasm, fetched only when training starts): the live
 //! standing, the learning curve a round at a time, "Fly it now" (the network as it stands, on
-//! the mission on the canvas) and "Export" (its policy file).
+//! the mission on the canvas), "Export" (its policy file) and "Import policy" (a policy file
+//! flown the same way).
 
 use std::sync::Arc;
 
