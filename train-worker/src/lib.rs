@@ -105,16 +105,6 @@ impl Training {
         Ok(round.map_or(-1, |r| r as i32))
     }
 
-    /// Minibatch steps so far.
-    pub fn steps(&self) -> f64 {
-        self.run.standing().steps as f64
-    }
-
-    /// Missions flown for data so far.
-    pub fn missions(&self) -> f64 {
-        self.run.standing().missions as f64
-    }
-
     /// The student after the last finished round, as a policy file (JSON), if one finished.
     pub fn policy(&self) -> Option<String> {
         self.run.latest().map(PolicyFile::to_json)

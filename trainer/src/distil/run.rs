@@ -23,11 +23,10 @@ use uav_core::rng::{SeedableRng, WorldRng, stream};
 use super::collect::{Data, Flight, fly};
 use super::export::{export, unscaled};
 use super::fit::{centred_spread, pass_order, scale_of, standardizer_of};
-use super::validation::{RoundReport, validate};
+use super::validation::{RoundReport, validate, validation_source};
 use super::{DistilConfig, Student, Teacher, student_env, student_inputs};
 use crate::evaluate::{Source, chunk_outcomes, chunks};
 use crate::train::Loss;
-use crate::train::export::VALIDATION_SEED;
 use crate::train::learner::{Learner, LearnerConfig};
 use crate::train::net::QNetwork;
 
@@ -241,7 +240,8 @@ impl Distillation {
         };
         file.env = student_env(&self.cfg, &self.teacher_file);
         file.meta = BTreeMap::new();
-        validate(&self.env, &self.cfg.generator, &file, self.cfg.validate)
+        let choice = PolicyChoice::learned(file.name.clone(), std::sync::Arc::new(file))?;
+        validate(&self.validation(), &self.env, &choice)
     }
 
     /// Where the run stands.
@@ -334,14 +334,10 @@ impl Distillation {
                 Ok(None)
             }
             Stage::Validate(mut v) => {
+                let source = self.validation();
                 let val = if units.is_none() {
-                    validate(&self.env, &self.cfg.generator, &v.file, self.cfg.validate)?
+                    validate(&source, &self.env, &v.choice)?
                 } else {
-                    let source = Source::Random {
-                        generator: &self.cfg.generator,
-                        seed: VALIDATION_SEED,
-                        episodes: self.cfg.validate,
-                    };
                     let end = (v.next + units.unwrap_or(1).max(1)).min(v.chunks);
                     for c in v.next..end {
                         for o in chunk_outcomes(
@@ -479,13 +475,14 @@ impl Distillation {
             choice,
             tally: Tally::default(),
             next: 0,
-            chunks: chunks(&Source::Random {
-                generator: &self.cfg.generator,
-                seed: VALIDATION_SEED,
-                episodes: self.cfg.validate,
-            }),
+            chunks: chunks(&self.validation()),
             lockstep: Lockstep::new(),
         })
+    }
+
+    /// The validation missions of every round.
+    fn validation(&self) -> Source<'_> {
+        validation_source(&self.cfg.generator, self.cfg.validate)
     }
 
     /// The round's report; the next round's collection (or the end) ahead.

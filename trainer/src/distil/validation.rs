@@ -1,14 +1,11 @@
 //! A round's figures (`distil.csv`) and the greedy validation of a student on the trainer's
 //! validation seed.
 
-use std::sync::Arc;
-
 use anyhow::Result;
 use uav_core::EnvConfig;
 use uav_core::config::GeneratorConfig;
 use uav_core::metrics::Summary;
 use uav_core::policy::PolicyChoice;
-use uav_core::qnet::PolicyFile;
 
 use crate::evaluate::{Source, summary};
 use crate::train::export::VALIDATION_SEED;
@@ -71,18 +68,16 @@ impl RoundReport {
     }
 }
 
-/// Greedy validation of a policy file on `missions` of the trainer's validation seed.
-pub(super) fn validate(
-    env: &EnvConfig,
-    generator: &GeneratorConfig,
-    file: &PolicyFile,
-    missions: u64,
-) -> Result<Summary> {
-    let choice = PolicyChoice::learned(file.name.clone(), Arc::new(file.clone()))?;
-    let source = Source::Random {
+/// The validation missions: `missions` of the trainer's validation seed.
+pub(super) fn validation_source(generator: &GeneratorConfig, missions: u64) -> Source<'_> {
+    Source::Random {
         generator,
         seed: VALIDATION_SEED,
         episodes: missions,
-    };
-    summary(&source, env, &|_| choice.build(), &|_| {})
+    }
+}
+
+/// Greedy validation of a policy on `source`'s missions, all of them (in parallel).
+pub(super) fn validate(source: &Source, env: &EnvConfig, choice: &PolicyChoice) -> Result<Summary> {
+    summary(source, env, &|_| choice.build(), &|_| {})
 }
