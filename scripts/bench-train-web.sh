@@ -24,7 +24,7 @@ for _ in $(seq 50); do
   curl -sf "http://127.0.0.1:$port/" > /dev/null && break
   sleep 0.2
 done
-TRAIN_E2E_MIN_FPS=0 node tests/e2e/train.mjs "http://127.0.0.1:$port/" "$out" --seconds 300 --until-sr 0.9 >&2
+TRAIN_E2E_MIN_FPS=0 node tests/e2e/train.mjs "http://127.0.0.1:$port/" "$out" --seconds 300 --until-sr 0.9 --paper-seconds 0 >&2
 python3 - "$out" <<'PY'
 import json, re, shlex, subprocess, sys, time
 out = sys.argv[1]

@@ -3,11 +3,13 @@
 // few units of work at a time, posts the panel's figures (HTML rendered by the wasm) about
 // five times a second, and answers pause, resume and stop between pieces.
 //
-// Page -> worker (JSON text): {type: "start", recipe, seed, environment} | {type: "pause"} |
+// Page -> worker (JSON text): {type: "start", recipe, seed} | {type: "pause"} |
 //                             {type: "resume"} | {type: "stop"}
 // Worker -> page (JSON text): {type: "started" | "progress", status, curve} |
-//   {type: "round", round, policy} | {type: "done"} | {type: "stopped"} |
+//   {type: "round", round, label, policy} | {type: "done"} | {type: "stopped"} |
 //   {type: "error", message}
+// A recipe that trains in a shipped policy's environment names the file; the worker fetches it
+// from the page's policies/ folder.
 import init, { Training } from "./skyharvest_train_worker.js";
 
 const ready = init();
@@ -36,9 +38,19 @@ self.onmessage = async (event) => {
     if (m.type === "start") {
       if (training) training.free();
       running = false;
-      generation++;
+      const gen = ++generation;
       training = null;
-      training = new Training(m.recipe, m.seed >>> 0, m.environment);
+      const file = Training.environment_file(m.recipe);
+      let environment = "";
+      if (file) {
+        const url = new URL(`../policies/${file}`, import.meta.url);
+        const response = await fetch(url);
+        if (!response.ok) throw new Error(`${url.pathname}: HTTP ${response.status}`);
+        environment = await response.text();
+        // Stopped (or started again) while the file came.
+        if (gen !== generation) return;
+      }
+      training = new Training(m.recipe, m.seed >>> 0, environment);
       trainedMs = 0;
       figures("started", "running");
       resume();
@@ -77,7 +89,7 @@ async function loop(gen) {
     try {
       while (performance.now() - start < SLICE_MS && !training.done()) {
         const round = training.advance(1, elapsed());
-        if (round >= 0) post({ type: "round", round, policy: training.policy() });
+        if (round >= 0) post({ type: "round", round, label: training.policy_label(), policy: training.policy() });
       }
     } catch (e) {
       fail(e);

@@ -4,12 +4,18 @@
 // records each round's validation and the worker's time, and the canvas's frame rate while
 // training; then flies the network ("Fly it now"), exports it, has the native
 // `trainer-cli eval` fly the exported file on the same validation missions (its SR must be the
-// panel's), and imports it back (a broken file gets a named error).
+// panel's), and imports it back (a broken file gets a named error). Then it trains the paper
+// recipe (plain D3QN) for a bounded time: the statistics, the untrained network's validation,
+// the first episodes and gradient steps, the curve's reward and SR points; flies and exports
+// that validated network and has `trainer-cli eval` repeat its validation.
 //
-//   node tests/e2e/train.mjs URL OUT_DIR [--seconds S] [--until-sr X] [--trainer PATH]
+//   node tests/e2e/train.mjs URL OUT_DIR [--seconds S] [--until-sr X] [--paper-seconds P]
+//                            [--trainer PATH]
 //
 // --seconds: training wall time at most (default 150); --until-sr: stop once a round's
-// validation SR reaches X (e.g. 0.9; default: run until --seconds or the recipe's end).
+// validation SR reaches X (e.g. 0.9; default: run until --seconds or the recipe's end);
+// --paper-seconds: the paper recipe's training time at most (default 90; 0 skips it);
+// --paper-steps: it stops once this many gradient steps are taken (default 200).
 // Writes OUT_DIR/train.png and train-panel.png (mid-training, after three rounds),
 // OUT_DIR/train-flown.png, OUT_DIR/exported.json and OUT_DIR/train-metrics.json; fails (exit 1)
 // on a broken check (the canvas's mean frame rate under TRAIN_E2E_MIN_FPS, default 40, too).
@@ -26,6 +32,8 @@ const opt = (name, def) => {
 };
 const seconds = parseFloat(opt("--seconds", "150"));
 const untilSr = opt("--until-sr", null);
+const paperSeconds = parseFloat(opt("--paper-seconds", "90"));
+const paperSteps = parseInt(opt("--paper-steps", "200"));
 const trainer = opt("--trainer", "target/release/trainer-cli");
 mkdirSync(out, { recursive: true });
 
@@ -159,6 +167,7 @@ try {
   await page.waitForSelector("[data-testid=train-error]", { timeout: 10000 });
   metrics.broken_import = await page.locator("[data-testid=train-error]").innerText();
   if (!metrics.broken_import.startsWith("broken.json: ")) fail(`broken import: ${metrics.broken_import}`);
+  if (paperSeconds > 0) metrics.paper = await paperRecipe(page, paperSeconds);
   if (errors.length) fail(`page errors: ${errors.join(" | ")}`);
   metrics.fps_min = Math.min(...metrics.fps);
   metrics.fps_mean = metrics.fps.reduce((a, b) => a + b, 0) / Math.max(1, metrics.fps.length);
@@ -168,4 +177,67 @@ try {
   if (metrics.fps_mean < minFps) fail(`canvas ${metrics.fps_mean.toFixed(1)} fps while training (want ${minFps})`);
 } finally {
   await browser.close();
+}
+
+// The paper recipe for `seconds` of training: its figures, and its first validated network
+// flown, exported and evaluated natively.
+async function paperRecipe(page, seconds) {
+  const m = {};
+  await page.selectOption("[data-testid=train-recipe]", "paper");
+  await page.dispatchEvent("[data-testid=train-recipe]", "change");
+  const about = await page.locator("[data-testid=train-recipe-about]").innerText();
+  if (!about.includes("10 000 episodes")) fail(`the paper recipe's description: ${about}`);
+  await page.click("[data-testid=train-start]");
+  await page.waitForFunction(() => document.querySelector("[data-testid=train-status]")?.dataset.state === "running",
+    null, { timeout: 60000 });
+  const status = page.locator("[data-testid=train-status]");
+  const started = Date.now();
+  let validated = null;
+  // The worker's time and steps when the first gradient steps were seen: the learning rate is
+  // measured from there (the statistics and the first validation come before).
+  let learning = null;
+  while ((Date.now() - started) / 1000 < seconds) {
+    await page.waitForTimeout(1000);
+    const curve = page.locator("[data-testid=train-curve]");
+    if (validated === null && parseInt(await curve.getAttribute("data-points")) >= 1) {
+      validated = (Date.now() - started) / 1000;
+    }
+    const steps = parseInt(await status.getAttribute("data-steps"));
+    if (learning === null && steps > 0) learning = { steps, s: parseFloat(await status.getAttribute("data-elapsed")) };
+    if (validated !== null && steps >= paperSteps) break;
+  }
+  m.wall_s = (Date.now() - started) / 1000;
+  m.first_validation_wall_s = validated;
+  m.episodes = parseInt(await status.getAttribute("data-episodes"));
+  m.steps = parseInt(await status.getAttribute("data-steps"));
+  m.worker_s = parseFloat(await status.getAttribute("data-elapsed"));
+  m.steps_per_s = parseFloat(await status.getAttribute("data-steps-per-s"));
+  if (learning !== null && m.worker_s > learning.s) m.learning_steps_per_s = (m.steps - learning.steps) / (m.worker_s - learning.s);
+  const curve = page.locator("[data-testid=train-curve]");
+  m.curve_points = parseInt(await curve.getAttribute("data-points"));
+  m.reward_points = parseInt(await curve.getAttribute("data-rewards"));
+  m.command = await page.locator("[data-testid=train-about] code").first().innerText();
+  m.sr = parseFloat(await page.locator("[data-testid=train-val]").getAttribute("data-sr"));
+  await page.locator("[data-testid=train]").screenshot({ path: `${out}/train-paper.png` });
+  if (m.curve_points < 1) fail(`paper recipe: no validation in ${seconds} s`);
+  if (!(m.reward_points >= 1 && m.episodes >= 1)) fail(`paper recipe: ${m.episodes} episodes, ${m.reward_points} reward points`);
+  if (!(m.steps > 0)) fail(`paper recipe: no gradient step in ${seconds} s (${m.episodes} episodes)`);
+  if (!m.command.startsWith("trainer-cli train ")) fail(`paper recipe's command: ${m.command}`);
+  await page.click("[data-testid=train-stop]");
+  await page.waitForFunction(() => document.querySelector("[data-testid=train-status]")?.dataset.state === "stopped",
+    null, { timeout: 10000 });
+  // Its untrained network, validated first: flown, exported, evaluated natively.
+  await page.click("[data-testid=train-fly]");
+  const chosen = await page.locator("[data-testid=policy-a] option:checked").innerText();
+  if (chosen !== "Trained here (0 episodes)") fail(`paper recipe's Fly it now chose ${chosen}`);
+  const [download] = await Promise.all([page.waitForEvent("download"), page.click("[data-testid=train-export]")]);
+  await download.saveAs(`${out}/exported-paper.json`);
+  const text = await page.locator("[data-testid=train-about]").innerText();
+  const seed = text.match(/missions of seed (\d+)/)[1];
+  const evaluated = JSON.parse(execFileSync(trainer, ["eval", "--policy", "d3qn", "--weights", `${out}/exported-paper.json`,
+    "--random", "300", "--seed", seed, "--json"]).toString());
+  m.eval_sr = evaluated.sr ?? evaluated.summary?.sr;
+  if (Math.abs(m.eval_sr - m.sr) > 1e-9) fail(`paper recipe: trainer-cli eval SR ${m.eval_sr} against the panel's ${m.sr}`);
+  console.log(`train e2e, paper recipe: first validation after ${validated?.toFixed(0)} s, ${m.episodes} episodes and ${m.steps} gradient steps in ${m.worker_s.toFixed(0)} s (${(m.learning_steps_per_s ?? NaN).toFixed(1)} steps/s while learning), untrained SR ${(100 * m.sr).toFixed(1)} % (trainer-cli eval: the same)`);
+  return m;
 }

@@ -1,7 +1,9 @@
 //! The training library in wasm32 (the browser's worker runs it): a loss falls on a fixed
-//! batch, and a short run of the Train panel's quick recipe advanced in pieces makes the
-//! student whose digest is recorded for its target, `tests/data/training-native.txt` or
-//! `tests/data/training-wasm32.txt`. The two targets fly the same missions and gather the same
+//! batch, a short run of the Train panel's quick recipe advanced in pieces makes the student
+//! whose digest is recorded for its target, `tests/data/training-native.txt` or
+//! `tests/data/training-wasm32.txt`, and a short run of its paper recipe (the D3QN training
+//! loop on one thread, its learner inline) the network recorded in
+//! `tests/data/training-paper-native.txt` or `-wasm32.txt`. The two targets fly the same missions and gather the same
 //! data (the same rows, the same standardiser, bit for bit: the core is the same everywhere),
 //! but their fitted weights differ in the last bits: burn-flex's matrix products (gemm) use
 //! fused multiply-adds on x86-64 (one rounding) and none in wasm32's simd128 (two), so the
@@ -15,12 +17,14 @@ use std::collections::BTreeMap;
 
 use rand::RngExt;
 use skyharvest_trainer::distil::Distillation;
-use skyharvest_trainer::recipes::BrowserRecipe;
-use skyharvest_trainer::train::Loss;
+use skyharvest_trainer::recipes::{BrowserRecipe, RecipeConfig};
 use skyharvest_trainer::train::learner::{Learner, LearnerConfig};
 use skyharvest_trainer::train::net::QNetwork;
+use skyharvest_trainer::train::reinforce::{Event, Reinforcement, SEED_STATS};
+use skyharvest_trainer::train::{Loss, stats};
+use uav_core::observation::observation_len;
 use uav_core::qnet::PolicyFile;
-use uav_core::rng::{SeedableRng, WorldRng};
+use uav_core::rng::{SeedableRng, WorldRng, derive_seed};
 
 #[cfg(target_arch = "wasm32")]
 use wasm_bindgen_test::wasm_bindgen_test as test;
@@ -33,6 +37,14 @@ const RECORDED: &str = if cfg!(target_arch = "wasm32") {
     WASM32
 } else {
     NATIVE
+};
+/// The same for the paper recipe's short run.
+const PAPER_NATIVE: &str = include_str!("../data/training-paper-native.txt");
+const PAPER_WASM32: &str = include_str!("../data/training-paper-wasm32.txt");
+const PAPER_RECORDED: &str = if cfg!(target_arch = "wasm32") {
+    PAPER_WASM32
+} else {
+    PAPER_NATIVE
 };
 
 /// Adam steps on one fixed batch of 64 rows: the regression loss falls to under a tenth.
@@ -76,7 +88,9 @@ fn a_loss_falls_on_a_fixed_batch() {
 fn short_run() -> String {
     let env = PolicyFile::from_json(include_str!("../../static/policies/d3qn-s1-distilled.json"))
         .unwrap();
-    let mut cfg = BrowserRecipe::Quick.config(1);
+    let RecipeConfig::Distil(mut cfg) = BrowserRecipe::Quick.config(1) else {
+        panic!("the quick recipe distils")
+    };
     cfg.rounds = 2;
     cfg.missions = 6;
     cfg.epochs = 2;
@@ -91,6 +105,12 @@ fn short_run() -> String {
         }
     }
     let p = run.latest().unwrap();
+    network_lines(p, &mut lines);
+    lines.join("\n") + "\n"
+}
+
+/// A policy file's standardiser and layers, as digests.
+fn network_lines(p: &PolicyFile, lines: &mut Vec<String>) {
     lines.push(format!(
         "standardizer {:016x}",
         digest(&format!("{:?}", p.standardizer))
@@ -102,7 +122,87 @@ fn short_run() -> String {
             digest(&l.bias)
         ));
     }
+}
+
+/// The paper recipe shrunk (two statistics chunks, four episodes, a small network and
+/// memory; learning from the third episode on), its statistics summed a chunk at a time and
+/// the run advanced three steps at a time, as the worker does: each episode's row (but the
+/// clock's column), each validation's, and the final network's digests.
+fn short_paper_run() -> String {
+    let RecipeConfig::Train(cfg) = BrowserRecipe::Paper.config(1) else {
+        panic!("the paper recipe trains")
+    };
+    let mut cfg = *cfg;
+    cfg.stats_samples = 15_000;
+    cfg.episodes = 4;
+    cfg.eval_every = 2;
+    cfg.eval_episodes = 16;
+    cfg.hidden = vec![16, 16];
+    cfg.batch = 16;
+    cfg.replay = 2000;
+    cfg.learn_start = 100;
+    cfg.target_update = 20;
+    let seed = derive_seed(cfg.seed, SEED_STATS);
+    let sums = (0..stats::chunks(cfg.stats_samples))
+        .map(|c| stats::chunk_sums(&cfg.env, &cfg.generator, cfg.stats_samples, seed, c).unwrap());
+    let obs_len = observation_len(&cfg.env);
+    let std_ = stats::combine(obs_len, sums).unwrap();
+    let mut run = Reinforcement::inline(&cfg, std_, BTreeMap::new()).unwrap();
+    let mut lines = Vec::new();
+    while !run.is_done() {
+        match run.advance(Some(3)).unwrap() {
+            Some(Event::Episode(row)) => {
+                let csv = row.csv();
+                lines.push(format!("episode {}", csv.rsplit_once(',').unwrap().0));
+            }
+            Some(Event::Validated {
+                episode, summary, ..
+            }) => lines.push(format!(
+                "validation {episode} sr {:.4} dr {:.4} cr {:.4} time {:.3}",
+                summary.sr, summary.dr, summary.cr, summary.mission_time_s
+            )),
+            None => {}
+        }
+    }
+    network_lines(&run.latest().unwrap(), &mut lines);
     lines.join("\n") + "\n"
+}
+
+#[test]
+fn a_short_run_of_the_paper_recipe_makes_the_recorded_network() {
+    let got = short_paper_run();
+    #[cfg(not(target_arch = "wasm32"))]
+    if std::env::var_os("UPDATE_GOLDEN").is_some() {
+        std::fs::write(
+            concat!(
+                env!("CARGO_MANIFEST_DIR"),
+                "/data/training-paper-native.txt"
+            ),
+            &got,
+        )
+        .unwrap();
+        return;
+    }
+    assert_eq!(got, PAPER_RECORDED, "record this target's run:\n{got}");
+}
+
+/// What does not depend on the target in the paper run: the statistics, the untrained
+/// network's validation and the episodes before learning starts (the second's row names its
+/// first gradient steps, whose losses part in the last digits).
+#[test]
+fn both_targets_fly_the_paper_recipe_alike_until_it_learns() {
+    let head = |text: &str| -> Vec<String> {
+        text.lines()
+            .filter(|l| {
+                l.starts_with("validation 0 ")
+                    || l.starts_with("episode 0,")
+                    || l.starts_with("standardizer")
+            })
+            .map(str::to_string)
+            .collect()
+    };
+    assert_eq!(head(PAPER_NATIVE).len(), 3);
+    assert_eq!(head(PAPER_NATIVE), head(PAPER_WASM32));
 }
 
 /// FNV-1a of a text.

@@ -45,7 +45,7 @@ pub struct Live<'a> {
 }
 
 /// A share as a percentage, or a dash for a NaN.
-fn pct(x: f64) -> String {
+pub fn pct(x: f64) -> String {
     if x.is_nan() {
         "—".to_string()
     } else {
@@ -54,7 +54,7 @@ fn pct(x: f64) -> String {
 }
 
 /// Text made safe for HTML.
-fn escape(text: &str) -> String {
+pub fn escape(text: &str) -> String {
     text.replace('&', "&amp;")
         .replace('<', "&lt;")
         .replace('>', "&gt;")

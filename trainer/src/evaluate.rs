@@ -12,7 +12,7 @@ use uav_core::bound::mission_bound;
 use uav_core::config::GeneratorConfig;
 use uav_core::lockstep::Lockstep;
 use uav_core::metrics::{Summary, Tally, TeamSummary, TeamTally};
-use uav_core::policy::Policy;
+use uav_core::policy::{Policy, PolicyChoice};
 use uav_core::rng::stream;
 use uav_core::scenario::{Scenario, generate};
 use uav_core::trajectory::{MemberOutcome, Outcome, evaluate_team};
@@ -100,6 +100,59 @@ fn flown(
         })
         .collect::<Result<_>>()?;
     Ok(chunks.into_iter().flatten().collect())
+}
+
+/// A policy's episodes of a source flown a few chunks at a time ([`chunk_outcomes`]), for a
+/// caller that must return between them (a validation the browser's worker advances), tallied
+/// in episode order: the outcomes [`summary`] gives.
+pub struct ChunkedRun {
+    choice: PolicyChoice,
+    tally: Tally,
+    next: u64,
+    chunks: u64,
+    lockstep: Lockstep,
+}
+
+impl ChunkedRun {
+    /// A run of fresh policies of `choice` on `source`'s episodes, none flown yet.
+    pub fn new(choice: PolicyChoice, source: &Source) -> Self {
+        Self {
+            choice,
+            tally: Tally::default(),
+            next: 0,
+            chunks: chunks(source),
+            lockstep: Lockstep::new(),
+        }
+    }
+
+    /// Flies up to `budget` (at least one) more chunks of `source` (the run's) in `env`;
+    /// whether every chunk is now flown.
+    pub fn fly(&mut self, source: &Source, env: &EnvConfig, budget: u64) -> Result<bool> {
+        let end = self.next.saturating_add(budget.max(1)).min(self.chunks);
+        for c in self.next..end {
+            let make = |_| self.choice.build();
+            for o in chunk_outcomes(source, env, &make, &mut self.lockstep, c)? {
+                self.tally.add(&o);
+            }
+        }
+        self.next = end;
+        Ok(end == self.chunks)
+    }
+
+    /// Chunks flown and in all.
+    pub fn progress(&self) -> (u64, u64) {
+        (self.next, self.chunks)
+    }
+
+    /// The policy flown.
+    pub fn choice(&self) -> &PolicyChoice {
+        &self.choice
+    }
+
+    /// The figures of the episodes flown.
+    pub fn summary(&self) -> Summary {
+        self.tally.summary()
+    }
 }
 
 /// How many chunks of [`LOCKSTEP`] episodes `source` flies in.

@@ -1,12 +1,24 @@
 //! The training recipes the browser's Train panel offers, each exactly the run of a
-//! `trainer-cli distil` command line ([`BrowserRecipe::command`]), so a person can repeat in
-//! the terminal what the page trained (a test checks the two configs are equal).
+//! `trainer-cli distil` or `trainer-cli train` command line ([`BrowserRecipe::command`]), so a
+//! person can repeat in the terminal what the page trained (a test checks the configs are
+//! equal).
 
-use uav_core::config::GeneratorConfig;
+use uav_core::config::{GeneratorConfig, ObservationLayout, Setting};
 use uav_core::policy::PlannerConfig;
+use uav_core::qnet::Algo;
 use uav_core::shield::ShieldConfig;
 
 use crate::distil::DistilConfig;
+use crate::train::TrainConfig;
+
+/// What a recipe runs.
+#[derive(Clone, Debug, PartialEq)]
+pub enum RecipeConfig {
+    /// A distillation (`trainer-cli distil`).
+    Distil(Box<DistilConfig>),
+    /// A reinforcement-learning run (`trainer-cli train`).
+    Train(Box<TrainConfig>),
+}
 
 /// A recipe of the Train panel.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
@@ -18,26 +30,33 @@ pub enum BrowserRecipe {
     /// (round 0 flown by the planner, the later ones by the student), on the paper's missions
     /// (J in [2, 10]); minutes.
     Quick,
+    /// "The paper's D3QN": plain reinforcement learning, the paper's algorithm (D3QN, ε-greedy,
+    /// 10 000 episodes of the S1 setting) on the shipped `d3qn-s1-long` policy's recipe (its
+    /// reward weights, state layout and discount), validated every 100 episodes instead of 500
+    /// (validation flies missions of its own and leaves the training untouched, so the weights
+    /// are the shipped run's); hours.
+    Paper,
 }
 
 /// Why a recipe name was refused.
 #[derive(Debug, thiserror::Error, PartialEq, Eq)]
-#[error("recipe: unknown `{0}` (known: quick)")]
+#[error("recipe: unknown `{0}` (known: quick, paper)")]
 pub struct UnknownRecipe(pub String);
 
 impl BrowserRecipe {
     /// Every recipe, in the panel's order.
-    pub const ALL: [BrowserRecipe; 1] = [BrowserRecipe::Quick];
+    pub const ALL: [BrowserRecipe; 2] = [BrowserRecipe::Quick, BrowserRecipe::Paper];
 
-    /// The policy file whose environment (world, radio, observation, rewards) the student is
-    /// trained in, beside the page under `policies/`: the recommended policy's, the paper's
-    /// S1 setting.
+    /// The policy file whose environment (world, radio, observation, rewards) the quick
+    /// recipe's student is trained in, beside the page under `policies/`: the recommended
+    /// policy's, the paper's S1 setting.
     pub const ENVIRONMENT_FILE: &'static str = "d3qn-s1-distilled.json";
 
-    /// Its id (`quick`).
+    /// Its id (`quick`, `paper`).
     pub fn id(self) -> &'static str {
         match self {
             BrowserRecipe::Quick => "quick",
+            BrowserRecipe::Paper => "paper",
         }
     }
 
@@ -45,6 +64,15 @@ impl BrowserRecipe {
     pub fn label(self) -> &'static str {
         match self {
             BrowserRecipe::Quick => "Quick: learn from the planner",
+            BrowserRecipe::Paper => "The paper's D3QN",
+        }
+    }
+
+    /// The policy file (under `policies/`) the run needs for its environment, if any.
+    pub fn environment_file(self) -> Option<&'static str> {
+        match self {
+            BrowserRecipe::Quick => Some(Self::ENVIRONMENT_FILE),
+            BrowserRecipe::Paper => None,
         }
     }
 
@@ -56,8 +84,9 @@ impl BrowserRecipe {
             .ok_or_else(|| UnknownRecipe(id.to_string()))
     }
 
-    /// The run's settings for a seed (of the data missions and the initial weights).
-    pub fn config(self, seed: u64) -> DistilConfig {
+    /// The run's settings for a seed (of the missions, the exploration and the initial
+    /// weights).
+    pub fn config(self, seed: u64) -> RecipeConfig {
         match self {
             BrowserRecipe::Quick => {
                 let mut cfg =
@@ -71,8 +100,35 @@ impl BrowserRecipe {
                 cfg.shield = Some(ShieldConfig::default());
                 cfg.refused_weight = QUICK_REFUSED_WEIGHT;
                 cfg.shield_gap = QUICK_SHIELD_GAP;
-                cfg
+                RecipeConfig::Distil(Box::new(cfg))
             }
+            BrowserRecipe::Paper => {
+                let mut cfg = TrainConfig::new(&self.student_name(seed), Algo::D3qn, Setting::S1);
+                cfg.seed = seed;
+                cfg.env.sensing.layout = ObservationLayout::Mapped;
+                cfg.env.reward.progress = PAPER_PROGRESS;
+                // docs/training/exp-a1-10.json: the arrival, collection and time weights.
+                cfg.env.reward.alpha1 = 10.0;
+                cfg.env.reward.alpha3 = 10.0;
+                cfg.env.reward.alpha6 = 0.5;
+                cfg.gamma = PAPER_GAMMA;
+                cfg.episodes = PAPER_EPISODES;
+                cfg.eps_start = 0.5;
+                cfg.eps_end = 0.05;
+                cfg.eps_episodes = PAPER_EPS_EPISODES;
+                cfg.eval_every = PAPER_VALIDATE_EVERY;
+                cfg.eval_episodes = PAPER_VALIDATE;
+                RecipeConfig::Train(Box::new(cfg))
+            }
+        }
+    }
+
+    /// The validation missions after each round (quick) or every
+    /// [`PAPER_VALIDATE_EVERY`] episodes (paper).
+    pub fn validation_missions(self) -> u64 {
+        match self {
+            BrowserRecipe::Quick => QUICK_VALIDATE,
+            BrowserRecipe::Paper => PAPER_VALIDATE,
         }
     }
 
@@ -81,15 +137,17 @@ impl BrowserRecipe {
         format!("browser-{}-seed{seed}", self.id())
     }
 
-    /// The `trainer-cli` command line that trains the same student (the environment file
-    /// given as `static/policies/...`, its folder under `runs/`).
+    /// The `trainer-cli` command line that trains the same network (the quick recipe's
+    /// environment file given as `static/policies/...`, its folder under `runs/`).
     pub fn command(self, seed: u64) -> String {
+        let name = self.student_name(seed);
         match self {
             BrowserRecipe::Quick => format!(
-                "trainer-cli distil static/policies/{} --teacher-planner planner --shielded-teacher --refused-weight {QUICK_REFUSED_WEIGHT} --shield-gap {QUICK_SHIELD_GAP} --name {} --out runs/{}.json --seed {seed} --rounds {QUICK_ROUNDS} --missions {QUICK_MISSIONS} --epochs {QUICK_EPOCHS} --validate {QUICK_VALIDATE}",
+                "trainer-cli distil static/policies/{} --teacher-planner planner --shielded-teacher --refused-weight {QUICK_REFUSED_WEIGHT} --shield-gap {QUICK_SHIELD_GAP} --name {name} --out runs/{name}.json --seed {seed} --rounds {QUICK_ROUNDS} --missions {QUICK_MISSIONS} --epochs {QUICK_EPOCHS} --validate {QUICK_VALIDATE}",
                 Self::ENVIRONMENT_FILE,
-                self.student_name(seed),
-                self.student_name(seed),
+            ),
+            BrowserRecipe::Paper => format!(
+                "trainer-cli train --name {name} --algo d3qn --setting s1 --seed {seed} --train-config docs/training/exp-a1-10.json --progress {PAPER_PROGRESS} --layout mapped --gamma {PAPER_GAMMA} --validate {PAPER_VALIDATE_EVERY} {PAPER_VALIDATE} --episodes {PAPER_EPISODES} --epsilon 0.5 0.05 {PAPER_EPS_EPISODES}"
             ),
         }
     }
@@ -113,6 +171,19 @@ const QUICK_REFUSED_WEIGHT: u32 = 3;
 /// units).
 const QUICK_SHIELD_GAP: f32 = 10.0;
 
+/// The paper recipe's training episodes.
+const PAPER_EPISODES: u64 = 10_000;
+/// The episodes over which its ε decays from 0.5 to 0.05.
+const PAPER_EPS_EPISODES: u64 = 8_000;
+/// Its discount.
+const PAPER_GAMMA: f64 = 0.95;
+/// Its progress reward β.
+const PAPER_PROGRESS: f64 = 0.5;
+/// Its validation cadence in episodes.
+pub const PAPER_VALIDATE_EVERY: u64 = 100;
+/// Its validation missions (the trainer's validation seed).
+const PAPER_VALIDATE: u64 = 300;
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -122,13 +193,34 @@ mod tests {
         for r in BrowserRecipe::ALL {
             assert_eq!(BrowserRecipe::parse(r.id()), Ok(r));
         }
-        let e = BrowserRecipe::parse("paper").unwrap_err();
-        assert_eq!(e.to_string(), "recipe: unknown `paper` (known: quick)");
+        let e = BrowserRecipe::parse("fast").unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            "recipe: unknown `fast` (known: quick, paper)"
+        );
+    }
+
+    #[test]
+    fn the_paper_recipe_is_d3qn_on_the_s1_setting() {
+        let RecipeConfig::Train(cfg) = BrowserRecipe::Paper.config(3) else {
+            panic!("the paper recipe trains")
+        };
+        assert_eq!(
+            (cfg.seed, cfg.algo, cfg.setting),
+            (3, Algo::D3qn, Setting::S1)
+        );
+        assert_eq!((cfg.episodes, cfg.eval_every), (10_000, 100));
+        assert_eq!(cfg.demonstrations.episodes, 0);
+        assert!(cfg.shield_mask.is_none());
+        cfg.validate().unwrap();
+        assert_eq!(BrowserRecipe::Paper.environment_file(), None);
     }
 
     #[test]
     fn the_quick_recipe_distils_the_planner_on_the_papers_missions() {
-        let cfg = BrowserRecipe::Quick.config(5);
+        let RecipeConfig::Distil(cfg) = BrowserRecipe::Quick.config(5) else {
+            panic!("the quick recipe distils")
+        };
         assert_eq!(cfg.seed, 5);
         assert_eq!(cfg.name, "browser-quick-seed5");
         assert_eq!(cfg.planner_teacher, Some(PlannerConfig::default()));

@@ -9,15 +9,13 @@ use serde::{Deserialize, Serialize};
 #[derive(Clone, Debug, PartialEq, Serialize)]
 #[serde(tag = "type", rename_all = "lowercase")]
 pub enum ToWorker {
-    /// Train `recipe` (an id, e.g. `quick`) with `seed`, in the environment of the policy
-    /// file `environment` (its JSON text).
+    /// Train `recipe` (an id, e.g. `quick`) with `seed` (the worker fetches the policy file
+    /// whose environment a recipe trains in itself).
     Start {
         /// The recipe's id.
         recipe: String,
-        /// The seed of the data missions and the initial weights.
+        /// The seed of the missions and the initial weights.
         seed: u32,
-        /// The environment file's text.
-        environment: String,
     },
     /// Pause after the piece under way.
     Pause,
@@ -44,11 +42,14 @@ pub enum FromWorker {
         /// The learning curve (SVG).
         curve: String,
     },
-    /// A round finished: its index and the student after it (a policy file's JSON).
+    /// A round (or a validation) finished: its index, what its network is (`round 3`,
+    /// `500 episodes`) and the network (a policy file's JSON).
     Round {
         /// The round.
         round: u32,
-        /// The student.
+        /// What the network is.
+        label: String,
+        /// The network.
         policy: Option<String>,
     },
     /// Every round is done.
@@ -72,6 +73,7 @@ struct Envelope {
     status: Option<String>,
     curve: Option<String>,
     round: Option<u32>,
+    label: Option<String>,
     policy: Option<String>,
     message: Option<String>,
 }
@@ -100,6 +102,7 @@ impl FromWorker {
             }
             "round" => FromWorker::Round {
                 round: e.round.ok_or_else(|| missing("round"))?,
+                label: e.label.clone().ok_or_else(|| missing("label"))?,
                 policy: e.policy.clone(),
             },
             "done" => FromWorker::Done,
@@ -127,7 +130,7 @@ pub enum TrainState {
     Running,
     /// Paused.
     Paused,
-    /// Every round done.
+    /// The run is done.
     Done,
 }
 
@@ -139,8 +142,30 @@ fn escape(text: &str) -> String {
         .replace('"', "&quot;")
 }
 
-/// The recipes the panel offers: id and label (the library's `BrowserRecipe`s).
-pub const RECIPES: [(&str, &str); 1] = [("quick", "Quick: learn from the planner")];
+/// A recipe the panel offers (one of the library's `BrowserRecipe`s: a test in `tests/`
+/// checks the ids and labels are theirs).
+pub struct Recipe {
+    /// Its id.
+    pub id: &'static str,
+    /// Its label.
+    pub label: &'static str,
+    /// What it does, under the menu.
+    pub about: &'static str,
+}
+
+/// The recipes the panel offers, in the library's order.
+pub const RECIPES: [Recipe; 2] = [
+    Recipe {
+        id: "quick",
+        label: "Quick: learn from the planner",
+        about: "The planner's decisions distilled into the paper's network behind the safety shield, on the paper's missions (2-10 other UAVs); a few minutes.",
+    },
+    Recipe {
+        id: "paper",
+        label: "The paper's D3QN",
+        about: "Plain reinforcement learning, the paper's algorithm: D3QN with ε-greedy exploration over 10 000 episodes of the S1 setting, the shipped d3qn-s1-long's recipe; hours (pause it, or leave the tab open).",
+    },
+];
 
 /// The panel's controls as HTML: closed, one button; open, the recipe, the seed, the run's
 /// buttons (each enabled as the state allows), the trained network's ("Fly it now", "Export")
@@ -163,24 +188,28 @@ pub fn controls_html(
     let off = |disabled: bool| if disabled { " disabled" } else { "" };
     let options: String = RECIPES
         .iter()
-        .map(|(id, label)| {
-            let sel = if *id == recipe { " selected" } else { "" };
-            format!(r#"<option value="{id}"{sel}>{label}</option>"#)
+        .map(|r| {
+            let sel = if r.id == recipe { " selected" } else { "" };
+            format!(r#"<option value="{}"{sel}>{}</option>"#, r.id, r.label)
         })
         .collect();
+    let about = RECIPES
+        .iter()
+        .find(|r| r.id == recipe)
+        .map_or("", |r| r.about);
     let pause = if state == TrainState::Paused {
         "Resume"
     } else {
         "Pause"
     };
     let mut h = format!(
-        r#"<label class="row">Recipe <select data-testid="train-recipe"{b}>{options}</select></label><label class="row">Seed <input type="number" min="0" data-testid="train-seed" value="{seed}"{b}></label><div class="muted">The planner's decisions distilled into the paper's network behind the safety shield, on the paper's missions (2-10 other UAVs); a few minutes.</div><div class="row buttons"><button data-testid="train-start"{b}>Train</button><button data-testid="train-pause"{p}>{pause}</button><button data-testid="train-stop"{s}>Stop</button></div>"#,
+        r#"<label class="row">Recipe <select data-testid="train-recipe"{b}>{options}</select></label><label class="row">Seed <input type="number" min="0" data-testid="train-seed" value="{seed}"{b}></label><div class="muted" data-testid="train-recipe-about">{about}</div><div class="row buttons"><button data-testid="train-start"{b}>Train</button><button data-testid="train-pause"{p}>{pause}</button><button data-testid="train-stop"{s}>Stop</button></div>"#,
         b = off(busy),
         p = off(!matches!(state, TrainState::Running | TrainState::Paused)),
         s = off(!busy),
     );
     if state == TrainState::Loading {
-        h += r#"<div class="muted" data-testid="train-loading">Loading the training worker and validating the untrained network…</div>"#;
+        h += r#"<div class="muted" data-testid="train-loading">Loading the training worker and starting the run…</div>"#;
     }
     if let Some(e) = error {
         h += &format!(
@@ -212,14 +241,18 @@ mod tests {
                 curve: "<svg></svg>".into()
             }
         );
-        let r = FromWorker::parse(r#"{"type":"round","round":3,"policy":"{}"}"#).unwrap();
+        let r = FromWorker::parse(r#"{"type":"round","round":3,"label":"round 4","policy":"{}"}"#)
+            .unwrap();
         assert_eq!(
             r,
             FromWorker::Round {
                 round: 3,
+                label: "round 4".into(),
                 policy: Some("{}".into())
             }
         );
+        let e = FromWorker::parse(r#"{"type":"round","round":3}"#).unwrap_err();
+        assert_eq!(e, "the training worker's `round` message: no `label`");
         assert_eq!(
             FromWorker::parse(r#"{"type":"done"}"#),
             Ok(FromWorker::Done)
@@ -242,11 +275,10 @@ mod tests {
         let start = ToWorker::Start {
             recipe: "quick".into(),
             seed: 1,
-            environment: "{}".into(),
         };
         assert_eq!(
             serde_json::to_string(&start).unwrap(),
-            r#"{"type":"start","recipe":"quick","seed":1,"environment":"{}"}"#
+            r#"{"type":"start","recipe":"quick","seed":1}"#
         );
         assert_eq!(
             serde_json::to_string(&ToWorker::Pause).unwrap(),
@@ -301,5 +333,11 @@ mod tests {
         );
         let loading = controls_html(true, TrainState::Loading, "quick", 7, false, None);
         assert!(loading.contains("train-loading"), "{loading}");
+        let paper = controls_html(true, TrainState::Idle, "paper", 1, false, None);
+        assert!(
+            paper.contains(r#"<option value="paper" selected>The paper's D3QN</option>"#)
+                && paper.contains("10 000 episodes"),
+            "{paper}"
+        );
     }
 }

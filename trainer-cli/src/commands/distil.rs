@@ -98,37 +98,50 @@ fn report_and_write(
 
 #[cfg(test)]
 mod tests {
-    use skyharvest_trainer::recipes::BrowserRecipe;
+    use skyharvest_trainer::recipes::{BrowserRecipe, RecipeConfig};
 
     use crate::cli::{Cli, Command};
 
-    /// The browser's recipes are `trainer-cli distil` runs: the command line each one names
-    /// parses to the very config the worker trains with.
+    /// The browser's recipes are `trainer-cli distil` and `train` runs: the command line each
+    /// one names parses to the very config the worker trains with.
     #[test]
-    fn each_browser_recipe_is_the_distil_run_its_command_line_names() {
+    fn each_browser_recipe_is_the_run_its_command_line_names() {
+        let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
         for recipe in BrowserRecipe::ALL {
             for seed in [1, 42] {
                 let line = recipe.command(seed);
-                let argv = shlex::split(&line).unwrap();
+                // The command's files are named from the repository's root.
+                let argv: Vec<String> = shlex::split(&line)
+                    .unwrap()
+                    .into_iter()
+                    .map(|a| {
+                        if a.starts_with("docs/") {
+                            root.join(&a).display().to_string()
+                        } else {
+                            a
+                        }
+                    })
+                    .collect();
                 let cli = <Cli as clap::Parser>::try_parse_from(&argv).unwrap();
-                let Command::Distil(args) = cli.command else {
-                    panic!("{line}: not a distil command");
-                };
-                let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
-                    .join("..")
-                    .join(&args.teacher);
-                let teacher =
-                    uav_core::qnet::PolicyFile::from_json(&std::fs::read_to_string(&path).unwrap())
+                let got = match cli.command {
+                    Command::Distil(args) => {
+                        let teacher = uav_core::qnet::PolicyFile::from_json(
+                            &std::fs::read_to_string(root.join(&args.teacher)).unwrap(),
+                        )
                         .unwrap();
-                assert_eq!(
-                    args.teacher,
-                    std::path::Path::new("static/policies").join(BrowserRecipe::ENVIRONMENT_FILE)
-                );
-                assert_eq!(
-                    super::config_of(&args, &teacher).unwrap(),
-                    recipe.config(seed),
-                    "{line}"
-                );
+                        assert_eq!(
+                            args.teacher,
+                            std::path::Path::new("static/policies")
+                                .join(BrowserRecipe::ENVIRONMENT_FILE)
+                        );
+                        RecipeConfig::Distil(Box::new(super::config_of(&args, &teacher).unwrap()))
+                    }
+                    Command::Train(args) => RecipeConfig::Train(Box::new(
+                        crate::commands::train::config_from_args(&args).unwrap(),
+                    )),
+                    _ => panic!("{line}: neither distil nor train"),
+                };
+                assert_eq!(got, recipe.config(seed), "{line}");
             }
         }
     }

@@ -5,7 +5,6 @@ use std::io::{BufRead, BufReader, BufWriter, Write};
 use std::path::Path;
 
 use anyhow::{Context, Result};
-use uav_core::trajectory::Outcome;
 
 /// The header of `metrics.csv`.
 pub const HEADER: &str = "episode,steps,reward,success,arrived,collided_uav,collided_zone,timed_out,data_ratio,mission_time_s,loss,epsilon,updates,env_steps,elapsed_s";
@@ -13,53 +12,7 @@ pub const HEADER: &str = "episode,steps,reward,success,arrived,collided_uav,coll
 /// The header of `eval.csv`.
 pub const EVAL_HEADER: &str = "episode,episodes,sr,dr,cr,zone_rate,timeout_rate,mission_time_s";
 
-/// One training episode.
-#[derive(Clone, Debug, Default, PartialEq)]
-pub struct EpisodeRow {
-    /// Episode index (0-based).
-    pub episode: u64,
-    /// Steps taken.
-    pub steps: u32,
-    /// Accumulated reward.
-    pub reward: f64,
-    /// How it ended (success, arrival, collisions, time-out, data, mission time).
-    pub outcome: Outcome,
-    /// Mean loss of the updates during the episode (NaN before learning starts).
-    pub loss: f64,
-    /// ε used.
-    pub epsilon: f64,
-    /// Gradient steps so far.
-    pub updates: u64,
-    /// Environment steps so far.
-    pub env_steps: u64,
-    /// Wall time of the run so far.
-    pub elapsed_s: f64,
-}
-
-impl EpisodeRow {
-    /// The CSV line.
-    pub fn csv(&self) -> String {
-        let o = &self.outcome;
-        format!(
-            "{},{},{:.4},{},{},{},{},{},{:.4},{:.3},{:.6},{:.4},{},{},{:.1}",
-            self.episode,
-            self.steps,
-            self.reward,
-            o.success as u8,
-            o.arrived as u8,
-            o.collided_uav as u8,
-            o.collided_zone as u8,
-            o.timed_out as u8,
-            o.data_ratio(),
-            o.mission_time_s,
-            self.loss,
-            self.epsilon,
-            self.updates,
-            self.env_steps,
-            self.elapsed_s
-        )
-    }
-}
+pub use skyharvest_trainer::train::reinforce::EpisodeRow;
 
 /// Appends rows to a CSV whose first column is the episode.
 pub struct CsvLog {

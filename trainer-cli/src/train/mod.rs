@@ -9,22 +9,21 @@
 //! both cores stay busy, and because that lag is fixed the run is deterministic: the same seed
 //! and config give the same weights.
 //!
-//! The learning parts (networks, learner, replay, config, export, statistics) live in the
-//! `skyharvest-trainer` library, which the browser's training worker builds too; they are
-//! re-exported here under their old paths.
+//! The algorithm itself (networks, learner, replay, the actor, the run as a state machine,
+//! config, export, statistics) lives in the `skyharvest-trainer` library, which the browser's
+//! training worker builds too (its learner inline, on one thread); this module runs it with
+//! the learner on a thread of its own (`pipeline`), checkpoints and logs.
 
-mod actor;
 pub mod checkpoint;
 pub mod machine;
 pub mod metrics;
 mod pipeline;
 pub mod run;
-mod transitions;
 
 pub use run::train;
 pub use skyharvest_trainer::train::{
-    Backend, DemoConfig, Loss, TrainConfig, burn_qnet, config, export, learner, net, on_own_pool,
-    replay, stats,
+    Backend, DemoConfig, Loss, TrainConfig, burn_qnet, config, export, learner, link, net,
+    on_own_pool, reinforce, replay, stats,
 };
 
 #[cfg(test)]

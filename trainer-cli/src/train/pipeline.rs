@@ -1,30 +1,22 @@
-//! What crosses between the two threads of a run, and the learner thread itself: the actor
-//! sends minibatches with their targets (and checkpoint and stop requests); the learner takes
-//! the gradient step and publishes the network's raw values after each.
+//! The learner on a thread of its own: the actor's [`LearnerLink`] is a pair of channels
+//! ([`ChannelLink`]), minibatches (and checkpoint and stop requests) one way, the networks'
+//! raw values after each step the other.
 
 use std::path::PathBuf;
 use std::sync::mpsc::{self, Receiver, SyncSender};
 use std::thread::JoinHandle;
 use std::time::Instant;
 
-use anyhow::Result;
-use uav_core::qnet::QNet;
-use uav_core::rng::stream;
+use anyhow::{Context, Result};
 
 use super::config::TrainConfig;
-use super::learner::{Learner, LearnerConfig};
-use super::net::{QNetwork, RawNet};
+use super::learner::Learner;
+use super::link::{LearnerLink, RawPublished, Update, fresh_learner};
 
 /// Work for the learner thread.
 pub(super) enum Work {
-    /// One gradient step on a minibatch: states `[batch × obs]`, actions, targets and the
-    /// demonstration mask.
-    Update {
-        states: Vec<f32>,
-        actions: Vec<u32>,
-        targets: Vec<f32>,
-        expert: Vec<f32>,
-    },
+    /// One gradient step.
+    Update(Update),
     /// Save the network and the optimiser into `dir`, then reply.
     Save {
         dir: PathBuf,
@@ -34,43 +26,47 @@ pub(super) enum Work {
     Stop,
 }
 
-/// A published network, folded.
-pub(super) struct Published {
-    /// Gradient steps behind it.
-    pub version: u64,
-    /// The loss of its last step (NaN for the initial network).
-    pub loss: f32,
-    /// The folded network.
-    pub net: QNet,
+/// The actor's end of the channels to the learner thread.
+pub(super) struct ChannelLink {
+    /// Work to the learner.
+    pub work: SyncSender<Work>,
+    published: Receiver<RawPublished>,
+    /// Time spent waiting for the learner.
+    pub waited_s: f64,
 }
 
-/// What the learner sends after each update: the raw values, folded by the actor (whose core
-/// has time to spare) rather than on the learner's.
-pub(super) struct RawPublished {
-    version: u64,
-    loss: f32,
-    raw: RawNet,
-}
+impl LearnerLink for ChannelLink {
+    fn update(&mut self, update: Update) -> Result<()> {
+        self.work
+            .send(Work::Update(update))
+            .map_err(|_| anyhow::anyhow!("the learner thread stopped"))
+    }
 
-impl RawPublished {
-    /// Folds the network for inference.
-    pub(super) fn fold(self) -> Published {
-        Published {
-            version: self.version,
-            loss: self.loss,
-            net: self.raw.fold(),
-        }
+    fn published(&mut self) -> Result<RawPublished> {
+        let t = Instant::now();
+        let p = self.published.recv().context("the learner thread stopped");
+        self.waited_s += t.elapsed().as_secs_f64();
+        p
     }
 }
 
-/// The learner thread of a run and the two ends of its channels.
+impl ChannelLink {
+    /// Has the learner save its network and optimiser into `dir` (after every update sent).
+    pub fn save(&mut self, dir: PathBuf) -> Result<()> {
+        let (tx, rx) = mpsc::channel();
+        self.work
+            .send(Work::Save { dir, reply: tx })
+            .map_err(|_| anyhow::anyhow!("the learner thread stopped"))?;
+        rx.recv().context("the learner thread stopped")?
+    }
+}
+
+/// The learner thread of a run and the actor's link to it.
 pub(super) struct LearnerThread {
     /// The thread; it returns the learner when told to stop.
     pub handle: JoinHandle<Result<Learner>>,
-    /// Work to the learner.
-    pub work: SyncSender<Work>,
-    /// Networks from the learner (the first is the initial or loaded one).
-    pub published: Receiver<RawPublished>,
+    /// The link (its first network is the initial or loaded one).
+    pub link: ChannelLink,
 }
 
 /// Starts the learner thread for `cfg`: a fresh network drawn from the stream
@@ -86,28 +82,13 @@ pub(super) fn start_learner(
 ) -> Result<LearnerThread> {
     let (work_tx, work_rx) = mpsc::sync_channel::<Work>(2);
     let (pub_tx, pub_rx) = mpsc::channel::<RawPublished>();
-    let learner_cfg = LearnerConfig::of(cfg);
-    let (backend, hidden, dueling, seed) = (
-        cfg.backend,
-        cfg.hidden.clone(),
-        cfg.algo.dueling(),
-        cfg.seed,
-    );
+    let cfg = cfg.clone();
     let handle =
         std::thread::Builder::new()
             .name("learner".into())
             .spawn(move || -> Result<Learner> {
                 super::on_own_pool(move || -> Result<Learner> {
-                    let device = backend.device().autodiff();
-                    let net = QNetwork::new(
-                        obs_len,
-                        &hidden,
-                        n_actions,
-                        dueling,
-                        &mut stream(seed, init_stream),
-                        &device,
-                    );
-                    let mut learner = Learner::new(net, &device, learner_cfg);
+                    let mut learner = fresh_learner(&cfg, obs_len, n_actions, init_stream);
                     if let Some(dir) = &load_from {
                         learner.load(
                             &dir.join("model.bpk"),
@@ -115,19 +96,18 @@ pub(super) fn start_learner(
                             initial_steps,
                         )?;
                     }
-                    let _ = pub_tx.send(RawPublished {
-                        version: learner.steps(),
-                        loss: f32::NAN,
-                        raw: learner.raw(),
-                    });
+                    let _ = pub_tx.send(RawPublished::of(&learner, f32::NAN));
                     learner_loop(&mut learner, work_rx, pub_tx);
                     Ok(learner)
                 })
             })?;
     Ok(LearnerThread {
         handle,
-        work: work_tx,
-        published: pub_rx,
+        link: ChannelLink {
+            work: work_tx,
+            published: pub_rx,
+            waited_s: 0.0,
+        },
     })
 }
 
@@ -139,26 +119,14 @@ fn learner_loop(learner: &mut Learner, work: Receiver<Work>, publish: mpsc::Send
         let Ok(job) = work.recv() else { break };
         wait += t0.elapsed().as_secs_f64();
         match job {
-            Work::Update {
-                states,
-                actions,
-                targets,
-                expert,
-            } => {
+            Work::Update(u) => {
                 let t1 = Instant::now();
-                let loss = learner.step_with_experts(&states, &actions, &targets, &expert);
+                let loss = learner.step_with_experts(&u.states, &u.actions, &u.targets, &u.expert);
                 let t2 = Instant::now();
-                let raw = learner.raw();
+                let published = RawPublished::of(learner, loss);
                 step += (t2 - t1).as_secs_f64();
                 fold += t2.elapsed().as_secs_f64();
-                if publish
-                    .send(RawPublished {
-                        version: learner.steps(),
-                        loss,
-                        raw,
-                    })
-                    .is_err()
-                {
+                if publish.send(published).is_err() {
                     break;
                 }
             }

@@ -385,3 +385,68 @@ fn a_backend_this_build_lacks_is_refused_by_name() {
     }
     assert!(Backend::Flex.available());
 }
+
+/// The run on one thread, its learner inline, as the browser's worker trains: every episode
+/// row (but the clock's column), every validation and the final weights equal the two-thread
+/// run's, advanced in pieces of any size.
+#[test]
+fn the_inline_run_in_pieces_is_the_two_thread_run() {
+    use skyharvest_trainer::train::reinforce::{Event, Reinforcement, SEED_STATS};
+    use uav_core::rng::derive_seed;
+
+    let runs = temp_runs("inline");
+    let cfg = tiny("threads", 5);
+    train(&cfg, &runs, false, no_stop(), false, "test").unwrap();
+    let threaded = read_policy(&runs.join("threads/policy.json"));
+    let rows = |text: String| -> Vec<String> {
+        text.lines()
+            .skip(1)
+            .map(|l| l.rsplit_once(',').unwrap().0.to_string())
+            .collect()
+    };
+    let want_rows = rows(std::fs::read_to_string(runs.join("threads/metrics.csv")).unwrap());
+    let want_evals: Vec<String> = std::fs::read_to_string(runs.join("threads/eval.csv"))
+        .unwrap()
+        .lines()
+        .skip(1)
+        .map(str::to_string)
+        .collect();
+
+    for piece in [1, 7, u64::MAX] {
+        let std_ = stats::compute(
+            &cfg.env,
+            &cfg.generator,
+            cfg.stats_samples,
+            derive_seed(cfg.seed, SEED_STATS),
+        )
+        .unwrap();
+        let mut rl = on_own_pool(|| Reinforcement::inline(&cfg, std_, Default::default())).unwrap();
+        let (mut got_rows, mut got_evals) = (Vec::new(), Vec::new());
+        while !rl.is_done() {
+            match on_own_pool(|| rl.advance(Some(piece))).unwrap() {
+                Some(Event::Episode(row)) => got_rows.push(row.csv()),
+                Some(Event::Validated {
+                    episode,
+                    summary: s,
+                    ..
+                }) => got_evals.push(format!(
+                    "{episode},{},{:.4},{:.4},{:.4},{:.4},{:.4},{:.2}",
+                    s.episodes, s.sr, s.dr, s.cr, s.zone_rate, s.timeout_rate, s.mission_time_s
+                )),
+                None => {}
+            }
+        }
+        assert_eq!(
+            rows(format!("h\n{}", got_rows.join("\n"))),
+            want_rows,
+            "pieces of {piece}"
+        );
+        assert_eq!(got_evals, want_evals, "pieces of {piece}");
+        let inline = on_own_pool(|| rl.latest()).unwrap();
+        assert!(
+            inline.layers == threaded.layers,
+            "pieces of {piece}: other weights"
+        );
+    }
+    let _ = std::fs::remove_dir_all(&runs);
+}

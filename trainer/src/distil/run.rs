@@ -13,7 +13,6 @@ use rand::RngExt;
 use rayon::prelude::*;
 use uav_core::EnvConfig;
 use uav_core::config::SensingConfig;
-use uav_core::lockstep::Lockstep;
 use uav_core::metrics::Tally;
 use uav_core::observation::observation_len;
 use uav_core::policy::PolicyChoice;
@@ -25,7 +24,7 @@ use super::export::{export, unscaled};
 use super::fit::{centred_spread, pass_order, scale_of, standardizer_of};
 use super::validation::{RoundReport, validate, validation_source};
 use super::{DistilConfig, Student, Teacher, student_env, student_inputs};
-use crate::evaluate::{Source, chunk_outcomes, chunks};
+use crate::evaluate::{ChunkedRun, Source};
 use crate::train::Loss;
 use crate::train::learner::{Learner, LearnerConfig};
 use crate::train::net::QNetwork;
@@ -96,14 +95,10 @@ struct Collected {
     loss: f64,
 }
 
-/// The validation's position.
+/// The validation's position: the round's student and its flight.
 struct ValidateState {
     file: PolicyFile,
-    choice: PolicyChoice,
-    tally: Tally,
-    next: u64,
-    chunks: u64,
-    lockstep: Lockstep,
+    run: ChunkedRun,
 }
 
 enum Stage {
@@ -263,7 +258,10 @@ impl Distillation {
                     loss,
                 )
             }
-            Stage::Validate(v) => (Phase::Validate, v.next, v.chunks, f64::NAN),
+            Stage::Validate(v) => {
+                let (done, total) = v.run.progress();
+                (Phase::Validate, done, total, f64::NAN)
+            }
             Stage::Done => (Phase::Done, 0, 0, f64::NAN),
         };
         Standing {
@@ -335,27 +333,15 @@ impl Distillation {
             }
             Stage::Validate(mut v) => {
                 let source = self.validation();
-                let val = if units.is_none() {
-                    validate(&source, &self.env, &v.choice)?
-                } else {
-                    let end = (v.next + units.unwrap_or(1).max(1)).min(v.chunks);
-                    for c in v.next..end {
-                        for o in chunk_outcomes(
-                            &source,
-                            &self.env,
-                            &|_| v.choice.build(),
-                            &mut v.lockstep,
-                            c,
-                        )? {
-                            v.tally.add(&o);
+                let val = match units {
+                    None => validate(&source, &self.env, v.run.choice())?,
+                    Some(u) => {
+                        if !v.run.fly(&source, &self.env, u)? {
+                            self.stage = Stage::Validate(v);
+                            return Ok(None);
                         }
+                        v.run.summary()
                     }
-                    v.next = end;
-                    if end < v.chunks {
-                        self.stage = Stage::Validate(v);
-                        return Ok(None);
-                    }
-                    v.tally.summary()
                 };
                 Ok(Some(self.end_round(v.file, val)))
             }
@@ -470,14 +456,8 @@ impl Distillation {
         self.student = Some(s);
         self.collected.loss = loss;
         let choice = PolicyChoice::learned(file.name.clone(), std::sync::Arc::new(file.clone()))?;
-        Ok(ValidateState {
-            file,
-            choice,
-            tally: Tally::default(),
-            next: 0,
-            chunks: chunks(&self.validation()),
-            lockstep: Lockstep::new(),
-        })
+        let run = ChunkedRun::new(choice, &self.validation());
+        Ok(ValidateState { file, run })
     }
 
     /// The validation missions of every round.

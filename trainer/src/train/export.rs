@@ -8,10 +8,8 @@ use uav_core::lockstep::Lockstep;
 use uav_core::metrics::Tally;
 use uav_core::policy::choice::PolicyChoice;
 use uav_core::qnet::{FORMAT, FORMAT_VERSION, PolicyFile, QNet, Standardizer};
-use uav_core::rng::stream;
-use uav_core::scenario::generate;
 
-use crate::evaluate::LOCKSTEP;
+use crate::evaluate::{Source, chunk_outcomes, chunks};
 
 use super::config::TrainConfig;
 
@@ -42,26 +40,37 @@ pub fn export(
     }
 }
 
-/// Greedy validation of a policy on the run's own validation episodes, flown in lockstep
-/// ([`LOCKSTEP`] at a time; the outcomes of episodes flown alone).
-pub fn validate(cfg: &TrainConfig, file: &PolicyFile) -> Result<uav_core::metrics::Summary> {
-    // A policy trained behind the shield is validated behind it.
-    let mut choice = PolicyChoice::learned(cfg.name.clone(), Arc::new(file.clone()))?;
-    if let Some(shield) = cfg.shield_mask {
-        choice = choice.shielded(shield)?;
+/// The policy a run's validation flies: `file`, behind the shield when the run trained behind
+/// it.
+pub fn validation_choice(cfg: &TrainConfig, file: &PolicyFile) -> Result<PolicyChoice> {
+    let choice = PolicyChoice::learned(cfg.name.clone(), Arc::new(file.clone()))?;
+    Ok(match cfg.shield_mask {
+        Some(shield) => choice.shielded(shield)?,
+        None => choice,
+    })
+}
+
+/// A run's validation missions: `eval_episodes` of the validation seed.
+pub fn validation_source(cfg: &TrainConfig) -> Source<'_> {
+    Source::Random {
+        generator: &cfg.generator,
+        seed: VALIDATION_SEED,
+        episodes: cfg.eval_episodes,
     }
+}
+
+/// Greedy validation of a policy on the run's own validation episodes, flown in lockstep
+/// ([`crate::evaluate::LOCKSTEP`] at a time; the outcomes of episodes flown alone), a chunk
+/// after another on the calling thread.
+pub fn validate(cfg: &TrainConfig, file: &PolicyFile) -> Result<uav_core::metrics::Summary> {
+    let choice = validation_choice(cfg, file)?;
     let env = cfg.env.for_evaluation();
+    let source = validation_source(cfg);
     let mut lockstep = Lockstep::new();
     let mut tally = Tally::default();
-    let episodes: Vec<u64> = (0..cfg.eval_episodes).collect();
-    for chunk in episodes.chunks(LOCKSTEP as usize) {
-        let scenarios = chunk
-            .iter()
-            .map(|&i| generate(&cfg.generator, &mut stream(VALIDATION_SEED, i)))
-            .collect::<Result<Vec<_>, _>>()?;
-        let mut policies: Vec<_> = chunk.iter().map(|_| choice.build()).collect();
-        for o in lockstep.evaluate(&env, &scenarios, &mut policies) {
-            tally.add(&o?);
+    for c in 0..chunks(&source) {
+        for o in chunk_outcomes(&source, &env, &|_| choice.build(), &mut lockstep, c)? {
+            tally.add(&o);
         }
     }
     Ok(tally.summary())

@@ -1,14 +1,21 @@
-//! The learning parts of the D3QN algorithm (paper III-C, Algorithm 1) and its variants: the
-//! networks, the learner's step, the replay memory, the config, export and validation.
-//! `trainer-cli`'s `train` module runs them (the actor and learner threads, checkpoints).
+//! The D3QN algorithm (paper III-C, Algorithm 1) and its variants: the networks, the
+//! learner's step, the replay memory, the actor (ε-greedy episodes, minibatches, double-DQN
+//! targets), the run as a resumable state machine ([`reinforce::Reinforcement`]), the config,
+//! export and validation. `trainer-cli`'s `train` module runs it with the learner on a thread
+//! of its own, checkpoints and logs; the browser's worker with the learner inline.
 
+pub mod actor;
 pub mod burn_qnet;
 pub mod config;
 pub mod export;
 pub mod learner;
+pub mod link;
 pub mod net;
+pub mod reinforce;
 pub mod replay;
+pub mod state;
 pub mod stats;
+pub mod transitions;
 
 pub use config::{Backend, DemoConfig, Loss, TrainConfig};
 

@@ -15,6 +15,27 @@ use uav_core::world::World;
 /// their σ is set to 1 so they standardise to 0.
 const MIN_STD: f64 = 1e-6;
 
+/// Samples a chunk holds: [`compute`] sums them chunk by chunk ([`chunk_sums`]) and combines
+/// the sums in chunk order ([`combine`]), so the result does not depend on how the chunks are
+/// shared out (over threads natively, over a worker's pieces in the browser).
+pub const CHUNK: u64 = 10_000;
+
+/// One chunk's sums: per feature the sum and the sum of squares, and the samples counted.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Sums {
+    /// Σ x per feature.
+    pub sum: Vec<f64>,
+    /// Σ x² per feature.
+    pub sq: Vec<f64>,
+    /// Samples counted.
+    pub count: u64,
+}
+
+/// The chunks of `samples` samples.
+pub fn chunks(samples: u64) -> u64 {
+    samples.div_ceil(CHUNK)
+}
+
 /// Computes μ and σ over `samples` random generations: a generated scenario with the typical
 /// UAV placed uniformly in the free area and the flight state randomised
 /// ([`World::randomize_for_statistics`]). Deterministic for a given seed, whatever the thread
@@ -25,53 +46,65 @@ pub fn compute(
     samples: u64,
     seed: u64,
 ) -> Result<Standardizer> {
-    let n = observation_len(env);
-    const CHUNK: u64 = 10_000;
-    let chunks = samples.div_ceil(CHUNK);
-    /// Per chunk: the sums, the sums of squares and the samples.
-    type Sums = (Vec<f64>, Vec<f64>, u64);
-    let sums: Vec<Result<Sums>> = (0..chunks)
+    let sums: Vec<Result<Sums>> = (0..chunks(samples))
         .into_par_iter()
-        .map(|c| {
-            let mut sum = vec![0.0f64; n];
-            let mut sq = vec![0.0f64; n];
-            let mut obs = Observer::new();
-            let mut out = Vec::with_capacity(n);
-            let mut count = 0;
-            for i in (c * CHUNK)..((c + 1) * CHUNK).min(samples) {
-                let mut rng = stream(seed, i);
-                let mut s = generate(generator, &mut rng).context("generating a sample")?;
-                let zones = &s.no_fly_zones;
-                s.uav.start = sample_where(&mut rng, &s.area, "a sample position", |p| {
-                    !zones.iter().any(|z| z.contains(p))
-                })?;
-                // Keep the destination where the generator put it, unless the UAV landed on it.
-                if (s.uav.start - s.uav.destination).length() < 1e-9 {
-                    continue;
-                }
-                let mut w = World::new(env, &s).context("a sample world")?;
-                w.randomize_for_statistics(&mut rng);
-                obs.observe(&w, &mut out);
-                for (k, &x) in out.iter().enumerate() {
-                    let x = x as f64;
-                    sum[k] += x;
-                    sq[k] += x * x;
-                }
-                count += 1;
-            }
-            Ok((sum, sq, count))
-        })
+        .map(|c| chunk_sums(env, generator, samples, seed, c))
         .collect();
+    combine(
+        observation_len(env),
+        sums.into_iter().collect::<Result<Vec<_>>>()?,
+    )
+}
+
+/// The sums of chunk `c` (samples `c * CHUNK ..`, at most `samples` in all).
+pub fn chunk_sums(
+    env: &EnvConfig,
+    generator: &GeneratorConfig,
+    samples: u64,
+    seed: u64,
+    c: u64,
+) -> Result<Sums> {
+    let n = observation_len(env);
+    let mut sum = vec![0.0f64; n];
+    let mut sq = vec![0.0f64; n];
+    let mut obs = Observer::new();
+    let mut out = Vec::with_capacity(n);
+    let mut count = 0;
+    for i in (c * CHUNK)..((c + 1) * CHUNK).min(samples) {
+        let mut rng = stream(seed, i);
+        let mut s = generate(generator, &mut rng).context("generating a sample")?;
+        let zones = &s.no_fly_zones;
+        s.uav.start = sample_where(&mut rng, &s.area, "a sample position", |p| {
+            !zones.iter().any(|z| z.contains(p))
+        })?;
+        // Keep the destination where the generator put it, unless the UAV landed on it.
+        if (s.uav.start - s.uav.destination).length() < 1e-9 {
+            continue;
+        }
+        let mut w = World::new(env, &s).context("a sample world")?;
+        w.randomize_for_statistics(&mut rng);
+        obs.observe(&w, &mut out);
+        for (k, &x) in out.iter().enumerate() {
+            let x = x as f64;
+            sum[k] += x;
+            sq[k] += x * x;
+        }
+        count += 1;
+    }
+    Ok(Sums { sum, sq, count })
+}
+
+/// μ and σ of `n` features from the chunks' sums, added in their order.
+pub fn combine(n: usize, sums: impl IntoIterator<Item = Sums>) -> Result<Standardizer> {
     let mut sum = vec![0.0f64; n];
     let mut sq = vec![0.0f64; n];
     let mut count = 0u64;
-    for r in sums {
-        let (s, q, c) = r?;
+    for s in sums {
         for k in 0..n {
-            sum[k] += s[k];
-            sq[k] += q[k];
+            sum[k] += s.sum[k];
+            sq[k] += s.sq[k];
         }
-        count += c;
+        count += s.count;
     }
     anyhow::ensure!(count > 1, "too few samples for the statistics");
     Ok(from_sums(&sum, &sq, count))

@@ -1,8 +1,8 @@
 //! The Train panel: pick a recipe and a seed, press Train, and watch a network learn in a Web
 //! Worker (`train/worker.js`, its own wasm, fetched only when training starts): the live
-//! standing, the learning curve a round at a time, "Fly it now" (the network as it stands, on
-//! the mission on the canvas), "Export" (its policy file) and "Import policy" (a policy file
-//! flown the same way).
+//! standing, the learning curve a round (or a validation) at a time, "Fly it now" (the network
+//! of the last round or validation, on the mission on the canvas), "Export" (its policy file)
+//! and "Import policy" (a policy file flown the same way).
 
 use std::sync::Arc;
 
@@ -21,9 +21,6 @@ use super::files::download;
 /// The menu id of the network trained in this tab.
 const TRAINED_ID: &str = "trained-here";
 
-/// The environment the recipes train in (`BrowserRecipe::ENVIRONMENT_FILE`).
-const ENVIRONMENT_URL: &str = "policies/d3qn-s1-distilled.json";
-
 /// The panel's handles (all `Copy`).
 #[derive(Clone, Copy)]
 struct Train {
@@ -37,8 +34,9 @@ struct Train {
     error: RwSignal<Option<String>>,
     /// The run's student name (`browser-RECIPE-seedS`), for the exported file.
     name: RwSignal<String>,
-    /// The student after the last finished round (its round and policy file's JSON).
-    latest: RwSignal<Option<(u32, Arc<str>)>>,
+    /// The network of the last finished round or validation (what it is, e.g. `round 3`,
+    /// and its policy file's JSON).
+    latest: RwSignal<Option<(String, Arc<str>)>>,
     worker: StoredValue<Option<web_sys::Worker>, LocalStorage>,
 }
 
@@ -97,9 +95,9 @@ impl Train {
                 self.status.set(status);
                 self.curve.set(curve);
             }
-            Ok(FromWorker::Round { round, policy }) => {
+            Ok(FromWorker::Round { label, policy, .. }) => {
                 if let Some(p) = policy {
-                    self.latest.set(Some((round, Arc::from(p))));
+                    self.latest.set(Some((label, Arc::from(p))));
                 }
             }
             Ok(FromWorker::Done) => self.state.set(State::Done),
@@ -126,19 +124,9 @@ impl Train {
             self.recipe.get_untracked(),
             self.seed.get_untracked()
         ));
-        let t = *self;
-        leptos::task::spawn_local(async move {
-            match crate::policies::fetch_text(ENVIRONMENT_URL).await {
-                Ok(environment) => t.send(&ToWorker::Start {
-                    recipe: t.recipe.get_untracked(),
-                    seed: t.seed.get_untracked(),
-                    environment,
-                }),
-                Err(e) => {
-                    t.error.set(Some(e));
-                    t.state.set(State::Idle);
-                }
-            }
+        self.send(&ToWorker::Start {
+            recipe: self.recipe.get_untracked(),
+            seed: self.seed.get_untracked(),
         });
     }
 }
@@ -170,19 +158,12 @@ fn fly_file(ctx: Ctx, label: String, json: &str, notice: String) -> Result<(), S
 
 /// The latest student on the canvas ("Fly it now").
 fn fly_now(ctx: Ctx, t: Train) {
-    let Some((round, json)) = t.latest.get_untracked() else {
+    let Some((label, json)) = t.latest.get_untracked() else {
         return;
     };
-    let notice = format!(
-        "The network after round {} flies the mission on the map. Press ▶ Play (or Space).",
-        round + 1
-    );
-    if let Err(e) = fly_file(
-        ctx,
-        format!("Trained here (round {})", round + 1),
-        &json,
-        notice,
-    ) {
+    let notice =
+        format!("The network after {label} flies the mission on the map. Press ▶ Play (or Space).");
+    if let Err(e) = fly_file(ctx, format!("Trained here ({label})"), &json, notice) {
         t.error.set(Some(format!("the trained network: {e}")));
     }
 }
@@ -257,7 +238,7 @@ fn target_id(ev: &web_sys::Event) -> Option<String> {
 pub(super) fn TrainControls(ctx: Ctx) -> impl IntoView {
     let t = Train {
         open: RwSignal::new(false),
-        recipe: RwSignal::new(RECIPES[0].0.to_string()),
+        recipe: RwSignal::new(RECIPES[0].id.to_string()),
         seed: RwSignal::new(1),
         state: RwSignal::new(State::Idle),
         status: RwSignal::new(String::new()),

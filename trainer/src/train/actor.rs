@@ -1,12 +1,11 @@
 //! The actor's side of a run: it acts in the world with the network of two gradient steps ago,
 //! samples each minibatch (with a share of demonstrations under DQfD), computes its
-//! double-DQN targets with the folded networks (batched in burn) and sends it to the learner.
+//! double-DQN targets with the folded networks (batched in burn) and hands it to the learner
+//! over a [`LearnerLink`].
 
 use std::collections::VecDeque;
-use std::sync::mpsc::{self, Receiver, SyncSender};
-use std::time::Instant;
 
-use anyhow::{Context, Result};
+use anyhow::Result;
 use uav_core::lookahead::ActionSafety;
 use uav_core::observation::Observer;
 use uav_core::qnet::{QNet, Scratch, Standardizer};
@@ -15,14 +14,14 @@ use uav_core::shield::{ALL_ACTIONS, action_mask, argmax_masked};
 use uav_core::world::World;
 
 use super::burn_qnet::BurnQNet;
-use super::checkpoint::{self, ActorState, RngState, RunDir, Version};
 use super::config::TrainConfig;
-use super::pipeline::{Published, RawPublished, Work};
+use super::link::{LearnerLink, Published, RawPublished, Update};
 use super::replay::{Batch, Replay};
+use super::state::{ActorState, RngState, Version};
 
 /// The actor's state during a run.
-pub(super) struct Actor<'a> {
-    cfg: &'a TrainConfig,
+pub struct Actor<L> {
+    cfg: TrainConfig,
     std_: Standardizer,
     /// The network the actor acts with (two gradient steps behind the learner).
     pub current: QNet,
@@ -31,9 +30,8 @@ pub(super) struct Actor<'a> {
     /// The target network on the burn device (rebuilt when the target changes).
     target_burn: Option<BurnQNet>,
     inbox: VecDeque<Published>,
-    pub_rx: Receiver<RawPublished>,
-    /// Work to the learner thread.
-    pub work_tx: SyncSender<Work>,
+    /// The way to the learner.
+    pub link: L,
     sample_rng: WorldRng,
     /// Gradient steps requested so far.
     pub requests_sent: u64,
@@ -45,21 +43,16 @@ pub(super) struct Actor<'a> {
     batch: Batch,
     /// The losses of the updates received during the current episode.
     pub losses: Vec<f32>,
-    /// Time spent waiting for the learner.
-    pub waited_s: f64,
-    /// Time spent computing targets.
-    pub targets_s: f64,
 }
 
-impl<'a> Actor<'a> {
+impl<L: LearnerLink> Actor<L> {
     /// The actor of a run in `state` (fresh or restored from a checkpoint), talking to the
-    /// learner through `published` and `work`.
+    /// learner through `link`.
     pub fn new(
-        cfg: &'a TrainConfig,
+        cfg: &TrainConfig,
         std_: Standardizer,
         state: &ActorState,
-        published: Receiver<RawPublished>,
-        work: SyncSender<Work>,
+        link: L,
         n_actions: usize,
     ) -> Result<Self> {
         let inbox = state
@@ -74,15 +67,14 @@ impl<'a> Actor<'a> {
             })
             .collect::<Result<VecDeque<_>>>()?;
         Ok(Self {
-            cfg,
+            cfg: cfg.clone(),
             std_,
             current: state.current.net()?,
             current_version: state.current.version,
             target: state.target.net()?,
             target_burn: None,
             inbox,
-            pub_rx: published,
-            work_tx: work,
+            link,
             sample_rng: state.sample_rng.restore()?,
             requests_sent: state.requests_sent,
             device: cfg.backend.device(),
@@ -92,8 +84,6 @@ impl<'a> Actor<'a> {
             q: vec![0.0; n_actions],
             batch: Batch::default(),
             losses: Vec::new(),
-            waited_s: 0.0,
-            targets_s: 0.0,
         })
     }
 
@@ -123,12 +113,7 @@ impl<'a> Actor<'a> {
     fn next_published(&mut self) -> Result<Published> {
         match self.inbox.pop_front() {
             Some(p) => Ok(p),
-            None => {
-                let t = Instant::now();
-                let p = self.pub_rx.recv().context("the learner thread stopped");
-                self.waited_s += t.elapsed().as_secs_f64();
-                p.map(RawPublished::fold)
-            }
+            None => self.link.published().map(RawPublished::fold),
         }
     }
 
@@ -162,7 +147,6 @@ impl<'a> Actor<'a> {
         replay.sample_append(n - from_demo, &mut self.sample_rng, &mut self.batch, false);
         debug_assert_eq!(self.batch.len(), n);
         let a_count = self.q.len();
-        let t_targets = Instant::now();
         // The target network changes every N_r updates: keep it uploaded.
         let target_burn = self
             .target_burn
@@ -198,15 +182,12 @@ impl<'a> Actor<'a> {
                     },
             );
         }
-        self.targets_s += t_targets.elapsed().as_secs_f64();
-        self.work_tx
-            .send(Work::Update {
-                states: self.batch.states.clone(),
-                actions: self.batch.actions.clone(),
-                targets,
-                expert: self.batch.expert.clone(),
-            })
-            .map_err(|_| anyhow::anyhow!("the learner thread stopped"))?;
+        self.link.update(Update {
+            states: self.batch.states.clone(),
+            actions: self.batch.actions.clone(),
+            targets,
+            expert: self.batch.expert.clone(),
+        })?;
         self.requests_sent += 1;
         Ok(())
     }
@@ -218,11 +199,7 @@ impl<'a> Actor<'a> {
             .back()
             .map_or(self.current_version, |p| p.version);
         while last < self.requests_sent {
-            let p = self
-                .pub_rx
-                .recv()
-                .context("the learner thread stopped")?
-                .fold();
+            let p = self.link.published()?.fold();
             last = p.version;
             self.inbox.push_back(p);
         }
@@ -237,39 +214,21 @@ impl<'a> Actor<'a> {
             .back()
             .map_or_else(|| self.current.clone(), |p| p.net.clone()))
     }
-}
 
-/// Writes a checkpoint of the run: the learner saves the network and the optimiser, the actor
-/// its state and the replay memory, and the new checkpoint replaces the old one.
-pub(super) fn save_checkpoint(
-    run: &RunDir,
-    ctx: &mut Actor,
-    actor: &mut ActorState,
-    replay: &Replay,
-) -> Result<()> {
-    ctx.drain()?;
-    let dir = run.root.join("checkpoint.new");
-    if dir.exists() {
-        std::fs::remove_dir_all(&dir)?;
+    /// Waits for every update in flight and writes the actor's part of a checkpoint into
+    /// `state`: the updates requested, the minibatch generator, the networks held and those
+    /// received but not yet used.
+    pub fn save_into(&mut self, state: &mut ActorState) -> Result<()> {
+        self.drain()?;
+        state.requests_sent = self.requests_sent;
+        state.sample_rng = RngState::of(&self.sample_rng);
+        state.current = Version::new(self.current_version, f32::NAN, &self.current);
+        state.target = Version::new(0, f32::NAN, &self.target);
+        state.inbox = self
+            .inbox
+            .iter()
+            .map(|p| Version::new(p.version, p.loss, &p.net))
+            .collect();
+        Ok(())
     }
-    std::fs::create_dir_all(&dir)?;
-    let (tx, rx) = mpsc::channel();
-    ctx.work_tx
-        .send(Work::Save {
-            dir: dir.clone(),
-            reply: tx,
-        })
-        .map_err(|_| anyhow::anyhow!("the learner thread stopped"))?;
-    rx.recv().context("the learner thread stopped")??;
-    actor.requests_sent = ctx.requests_sent;
-    actor.sample_rng = RngState::of(&ctx.sample_rng);
-    actor.current = Version::new(ctx.current_version, f32::NAN, &ctx.current);
-    actor.target = Version::new(0, f32::NAN, &ctx.target);
-    actor.inbox = ctx
-        .inbox
-        .iter()
-        .map(|p| Version::new(p.version, p.loss, &p.net))
-        .collect();
-    checkpoint::write_actor(&dir, actor, replay)?;
-    checkpoint::commit(run)
 }

@@ -11,18 +11,19 @@ use uav_core::world::{StepOutcome, World};
 
 use super::actor::Actor;
 use super::config::TrainConfig;
+use super::link::LearnerLink;
 use super::replay::Replay;
 
 /// Stream offsets of the demonstration missions and their deadlines.
 const SEED_DEMO: u64 = 0x5;
 /// Stream offset of the training episodes' random deadlines.
-pub(super) const SEED_DEADLINE: u64 = 0x6;
+pub const SEED_DEADLINE: u64 = 0x6;
 
 /// Records step (s, a, out, s') of an episode, with the actions allowed in s' (`next_mask`):
 /// into `window`, and into `replay` each n-step transition the step completes (with
 /// `td_both`, each 1-step one too).
 #[allow(clippy::too_many_arguments)]
-pub(super) fn record(
+pub fn record(
     replay: &mut Replay,
     window: &mut VecDeque<(Vec<f32>, usize, f64)>,
     s: &[f32],
@@ -68,7 +69,7 @@ pub(super) fn record(
 /// The demonstration memory: the planner (behind the shield) flies `demonstrations.episodes`
 /// training-distribution missions of their own seeds; every step is recorded as the agent's
 /// are, the planner's action as the demonstrated one.
-pub(super) fn demonstrations(cfg: &TrainConfig, ctx: &mut Actor) -> Result<Replay> {
+pub fn demonstrations<L: LearnerLink>(cfg: &TrainConfig, ctx: &mut Actor<L>) -> Result<Replay> {
     let obs_len = observation_len(&cfg.env);
     let d = &cfg.demonstrations;
     // About 80 steps a mission (more with td_both).
