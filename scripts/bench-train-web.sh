@@ -16,14 +16,10 @@ if [ "${1:-}" != "--no-build" ]; then
   bash scripts/build-web.sh >&2
   cargo build --release -p trainer-cli --locked >&2
 fi
-port=$(python3 -c 'import socket; s=socket.socket(); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1]); s.close()')
-(cd dist && exec python3 -m http.server "$port" --bind 127.0.0.1 > /dev/null 2>&1) &
-server=$!
+source scripts/static-server.sh
+server=
 trap 'kill $server 2>/dev/null || true' EXIT
-for _ in $(seq 50); do
-  curl -sf "http://127.0.0.1:$port/" > /dev/null && break
-  sleep 0.2
-done
+start_static_server dist
 TRAIN_E2E_MIN_FPS=0 node tests/e2e/train.mjs "http://127.0.0.1:$port/" "$out" --seconds 300 --until-sr 0.9 --paper-seconds 0 >&2
 python3 - "$out" <<'PY'
 import json, re, shlex, subprocess, sys, time

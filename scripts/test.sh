@@ -87,14 +87,10 @@ phase "browser app end to end"
 if [ ! -d tests/e2e/node_modules/playwright-core ]; then
   (cd tests/e2e && npm ci --no-audit --no-fund)
 fi
-port=$(python3 -c 'import socket; s=socket.socket(); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1]); s.close()')
-(cd dist && exec python3 -m http.server "$port" --bind 127.0.0.1 > /dev/null 2>&1) &
-server=$!
+source scripts/static-server.sh
+server=
 trap 'kill $server 2>/dev/null || true; phase_report' EXIT
-for _ in $(seq 50); do
-  curl -sf "http://127.0.0.1:$port/" > /dev/null && break
-  sleep 0.2
-done
+start_static_server dist
 mkdir -p target/e2e
 node tests/e2e/e2e.mjs "http://127.0.0.1:$port/" target/e2e/app.png target/e2e/metrics.json
 

@@ -19,29 +19,12 @@ pub(super) fn FileControls(ctx: Ctx) -> impl IntoView {
         }
     };
     let import = move |ev: web_sys::Event| {
-        let Some(input) = ev
-            .target()
-            .and_then(|t| t.dyn_into::<web_sys::HtmlInputElement>().ok())
-        else {
-            return;
-        };
-        let Some(file) = input.files().and_then(|f| f.get(0)) else {
-            return;
-        };
-        let name = file.name();
-        leptos::task::spawn_local(async move {
-            let text = wasm_bindgen_futures::JsFuture::from(file.text())
-                .await
-                .ok()
-                .and_then(|v| v.as_string());
-            match text {
-                Some(t) => ctx.apply(
-                    Scenario::from_json(&t).map_err(|e| crate::plain::plain_error(&name, &e)),
-                ),
-                None => ctx.error.set(Some(format!("{name}: cannot read the file"))),
+        read_chosen_file(&ev, move |name, text| match text {
+            Some(t) => {
+                ctx.apply(Scenario::from_json(&t).map_err(|e| crate::plain::plain_error(&name, &e)))
             }
+            None => ctx.error.set(Some(format!("{name}: cannot read the file"))),
         });
-        input.set_value("");
     };
     // The paper's illustrated missions (static/scenarios/).
     let presets = RwSignal::new(Vec::<crate::presets::Preset>::new());
@@ -191,4 +174,31 @@ pub(super) fn BatchControls(ctx: Ctx) -> impl IntoView {
             })}
         </div>
     }
+}
+
+/// The file chosen in the file input an event came from, read as text: `done` gets its name
+/// and its text (none if it cannot be read). The input is cleared, so choosing the same file
+/// again reads it again.
+pub(super) fn read_chosen_file(
+    ev: &web_sys::Event,
+    done: impl FnOnce(String, Option<String>) + 'static,
+) {
+    let Some(input) = ev
+        .target()
+        .and_then(|t| t.dyn_into::<web_sys::HtmlInputElement>().ok())
+    else {
+        return;
+    };
+    let Some(file) = input.files().and_then(|f| f.get(0)) else {
+        return;
+    };
+    let name = file.name();
+    input.set_value("");
+    leptos::task::spawn_local(async move {
+        let text = wasm_bindgen_futures::JsFuture::from(file.text())
+            .await
+            .ok()
+            .and_then(|v| v.as_string());
+        done(name, text);
+    });
 }

@@ -16,7 +16,7 @@ use crate::policies::Entry;
 use crate::training::{FromWorker, RECIPES, ToWorker, TrainState as State, controls_html};
 
 use super::Ctx;
-use super::files::download;
+use super::files::{download, read_chosen_file};
 
 /// The menu id of the network trained in this tab.
 const TRAINED_ID: &str = "trained-here";
@@ -170,22 +170,7 @@ fn fly_now(ctx: Ctx, t: Train) {
 
 /// A policy file chosen in the panel's "Import policy" on the canvas.
 fn import(ctx: Ctx, t: Train, ev: &web_sys::Event) {
-    let Some(input) = ev
-        .target()
-        .and_then(|x| x.dyn_into::<web_sys::HtmlInputElement>().ok())
-    else {
-        return;
-    };
-    let Some(file) = input.files().and_then(|f| f.get(0)) else {
-        return;
-    };
-    let name = file.name();
-    input.set_value("");
-    leptos::task::spawn_local(async move {
-        let text = wasm_bindgen_futures::JsFuture::from(file.text())
-            .await
-            .ok()
-            .and_then(|v| v.as_string());
+    read_chosen_file(ev, move |name, text| {
         let result = match text {
             Some(json) => fly_file(
                 ctx,
