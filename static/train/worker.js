@@ -3,7 +3,7 @@
 // few units of work at a time, posts the panel's figures (HTML rendered by the wasm) about
 // five times a second, and answers pause, resume and stop between pieces.
 //
-// Page -> worker (JSON text): {type: "start", recipe, seed} | {type: "pause"} |
+// Page -> worker (JSON text): {type: "start", recipe, seed, setting} | {type: "pause"} |
 //                             {type: "resume"} | {type: "stop"}
 // Worker -> page (JSON text): {type: "started" | "progress", status, curve} |
 //   {type: "round", round, label, policy} | {type: "done"} | {type: "stopped"} |
@@ -50,7 +50,7 @@ self.onmessage = async (event) => {
         // Stopped (or started again) while the file came.
         if (gen !== generation) return;
       }
-      training = new Training(m.recipe, m.seed >>> 0, environment);
+      training = new Training(m.recipe, m.seed >>> 0, m.setting, environment);
       trainedMs = 0;
       figures("started", "running");
       resume();

@@ -222,7 +222,7 @@ async function paperRecipe(page, seconds) {
   if (m.curve_points < 1) fail(`paper recipe: no validation in ${seconds} s`);
   if (!(m.reward_points >= 1 && m.episodes >= 1)) fail(`paper recipe: ${m.episodes} episodes, ${m.reward_points} reward points`);
   if (!(m.steps > 0)) fail(`paper recipe: no gradient step in ${seconds} s (${m.episodes} episodes)`);
-  if (!m.command.startsWith("trainer-cli train ")) fail(`paper recipe's command: ${m.command}`);
+  if (!m.command.startsWith("trainer-cli train ") || !m.command.includes(" --setting s1 ")) fail(`paper recipe's command: ${m.command}`);
   await page.click("[data-testid=train-stop]");
   await page.waitForFunction(() => document.querySelector("[data-testid=train-status]")?.dataset.state === "stopped",
     null, { timeout: 10000 });

@@ -22,6 +22,7 @@ use skyharvest_trainer::train::learner::{Learner, LearnerConfig};
 use skyharvest_trainer::train::net::QNetwork;
 use skyharvest_trainer::train::reinforce::{Event, Reinforcement, SEED_STATS};
 use skyharvest_trainer::train::{Loss, stats};
+use uav_core::config::Setting;
 use uav_core::observation::observation_len;
 use uav_core::qnet::PolicyFile;
 use uav_core::rng::{SeedableRng, WorldRng, derive_seed};
@@ -88,7 +89,7 @@ fn a_loss_falls_on_a_fixed_batch() {
 fn short_run() -> String {
     let env = PolicyFile::from_json(include_str!("../../static/policies/d3qn-s1-distilled.json"))
         .unwrap();
-    let RecipeConfig::Distil(mut cfg) = BrowserRecipe::Quick.config(1) else {
+    let RecipeConfig::Distil(mut cfg) = BrowserRecipe::Quick.config(1, Setting::S1) else {
         panic!("the quick recipe distils")
     };
     cfg.rounds = 2;
@@ -129,7 +130,7 @@ fn network_lines(p: &PolicyFile, lines: &mut Vec<String>) {
 /// the run advanced three steps at a time, as the worker does: each episode's row (but the
 /// clock's column), each validation's, and the final network's digests.
 fn short_paper_run() -> String {
-    let RecipeConfig::Train(cfg) = BrowserRecipe::Paper.config(1) else {
+    let RecipeConfig::Train(cfg) = BrowserRecipe::Paper.config(1, Setting::S1) else {
         panic!("the paper recipe trains")
     };
     let mut cfg = *cfg;

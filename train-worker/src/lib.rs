@@ -11,7 +11,7 @@
 use std::collections::BTreeMap;
 
 use skyharvest_trainer::distil::Distillation;
-use skyharvest_trainer::recipes::{BrowserRecipe, RecipeConfig};
+use skyharvest_trainer::recipes::{BrowserRecipe, RecipeConfig, parse_setting};
 use skyharvest_trainer::train::export::VALIDATION_SEED;
 use uav_core::qnet::PolicyFile;
 use wasm_bindgen::prelude::*;
@@ -41,14 +41,21 @@ pub struct Training {
 }
 
 impl Training {
-    /// A run of `recipe` (an id, e.g. `quick`) with `seed`; a recipe that trains in a policy
+    /// A run of `recipe` (an id, e.g. `quick`) with `seed` in `setting` (an id, e.g. `s1`); a
+    /// recipe that trains in a policy
     /// file's environment ([`BrowserRecipe::environment_file`]) is given that file's text as
     /// `environment_json`. A distillation validates the untrained network first, the baseline
     /// of its curve (the paper's run does so as its first piece of work).
-    pub fn start(recipe: &str, seed: u64, environment_json: &str) -> Result<Self, String> {
+    pub fn start(
+        recipe: &str,
+        seed: u64,
+        setting: &str,
+        environment_json: &str,
+    ) -> Result<Self, String> {
         let recipe = BrowserRecipe::parse(recipe).map_err(|e| e.to_string())?;
+        let setting = parse_setting(setting).map_err(|e| e.to_string())?;
         let meta = BTreeMap::from([
-            ("command".to_string(), recipe.command(seed)),
+            ("command".to_string(), recipe.command(seed, setting)),
             (
                 "trained_in".to_string(),
                 "the browser's training worker (wasm32)".to_string(),
@@ -59,14 +66,14 @@ impl Training {
             validate: recipe.validation_missions(),
             validation_seed: VALIDATION_SEED,
             untrained_sr: f64::NAN,
-            command: recipe.command(seed),
+            command: recipe.command(seed, setting),
             eval_command: format!(
                 "trainer-cli eval --policy d3qn --weights {}.json --random {} --seed {VALIDATION_SEED}",
-                recipe.student_name(seed),
+                recipe.student_name(seed, setting),
                 recipe.validation_missions()
             ),
         };
-        let job = match recipe.config(seed) {
+        let job = match recipe.config(seed, setting) {
             RecipeConfig::Distil(cfg) => {
                 let env = PolicyFile::from_json(environment_json)
                     .map_err(|e| format!("{}: {e}", BrowserRecipe::ENVIRONMENT_FILE))?;
@@ -125,10 +132,17 @@ impl Training {
 
 #[wasm_bindgen]
 impl Training {
-    /// A run of `recipe` with `seed` (see [`Training::start`]); the error names what is wrong.
+    /// A run of `recipe` with `seed` in `setting` (see [`Training::start`]); the error names
+    /// what is wrong.
     #[wasm_bindgen(constructor)]
-    pub fn new(recipe: &str, seed: u32, environment_json: &str) -> Result<Training, JsError> {
-        Self::start(recipe, u64::from(seed), environment_json).map_err(|e| JsError::new(&e))
+    pub fn new(
+        recipe: &str,
+        seed: u32,
+        setting: &str,
+        environment_json: &str,
+    ) -> Result<Training, JsError> {
+        Self::start(recipe, u64::from(seed), setting, environment_json)
+            .map_err(|e| JsError::new(&e))
     }
 
     /// The policy file (under `policies/`) whose text `recipe`'s run needs, or none.
@@ -218,4 +232,26 @@ impl Training {
 #[wasm_bindgen(start)]
 pub fn start() {
     console_error_panic_hook::set_once();
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_run_is_started_in_the_chosen_setting_and_a_bad_one_is_named() {
+        let run = Training::start("paper", 4, "s3", "").unwrap();
+        let status = run.status_html("running", 0.0);
+        assert!(
+            status.contains("--name browser-paper-s3-seed4 --algo d3qn --setting s3 --seed 4 "),
+            "{status}"
+        );
+        let e = Training::start("paper", 4, "s9", "").err().unwrap();
+        assert_eq!(e, "setting: unknown `s9` (known: s1, s2, s3)");
+        let e = Training::start("fast", 4, "s1", "").err().unwrap();
+        assert_eq!(e, "recipe: unknown `fast` (known: quick, paper)");
+        // The quick recipe needs its environment file.
+        let e = Training::start("quick", 4, "s1", "{").err().unwrap();
+        assert!(e.starts_with("d3qn-s1-distilled.json: "), "{e}");
+    }
 }

@@ -343,7 +343,9 @@ mod tests {
 
     /// The paper recipe, shortened: few statistics samples, a small network and memory.
     fn short() -> TrainConfig {
-        let RecipeConfig::Train(mut cfg) = BrowserRecipe::Paper.config(1) else {
+        let RecipeConfig::Train(mut cfg) =
+            BrowserRecipe::Paper.config(1, uav_core::config::Setting::S1)
+        else {
             panic!("the paper recipe trains")
         };
         cfg.stats_samples = 15_000;

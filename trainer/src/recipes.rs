@@ -85,13 +85,16 @@ impl BrowserRecipe {
     }
 
     /// The run's settings for a seed (of the missions, the exploration and the initial
-    /// weights).
-    pub fn config(self, seed: u64) -> RecipeConfig {
+    /// weights) in one of the paper's settings (its reward weights and deadline: the quick
+    /// recipe's student records the setting and flies its deadline; the paper recipe trains
+    /// with both).
+    pub fn config(self, seed: u64, setting: Setting) -> RecipeConfig {
+        let name = self.student_name(seed, setting);
         match self {
             BrowserRecipe::Quick => {
-                let mut cfg =
-                    DistilConfig::new(&self.student_name(seed), GeneratorConfig::default());
+                let mut cfg = DistilConfig::new(&name, GeneratorConfig::for_setting(setting));
                 cfg.seed = seed;
+                cfg.setting = Some(setting);
                 cfg.rounds = QUICK_ROUNDS;
                 cfg.missions = QUICK_MISSIONS;
                 cfg.epochs = QUICK_EPOCHS;
@@ -103,7 +106,7 @@ impl BrowserRecipe {
                 RecipeConfig::Distil(Box::new(cfg))
             }
             BrowserRecipe::Paper => {
-                let mut cfg = TrainConfig::new(&self.student_name(seed), Algo::D3qn, Setting::S1);
+                let mut cfg = TrainConfig::new(&name, Algo::D3qn, setting);
                 cfg.seed = seed;
                 cfg.env.sensing.layout = ObservationLayout::Mapped;
                 cfg.env.reward.progress = PAPER_PROGRESS;
@@ -132,25 +135,48 @@ impl BrowserRecipe {
         }
     }
 
-    /// The student's name: `browser-quick-seedS`.
-    pub fn student_name(self, seed: u64) -> String {
-        format!("browser-{}-seed{seed}", self.id())
+    /// The student's name: `browser-quick-s1-seedS`.
+    pub fn student_name(self, seed: u64, setting: Setting) -> String {
+        format!("browser-{}-{}-seed{seed}", self.id(), setting_id(setting))
     }
 
     /// The `trainer-cli` command line that trains the same network (the quick recipe's
     /// environment file given as `static/policies/...`, its folder under `runs/`).
-    pub fn command(self, seed: u64) -> String {
-        let name = self.student_name(seed);
+    pub fn command(self, seed: u64, setting: Setting) -> String {
+        let name = self.student_name(seed, setting);
+        let s = setting_id(setting);
         match self {
             BrowserRecipe::Quick => format!(
-                "trainer-cli distil static/policies/{} --teacher-planner planner --shielded-teacher --refused-weight {QUICK_REFUSED_WEIGHT} --shield-gap {QUICK_SHIELD_GAP} --name {name} --out runs/{name}.json --seed {seed} --rounds {QUICK_ROUNDS} --missions {QUICK_MISSIONS} --epochs {QUICK_EPOCHS} --validate {QUICK_VALIDATE}",
+                "trainer-cli distil static/policies/{} --teacher-planner planner --shielded-teacher --refused-weight {QUICK_REFUSED_WEIGHT} --shield-gap {QUICK_SHIELD_GAP} --name {name} --out runs/{name}.json --setting {s} --seed {seed} --rounds {QUICK_ROUNDS} --missions {QUICK_MISSIONS} --epochs {QUICK_EPOCHS} --validate {QUICK_VALIDATE}",
                 Self::ENVIRONMENT_FILE,
             ),
             BrowserRecipe::Paper => format!(
-                "trainer-cli train --name {name} --algo d3qn --setting s1 --seed {seed} --train-config docs/training/exp-a1-10.json --progress {PAPER_PROGRESS} --layout mapped --gamma {PAPER_GAMMA} --validate {PAPER_VALIDATE_EVERY} {PAPER_VALIDATE} --episodes {PAPER_EPISODES} --epsilon 0.5 0.05 {PAPER_EPS_EPISODES}"
+                "trainer-cli train --name {name} --algo d3qn --setting {s} --seed {seed} --train-config docs/training/exp-a1-10.json --progress {PAPER_PROGRESS} --layout mapped --gamma {PAPER_GAMMA} --validate {PAPER_VALIDATE_EVERY} {PAPER_VALIDATE} --episodes {PAPER_EPISODES} --epsilon 0.5 0.05 {PAPER_EPS_EPISODES}"
             ),
         }
     }
+}
+
+/// A setting's id on the command line and in names (`s1`, `s2`, `s3`).
+pub fn setting_id(setting: Setting) -> &'static str {
+    match setting {
+        Setting::S1 => "s1",
+        Setting::S2 => "s2",
+        Setting::S3 => "s3",
+    }
+}
+
+/// Why a setting's id was refused.
+#[derive(Debug, thiserror::Error, PartialEq, Eq)]
+#[error("setting: unknown `{0}` (known: s1, s2, s3)")]
+pub struct UnknownSetting(pub String);
+
+/// The setting of an id (`s1`, `s2`, `s3`).
+pub fn parse_setting(id: &str) -> Result<Setting, UnknownSetting> {
+    Setting::ALL
+        .into_iter()
+        .find(|&s| setting_id(s) == id)
+        .ok_or_else(|| UnknownSetting(id.to_string()))
 }
 
 // The quick recipe, tuned on the validation seed (seed 1, one thread natively): validation
@@ -201,13 +227,21 @@ mod tests {
     }
 
     #[test]
-    fn the_paper_recipe_is_d3qn_on_the_s1_setting() {
-        let RecipeConfig::Train(cfg) = BrowserRecipe::Paper.config(3) else {
+    fn the_paper_recipe_is_d3qn_in_the_chosen_setting() {
+        let RecipeConfig::Train(cfg) = BrowserRecipe::Paper.config(3, Setting::S1) else {
             panic!("the paper recipe trains")
         };
         assert_eq!(
             (cfg.seed, cfg.algo, cfg.setting),
             (3, Algo::D3qn, Setting::S1)
+        );
+        assert_eq!(cfg.name, "browser-paper-s1-seed3");
+        let RecipeConfig::Train(s3) = BrowserRecipe::Paper.config(3, Setting::S3) else {
+            panic!("the paper recipe trains")
+        };
+        assert_eq!(
+            (s3.setting, s3.generator.deadline_s, s3.env.reward.alpha2),
+            (Setting::S3, 200.0, 50.0)
         );
         assert_eq!((cfg.episodes, cfg.eval_every), (10_000, 100));
         assert_eq!(cfg.demonstrations.episodes, 0);
@@ -218,11 +252,11 @@ mod tests {
 
     #[test]
     fn the_quick_recipe_distils_the_planner_on_the_papers_missions() {
-        let RecipeConfig::Distil(cfg) = BrowserRecipe::Quick.config(5) else {
+        let RecipeConfig::Distil(cfg) = BrowserRecipe::Quick.config(5, Setting::S1) else {
             panic!("the quick recipe distils")
         };
         assert_eq!(cfg.seed, 5);
-        assert_eq!(cfg.name, "browser-quick-seed5");
+        assert_eq!(cfg.name, "browser-quick-s1-seed5");
         assert_eq!(cfg.planner_teacher, Some(PlannerConfig::default()));
         assert_eq!(cfg.generator, GeneratorConfig::default());
         assert_eq!(
@@ -230,6 +264,28 @@ mod tests {
             (2, 10)
         );
         cfg.validate().unwrap();
-        assert!(BrowserRecipe::Quick.command(5).contains("--seed 5 "));
+        assert!(
+            BrowserRecipe::Quick
+                .command(5, Setting::S2)
+                .contains("--setting s2 --seed 5 ")
+        );
+        let RecipeConfig::Distil(s2) = BrowserRecipe::Quick.config(5, Setting::S2) else {
+            panic!("the quick recipe distils")
+        };
+        assert_eq!(
+            (s2.setting, s2.generator.deadline_s),
+            (Some(Setting::S2), 200.0)
+        );
+    }
+
+    #[test]
+    fn settings_are_found_by_id_and_unknown_ones_named() {
+        for s in Setting::ALL {
+            assert_eq!(parse_setting(setting_id(s)), Ok(s));
+        }
+        assert_eq!(
+            parse_setting("s4").unwrap_err().to_string(),
+            "setting: unknown `s4` (known: s1, s2, s3)"
+        );
     }
 }

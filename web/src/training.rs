@@ -9,13 +9,15 @@ use serde::{Deserialize, Serialize};
 #[derive(Clone, Debug, PartialEq, Serialize)]
 #[serde(tag = "type", rename_all = "lowercase")]
 pub enum ToWorker {
-    /// Train `recipe` (an id, e.g. `quick`) with `seed` (the worker fetches the policy file
-    /// whose environment a recipe trains in itself).
+    /// Train `recipe` (an id, e.g. `quick`) with `seed` in `setting` (the worker fetches the
+    /// policy file whose environment a recipe trains in itself).
     Start {
         /// The recipe's id.
         recipe: String,
         /// The seed of the missions and the initial weights.
         seed: u32,
+        /// The paper's setting (`s1`, `s2`, `s3`).
+        setting: String,
     },
     /// Pause after the piece under way.
     Pause,
@@ -167,13 +169,21 @@ pub const RECIPES: [Recipe; 2] = [
     },
 ];
 
-/// The panel's controls as HTML: closed, one button; open, the recipe, the seed, the run's
+/// The paper's settings the panel offers: id and label (the library's `setting_id`s).
+pub const SETTINGS: [(&str, &str); 3] = [
+    ("s1", "S1: α2 = 10, d_b = 0.2, T_t = 100 s"),
+    ("s2", "S2: α2 = 30, d_b = 1, T_t = 200 s"),
+    ("s3", "S3: α2 = 50, d_b = 10, T_t = 200 s"),
+];
+
+/// The panel's controls as HTML: closed, one button; open, the recipe, the setting, the seed, the run's
 /// buttons (each enabled as the state allows), the trained network's ("Fly it now", "Export")
 /// and "Import policy" (a policy file flown as the trained one is), and an error.
 pub fn controls_html(
     open: bool,
     state: TrainState,
     recipe: &str,
+    setting: &str,
     seed: u32,
     has_network: bool,
     error: Option<&str>,
@@ -193,6 +203,13 @@ pub fn controls_html(
             format!(r#"<option value="{}"{sel}>{}</option>"#, r.id, r.label)
         })
         .collect();
+    let settings: String = SETTINGS
+        .iter()
+        .map(|(id, label)| {
+            let sel = if *id == setting { " selected" } else { "" };
+            format!(r#"<option value="{id}"{sel}>{label}</option>"#)
+        })
+        .collect();
     let about = RECIPES
         .iter()
         .find(|r| r.id == recipe)
@@ -203,7 +220,7 @@ pub fn controls_html(
         "Pause"
     };
     let mut h = format!(
-        r#"<label class="row">Recipe <select data-testid="train-recipe"{b}>{options}</select></label><label class="row">Seed <input type="number" min="0" data-testid="train-seed" value="{seed}"{b}></label><div class="muted" data-testid="train-recipe-about">{about}</div><div class="row buttons"><button data-testid="train-start"{b}>Train</button><button data-testid="train-pause"{p}>{pause}</button><button data-testid="train-stop"{s}>Stop</button></div>"#,
+        r#"<label class="row">Recipe <select data-testid="train-recipe"{b}>{options}</select></label><label class="row">Setting <select data-testid="train-setting"{b}>{settings}</select></label><label class="row">Seed <input type="number" min="0" data-testid="train-seed" value="{seed}"{b}></label><div class="muted" data-testid="train-recipe-about">{about}</div><div class="row buttons"><button data-testid="train-start"{b}>Train</button><button data-testid="train-pause"{p}>{pause}</button><button data-testid="train-stop"{s}>Stop</button></div>"#,
         b = off(busy),
         p = off(!matches!(state, TrainState::Running | TrainState::Paused)),
         s = off(!busy),
@@ -275,10 +292,11 @@ mod tests {
         let start = ToWorker::Start {
             recipe: "quick".into(),
             seed: 1,
+            setting: "s2".into(),
         };
         assert_eq!(
             serde_json::to_string(&start).unwrap(),
-            r#"{"type":"start","recipe":"quick","seed":1}"#
+            r#"{"type":"start","recipe":"quick","seed":1,"setting":"s2"}"#
         );
         assert_eq!(
             serde_json::to_string(&ToWorker::Pause).unwrap(),
@@ -288,12 +306,13 @@ mod tests {
 
     #[test]
     fn the_controls_enable_what_the_state_allows() {
-        let closed = controls_html(false, TrainState::Idle, "quick", 1, false, None);
+        let closed = controls_html(false, TrainState::Idle, "quick", "s1", 1, false, None);
         assert!(closed.contains(r#"data-testid="train-open""#) && !closed.contains("train-start"));
         let idle = controls_html(
             true,
             TrainState::Idle,
             "quick",
+            "s1",
             7,
             false,
             Some("a <b> error"),
@@ -314,7 +333,7 @@ mod tests {
             idle.contains(r#"value="7">"#) && idle.contains("a &lt;b&gt; error"),
             "{idle}"
         );
-        let paused = controls_html(true, TrainState::Paused, "quick", 7, true, None);
+        let paused = controls_html(true, TrainState::Paused, "quick", "s3", 7, true, None);
         assert!(
             paused.contains(r#"<button data-testid="train-start" disabled>"#),
             "{paused}"
@@ -328,12 +347,14 @@ mod tests {
             "{paused}"
         );
         assert!(
-            paused.contains(r#"<option value="quick" selected>"#),
+            paused.contains(r#"<option value="quick" selected>"#)
+                && paused.contains(r#"<option value="s3" selected>"#)
+                && paused.contains(r#"<select data-testid="train-setting" disabled>"#),
             "{paused}"
         );
-        let loading = controls_html(true, TrainState::Loading, "quick", 7, false, None);
+        let loading = controls_html(true, TrainState::Loading, "quick", "s1", 7, false, None);
         assert!(loading.contains("train-loading"), "{loading}");
-        let paper = controls_html(true, TrainState::Idle, "paper", 1, false, None);
+        let paper = controls_html(true, TrainState::Idle, "paper", "s2", 1, false, None);
         assert!(
             paper.contains(r#"<option value="paper" selected>The paper's D3QN</option>"#)
                 && paper.contains("10 000 episodes"),

@@ -99,6 +99,7 @@ fn report_and_write(
 #[cfg(test)]
 mod tests {
     use skyharvest_trainer::recipes::{BrowserRecipe, RecipeConfig};
+    use uav_core::config::Setting;
 
     use crate::cli::{Cli, Command};
 
@@ -108,8 +109,8 @@ mod tests {
     fn each_browser_recipe_is_the_run_its_command_line_names() {
         let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
         for recipe in BrowserRecipe::ALL {
-            for seed in [1, 42] {
-                let line = recipe.command(seed);
+            for (seed, setting) in [(1, Setting::S1), (42, Setting::S1), (7, Setting::S3)] {
+                let line = recipe.command(seed, setting);
                 // The command's files are named from the repository's root.
                 let argv: Vec<String> = shlex::split(&line)
                     .unwrap()
@@ -141,7 +142,7 @@ mod tests {
                     )),
                     _ => panic!("{line}: neither distil nor train"),
                 };
-                assert_eq!(got, recipe.config(seed), "{line}");
+                assert_eq!(got, recipe.config(seed, setting), "{line}");
             }
         }
     }

@@ -13,7 +13,9 @@ use wasm_bindgen::JsCast;
 use wasm_bindgen::prelude::Closure;
 
 use crate::policies::Entry;
-use crate::training::{FromWorker, RECIPES, ToWorker, TrainState as State, controls_html};
+use crate::training::{
+    FromWorker, RECIPES, SETTINGS, ToWorker, TrainState as State, controls_html,
+};
 
 use super::Ctx;
 use super::files::{download, read_chosen_file};
@@ -26,6 +28,8 @@ const TRAINED_ID: &str = "trained-here";
 struct Train {
     open: RwSignal<bool>,
     recipe: RwSignal<String>,
+    /// The paper's setting (`s1`, `s2`, `s3`).
+    setting: RwSignal<String>,
     seed: RwSignal<u32>,
     state: RwSignal<State>,
     /// The run's figures as the worker rendered them: the status table and the curve (HTML).
@@ -120,13 +124,15 @@ impl Train {
         self.curve.set(String::new());
         self.latest.set(None);
         self.name.set(format!(
-            "browser-{}-seed{}",
+            "browser-{}-{}-seed{}",
             self.recipe.get_untracked(),
+            self.setting.get_untracked(),
             self.seed.get_untracked()
         ));
         self.send(&ToWorker::Start {
             recipe: self.recipe.get_untracked(),
             seed: self.seed.get_untracked(),
+            setting: self.setting.get_untracked(),
         });
     }
 }
@@ -224,6 +230,7 @@ pub(super) fn TrainControls(ctx: Ctx) -> impl IntoView {
     let t = Train {
         open: RwSignal::new(false),
         recipe: RwSignal::new(RECIPES[0].id.to_string()),
+        setting: RwSignal::new(SETTINGS[0].0.to_string()),
         seed: RwSignal::new(1),
         state: RwSignal::new(State::Idle),
         status: RwSignal::new(String::new()),
@@ -238,6 +245,7 @@ pub(super) fn TrainControls(ctx: Ctx) -> impl IntoView {
             t.open.get(),
             t.state.get(),
             &t.recipe.get(),
+            &t.setting.get(),
             t.seed.get(),
             t.latest.with(Option::is_some),
             t.error.get().as_deref(),
@@ -268,6 +276,7 @@ pub(super) fn TrainControls(ctx: Ctx) -> impl IntoView {
     };
     let on_change = move |ev: web_sys::Event| match target_id(&ev).as_deref() {
         Some("train-recipe") => t.recipe.set(event_target_value(&ev)),
+        Some("train-setting") => t.setting.set(event_target_value(&ev)),
         Some("train-import") => import(ctx, t, &ev),
         Some("train-seed") => {
             if let Ok(s) = event_target_value(&ev).trim().parse::<u32>() {
