@@ -171,9 +171,9 @@ pub const RECIPES: [Recipe; 2] = [
 
 /// The paper's settings the panel offers: id and label (the library's `setting_id`s).
 pub const SETTINGS: [(&str, &str); 3] = [
-    ("s1", "S1: α2 = 10, d_b = 0.2, T_t = 100 s"),
-    ("s2", "S2: α2 = 30, d_b = 1, T_t = 200 s"),
-    ("s3", "S3: α2 = 50, d_b = 10, T_t = 200 s"),
+    ("s1", "S1 (α2 = 10, T_t = 100 s)"),
+    ("s2", "S2 (α2 = 30, T_t = 200 s)"),
+    ("s3", "S3 (α2 = 50, T_t = 200 s)"),
 ];
 
 /// The panel's controls as HTML: closed, one button; open, the recipe, the setting, the seed, the run's
