@@ -61,6 +61,46 @@ pub fn escape(text: &str) -> String {
         .replace('"', "&quot;")
 }
 
+/// The status table's row of a validation, `label` (e.g. `validation, round 3`): its SR,
+/// DR and CR, and the steps and seconds of training before it as data.
+pub fn validation_row(label: &str, summary: (f64, f64, f64), steps: u64, elapsed_s: f64) -> String {
+    let (sr, dr, cr) = summary;
+    format!(
+        r#"<tr><td>{label}</td><td data-testid="train-val" data-sr="{sr}" data-steps="{steps}" data-elapsed="{elapsed_s}">SR {} · DR {} · CR {}</td></tr>"#,
+        pct(sr),
+        pct(dr),
+        pct(cr)
+    )
+}
+
+/// The learning curve's box, [`CURVE_W`] × [`CURVE_H`]: the axes, the dashed 90 % line and the
+/// SR scale, with `body` (its lines and dots) inside, `attrs` on the svg element, `x_label`
+/// under the x axis from `x_label_at`, and `legend` below.
+pub fn curve_frame(
+    attrs: &str,
+    x_label: &str,
+    x_label_at: f64,
+    body: &str,
+    legend: &str,
+) -> String {
+    const W: f64 = CURVE_W;
+    const H: f64 = CURVE_H;
+    format!(
+        r#"<svg class="curve" data-testid="train-curve" {attrs} viewBox="-28 -8 {vw} {vh}"><line x1="0" y1="{g:.1}" x2="{W}" y2="{g:.1}" class="goal"></line><text x="-26" y="4">100</text><text x="-26" y="{gt:.1}">90</text><text x="-26" y="{bt:.1}">0 %</text><line x1="0" y1="0" x2="0" y2="{H}" class="axis"></line><line x1="0" y1="{H}" x2="{W}" y2="{H}" class="axis"></line><text x="{x_label_at}" y="{ly}">{x_label}</text>{body}</svg><div class="muted legend-line">{legend}</div>"#,
+        vw = W + 36.0,
+        vh = H + 28.0,
+        g = H * 0.1,
+        gt = H * 0.1 + 4.0,
+        bt = H + 4.0,
+        ly = H + 16.0,
+    )
+}
+
+/// The learning curve's width.
+pub const CURVE_W: f64 = 300.0;
+/// Its height.
+pub const CURVE_H: f64 = 120.0;
+
 /// The status table and the run's facts; `state` is `running`, `paused`, `stopped` or `done`.
 pub fn status_html(state: &str, live: &Live, facts: &Facts, last: Option<&RoundPoint>) -> String {
     let s = live.standing;
@@ -117,15 +157,11 @@ pub fn status_html(state: &str, live: &Live, facts: &Facts, last: Option<&RoundP
     row(&mut h, "ε", "0.05");
     if let Some(p) = last {
         let r = &p.report;
-        h += &format!(
-            r#"<tr><td>validation, round {}</td><td data-testid="train-val" data-sr="{}" data-steps="{}" data-elapsed="{}">SR {} · DR {} · CR {}</td></tr>"#,
-            r.round + 1,
-            r.val_sr,
+        h += &validation_row(
+            &format!("validation, round {}", r.round + 1),
+            (r.val_sr, r.val_dr, r.val_cr),
             p.steps,
             p.elapsed_s,
-            pct(r.val_sr),
-            pct(r.val_dr),
-            pct(r.val_cr)
         );
     }
     h += "</table>";
@@ -163,8 +199,8 @@ pub fn curve_points(values: &[f64], rounds: u32, w: f64, h: f64) -> String {
 /// The learning curve as SVG: validation SR (with a dot a round) and DR, and the SR of the
 /// missions flown for data, per round of `rounds`, the 90 % line dashed.
 pub fn curve_svg(points: &[RoundPoint], rounds: u32) -> String {
-    const W: f64 = 300.0;
-    const H: f64 = 120.0;
+    const W: f64 = CURVE_W;
+    const H: f64 = CURVE_H;
     let line = |f: fn(&RoundReport) -> f64| {
         curve_points(
             &points.iter().map(|p| f(&p.report)).collect::<Vec<_>>(),
@@ -185,19 +221,18 @@ pub fn curve_svg(points: &[RoundPoint], rounds: u32) -> String {
             )
         })
         .collect();
-    format!(
-        r#"<svg class="curve" data-testid="train-curve" data-points="{n}" viewBox="-28 -8 {vw} {vh}"><line x1="0" y1="{g:.1}" x2="{W}" y2="{g:.1}" class="goal"></line><text x="-26" y="4">100</text><text x="-26" y="{gt:.1}">90</text><text x="-26" y="{bt:.1}">0 %</text><line x1="0" y1="0" x2="0" y2="{H}" class="axis"></line><line x1="0" y1="{H}" x2="{W}" y2="{H}" class="axis"></line><text x="{lx}" y="{ly}">round (of {rounds})</text><polyline points="{c}" class="collect"></polyline><polyline points="{d}" class="dr"></polyline><polyline points="{s}" class="sr"></polyline>{dots}</svg><div class="muted legend-line"><span class="key sr">━ validation SR</span> <span class="key dr">━ DR</span> <span class="key collect">━ SR while collecting (ε 0.05)</span></div>"#,
-        n = points.len(),
-        vw = W + 36.0,
-        vh = H + 28.0,
-        g = H * 0.1,
-        gt = H * 0.1 + 4.0,
-        bt = H + 4.0,
-        lx = W / 2.0 - 20.0,
-        ly = H + 16.0,
-        c = line(|r| r.collect_sr),
-        d = line(|r| r.val_dr),
-        s = line(|r| r.val_sr),
+    let body = format!(
+        r#"<polyline points="{}" class="collect"></polyline><polyline points="{}" class="dr"></polyline><polyline points="{}" class="sr"></polyline>{dots}"#,
+        line(|r| r.collect_sr),
+        line(|r| r.val_dr),
+        line(|r| r.val_sr),
+    );
+    curve_frame(
+        &format!(r#"data-points="{}""#, points.len()),
+        &format!("round (of {rounds})"),
+        W / 2.0 - 20.0,
+        &body,
+        r#"<span class="key sr">━ validation SR</span> <span class="key dr">━ DR</span> <span class="key collect">━ SR while collecting (ε 0.05)</span>"#,
     )
 }
 

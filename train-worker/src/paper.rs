@@ -15,7 +15,7 @@ use uav_core::observation::observation_len;
 use uav_core::qnet::PolicyFile;
 use uav_core::rng::derive_seed;
 
-use crate::panel::{escape, pct};
+use crate::panel::{CURVE_H, CURVE_W, curve_frame, escape, pct, validation_row};
 
 /// Episodes a point of the reward curve averages.
 const REWARD_BLOCK: usize = 10;
@@ -233,15 +233,11 @@ impl PaperRun {
         };
         row("time", &format!("{elapsed_s:.0} s{left}"));
         let last_validation = self.validations.last().map(|v| {
-            format!(
-                r#"<tr><td>validation after {} episodes</td><td data-testid="train-val" data-sr="{}" data-steps="{}" data-elapsed="{}">SR {} · DR {} · CR {}</td></tr>"#,
-                v.episode,
-                v.summary.sr,
+            validation_row(
+                &format!("validation after {} episodes", v.episode),
+                (v.summary.sr, v.summary.dr, v.summary.cr),
                 v.updates,
                 v.elapsed_s,
-                pct(v.summary.sr),
-                pct(v.summary.dr),
-                pct(v.summary.cr)
             )
         });
         h += &last_validation.unwrap_or_default();
@@ -267,8 +263,8 @@ impl PaperRun {
     /// [`REWARD_BLOCK`], scaled to its own range) and the validations' SR (a dot each), over
     /// the run's episodes, the 90 % line dashed.
     pub fn curve_svg(&self) -> String {
-        const W: f64 = 300.0;
-        const H: f64 = 120.0;
+        const W: f64 = CURVE_W;
+        const H: f64 = CURVE_H;
         // The axis grows with the run, a validation's stretch at a time.
         let every = self.cfg.eval_every.max(1);
         let flown = self.rewards.len() as u64;
@@ -320,18 +316,20 @@ impl PaperRun {
         } else {
             format!("{lo:.0} to {hi:.0}")
         };
-        format!(
-            r#"<svg class="curve" data-testid="train-curve" data-points="{n}" data-rewards="{nr}" viewBox="-28 -8 {vw} {vh}"><line x1="0" y1="{g:.1}" x2="{W}" y2="{g:.1}" class="goal"></line><text x="-26" y="4">100</text><text x="-26" y="{gt:.1}">90</text><text x="-26" y="{bt:.1}">0 %</text><line x1="0" y1="0" x2="0" y2="{H}" class="axis"></line><line x1="0" y1="{H}" x2="{W}" y2="{H}" class="axis"></line><text x="{lx}" y="{ly}">episode (0 to {span_episodes} of {episodes})</text><polyline points="{reward}" class="collect"></polyline><polyline points="{sr}" class="sr"></polyline>{dots}</svg><div class="muted legend-line"><span class="key sr">━ validation SR</span> <span class="key collect">━ episode reward, mean of {REWARD_BLOCK} ({scale})</span></div>"#,
-            n = self.validations.len(),
-            nr = blocks.len(),
-            vw = W + 36.0,
-            vh = H + 28.0,
-            g = H * 0.1,
-            gt = H * 0.1 + 4.0,
-            bt = H + 4.0,
-            lx = W / 2.0 - 60.0,
-            ly = H + 16.0,
-            episodes = self.cfg.episodes,
+        curve_frame(
+            &format!(
+                r#"data-points="{}" data-rewards="{}""#,
+                self.validations.len(),
+                blocks.len()
+            ),
+            &format!("episode (0 to {span_episodes} of {})", self.cfg.episodes),
+            W / 2.0 - 60.0,
+            &format!(
+                r#"<polyline points="{reward}" class="collect"></polyline><polyline points="{sr}" class="sr"></polyline>{dots}"#
+            ),
+            &format!(
+                r#"<span class="key sr">━ validation SR</span> <span class="key collect">━ episode reward, mean of {REWARD_BLOCK} ({scale})</span>"#
+            ),
         )
     }
 }

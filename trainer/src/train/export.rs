@@ -4,12 +4,10 @@ use std::sync::Arc;
 
 use anyhow::Result;
 use uav_core::actions::ActionSet;
-use uav_core::lockstep::Lockstep;
-use uav_core::metrics::Tally;
 use uav_core::policy::choice::PolicyChoice;
 use uav_core::qnet::{FORMAT, FORMAT_VERSION, PolicyFile, QNet, Standardizer};
 
-use crate::evaluate::{Source, chunk_outcomes, chunks};
+use crate::evaluate::{ChunkedRun, Source};
 
 use super::config::TrainConfig;
 
@@ -63,15 +61,8 @@ pub fn validation_source(cfg: &TrainConfig) -> Source<'_> {
 /// ([`crate::evaluate::LOCKSTEP`] at a time; the outcomes of episodes flown alone), a chunk
 /// after another on the calling thread.
 pub fn validate(cfg: &TrainConfig, file: &PolicyFile) -> Result<uav_core::metrics::Summary> {
-    let choice = validation_choice(cfg, file)?;
-    let env = cfg.env.for_evaluation();
     let source = validation_source(cfg);
-    let mut lockstep = Lockstep::new();
-    let mut tally = Tally::default();
-    for c in 0..chunks(&source) {
-        for o in chunk_outcomes(&source, &env, &|_| choice.build(), &mut lockstep, c)? {
-            tally.add(&o);
-        }
-    }
-    Ok(tally.summary())
+    let mut run = ChunkedRun::new(validation_choice(cfg, file)?, &source);
+    run.fly(&source, &cfg.env.for_evaluation(), u64::MAX)?;
+    Ok(run.summary())
 }
